@@ -1,0 +1,143 @@
+"""Result object of the optimal thrust allocation (9)-(12)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.errors import InfeasibleError
+from smqtool.model.platform import Platform
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["AllocationResult", "constraint_violation", "VIOLATION_TOL"]
+
+#: A returned allocation may violate (10)-(12) by at most this much [N] to count as feasible.
+VIOLATION_TOL = 1e-6
+
+
+def constraint_violation(platform: Platform, U: FloatArray, Lambda: FloatArray) -> FloatArray:
+    """Violations of (10), the cone (2) and the thrust bound (12), each >= 0 [N].
+
+    Parameters
+    ----------
+    platform : Platform
+    U : ndarray, shape (6,)
+        Wrench asked for, F_O at x_c [N, N m].
+    Lambda : ndarray, shape (n, 3)
+        Thrust vectors, F_O [N].
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        ``[max |B Lambda + U|, max (|L_i| cos phi_i - p_i.L_i)+, max (|L_i| - lambda_bar_i)+]``.
+    """
+    L = np.asarray(Lambda, dtype=float)
+    eq = float(np.max(np.abs(platform.B @ L.reshape(-1) + U)))
+    nrm = np.linalg.norm(L, axis=1)
+    cone = float(np.max(np.maximum(nrm * np.cos(platform.joint_range) - np.sum(platform.p * L, axis=1), 0.0)))
+    thr = float(np.max(np.maximum(nrm - platform.max_thrust, 0.0)))
+    return np.array([eq, cone, thr])
+
+
+@dataclass(frozen=True)
+class AllocationResult:
+    """Outcome of allocating one wrench U to thrust vectors Lambda (Eqs. (9)-(12)).
+
+    Attributes
+    ----------
+    U : ndarray, shape (6,)
+        Wrench asked for, F_O at the system CoM [N, N m].
+    feasible : bool
+        Whether thrust vectors inside every cone and bound produce U exactly.
+    solver : str
+        ``socp``, ``barrier`` or ``closed-form``.
+    status : str
+        The solver's own status word (evidence for an infeasible verdict).
+    iterations : int
+        Solver iterations (0 for closed forms).
+    cost : float
+        1/2 |Lambda|^2 [N^2] (Eq. (9)); +inf when infeasible.
+    thrust : ndarray, shape (n,)
+        |Lambda_i| [N] (zeros when infeasible).
+    tilt : ndarray, shape (n,)
+        Angle between Lambda_i and its joint axis p_i [rad] (zeros when infeasible).
+    thrust_use, tilt_use : ndarray, shape (n,)
+        thrust / lambda_bar_i and tilt / phi_i (1 = at the limit).
+    active : tuple of str
+        Constraints within 1e-6 relative of their limit, e.g. ``"q2:thrust"``.
+    violation : ndarray, shape (3,)
+        See :func:`constraint_violation` (zeros when infeasible).
+    """
+
+    U: FloatArray
+    feasible: bool
+    solver: str
+    status: str
+    iterations: int
+    cost: float
+    thrust: FloatArray
+    tilt: FloatArray
+    thrust_use: FloatArray
+    tilt_use: FloatArray
+    active: tuple[str, ...]
+    violation: FloatArray
+    _Lambda: FloatArray = field(repr=False)
+
+    @property
+    def Lambda(self) -> FloatArray:
+        """Thrust vectors Lambda_i, shape (n, 3), F_O [N].
+
+        Raises
+        ------
+        InfeasibleError
+            When the wrench is infeasible: there is no allocation to return.
+        """
+        if not self.feasible:
+            raise InfeasibleError(f"wrench {np.round(self.U, 4).tolist()} is infeasible ({self.solver}: {self.status})")
+        return self._Lambda
+
+    @classmethod
+    def build(
+        cls,
+        platform: Platform,
+        U: FloatArray,
+        Lambda: FloatArray | None,
+        solver: str,
+        status: str,
+        iterations: int,
+    ) -> AllocationResult:
+        """Assemble a result, computing the per-quadrotor figures from Lambda (None = infeasible)."""
+        n = platform.n
+        if Lambda is None:
+            z = np.zeros(n)
+            return cls(U, False, solver, status, iterations, float("inf"), z, z, z, z, (), np.zeros(3), np.zeros((n, 3)))
+        L = np.asarray(Lambda, dtype=float).reshape(n, 3)
+        thrust = np.linalg.norm(L, axis=1)
+        cosang = np.sum(platform.p * L, axis=1) / np.maximum(thrust, 1e-300)
+        tilt = np.where(thrust > 1e-12, np.arccos(np.clip(cosang, -1.0, 1.0)), 0.0)
+        tu = thrust / platform.max_thrust
+        au = tilt / platform.joint_range
+        active: list[str] = []
+        for i, q in enumerate(platform.quadrotors):
+            if tu[i] > 1 - 1e-6:
+                active.append(f"{q.name}:thrust")
+            if au[i] > 1 - 1e-6 and thrust[i] > 1e-9:
+                active.append(f"{q.name}:joint")
+        return cls(
+            U=np.asarray(U, dtype=float),
+            feasible=True,
+            solver=solver,
+            status=status,
+            iterations=iterations,
+            cost=0.5 * float(np.sum(L * L)),
+            thrust=thrust,
+            tilt=tilt,
+            thrust_use=tu,
+            tilt_use=au,
+            active=tuple(active),
+            violation=constraint_violation(platform, np.asarray(U, dtype=float), L),
+            _Lambda=L,
+        )

@@ -1,0 +1,160 @@
+"""SO(3) helpers: the skew map S(.) of the paper, its inverse, exp/log, ZYX angles.
+
+Notation follows the paper's nomenclature: ``S(w) v = w x v`` (``hat``) and
+``vee`` is its inverse. Angles are radians here; degrees only live in files
+and on the command line (../shared/NOTES.md, Section 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["hat", "vee", "exp_so3", "log_so3", "rot_from_ypr", "ypr_from_rot"]
+
+
+def hat(w: ArrayLike) -> FloatArray:
+    """Skew-symmetric matrix S(w) with ``S(w) v = w x v`` (paper's nomenclature).
+
+    Parameters
+    ----------
+    w : array_like, shape (..., 3)
+        Vector(s) in any frame.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        S(w), in the same frame.
+    """
+    w = np.asarray(w, dtype=float)
+    out = np.zeros(w.shape[:-1] + (3, 3))
+    out[..., 0, 1] = -w[..., 2]
+    out[..., 0, 2] = w[..., 1]
+    out[..., 1, 0] = w[..., 2]
+    out[..., 1, 2] = -w[..., 0]
+    out[..., 2, 0] = -w[..., 1]
+    out[..., 2, 1] = w[..., 0]
+    return out
+
+
+def vee(W: ArrayLike) -> FloatArray:
+    """Inverse of :func:`hat` (the paper's ``(.)^vee``), taken on the skew part.
+
+    Parameters
+    ----------
+    W : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+    """
+    W = np.asarray(W, dtype=float)
+    return 0.5 * np.stack(
+        [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
+        axis=-1,
+    )
+
+
+def exp_so3(w: ArrayLike) -> FloatArray:
+    """Exponential map so(3) -> SO(3) (Rodrigues' formula), numerically safe at 0.
+
+    Parameters
+    ----------
+    w : array_like, shape (3,)
+        Rotation vector [rad].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+    """
+    w = np.asarray(w, dtype=float)
+    th2 = float(w @ w)
+    W = hat(w)
+    if th2 < 1e-12:
+        # Taylor expansion to 4th order keeps orthogonality at rounding level.
+        a = 1.0 - th2 / 6.0
+        b = 0.5 - th2 / 24.0
+    else:
+        th = np.sqrt(th2)
+        a = np.sin(th) / th
+        b = (1.0 - np.cos(th)) / th2
+    return np.eye(3) + a * W + b * (W @ W)
+
+
+def log_so3(R: ArrayLike) -> FloatArray:
+    """Logarithm SO(3) -> so(3) as a rotation vector [rad], angle in [0, pi].
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+
+    Returns
+    -------
+    ndarray, shape (3,)
+    """
+    R = np.asarray(R, dtype=float)
+    c = np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)
+    th = float(np.arccos(c))
+    if th < 1e-6:
+        return vee(R)
+    if np.pi - th < 1e-4:
+        # Near pi: axis from the symmetric part.
+        A = 0.5 * (R + np.eye(3))
+        k = int(np.argmax(np.diag(A)))
+        axis = A[:, k] / np.sqrt(max(A[k, k], 1e-300))
+        axis /= np.linalg.norm(axis)
+        if vee(R) @ axis < 0:
+            axis = -axis
+        return th * axis
+    return th / np.sin(th) * vee(R)
+
+
+def rot_from_ypr(yaw: float, pitch: float, roll: float) -> FloatArray:
+    """Rotation ``R = R_e3(yaw) R_e2(pitch) R_e1(roll)`` (paper, Section V-B, Appendix).
+
+    Parameters
+    ----------
+    yaw, pitch, roll : float
+        ZYX Euler angles [rad].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Body-to-world rotation (NED).
+
+    Notes
+    -----
+    Differences to the paper: the paper calls yaw ``phi`` and roll ``psi`` and
+    uses ``phi`` for the joint range too; here the names are spelled out.
+    """
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cr, sr = np.cos(roll), np.sin(roll)
+    return np.array(
+        [
+            [cy * cp, -sy * cr + cy * sp * sr, sy * sr + cy * sp * cr],
+            [sy * cp, cy * cr + sy * sp * sr, -cy * sr + sy * sp * cr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def ypr_from_rot(R: ArrayLike) -> FloatArray:
+    """Inverse of :func:`rot_from_ypr`; pitch in [-pi/2, pi/2].
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        ``[yaw, pitch, roll]`` [rad].
+    """
+    R = np.asarray(R, dtype=float)
+    pitch = float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
+    yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+    roll = float(np.arctan2(R[2, 1], R[2, 2]))
+    return np.array([yaw, pitch, roll])
