@@ -25,5 +25,5 @@ reference:
   - {figure: mass_kg, value: 1.54, label: "Table I, system weight"}
   - {figure: max_payload_kg, value: 0.7, label: "Table I, payload",
      note: "measurement method not given in the paper"}
-  - {figure: max_lateral_force_N.min_over_directions, value: 14, label: "Table I, horizontal force",
-     note: "the paper does not define it; compared with our min over horizontal directions"}
+  - {figure: max_horizontal_force_N, value: 14, label: "Table I, horizontal force",
+     note: "the paper does not define it; see also max_lateral_force_N (hovering)"}

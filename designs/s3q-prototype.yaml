@@ -25,5 +25,5 @@ reference:
   - {figure: mass_kg, value: 2.31, label: "Table I, system weight"}
   - {figure: max_payload_kg, value: 1.2, label: "Table I, payload",
      note: "measurement method not given in the paper"}
-  - {figure: max_lateral_force_N.min_over_directions, value: 20, label: "Table I, horizontal force",
-     note: "the paper does not define it; compared with our min over horizontal directions"}
+  - {figure: max_horizontal_force_N, value: 20, label: "Table I, horizontal force",
+     note: "the paper does not define it; see also max_lateral_force_N (hovering)"}

@@ -1,8 +1,10 @@
 # S3Q prototype geometry with each joint axis tilted 15 deg OUTWARD (away from
 # the centroid, in the radial plane): p_i = cos(15) e3 + sin(15) r_i.
-# Tilted cones give more roll/pitch torque authority at hover (the thrust
-# vectors can lean further towards the centroid and away from it asymmetrically)
-# at the cost of some payload. Compare with s3q-prototype in check-design.
+# Measured with `smqtool check-design` against s3q-prototype: yaw torque at hover
+# 8.59 vs 8.18 N m (+5 %), lateral force while hovering 15.24 vs 14.16 N (+8 %);
+# roll/pitch torque unchanged (they are bound by the rotors' thrust, not the
+# joints), payload unchanged, horizontal force with free vertical force lower
+# (17.71 vs 18.76 N). Each joint sits 15 deg off vertical at hover.
 name: s3q-tilted
 description: S3Q prototype with joint axes tilted 15 deg outward
 frame:

@@ -113,7 +113,9 @@ class AllocationResult:
         n = platform.n
         if Lambda is None:
             z = np.zeros(n)
-            return cls(U, False, solver, status, iterations, float("inf"), z, z, z, z, (), np.zeros(3), np.zeros((n, 3)))
+            return cls(
+                U, False, solver, status, iterations, float("inf"), z, z, z, z, (), np.zeros(3), np.zeros((n, 3))
+            )
         L = np.asarray(Lambda, dtype=float).reshape(n, 3)
         thrust = np.linalg.norm(L, axis=1)
         cosang = np.sum(platform.p * L, axis=1) / np.maximum(thrust, 1e-300)

@@ -7,6 +7,8 @@ form (2), not as the double cone (11) (../shared/NOTES.md, Section 1).
 
 from __future__ import annotations
 
+import warnings
+
 import cvxpy as cp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +23,7 @@ __all__ = ["SocpAllocator", "cone_constraints"]
 
 _OK = (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
 _INFEASIBLE = (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE)
+_ELASTIC_RHO = 1e6  # [N]: weight ratio of the residual against the cost in the fallback
 
 
 def cone_constraints(platform: Platform, lam: cp.Variable) -> list[cp.Constraint]:
@@ -50,6 +53,12 @@ class SocpAllocator:
         self._lam = cp.Variable(3 * n, name="Lambda")
         cons = [platform.B @ self._lam == -self._U, *cone_constraints(platform, self._lam)]
         self._prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(self._lam)), cons)
+        # Fallback for wrenches on (or numerically at) the boundary of the feasible set, where
+        # the equality-constrained problem has no strictly feasible point and interior-point
+        # methods may stall: an elastic form with an exact l2 penalty, which always has one.
+        self._s = cp.Variable(nonneg=True)
+        elastic = [cp.SOC(self._s, platform.B @ self._lam + self._U), *cone_constraints(platform, self._lam)]
+        self._elastic = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(self._lam) / _ELASTIC_RHO + self._s), elastic)
 
     def solve(self, U: ArrayLike) -> AllocationResult:
         """Allocate one wrench.
@@ -72,9 +81,12 @@ class SocpAllocator:
         Uv = np.asarray(U, dtype=float).reshape(6)
         self._U.value = Uv
         try:
-            self._prob.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError as exc:
-            raise SolverError(f"Clarabel failed on U={Uv.tolist()}: {exc}") from None
+            with warnings.catch_warnings():
+                # "Solution may be inaccurate": the status is checked and the constraints verified below.
+                warnings.simplefilter("ignore", UserWarning)
+                self._prob.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError:
+            return self._solve_elastic(Uv)
         status = str(self._prob.status)
         iters = int(self._prob.solver_stats.num_iters or 0)
         if status in _INFEASIBLE:
@@ -85,5 +97,26 @@ class SocpAllocator:
         viol = constraint_violation(self.platform, Uv, L)
         if float(viol.max()) > VIOLATION_TOL * max(1.0, float(np.abs(Uv).max())):
             # Inaccurate "solutions" that break the constraints are not solutions.
-            return AllocationResult.build(self.platform, Uv, None, self.name, f"{status} (violation {viol.max():.2e})", iters)
+            return AllocationResult.build(
+                self.platform, Uv, None, self.name, f"{status} (violation {viol.max():.2e})", iters
+            )
         return AllocationResult.build(self.platform, Uv, L, self.name, status, iters)
+
+    def _solve_elastic(self, Uv: FloatArray) -> AllocationResult:
+        """Decide a boundary case with the elastic problem; see ``__init__``."""
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)
+                self._elastic.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError as exc:
+            raise SolverError(f"Clarabel failed on U={Uv.tolist()} (also in elastic form): {exc}") from None
+        if self._elastic.status not in _OK or self._lam.value is None or self._s.value is None:
+            raise SolverError(f"elastic allocation ended with status {self._elastic.status!r} on U={Uv.tolist()}")
+        L = np.asarray(self._lam.value, dtype=float).reshape(self.platform.n, 3)
+        viol = constraint_violation(self.platform, Uv, L)
+        iters = int(self._elastic.solver_stats.num_iters or 0)
+        if float(viol.max()) > VIOLATION_TOL * max(1.0, float(np.abs(Uv).max())):
+            return AllocationResult.build(
+                self.platform, Uv, None, self.name, f"infeasible (elastic residual {float(self._s.value):.2e} N)", iters
+            )
+        return AllocationResult.build(self.platform, Uv, L, self.name, "optimal (boundary, elastic form)", iters)

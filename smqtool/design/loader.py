@@ -38,6 +38,7 @@ REFERENCE_FIGURES = (
     "max_lateral_force_N.north",
     "max_lateral_force_N.east",
     "max_lateral_force_N.min_over_directions",
+    "max_horizontal_force_N",
     "max_torque_Nm.roll",
     "max_torque_Nm.pitch",
     "max_torque_Nm.yaw",

@@ -6,6 +6,9 @@ attitude R_o = I, wrenches in F_O at the system CoM x_c:
 * maximum payload at the CoM [kg]: ``max t/g - mbar`` over ``[-t e3; 0] in U``;
 * maximum lateral force along a horizontal unit h [N]: ``max t`` with
   ``G + [t h; 0] in U`` (hovering level, zero moment);
+* maximum horizontal force along h, any vertical force [N]: ``max t`` with
+  ``[t h + z e3; 0] in U`` for some z (the horizontal extent of the force set
+  at zero moment; gravity not subtracted);
 * maximum pure torque about body axis e_k [N m]: ``max t`` with
   ``G + [0; t e_k] in U``; we report ``min(t(+e_k), t(-e_k))``;
 * hover margin [N]: radius of the largest ball around G inside U when
@@ -16,6 +19,7 @@ attitude R_o = I, wrenches in F_O at the system CoM x_c:
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -40,15 +44,22 @@ class RayShooter:
     Parameters
     ----------
     platform : Platform
+
+    free : ndarray, shape (6, k), optional
+        Wrench directions left free: ``U0 + t dir + free @ s in U`` for some s
+        (e.g. the vertical force for the horizontal-force figure).
     """
 
-    def __init__(self, platform: Platform) -> None:
+    def __init__(self, platform: Platform, free: FloatArray | None = None) -> None:
         self.platform = platform
         self._U0 = cp.Parameter(6)
         self._dir = cp.Parameter(6)
         self._t = cp.Variable()
         lam = cp.Variable(3 * platform.n)
-        cons = [platform.B @ lam == -(self._U0 + self._t * self._dir), self._t >= 0, *cone_constraints(platform, lam)]
+        target = self._U0 + self._t * self._dir
+        if free is not None:
+            target = target + np.asarray(free, dtype=float) @ cp.Variable(np.asarray(free).shape[1])
+        cons = [platform.B @ lam == -target, self._t >= 0, *cone_constraints(platform, lam)]
         self._prob = cp.Problem(cp.Maximize(self._t), cons)
 
     def __call__(self, U0: ArrayLike, direction: ArrayLike) -> float:
@@ -67,7 +78,9 @@ class RayShooter:
         self._U0.value = np.asarray(U0, dtype=float)
         self._dir.value = np.asarray(direction, dtype=float)
         try:
-            self._prob.solve(solver=cp.CLARABEL)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # status is checked below
+                self._prob.solve(solver=cp.CLARABEL)
         except cp.error.SolverError as exc:
             raise SolverError(f"Clarabel failed in ray shooting: {exc}") from None
         st = self._prob.status
@@ -132,7 +145,9 @@ def _actuated_basis(platform: Platform, D: FloatArray) -> FloatArray:
     return np.asarray(Q, dtype=float)
 
 
-def hover_margin(platform: Platform, shooter: RayShooter | None = None, samples: int = 20000, seed: int = 0) -> HoverMargin:
+def hover_margin(
+    platform: Platform, shooter: RayShooter | None = None, samples: int = 20000, seed: int = 0
+) -> HoverMargin:
     """Hover margin: ``min_{|w|=1} h_U(D^-1 w) - (D^-1 w).G`` over the actuated subspace.
 
     Sampled on ``samples`` seeded directions with the closed-form support
@@ -155,8 +170,12 @@ def hover_margin(platform: Platform, shooter: RayShooter | None = None, samples:
     vals = f_many(Y)
     best_y, best_f = Y[int(np.argmin(vals))], float(vals.min())
     for k in np.argsort(vals)[:6]:
-        res = minimize(lambda y: float(f_many(y[None])[0]), Y[k], method="Nelder-Mead",
-                       options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000})
+        res = minimize(
+            lambda y: float(f_many(y[None])[0]),
+            Y[k],
+            method="Nelder-Mead",
+            options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000},
+        )
         if res.fun < best_f:
             best_y, best_f = res.x, float(res.fun)
     # The objective has kinks (sums of sector supports); a quasi-Newton polish
@@ -182,6 +201,8 @@ class Capability:
         Lateral force along +N / +E while hovering level with zero moment [N].
     lateral_min_N : float
         Minimum over horizontal directions [N]; ``lateral_min_heading_deg`` where.
+    horizontal_N : float
+        Maximum horizontal force along +N with any vertical force, zero moment [N].
     torque_Nm : dict of str to tuple of float
         ``{'roll': (t(-e1), t(+e1)), 'pitch': ..., 'yaw': ...}`` [N m].
     margin : HoverMargin
@@ -192,6 +213,7 @@ class Capability:
     lateral_east_N: float
     lateral_min_N: float
     lateral_min_heading_deg: float
+    horizontal_N: float
     torque_Nm: dict[str, tuple[float, float]]
     margin: HoverMargin
 
@@ -206,6 +228,8 @@ def capability(platform: Platform) -> Capability:
     G = platform.G()
     t_up = shoot(np.zeros(6), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]))
     payload = t_up / platform.gravity - platform.mbar
+    e3 = np.array([[0.0], [0.0], [1.0], [0.0], [0.0], [0.0]])
+    horizontal = max(RayShooter(platform, free=e3)(np.zeros(6), np.array([1.0, 0, 0, 0, 0, 0])), 0.0)
     hover_ok = SocpAllocator(platform).solve(G).feasible
     if hover_ok:
         north = lateral_force(platform, shoot, 0.0)
@@ -225,6 +249,7 @@ def capability(platform: Platform) -> Capability:
         lateral_east_N=east,
         lateral_min_N=lmin,
         lateral_min_heading_deg=float(np.degrees(lhead)),
+        horizontal_N=horizontal,
         torque_Nm=torque,
         margin=hover_margin(platform, shoot),
     )

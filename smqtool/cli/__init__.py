@@ -1,0 +1,17 @@
+"""Command-line interface (``smqtool``): thin typer commands over the library.
+
+Each command lives in its own module of this package and registers itself on
+the shared :data:`app`; see :mod:`smqtool.cli._common` for the error boundary.
+"""
+
+from __future__ import annotations
+
+from smqtool.cli import check_design  # noqa: F401  (registers the command)
+from smqtool.cli._common import app
+
+__all__ = ["app", "main"]
+
+
+def main() -> None:
+    """Console-script entry point (``smqtool``)."""
+    app()

@@ -1,0 +1,1 @@
+"""Reports: assembled result objects and figures for the command line and files."""

@@ -1,0 +1,7 @@
+"""Shared test fixtures and helpers."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")
