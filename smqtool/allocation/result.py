@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -98,6 +100,38 @@ class AllocationResult:
         if not self.feasible:
             raise InfeasibleError(f"wrench {np.round(self.U, 4).tolist()} is infeasible ({self.solver}: {self.status})")
         return self._Lambda
+
+    def to_dict(self, names: Sequence[str]) -> dict[str, Any]:
+        """JSON-ready summary (keys documented in the README, "smqtool allocate").
+
+        Parameters
+        ----------
+        names : sequence of str, length n
+            Quadrotor names, in platform order.
+        """
+        doc: dict[str, Any] = {
+            "feasible": bool(self.feasible),
+            "solver": self.solver,
+            "status": self.status,
+            "iterations": int(self.iterations),
+            "wrench": {"force_N": self.U[:3].tolist(), "torque_Nm": self.U[3:].tolist()},
+            "cost_N2": float(self.cost) if self.feasible else None,
+            "active": list(self.active),
+            "violation_N": self.violation.tolist() if self.feasible else None,
+            "quadrotors": [],
+        }
+        for i, name in enumerate(names):
+            q: dict[str, Any] = {"name": name}
+            if self.feasible:
+                q.update(
+                    Lambda_N=self._Lambda[i].tolist(),
+                    thrust_N=float(self.thrust[i]),
+                    thrust_use=float(self.thrust_use[i]),
+                    tilt_deg=float(np.degrees(self.tilt[i])),
+                    tilt_use=float(self.tilt_use[i]),
+                )
+            doc["quadrotors"].append(q)
+        return doc
 
     @classmethod
     def build(

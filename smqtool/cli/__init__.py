@@ -6,7 +6,13 @@ the shared :data:`app`; see :mod:`smqtool.cli._common` for the error boundary.
 
 from __future__ import annotations
 
-from smqtool.cli import check_design  # noqa: F401  (registers the command)
+from smqtool.cli import (
+    allocate,  # noqa: F401  (registers the command)
+    certify,  # noqa: F401  (registers certify-trajectory)
+    check_design,  # noqa: F401  (registers the command)
+    feasible_set,  # noqa: F401  (registers the feasible-set group)
+    simulate,  # noqa: F401  (registers simulate)
+)
 from smqtool.cli._common import app
 
 __all__ = ["app", "main"]

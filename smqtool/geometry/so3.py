@@ -12,7 +12,17 @@ from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["hat", "vee", "exp_so3", "log_so3", "rot_from_ypr", "ypr_from_rot"]
+__all__ = ["cross3", "hat", "vee", "vee3", "exp_so3", "log_so3", "log_so3_many", "rot_from_ypr", "ypr_from_rot"]
+
+
+def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Cross product of two 3-vectors, shape (3,); ~5x faster than ``np.cross`` on single vectors."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def vee3(W: FloatArray) -> FloatArray:
+    """:func:`vee` of a single (3, 3) matrix, shape (3,) (fast path for control loops)."""
+    return 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
 
 
 def hat(w: ArrayLike) -> FloatArray:
@@ -146,15 +156,36 @@ def ypr_from_rot(R: ArrayLike) -> FloatArray:
 
     Parameters
     ----------
-    R : array_like, shape (3, 3)
+    R : array_like, shape (..., 3, 3)
 
     Returns
     -------
-    ndarray, shape (3,)
+    ndarray, shape (..., 3)
         ``[yaw, pitch, roll]`` [rad].
     """
     R = np.asarray(R, dtype=float)
-    pitch = float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
-    yaw = float(np.arctan2(R[1, 0], R[0, 0]))
-    roll = float(np.arctan2(R[2, 1], R[2, 2]))
-    return np.array([yaw, pitch, roll])
+    pitch = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
+    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
+    return np.stack([yaw, pitch, roll], axis=-1)
+
+
+def log_so3_many(R: ArrayLike) -> FloatArray:
+    """:func:`log_so3` over a stack of rotations, shape (m, 3, 3) -> (m, 3) [rad]."""
+    R = np.asarray(R, dtype=float)
+    return np.array([log_so3(Rk) for Rk in R]) if R.shape[0] < 8 else _log_many(R)
+
+
+def _log_many(R: FloatArray) -> FloatArray:
+    c = np.clip(0.5 * (np.trace(R, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+    th = np.arccos(c)
+    v = vee(R)
+    out = np.empty_like(v)
+    small = th < 1e-6
+    near_pi = np.pi - th < 1e-4
+    mid = ~small & ~near_pi
+    out[small] = v[small]
+    out[mid] = (th[mid] / np.sin(th[mid]))[:, None] * v[mid]
+    for k in np.flatnonzero(near_pi):
+        out[k] = log_so3(R[k])
+    return out

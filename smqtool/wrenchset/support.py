@@ -15,7 +15,18 @@ from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["sector_support", "support", "support_point_sector"]
+__all__ = [
+    "BLOCKS",
+    "projection_support",
+    "projection_support_point",
+    "sector_support",
+    "support",
+    "support_point",
+    "support_point_sector",
+]
+
+#: Wrench blocks of U = [u_f; u_tau]: name -> slice of the 6-vector.
+BLOCKS = {"force": slice(0, 3), "moment": slice(3, 6)}
 
 
 def sector_support(v: ArrayLike, p: ArrayLike, phi: ArrayLike, lam_bar: ArrayLike) -> FloatArray:
@@ -103,3 +114,79 @@ def support(platform: Platform, W: ArrayLike) -> FloatArray:
     v = -(wf - np.cross(platform.d[None, :, :], wt))
     h = sector_support(v, platform.p[None], platform.joint_range[None], platform.max_thrust[None]).sum(axis=1)
     return h[0] if single else h
+
+
+def _sector_directions(platform: Platform, W2: FloatArray) -> FloatArray:
+    """``v_i = -B_i^T w`` for every direction and quadrotor, shape (m, n, 3)."""
+    wf, wt = W2[:, None, :3], W2[:, None, 3:]
+    return np.asarray(-(wf - np.cross(platform.d[None, :, :], wt)), dtype=float)
+
+
+def support_point(platform: Platform, W: ArrayLike) -> FloatArray:
+    """A maximiser of ``w.U`` over the feasible set: ``U* = -B Lambda*`` (NOTES.md, Section 3).
+
+    Because U is the Minkowski sum of the images ``-B_i K_i``, a maximiser is
+    ``-sum_i B_i x_i*`` with ``x_i*`` a maximiser of ``(-B_i^T w).x`` over K_i
+    (:func:`support_point_sector`). ``w.U*`` equals :func:`support` exactly.
+
+    Parameters
+    ----------
+    platform : Platform
+    W : array_like, shape (m, 6) or (6,)
+        Directions ``[w_f; w_tau]`` in wrench space (F_O at x_c).
+
+    Returns
+    -------
+    ndarray, shape (m, 6) or (6,)
+        Support points ``[u_f; u_tau]`` [N, N m], F_O at x_c; each is a point of U
+        on its boundary.
+    """
+    W = np.asarray(W, dtype=float)
+    single = W.ndim == 1
+    W2 = np.atleast_2d(W)
+    v = _sector_directions(platform, W2)
+    U = np.zeros((W2.shape[0], 6))
+    for i in range(platform.n):
+        x = support_point_sector(
+            v[:, i, :], platform.p[i], float(platform.joint_range[i]), float(platform.max_thrust[i])
+        )
+        U[:, :3] -= x
+        U[:, 3:] -= np.cross(platform.d[i][None, :], x)
+    return U[0] if single else U
+
+
+def _embed(w: ArrayLike, block: str) -> FloatArray:
+    if block not in BLOCKS:
+        raise ValueError(f"block must be one of {sorted(BLOCKS)}, not {block!r}")
+    w3 = np.atleast_2d(np.asarray(w, dtype=float))
+    W = np.zeros((w3.shape[0], 6))
+    W[:, BLOCKS[block]] = w3
+    return W
+
+
+def projection_support(platform: Platform, w: ArrayLike, block: str) -> FloatArray:
+    """Support function of the force set U_f or the moment set U_tau (projections of U).
+
+    ``U_f = -sum_i K_i`` and ``U_tau = -sum_i S(d_i) K_i`` (NOTES.md, Section 3), so
+    ``h_{U_f}(w) = h_U([w; 0])`` and ``h_{U_tau}(w) = h_U([0; w])``.
+
+    Parameters
+    ----------
+    platform : Platform
+    w : array_like, shape (m, 3) or (3,)
+        Directions in the force (or moment) space, F_O.
+    block : {"force", "moment"}
+
+    Returns
+    -------
+    ndarray, shape (m,) or ()
+        Support values [N for forces, N m for moments, per unit of w].
+    """
+    h = support(platform, _embed(w, block))
+    return h[0] if np.asarray(w).ndim == 1 else h
+
+
+def projection_support_point(platform: Platform, w: ArrayLike, block: str) -> FloatArray:
+    """Maximiser of ``w.u`` over U_f or U_tau, shape (m, 3) or (3,) [N or N m], F_O."""
+    pts = support_point(platform, _embed(w, block))[:, BLOCKS[block]]
+    return pts[0] if np.asarray(w).ndim == 1 else pts

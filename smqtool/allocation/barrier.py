@@ -1,0 +1,305 @@
+"""Reduced-dimension barrier allocator of the paper (Section IV-B, Eqs. (22)-(26)), rank-6 designs.
+
+Every solution of (10) is ``Lambda = Lambda^dagger + Z gamma`` (22) with
+``Lambda^dagger = -B^T (B B^T)^{-1} U`` and Z an orthonormal basis of null(B)
+(dimension 3n - 6), so (9)-(12) becomes a problem in gamma alone (23)-(25),
+whose cost is ``1/2 |Lambda^dagger|^2 + 1/2 |gamma|^2``. One solve
+(compiled with numba, :mod:`smqtool.allocation._kernels`):
+
+0. If ``gamma = 0`` (the minimum-norm solution) is strictly feasible it is the
+   optimum: returned at once (status "unconstrained minimum-norm solution").
+1. Active-set step: the limits that ``Lambda^dagger`` breaks are imposed as
+   equalities and the KKT system is solved by Newton's method; the result is
+   accepted only if it verifies as a KKT point of the convex problem (all
+   limits hold, multipliers >= 0, stationarity residual < 1e-12). It is then
+   the exact optimum. Otherwise:
+2. Phase I (Boyd & Vandenberghe, Convex Optimization, Section 11.4.1):
+   minimise t subject to ``f_j(gamma) <= t`` with the convex SOC-form limits
+   ``f = cos(phi_i)|Lambda_i| - p_i.Lambda_i`` and ``|Lambda_i| - lambda_bar_i``
+   (norms smoothed by ``delta``), from the warm start if that is strictly
+   feasible, else from gamma = 0. It stops at the first strictly feasible
+   iterate; if the duality bound of a converged centring proves
+   ``min_gamma max_j f_j > 2 delta`` the wrench is **infeasible**, and that
+   bound (in N) is the evidence in the status.
+3. Phase II: Newton centring of ``s/2 |gamma|^2 - sum_i [log(-C_{1,i}) + log(-C_{2,i})]``
+   with backtracking line search (26), s from 100 growing by mu = 100, until
+   the gap bound ``3n/s < eps``. After each centring the KKT polish of step 1
+   is tried with the active set read off the barrier's dual estimates
+   ``nu_j = 1/(s (-g_j))``; when it verifies, the exact optimum is returned.
+
+Differences to the paper
+------------------------
+- The barrier is ``-log(-C_1) - log(-C_2)`` (the paper prints C_1 twice,
+  NOTES.md Section 4), and ``-log(-C_1)`` is only used on the right nappe
+  ``p_i.Lambda_i > 0`` (the line search rejects points off it), so the cone is
+  the SOC form (2), never the double cone (11).
+- The gap bound is ``3n/s``, not the paper's ``2n/s``: ``-log(-C_1)`` is the
+  logarithmic barrier of a second-order cone, whose degree is 2, so each
+  quadrotor contributes 2 + 1. Using 3n keeps the stopping rule a valid bound.
+- The barrier alone is eps-suboptimal, so the answer is finished exactly:
+  steps 1 and 3 solve the KKT system of an identified active set and accept it
+  only after verifying the KKT conditions of the convex problem (on the cone
+  surface ``grad(-C_1)`` is a positive multiple of the gradient of the convex
+  form ``cos(phi)|Lambda| - p.Lambda``, so the sign test on the multipliers is
+  the convex one). In the tests > 95% of constrained solves end this way.
+  When no polish verifies (e.g. a quadrotor at the apex of its cone, where
+  C_1 is not smooth), the barrier runs to eps = 1e-10 (normalised: forces
+  divided by ``sc = max lambda_bar``), a cost at most ``1e-10 sc^2`` N^2 above
+  the optimum; strong convexity then bounds the error by ``sc sqrt(2 eps)``
+  and on the central path it decays like 1/s (observed <= 3e-6 relative).
+- Between centrings a predictor step follows the tangent of the central path
+  in 1/s (``d gamma/d(1/s) = s^2 H^-1 gamma``); Newton steps with squared
+  decrement < 0.05 skip the Armijo test (the objective is self-concordant, so
+  such steps stay in the domain; the domain is still checked).
+- Wrenches that Phase I can neither certify strictly feasible nor infeasible
+  (within about 2 delta = 2e-5 sc of the boundary of the feasible set, where
+  no strictly feasible start may exist, or a Phase I centring that did not
+  converge) and the rare solves whose last centring stalls are handed to the
+  SOCP (Clarabel), whose answer is polished to a verified KKT point when
+  possible; the status says so and ``solver`` is ``socp``. Barrier answers are
+  strictly inside the cones and bounds (or on them to 1e-13 sc after a
+  polish); (10) holds to round-off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from smqtool.allocation import _kernels as K
+from smqtool.allocation.result import AllocationResult
+from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.errors import SmqError
+from smqtool.model.actuation import analyse_actuation
+from smqtool.model.platform import Platform
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["BARRIER_EPS", "PHASE1_DELTA", "BarrierAllocator", "pack_platform"]
+
+#: Target duality gap of the barrier method, normalised units (cost / sc^2).
+BARRIER_EPS = 1e-10
+#: Norm smoothing of Phase I, normalised units (forces / sc).
+PHASE1_DELTA = 1e-5
+
+
+def pack_platform(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
+    """Pack the static data the kernels need into one float array (layout in ``_kernels``).
+
+    Returns
+    -------
+    D : ndarray, shape (len,)
+        Packed data.
+    sc : float
+        Force scale max lambda_bar_i [N].
+    Z : ndarray, shape (3n, 3n - 6)
+        Orthonormal null(B) basis used.
+
+    Raises
+    ------
+    SmqError
+        When rank(B) < 6 (collinear attachment points, Proposition 1): then
+        (22) has no 3n-6 dimensional parametrisation and the barrier does not apply.
+    """
+    act = analyse_actuation(platform)
+    if act.rank != 6:
+        raise SmqError(
+            f"the barrier solver needs a fully actuated design (rank B = 6); {platform.name} has rank {act.rank}"
+        )
+    B = platform.B
+    sc = float(np.max(platform.max_thrust))
+    Pd = -B.T @ np.linalg.inv(B @ B.T)
+    Z = np.ascontiguousarray(act.internal_forces)
+    c = np.cos(platform.joint_range)
+    Zi = Z.reshape(platform.n, 3, -1)  # Z_i blocks
+    D = np.concatenate(
+        [
+            (Pd / sc).ravel(),
+            Z.ravel(),
+            platform.p.ravel(),
+            c,
+            c * c,
+            platform.max_thrust / sc,
+            platform.max_thrust,
+            platform.joint_range,
+            platform.d.ravel(),
+            [sc],
+            np.einsum("iuj,ium->ijm", Zi, Zi).ravel(),
+            np.einsum("iuj,iu->ij", Zi, platform.p).ravel(),
+        ]
+    )
+    return np.ascontiguousarray(D, dtype=float), sc, Z
+
+
+_STATUS = {K.OPTIMAL: "optimal", K.INFEASIBLE: "infeasible", K.BOUNDARY: "boundary", K.FAILED: "stalled"}
+
+
+class BarrierAllocator:
+    """The paper's reduced barrier method (Section IV-B), compiled with numba; rank-6 designs.
+
+    The allocator keeps a deep-interior point of the last solve (its first
+    Phase II centre) and starts the next solve from it (warm start), so call
+    ``solve`` in loops on one allocator.
+
+    Parameters
+    ----------
+    platform : Platform
+    eps : float
+        Target gap, normalised (see :data:`BARRIER_EPS`).
+    """
+
+    name = "barrier"
+
+    def __init__(self, platform: Platform, eps: float = BARRIER_EPS) -> None:
+        self.platform = platform
+        self.n = platform.n
+        self.k = 3 * self.n - 6
+        self.eps = float(eps)
+        self.D, self.sc, self.Z = pack_platform(platform)
+        self._warm = np.zeros(self.k)
+        self._width = K.out_width(self.n)
+        self._names = [q.name for q in platform.quadrotors]
+        self._fallback: ClarabelAllocator | None = None
+
+    def _socp(self) -> ClarabelAllocator:
+        if self._fallback is None:
+            self._fallback = ClarabelAllocator(self.platform)
+        return self._fallback
+
+    def solve(self, U: ArrayLike, warm_start: ArrayLike | None = None) -> AllocationResult:
+        """Allocate one wrench.
+
+        Parameters
+        ----------
+        U : array_like, shape (6,)
+            Wrench [u_f; u_tau], F_O at the system CoM [N, N m].
+        warm_start : array_like, shape (n, 3), optional
+            A previous allocation (F_O [N]); its null(B) component starts the
+            solve. Default: the allocator's own last interior point.
+
+        Returns
+        -------
+        AllocationResult
+            ``solver`` is ``barrier`` (or ``socp`` for a hand-over, see the module notes).
+        """
+        Uv = np.array(U, dtype=float).reshape(6)
+        if not np.isfinite(Uv).all():
+            raise SmqError(f"wrench contains NaN or infinite values: {Uv.tolist()}")
+        if warm_start is not None:
+            g0 = self.Z.T @ (np.asarray(warm_start, dtype=float).reshape(-1) / self.sc)
+        else:
+            g0 = self._warm
+        out = np.empty(self._width)
+        st = K.allocate_one(Uv, self.D, self.n, self.eps, PHASE1_DELTA, g0, out)
+        return self._result(Uv, st, out)
+
+    def _result(self, Uv: FloatArray, st: int, out: FloatArray) -> AllocationResult:
+        """Result object from one kernel output row ``out`` (a fresh array: its views are kept)."""
+        n, k = self.n, self.k
+        N = 3 * n
+        o = N + 2 * k
+        info = out[o + 4 * n + 3 : o + 4 * n + 8]
+        iters = int(info[0])
+        if st == K.OPTIMAL:
+            self._warm = out[N + k : N + 2 * k]
+            tu = out[o + 2 * n : o + 3 * n]
+            au = out[o + 3 * n : o + 4 * n]
+            active: list[str] = []
+            if out[o + 6 * n + 9] > 0:
+                flags = out[o + 4 * n + 9 : o + 6 * n + 9]
+                for i in range(n):
+                    if flags[2 * i]:
+                        active.append(f"{self._names[i]}:thrust")
+                    if flags[2 * i + 1]:
+                        active.append(f"{self._names[i]}:joint")
+            status = "optimal (unconstrained minimum-norm solution)" if iters == 0 else "optimal (barrier gap)"
+            return AllocationResult(
+                U=Uv,
+                feasible=True,
+                solver=self.name,
+                status=status,
+                iterations=iters,
+                cost=float(out[o + 4 * n + 8]),
+                thrust=out[o : o + n],
+                tilt=out[o + n : o + 2 * n],
+                thrust_use=tu,
+                tilt_use=au,
+                active=tuple(active),
+                violation=out[o + 4 * n : o + 4 * n + 3],
+                _Lambda=out[:N].reshape(n, 3),
+            )
+        if st == K.INFEASIBLE:
+            ev = (float(info[1]) - 2 * PHASE1_DELTA) * self.sc
+            status = f"infeasible (Phase I: every allocation breaks some limit by >= {ev:.3g} N)"
+            return AllocationResult.build(self.platform, Uv, None, self.name, status, iters)
+        # BOUNDARY / FAILED: hand over to the SOCP and say so.
+        return self._hand_over(Uv, st)
+
+    def _hand_over(self, Uv: FloatArray, st: int) -> AllocationResult:
+        """Solve with the SOCP, then polish its answer to a verified KKT point when possible."""
+        r = self._socp().solve(Uv)
+        why = "near the boundary of the feasible set, Phase I undecided" if st == K.BOUNDARY else "barrier stalled"
+        if not r.feasible:
+            return AllocationResult.build(self.platform, Uv, None, "socp", f"{why}; socp: {r.status}", r.iterations)
+        out = np.empty(self._width)
+        if K.polish_point(Uv, self.D, self.n, np.ascontiguousarray(r._Lambda.ravel()), out):
+            res = self._result(Uv, K.OPTIMAL, out)
+            status = f"{why}; socp: {r.status}, polished to a verified KKT point"
+        else:
+            res, status = r, f"{why}; socp: {r.status}"
+        return AllocationResult(
+            U=Uv,
+            feasible=True,
+            solver="socp",
+            status=status,
+            iterations=r.iterations,
+            cost=res.cost,
+            thrust=res.thrust,
+            tilt=res.tilt,
+            thrust_use=res.thrust_use,
+            tilt_use=res.tilt_use,
+            active=res.active,
+            violation=res.violation,
+            _Lambda=res._Lambda,
+        )
+
+    def solve_batch(self, W: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, int]:
+        """Allocate the rows of W (m, 6) [N, N m] in parallel (cold starts).
+
+        Returns
+        -------
+        feasible : (m,) bool
+        Lambda : (m, n, 3) [N], zeros where infeasible
+        cost : (m,) [N^2], +inf where infeasible
+        tilt : (m, n) [rad], zeros where infeasible
+        thrust_use : (m, n), zeros where infeasible
+        handed : int
+            Number of samples handed to the SOCP (boundary / stalled).
+        """
+        n, k = self.n, self.k
+        m = W.shape[0]
+        N = 3 * n
+        o = N + 2 * k
+        outs = np.empty((m, K.out_width(n)))
+        status = np.empty(m, dtype=np.int64)
+        K.allocate_many(W, self.D, n, self.eps, PHASE1_DELTA, outs, status)
+        L = outs[:, :N].reshape(m, n, 3)
+        tilt = outs[:, o + n : o + 2 * n]
+        tu = outs[:, o + 2 * n : o + 3 * n]
+        cost = outs[:, o + 4 * n + 8]
+        feas = status == K.OPTIMAL
+        hand = np.flatnonzero((status == K.BOUNDARY) | (status == K.FAILED))
+        for i in hand:
+            r = self._hand_over(W[i], int(status[i]))
+            if r.feasible:
+                feas[i] = True
+                L[i] = r.Lambda
+                cost[i] = r.cost
+                tilt[i] = r.tilt
+                tu[i] = r.thrust_use
+            else:
+                L[i] = 0.0
+                cost[i] = np.inf
+                tilt[i] = 0.0
+                tu[i] = 0.0
+        return feas, L, cost, tilt, tu, int(hand.size)

@@ -1,0 +1,265 @@
+"""Solver choice and the batch allocation API (hot path of trajectory certification).
+
+``allocate(platform, U)`` allocates one wrench, ``make_allocator(platform)``
+returns a reusable (warm-started) allocator with ``.solve(U)``, and
+``allocate_batch(platform, U)`` allocates an array of wrenches at once into a
+:class:`BatchAllocation` of stacked arrays (numba-parallel over samples for
+the barrier and closed-form solvers).
+
+Solvers (``solver=``):
+
+``socp``
+    The SOCP (9)-(12) through Clarabel's own API, matrices built once
+    (:class:`~smqtool.allocation.socp_direct.ClarabelAllocator`); the reference.
+    Works for every design, including rank-5 ones.
+``barrier``
+    The paper's reduced barrier method, rank-6 designs
+    (:class:`~smqtool.allocation.barrier.BarrierAllocator`).
+``closed-form``
+    The S2Q clamp solution, two quadrotors with joint axes perpendicular to
+    the bar (:class:`~smqtool.allocation.closed_form.ClosedFormAllocator`).
+``auto``
+    The fastest valid one: ``closed-form`` when eligible, else ``barrier`` for
+    rank 6, else ``socp`` (e.g. collinear-3q).
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from smqtool.allocation.barrier import BarrierAllocator
+from smqtool.allocation.closed_form import ClosedFormAllocator, closed_form_eligible
+from smqtool.allocation.result import AllocationResult
+from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.errors import SmqError
+from smqtool.model.actuation import analyse_actuation
+from smqtool.model.platform import Platform
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+__all__ = ["SOLVERS", "Allocator", "BatchAllocation", "allocate", "allocate_batch", "choose_solver", "make_allocator"]
+
+#: Solver names accepted by ``solver=`` (and ``smqtool allocate --solver``).
+SOLVERS = ("auto", "socp", "barrier", "closed-form")
+
+
+class Allocator(Protocol):
+    """Anything with a ``solve(U) -> AllocationResult`` method and a ``name``."""
+
+    name: str
+
+    def solve(self, U: ArrayLike) -> AllocationResult: ...
+
+
+@dataclass(frozen=True)
+class BatchAllocation:
+    """Allocations of m wrenches (Eqs. (9)-(12)), stacked.
+
+    Attributes
+    ----------
+    U : ndarray, shape (m, 6)
+        Wrenches asked for, F_O at the system CoM x_c [N, N m].
+    feasible : ndarray, shape (m,), bool
+        Whether each wrench can be produced inside every cone and bound.
+    Lambda : ndarray, shape (m, n, 3)
+        Optimal thrust vectors, F_O [N]. Rows of infeasible samples are zeros:
+        they are NOT allocations; always read them together with ``feasible``.
+    cost : ndarray, shape (m,)
+        1/2 |Lambda|^2 [N^2] (Eq. (9)); +inf where infeasible.
+    thrust_use : ndarray, shape (m, n)
+        |Lambda_i| / lambda_bar_i (1 = at the thrust bound); 0 where infeasible.
+    tilt_use : ndarray, shape (m, n)
+        tilt_i / phi_i (1 = at the joint limit); 0 where infeasible.
+    tilt : ndarray, shape (m, n)
+        Angle between Lambda_i and its joint axis p_i [rad]; 0 where infeasible.
+    solver : str
+        The solver that produced the batch, e.g. ``barrier``; ``barrier+socp``
+        when some samples were handed to the SOCP (see the solver's notes).
+    """
+
+    U: FloatArray
+    feasible: BoolArray
+    Lambda: FloatArray
+    cost: FloatArray
+    thrust_use: FloatArray
+    tilt_use: FloatArray
+    tilt: FloatArray
+    solver: str
+
+    @property
+    def m(self) -> int:
+        """Number of samples m."""
+        return int(self.U.shape[0])
+
+
+def choose_solver(platform: Platform, solver: str = "auto") -> str:
+    """Resolve ``solver`` (``auto`` or a solver name) to the solver that will run.
+
+    Parameters
+    ----------
+    platform : Platform
+    solver : str
+        One of :data:`SOLVERS`.
+
+    Returns
+    -------
+    str
+        The concrete solver name.
+
+    Raises
+    ------
+    SmqError
+        Unknown solver name, or a solver that cannot handle this design.
+    """
+    if solver not in SOLVERS:
+        raise SmqError(f"unknown solver {solver!r} (choose from {', '.join(SOLVERS)})")
+    if solver == "socp":
+        return solver
+    cf_reason = closed_form_eligible(platform)
+    rank = analyse_actuation(platform).rank
+    if solver == "auto":
+        if cf_reason is None:
+            return "closed-form"
+        return "barrier" if rank == 6 else "socp"
+    if solver == "closed-form" and cf_reason is not None:
+        raise SmqError(f"solver closed-form cannot handle {platform.name}: {cf_reason}")
+    if solver == "barrier" and rank != 6:
+        raise SmqError(
+            f"solver barrier cannot handle {platform.name}: it needs rank B = 6 (this design has rank {rank})"
+        )
+    return solver
+
+
+_CACHE: weakref.WeakKeyDictionary[Platform, dict[str, Any]] = weakref.WeakKeyDictionary()
+
+
+def _cached(platform: Platform, name: str) -> Any:
+    """One allocator per (platform, solver), built on first use (allocate / allocate_batch)."""
+    per = _CACHE.setdefault(platform, {})
+    if name not in per:
+        per[name] = _build(platform, name)
+    return per[name]
+
+
+def _build(platform: Platform, name: str) -> Any:
+    if name == "barrier":
+        return BarrierAllocator(platform)
+    if name == "closed-form":
+        return ClosedFormAllocator(platform)
+    return ClarabelAllocator(platform)
+
+
+def make_allocator(platform: Platform, solver: str = "auto") -> Allocator:
+    """A reusable allocator for ``platform``: ``.solve(U) -> AllocationResult``.
+
+    The allocator keeps its problem data (and, for iterative solvers, the last
+    solution as a warm start), so build it once and call ``solve`` in loops.
+    """
+    return _build(platform, choose_solver(platform, solver))
+
+
+def allocate(
+    platform: Platform, U: ArrayLike, solver: str = "auto", warm_start: ArrayLike | None = None
+) -> AllocationResult:
+    """Allocate one wrench U (Eqs. (9)-(12)).
+
+    Parameters
+    ----------
+    platform : Platform
+    U : array_like, shape (6,)
+        Wrench [u_f; u_tau], F_O at the system CoM [N, N m].
+    solver : str
+        See :data:`SOLVERS`.
+    warm_start : array_like, shape (n, 3), optional
+        A previous allocation (thrust vectors, F_O [N]) to start from;
+        used by the iterative solvers, ignored by the others.
+
+    Returns
+    -------
+    AllocationResult
+    """
+    alloc = _cached(platform, choose_solver(platform, solver))
+    if warm_start is not None and isinstance(alloc, BarrierAllocator):
+        return alloc.solve(U, warm_start=warm_start)
+    return alloc.solve(U)
+
+
+def _as_wrenches(U: ArrayLike) -> FloatArray:
+    W = np.asarray(U, dtype=float)
+    if W.ndim == 1:
+        W = W.reshape(1, -1)
+    if W.ndim != 2 or W.shape[1] != 6:
+        raise SmqError(f"wrenches must have shape (m, 6), got {np.shape(U)}")
+    if not np.all(np.isfinite(W)):
+        raise SmqError("wrenches contain NaN or infinite values")
+    return np.ascontiguousarray(W)
+
+
+def _batch_by_loop(platform: Platform, W: FloatArray, allocator: Allocator) -> BatchAllocation:
+    m, n = W.shape[0], platform.n
+    feas = np.zeros(m, dtype=bool)
+    L = np.zeros((m, n, 3))
+    cost = np.full(m, np.inf)
+    tilt = np.zeros((m, n))
+    for k in range(m):
+        r = allocator.solve(W[k])
+        if r.feasible:
+            feas[k] = True
+            L[k] = r.Lambda
+            cost[k] = r.cost
+            tilt[k] = r.tilt
+    return _assemble(platform, W, feas, L, cost, tilt, allocator.name)
+
+
+def _assemble(
+    platform: Platform,
+    W: FloatArray,
+    feas: BoolArray,
+    L: FloatArray,
+    cost: FloatArray,
+    tilt: FloatArray,
+    solver: str,
+    tu: FloatArray | None = None,
+) -> BatchAllocation:
+    if tu is None:
+        tu = np.sqrt(np.einsum("mij,mij->mi", L, L)) / platform.max_thrust
+    au = tilt / platform.joint_range
+    return BatchAllocation(W, feas, L, cost, tu, au, tilt, solver)
+
+
+def allocate_batch(platform: Platform, U: ArrayLike, solver: str = "auto") -> BatchAllocation:
+    """Allocate m wrenches at once.
+
+    Parameters
+    ----------
+    platform : Platform
+    U : array_like, shape (m, 6)
+        Wrenches, F_O at the system CoM [N, N m].
+    solver : str
+        See :data:`SOLVERS`. ``barrier`` and ``closed-form`` run in parallel
+        (numba); ``socp`` loops over the samples.
+
+    Returns
+    -------
+    BatchAllocation
+        ``solver`` is ``barrier+socp`` when the barrier handed samples near the
+        boundary of the feasible set to the SOCP (see :mod:`smqtool.allocation.barrier`).
+
+    Raises
+    ------
+    SmqError
+        Wrong shape, NaN/inf entries, unknown or inapplicable solver.
+    """
+    W = _as_wrenches(U)
+    name = choose_solver(platform, solver)
+    alloc = _cached(platform, name)
+    if name == "socp":
+        return _batch_by_loop(platform, W, alloc)
+    feas, L, cost, tilt, tu, handed = alloc.solve_batch(W)
+    return _assemble(platform, W, feas, L, cost, tilt, name if handed == 0 else f"{name}+socp", tu)

@@ -1,0 +1,92 @@
+"""``smqtool allocate``: optimal thrust allocation (9)-(12) of one wrench, or of hover."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from smqtool.cli._common import EXIT_VERDICT, app, bad_option, console, err_console, print_json
+from smqtool.design.loader import load_design
+
+#: Accepted --solver values (kept here so that --help needs no solver import; checked against the library).
+SOLVER_CHOICES = ("auto", "socp", "barrier", "closed-form")
+
+
+@app.command("allocate")
+def allocate_cmd(
+    design: Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")],
+    wrench: Annotated[
+        tuple[float, float, float, float, float, float] | None,
+        typer.Option(
+            "--wrench",
+            metavar="FX FY FZ TX TY TZ",
+            help="Wrench U = [u_f; u_tau] to produce, F_O at the system CoM [N, N m] (NED: +FZ is down).",
+        ),
+    ] = None,
+    hover: Annotated[bool, typer.Option("--hover", help="Allocate the level-hover wrench U = G.")] = False,
+    solver: Annotated[
+        str, typer.Option("--solver", help="auto | socp | barrier | closed-form (auto = fastest valid one).")
+    ] = "auto",
+    json_out: Annotated[bool, typer.Option("--json", help="Print the allocation as JSON (keys in README).")] = False,
+) -> None:
+    """Allocate a wrench to thrust vectors (min 1/2|Lambda|^2, joint cones and thrust bounds). Exit 1 if infeasible."""
+    if (wrench is None) == (not hover):
+        raise bad_option("--wrench/--hover", "give exactly one of --wrench FX FY FZ TX TY TZ or --hover")
+    if solver not in SOLVER_CHOICES:
+        raise bad_option("--solver", f"unknown solver {solver!r} (one of: {', '.join(SOLVER_CHOICES)})")
+    if wrench is not None and not np.all(np.isfinite(wrench)):
+        raise bad_option("--wrench", "components must be finite numbers")
+    platform = load_design(design).platform
+    from smqtool.allocation import allocate, choose_solver
+
+    name = choose_solver(platform, solver)
+    U = platform.G() if hover else np.asarray(wrench, dtype=float)
+    res = allocate(platform, U, solver=name)
+    names = [q.name for q in platform.quadrotors]
+    if json_out:
+        doc = {"design": platform.name, "requested_solver": solver, **res.to_dict(names)}
+        print_json(doc)
+    else:
+        _render(platform.name, names, res, hover)
+    if not res.feasible:
+        if not json_out:
+            err_console.print(
+                "infeasible: no thrust vectors inside the joint cones and thrust bounds produce this wrench"
+            )
+        raise typer.Exit(EXIT_VERDICT)
+
+
+def _render(design: str, names: list[str], res: object, hover: bool) -> None:
+    from smqtool.allocation import AllocationResult
+
+    assert isinstance(res, AllocationResult)
+    U = res.U
+    what = "hover wrench G" if hover else "wrench"
+    console.print(
+        f"[bold]{escape(design)}[/bold]: {what} u_f = {np.round(U[:3], 4).tolist()} N, "
+        f"u_tau = {np.round(U[3:], 4).tolist()} N m (F_O at x_c)"
+    )
+    verdict = "FEASIBLE" if res.feasible else "INFEASIBLE"
+    console.print(f"{verdict} — solver {escape(res.solver)}: {escape(res.status)}, {res.iterations} iterations")
+    if not res.feasible:
+        return
+    t = Table(title_justify="left")
+    for col in ("quadrotor", "Lambda_i, F_O [N]", "thrust [N]", "% max thrust", "tilt [deg]", "% joint range"):
+        t.add_column(escape(col), justify="right")
+    L = res.Lambda
+    for i, q in enumerate(names):
+        t.add_row(
+            escape(q),
+            escape(str(np.round(L[i], 4).tolist())),
+            f"{res.thrust[i]:.4f}",
+            f"{100 * res.thrust_use[i]:.1f}",
+            f"{np.degrees(res.tilt[i]):.3f}",
+            f"{100 * res.tilt_use[i]:.1f}",
+        )
+    console.print(t)
+    console.print(f"cost 1/2|Lambda|^2 = {res.cost:.6g} N^2; active limits: {', '.join(res.active) or 'none'}")
+    console.print(f"constraint violations [N]: {escape(str([float(f'{v:.2e}') for v in res.violation]))}")

@@ -1,0 +1,195 @@
+"""``smqtool certify-trajectory``: is a task feasible for a design at every sample, and how fast could it fly."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from smqtool.cli._common import EXIT_OK, EXIT_VERDICT, app, bad_option, console, print_json
+
+if TYPE_CHECKING:
+    from smqtool.model.platform import Platform
+    from smqtool.trajectory.certify import Certification, TimeScaling
+
+#: Sample rate used when neither --samples nor --rate is given [Hz].
+DEFAULT_RATE = 100.0
+
+
+def _num(x: float | None) -> float | str | None:
+    """JSON-safe number: inf -> "inf" (JSON has no infinity)."""
+    if x is None:
+        return None
+    return "inf" if math.isinf(x) else x
+
+
+def _cert_dict(c: Certification, platform: Platform) -> dict[str, Any]:
+    w = c.worst
+    return {
+        "certified": c.certified,
+        "samples": int(c.t.size),
+        "start_s": float(c.t[0]),
+        "duration_s": float(c.t[-1] - c.t[0]),
+        "solver": c.allocation.solver,
+        "infeasible_samples": c.n_infeasible,
+        "worst_sample": {
+            "index": w.index,
+            "time_s": w.time,
+            "quadrotor": w.quadrotor,
+            "limit": w.limit,
+            "measure": w.measure,
+            "value": _num(w.value),
+        },
+        "quadrotors": [
+            {
+                "name": q.name,
+                "peak_thrust_use": q.thrust_use,
+                "peak_thrust_N": q.thrust,
+                "peak_thrust_time_s": q.thrust_time,
+                "peak_tilt_use": q.tilt_use,
+                "peak_tilt_deg": math.degrees(q.tilt),
+                "peak_tilt_time_s": q.tilt_time,
+            }
+            for q in c.peaks
+        ],
+    }
+
+
+def _ts_dict(ts: TimeScaling) -> dict[str, Any]:
+    from smqtool.trajectory.certify import BELOW_FACTOR
+
+    return {
+        "status": ts.status,
+        "alpha": _num(ts.alpha),
+        "speedup": _num(ts.speedup),
+        "reason": ts.reason,
+        "limiting_time_s": ts.limiting_time if ts.status != "static" else None,
+        "retimed_certified": ts.check.certified if ts.check is not None else None,
+        "below_factor": BELOW_FACTOR,
+        "below_certified": ts.below_certified,
+    }
+
+
+def _render(c: Certification, ts: TimeScaling | None, outputs: dict[str, str]) -> None:
+    verdict = "[green]CERTIFIED[/green]" if c.certified else "[red]NOT CERTIFIED[/red]"
+    console.print(
+        f"[bold]{escape(c.task)}[/bold] on [bold]{escape(c.design)}[/bold]: {verdict} "
+        f"({c.t.size} samples over {c.t[-1] - c.t[0]:.3f} s, {c.n_infeasible} infeasible; solver {c.allocation.solver})"
+    )
+    w = c.worst
+    if w.measure == "utilisation":
+        use = f"{100 * w.value:.1f}% of its limit"
+        console.print(f"worst sample: t = {w.time:.3f} s, {escape(w.quadrotor)} {w.limit} limit at {use}")
+    elif w.limit == "unactuated":
+        console.print(
+            f"worst sample: t = {w.time:.3f} s needs a wrench along an unactuated direction "
+            "(e.g. torque about the bar, Eq. (16)): infeasible at any speed"
+        )
+    elif math.isinf(w.value) and not c.static_feasible[w.index]:
+        console.print(f"worst sample: t = {w.time:.3f} s is infeasible even at rest (static part G - F_e)")
+    elif math.isinf(w.value):
+        console.print(
+            f"worst sample: t = {w.time:.3f} s stays infeasible even 10^6 times slower "
+            "(no allocation found along the slow-down)"
+        )
+    else:
+        console.print(
+            f"worst sample: t = {w.time:.3f} s is infeasible; it alone needs {w.value:.3f}x slower, "
+            f"where {escape(w.quadrotor)} hits its {w.limit} limit"
+        )
+    t = Table(title="Per-quadrotor peaks (feasible samples)", title_justify="left")
+    for col in ("quad", "thrust N", "thrust %", "at s", "tilt deg", "tilt %", "at s"):
+        t.add_column(escape(col), justify="right")
+    for q in c.peaks:
+        tt = "—" if q.thrust_time is None else f"{q.thrust_time:.3f}"
+        at = "—" if q.tilt_time is None else f"{q.tilt_time:.3f}"
+        t.add_row(
+            escape(q.name),
+            f"{q.thrust:.3f}",
+            f"{100 * q.thrust_use:.1f}",
+            tt,
+            f"{math.degrees(q.tilt):.2f}",
+            f"{100 * q.tilt_use:.1f}",
+            at,
+        )
+    console.print(t)
+    if ts is not None:
+        console.print(f"time scale: {escape(ts.reason)}")
+        if ts.check is not None and ts.below_certified is not None:
+            ok = "certified" if ts.check.certified else "NOT certified"
+            below = "NOT certified" if not ts.below_certified else "[red]certified (unexpected)[/red]"
+            console.print(f"  check: retimed by alpha = {ts.alpha:.6g} {ok}; by 0.98 alpha {below}")
+    for what, path in outputs.items():
+        console.print(f"wrote {what}: {escape(path)}")
+
+
+@app.command("certify-trajectory")
+def certify_trajectory(
+    design: Annotated[str, typer.Argument(help="Design file or bundled design name.")],
+    task: Annotated[str, typer.Argument(help="Task file or bundled task name (designs/tasks).")],
+    samples: Annotated[int | None, typer.Option("--samples", help="Number of samples N (>= 2).")] = None,
+    rate: Annotated[float | None, typer.Option("--rate", help=f"Sample rate [Hz] (default {DEFAULT_RATE:g}).")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Write the CSV, the utilisation plot and the wrench-orbit figure here.")
+    ] = None,
+    time_scale: Annotated[
+        bool, typer.Option("--time-scale", help="Find the smallest uniform time scale alpha; write the retimed task.")
+    ] = False,
+    solver: Annotated[str, typer.Option("--solver", help="Allocation solver (see smqtool allocate).")] = "auto",
+) -> None:
+    """Certify a task sample by sample: exit 0 certified, 1 not certified, 2 bad input."""
+    if samples is not None and rate is not None:
+        raise bad_option("--samples/--rate", "give one of them, not both")
+    if samples is not None and samples < 2:
+        raise bad_option("--samples", f"must be >= 2, got {samples}")
+    if rate is not None and not (rate > 0 and math.isfinite(rate)):
+        raise bad_option("--rate", f"must be a finite number > 0, got {rate}")
+    if out is not None and out.exists() and not out.is_dir():
+        raise bad_option("--out", f"{out} exists and is not a folder")
+    if samples is None and rate is None:
+        rate = DEFAULT_RATE
+
+    from smqtool._atomic import write_text_atomic
+    from smqtool.design.loader import load_design
+    from smqtool.design.task_writer import dump_task
+    from smqtool.trajectory.certify import certify
+    from smqtool.trajectory.certify import time_scale as find_time_scale
+    from smqtool.trajectory.task import load_task
+
+    platform = load_design(design).platform
+    tk = load_task(task)
+    cert = certify(platform, tk, samples=samples, rate=rate, solver=solver)
+    ts = find_time_scale(platform, tk, samples=samples, rate=rate, solver=solver) if time_scale else None
+
+    outputs: dict[str, str] = {}
+    if out is not None:
+        from smqtool.report.certify_plot import write_certification_outputs
+        from smqtool.wrenchset.feasible_sets import feasible_sets
+
+        written = write_certification_outputs(out, platform, cert, feasible_sets(platform))
+        outputs |= {k: str(v) for k, v in written.items()}
+    if ts is not None and ts.retimed is not None:
+        folder = out if out is not None else Path.cwd()
+        target = folder / f"{tk.name}-retimed.yaml"
+        header = (
+            f"Task {tk.name} ({tk.spec.source}) retimed by smqtool certify-trajectory --time-scale\n"
+            f"for design {platform.name}: alpha = {ts.alpha:.9g} (x_d(t / alpha)); {ts.reason}"
+        )
+        write_text_atomic(target, dump_task(ts.retimed.spec, header=header))
+        outputs["retimed_task"] = str(target)
+
+    if json_out:
+        doc: dict[str, Any] = {"design": platform.name, "task": tk.name, "task_file": tk.spec.source}
+        doc |= _cert_dict(cert, platform)
+        if ts is not None:
+            doc["time_scale"] = _ts_dict(ts)
+        doc["outputs"] = outputs
+        print_json(doc)
+    else:
+        _render(cert, ts, outputs)
+    raise typer.Exit(EXIT_OK if cert.certified else EXIT_VERDICT)

@@ -1,0 +1,259 @@
+"""``smqtool feasible-set compute|plot``: the feasible force and moment sets of a design (Fig. 4)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+from rich.markup import escape
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from smqtool.cli._common import app, bad_option, console, err_console, print_json
+
+if TYPE_CHECKING:
+    from smqtool.model.platform import Platform
+    from smqtool.wrenchset.feasible_sets import FeasibleSets
+
+__all__ = ["feasible_app"]
+
+feasible_app = typer.Typer(
+    help="Feasible force and moment sets (paper Fig. 4): polytopes with a proven error bound, meshes, figures.",
+    no_args_is_help=True,
+)
+app.add_typer(feasible_app, name="feasible-set")
+
+# Kept here (not imported from the library) so that --help needs no solver import.
+SLICES = ("none", "hover")
+METHODS = ("closed-form", "socp")
+MESH_FORMATS = ("stl", "ply", "obj", "glb")
+TABLE_FORMATS = ("csv", "json")
+FIG_SUFFIXES = (".png", ".pdf", ".svg")
+
+DesignArg = Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")]
+# Integers are parsed here (not by typer) so that a bad value is one "error:" line, exit 2.
+DirectionsOpt = Annotated[
+    str,
+    typer.Option("--directions", metavar="N", help="Support directions per set (half uniform, half refined); >= 8."),
+]
+RefineOpt = Annotated[
+    str, typer.Option("--refine", metavar="N", help="Sandwich refinement rounds (0 = uniform directions only).")
+]
+SliceOpt = Annotated[
+    str, typer.Option("--slice", help="none: projections U_f, U_tau; hover: the other block held at G (SOCP).")
+]
+MethodOpt = Annotated[str, typer.Option("--method", help="Support function of the projections: closed-form or socp.")]
+
+
+def _choice(name: str, value: str, allowed: tuple[str, ...]) -> str:
+    if value not in allowed:
+        raise bad_option(name, f"must be one of {', '.join(allowed)} (got {value!r})")
+    return value
+
+
+def _int(name: str, text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise bad_option(name, f"must be an integer (got {text!r})") from None
+
+
+def _resolution(directions: str, refine: str) -> tuple[int, int]:
+    n, r = _int("--directions", directions), _int("--refine", refine)
+    if n <= 0:
+        raise bad_option("--directions", f"must be a positive integer (got {n})")
+    if n < 8:
+        raise bad_option("--directions", f"must be at least 8 (got {n})")
+    if r < 0:
+        raise bad_option("--refine", f"must be >= 0 (got {r})")
+    return n, r
+
+
+@contextmanager
+def _progress(active: bool, total: int) -> Iterator[Callable[[str, int], None] | None]:
+    """A rich progress bar on stderr for the SOCP path (one task per set)."""
+    if not active:
+        yield None
+        return
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=err_console,
+        transient=True,
+    ) as bar:
+        tasks: dict[str, Any] = {}
+
+        def update(block: str, done: int) -> None:
+            if block not in tasks:
+                tasks[block] = bar.add_task(f"SOCP support, {block} set", total=total)
+            bar.update(tasks[block], completed=min(done, total))
+
+        yield update
+
+
+def _build(platform: Platform, directions: int, refine: int, slice_: str, method: str) -> FeasibleSets:
+    from smqtool.wrenchset.feasible_sets import expected_solves, feasible_sets
+
+    with _progress(slice_ == "hover" or method == "socp", expected_solves(directions)) as cb:
+        return feasible_sets(platform, directions=directions, refine=refine, slice=slice_, method=method, progress=cb)
+
+
+def summary(platform: Platform, sets: FeasibleSets, source: str, refine: int) -> dict[str, Any]:
+    """The ``compute --json`` document (stable keys, README "feasible-set")."""
+    from smqtool.wrenchset.export import set_to_dict
+    from smqtool.wrenchset.queries import summarise
+
+    rep = summarise(platform, sets)
+    out: dict[str, Any] = {
+        "design": platform.name,
+        "source": source,
+        "slice": sets.slice,
+        "method": sets.method,
+        "directions": sets.force.directions,
+        "refine": refine,
+        "G": (sets.G + 0.0).tolist(),
+        "G_feasible": rep.G_feasible,
+        "G_in_interior": rep.G_in_interior,
+        "full_dimensional": rep.full_dimensional,
+        "hover_margin_N": rep.hover_margin.value,
+        "characteristic_length_m": rep.hover_margin.length,
+        "sets": {},
+    }
+    for block in ("force", "moment"):
+        d = set_to_dict(sets.set(block), with_polytopes=False)
+        bm = rep.block_margin(block)
+        d["G_point"] = (sets.G_block(block) + 0.0).tolist()
+        d["G_margin"] = {"lower": bm.lower, "upper": bm.upper}
+        out["sets"][block] = d
+    return out
+
+
+def _render(doc: dict[str, Any]) -> None:
+    console.print(
+        f"[bold]{escape(doc['design'])}[/bold] feasible sets ({escape(doc['slice'])} slice, "
+        f"{escape(doc['method'])} support, {doc['directions']} directions)"
+    )
+    t = Table(title_justify="left")
+    for h in ("quantity", "force set", "moment set"):
+        t.add_column(h)
+    sets = [doc["sets"]["force"], doc["sets"]["moment"]]
+    pw = {"volume": "^3", "area": "^2", "length": "", "point": ""}
+
+    def row(label: str, fmt: Callable[[dict[str, Any]], str]) -> None:
+        t.add_row(escape(label), *(escape(fmt(s)) for s in sets))
+
+    row("set", lambda s: s["set"])
+    row("dimension", lambda s: f"{s['dimension']}" + (f" (planar, normal {_vec(s['normal'])})" if s["normal"] else ""))
+    row(
+        "measure inner … outer",
+        lambda s: f"{s['measure']} {s['measure_inner']:.5g} … {s['measure_outer']:.5g} [{s['unit']}]{pw[s['measure']]}",
+    )
+    row("diameter", lambda s: f"{s['diameter']:.4g} [{s['unit']}]")
+    row("Hausdorff bound", lambda s: f"{s['hausdorff_bound']:.3g} [{s['unit']}] = {100 * s['relative_bound']:.3f}%")
+    row("G point", lambda s: f"{_vec(s['G_point'])} [{s['unit']}]")
+    row(
+        "G margin lower … upper", lambda s: f"{s['G_margin']['lower']:.4g} … {s['G_margin']['upper']:.4g} [{s['unit']}]"
+    )
+    console.print(t)
+    where = "interior" if doc["full_dimensional"] else "relative interior"
+    console.print(f"G feasible (allocation): {doc['G_feasible']}; G in the {where}: {doc['G_in_interior']}")
+    console.print(
+        f"hover margin {doc['hover_margin_N']:.4g} N (wrench metric (u_f, u_tau/L), "
+        f"L = {doc['characteristic_length_m']:.4g} m)"
+    )
+    for f in doc.get("files", []):
+        console.print(f"wrote {escape(f)}", soft_wrap=True)
+
+
+def _vec(v: list[float]) -> str:
+    return "[" + ", ".join(f"{x + 0.0:.4g}" for x in v) + "]"
+
+
+@feasible_app.command("compute")
+def compute_cmd(
+    design: DesignArg,
+    directions: DirectionsOpt = "1000",
+    refine: RefineOpt = "4",
+    slice_: SliceOpt = "none",
+    method: MethodOpt = "closed-form",
+    json_out: Annotated[bool, typer.Option("--json", help="Print the summary as JSON (stable keys).")] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Directory for meshes and vertex/half-space tables.")
+    ] = None,
+    mesh_format: Annotated[str, typer.Option("--format", help="Mesh format: stl, ply, obj or glb.")] = "stl",
+    table_format: Annotated[str, typer.Option("--tables", help="Vertex/half-space tables: csv or json.")] = "csv",
+) -> None:
+    """Volumes, Hausdorff bounds, G inside?, margins; optionally write meshes and tables."""
+    _choice("--slice", slice_, SLICES)
+    _choice("--method", method, METHODS)
+    _choice("--format", mesh_format, MESH_FORMATS)
+    _choice("--tables", table_format, TABLE_FORMATS)
+    n_dir, n_ref = _resolution(directions, refine)
+    from smqtool.design.loader import load_design
+
+    d = load_design(design)
+    sets = _build(d.platform, n_dir, n_ref, slice_, method)
+    doc = summary(d.platform, sets, str(d.path), n_ref)
+    if out is not None:
+        from smqtool.wrenchset.export import export_sets
+
+        doc["files"] = [str(p) for p in export_sets(sets, out, mesh_format, table_format)]
+    if json_out:
+        print_json(doc)
+    else:
+        _render(doc)
+
+
+@feasible_app.command("plot")
+def plot_cmd(
+    design: DesignArg,
+    out: Annotated[Path, typer.Option("--out", help="Figure file (.png, .pdf or .svg).")],
+    directions: DirectionsOpt = "1000",
+    refine: RefineOpt = "4",
+    slice_: SliceOpt = "none",
+    method: MethodOpt = "closed-form",
+    wrenches: Annotated[
+        Path | None, typer.Option("--wrenches", help="CSV of t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3 to overlay.")
+    ] = None,
+    dpi: Annotated[str, typer.Option("--dpi", metavar="N", help="Raster resolution [dots per inch].")] = "100",
+) -> None:
+    """Fig.-4 style figure: force and moment sets in 3-D and in sections, G marked, wrenches overlaid."""
+    _choice("--slice", slice_, SLICES)
+    _choice("--method", method, METHODS)
+    n_dir, n_ref = _resolution(directions, refine)
+    if out.suffix.lower() not in FIG_SUFFIXES:
+        raise bad_option("--out", f"figure must end in {', '.join(FIG_SUFFIXES)} (got {str(out)!r})")
+    n_dpi = _int("--dpi", dpi)
+    if n_dpi <= 0:
+        raise bad_option("--dpi", f"must be a positive integer (got {n_dpi})")
+    from smqtool.design.loader import load_design
+    from smqtool.wrenchset.wrench_file import load_wrench_csv
+
+    samples = load_wrench_csv(wrenches) if wrenches is not None else None
+    d = load_design(design)
+    sets = _build(d.platform, n_dir, n_ref, slice_, method)
+    inside = None
+    if samples is not None:
+        from smqtool.wrenchset.queries import classify
+
+        with Progress(
+            TextColumn("allocation of wrench samples"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            console=err_console,
+            transient=True,
+        ) as bar:
+            task = bar.add_task("", total=len(samples.U))
+            inside = classify(d.platform, samples.U, progress=lambda k: bar.update(task, completed=k))
+    from smqtool.report.feasible_plot import plot_feasible_sets
+
+    path = plot_feasible_sets(sets, out, samples, inside, dpi=n_dpi)
+    msg = f"wrote {path}"
+    if samples is not None and inside is not None:
+        msg += f" ({int(inside.sum())} of {len(inside)} wrench samples feasible)"
+    console.print(escape(msg), soft_wrap=True)

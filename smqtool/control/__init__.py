@@ -1,0 +1,16 @@
+"""Tracking controllers: SE(3) for rank-6 designs (Eq. (20)), R^3 x S^2 for S2Q (Eq. (37))."""
+
+from smqtool.control.reference import Reference, sample_reference
+from smqtool.control.s2q import PassiveDecomposition, S2QController
+from smqtool.control.se3 import ControlOutput, Gains, SE3Controller, desired_twist
+
+__all__ = [
+    "ControlOutput",
+    "Gains",
+    "PassiveDecomposition",
+    "Reference",
+    "S2QController",
+    "SE3Controller",
+    "desired_twist",
+    "sample_reference",
+]

@@ -1,0 +1,130 @@
+"""Files written by ``certify-trajectory --out``: the per-sample CSV, the utilisation plot, the wrench orbit.
+
+The plot uses matplotlib's object API (``Figure`` with the Agg canvas), never
+pyplot, so it works headless and leaves no global state. Both are written atomically (temporary file, then rename; see
+:mod:`smqtool._atomic`): an error or interrupt leaves no partial file.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from smqtool._atomic import atomic_path
+from smqtool.model.platform import Platform
+from smqtool.report.feasible_plot import plot_feasible_sets
+from smqtool.trajectory.certify import Certification
+from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.wrench_file import WrenchSamples
+
+__all__ = ["csv_header", "write_certification_csv", "plot_utilisation", "write_certification_outputs"]
+
+_WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
+
+
+def csv_header(platform: Platform) -> list[str]:
+    """Column names of the certification CSV (documented in the README)."""
+    cols = ["t_s", *_WRENCH, "feasible", "static_feasible", "utilisation", "slowdown"]
+    for q in platform.quadrotors:
+        cols += [f"thrust_use_{q.name}", f"tilt_use_{q.name}", f"thrust_N_{q.name}", f"tilt_deg_{q.name}"]
+    return cols
+
+
+def _fmt(x: float) -> str:
+    return "inf" if math.isinf(x) else f"{x:.9g}"
+
+
+def _write_csv(path: Path, platform: Platform, cert: Certification) -> None:
+    a = cert.allocation
+    U = cert.wrench.U
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(csv_header(platform))
+        for k in range(U.shape[0]):
+            feas = bool(cert.feasible[k])
+            row = [_fmt(float(cert.t[k])), *(_fmt(float(v)) for v in U[k])]
+            row += [str(int(feas)), str(int(cert.static_feasible[k])), _fmt(float(cert.utilisation[k]))]
+            row += [_fmt(float(cert.slowdown[k]))]
+            for i in range(platform.n):
+                if feas:
+                    row += [
+                        _fmt(float(a.thrust_use[k, i])),
+                        _fmt(float(a.tilt_use[k, i])),
+                        _fmt(float(a.thrust_use[k, i] * platform.max_thrust[i])),
+                        _fmt(math.degrees(float(a.tilt[k, i]))),
+                    ]
+                else:
+                    row += ["", "", "", ""]  # no allocation exists at an infeasible sample
+            w.writerow(row)
+
+
+def write_certification_csv(path: Path, platform: Platform, cert: Certification) -> Path:
+    """Write U_d(t) with per-sample feasibility and utilisation (one row per sample), atomically."""
+    with atomic_path(path) as tmp:
+        _write_csv(tmp, platform, cert)
+    return path
+
+
+def _plot(path: Path, platform: Platform, cert: Certification) -> None:
+    a = cert.allocation
+    t = cert.t
+    fig = Figure(figsize=(9, 5.5), layout="constrained")  # no pyplot: no global backend state
+    axes = fig.subplots(2, 1, sharex=True)
+    feas = cert.feasible
+    for i, q in enumerate(platform.quadrotors):
+        tu = np.where(feas, a.thrust_use[:, i], np.nan)  # gaps where no allocation exists
+        au = np.where(feas, a.tilt_use[:, i], np.nan)
+        axes[0].plot(t, tu, label=q.name, lw=1.2)
+        axes[1].plot(t, au, label=q.name, lw=1.2)
+    for ax, what in zip(axes, ("thrust use |Lambda_i| / lambda_bar_i", "tilt use (angle to p_i) / phi_i"), strict=True):
+        ax.axhline(1.0, color="k", ls="--", lw=0.8)
+        ax.set_ylabel(what, fontsize=8)
+        ax.set_ylim(0.0, 1.1)
+        ax.grid(alpha=0.3)
+        if np.any(~feas):
+            ax.fill_between(t, 0, 1.1, where=~feas, color="red", alpha=0.15, step="mid", label="infeasible")
+    axes[0].legend(fontsize=7, ncol=min(platform.n + 1, 6), loc="lower right")
+    axes[1].set_xlabel("t [s]")
+    verdict = "certified" if cert.certified else f"NOT certified ({cert.n_infeasible} infeasible samples)"
+    axes[0].set_title(f"{cert.task} on {cert.design}: {verdict}", fontsize=10)
+    fig.savefig(path, dpi=110, format="png")
+
+
+def plot_utilisation(path: Path, platform: Platform, cert: Certification) -> Path:
+    """Plot per-quadrotor thrust and tilt use over time (infeasible samples shaded), atomically (PNG)."""
+    with atomic_path(path) as tmp:
+        _plot(tmp, platform, cert)
+    return path
+
+
+def write_certification_outputs(
+    out_dir: Path, platform: Platform, cert: Certification, sets: FeasibleSets | None = None
+) -> dict[str, Path]:
+    """Write the certification files into ``out_dir``: all or none (atomic renames at the end).
+
+    Files: ``<task>-certify.csv`` (:func:`write_certification_csv`),
+    ``<task>-utilisation.png`` (:func:`plot_utilisation`) and, when ``sets`` is
+    given, ``<task>-orbit.png``: the wrench orbit U_d(t) over the feasible force
+    and moment sets in the manner of Fig. 4 (feasible samples as dots,
+    infeasible ones as red crosses; :func:`smqtool.report.feasible_plot.plot_feasible_sets`).
+
+    Returns
+    -------
+    dict
+        ``{"csv": path, "plot": path[, "orbit": path]}``.
+    """
+    paths = {"csv": out_dir / f"{cert.task}-certify.csv", "plot": out_dir / f"{cert.task}-utilisation.png"}
+    if sets is not None:
+        paths["orbit"] = out_dir / f"{cert.task}-orbit.png"
+    with atomic_path(paths["csv"]) as tmp_csv, atomic_path(paths["plot"]) as tmp_png:
+        _write_csv(tmp_csv, platform, cert)
+        _plot(tmp_png, platform, cert)
+        if sets is not None:
+            with atomic_path(paths["orbit"]) as tmp_orbit:
+                orbit = WrenchSamples(t=cert.t, U=cert.wrench.U, source=cert.task)
+                plot_feasible_sets(sets, tmp_orbit, orbit, inside=cert.feasible)
+    return paths

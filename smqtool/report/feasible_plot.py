@@ -1,0 +1,207 @@
+"""Figure of the feasible force and moment sets in the manner of the paper's Fig. 4 (Section III-B).
+
+Top row: the force set and the moment set as 3-D surfaces (the inner
+polytope; the outer one is within the stated Hausdorff bound of it), the
+hover wrench G marked with a cross, optional wrench samples drawn as dots
+(feasible) or red crosses (infeasible). Bottom row: 2-D cross-sections
+through G (inner polytope solid, outer dashed): the force set in the N-D
+plane, the moment set in its own plane when it is planar (S2Q) and in the
+roll-pitch plane otherwise. Axes are in F_O (NED); the D axis points down the
+page, as in the world.
+
+A wrench sample is "feasible" when the whole 6-D wrench is in U (allocation
+exists); a sample whose force lies inside U_f can still be infeasible because
+of its moment, and is drawn as infeasible in both panels. The plot uses
+matplotlib's object API (``Figure``), never pyplot, so importing this module
+does not touch the global backend.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, cast
+
+import numpy as np
+import trimesh
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
+from mpl_toolkits.mplot3d.axes3d import Axes3D
+from numpy.typing import NDArray
+
+from smqtool._atomic import atomic_path
+from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.polytope import Polytope, SetApproximation
+from smqtool.wrenchset.wrench_file import WrenchSamples
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["plot_feasible_sets"]
+
+_AXES = ("N", "E", "D")
+_SYM = {"force": "u_f", "moment": "u_\\tau"}
+_UNIT = {"force": "N", "moment": "N m"}
+_COL = {"inner": "tab:blue", "outer": "tab:orange"}
+
+
+def _label(block: str, k: int) -> str:
+    return f"${_SYM[block]},{_AXES[k]}$ [{_UNIT[block]}]"
+
+
+def _draw_3d(
+    ax: Axes3D, s: SetApproximation, block: str, g: FloatArray, pts: FloatArray | None, inside: NDArray[np.bool_] | None
+) -> None:
+    poly = s.inner
+    if len(poly.faces):
+        ax.add_collection3d(
+            Poly3DCollection(
+                poly.vertices[poly.faces],
+                facecolors=_COL["inner"],
+                alpha=0.35,
+                edgecolor="none",
+                shade=s.dimension == 3,
+            )
+        )
+    elif len(poly.vertices) == 2:
+        ax.add_collection3d(Line3DCollection([poly.vertices], colors=_COL["inner"], linewidths=3))
+    allp = [poly.vertices, g[None]]
+    ax.scatter(*g, marker="x", s=90, c="k", linewidths=2, label="G (hover)", depthshade=False)
+    if pts is not None and inside is not None:
+        if inside.any():
+            ax.scatter(*pts[inside].T, s=6, c="tab:green", label="wrench: feasible", depthshade=False)
+        if (~inside).any():
+            ax.scatter(
+                *pts[~inside].T,
+                s=14,
+                marker="x",
+                c="tab:red",
+                label="wrench: infeasible",
+                depthshade=False,
+            )
+        allp.append(pts)
+    P = np.vstack(allp)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    span = max(float((hi - lo).max()), 1e-9)
+    half = np.maximum(0.5 * (hi - lo), 0.2 * span) + 0.05 * span  # a flat set still gets a readable box
+    mid = 0.5 * (lo + hi)
+    lo, hi = mid - half, mid + half
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(hi[2], lo[2])  # D down the page
+    ax.set_box_aspect(hi - lo)
+    for k, setter in enumerate((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel)):
+        setter(_label(block, k), fontsize=8)
+    ax.tick_params(labelsize=7)
+    shape = {3: "volume", 2: "planar", 1: "segment", 0: "point"}[s.dimension]
+    ax.set_title(
+        f"{s.name} set ({shape}), F$_O$ NED\nHausdorff bound {s.hausdorff_bound:.3g} {s.unit} "
+        f"({100 * s.relative_bound:.2f}% of diameter)",
+        fontsize=9,
+    )
+    ax.legend(fontsize=7, loc="upper left")
+
+
+def _section(poly: Polytope, origin: FloatArray, normal: FloatArray) -> FloatArray:
+    """Boundary segments of a solid polytope cut by a plane, shape (k, 2, 3)."""
+    mesh = trimesh.Trimesh(poly.vertices, poly.faces, process=False)
+    seg = trimesh.intersections.mesh_plane(mesh, plane_normal=normal, plane_origin=origin)
+    return np.asarray(seg, dtype=float).reshape(-1, 2, 3)
+
+
+def _draw_2d(ax: Axes, s: SetApproximation, block: str, g: FloatArray) -> None:
+    if s.dimension == 2 and s.normal is not None:
+        k_n = int(np.argmax(np.abs(s.normal)))
+        axis_aligned = abs(s.normal[k_n]) > 1 - 1e-9
+        keep = [k for k in range(3) if k != k_n]
+        for kind, poly, ls in (("inner", s.inner, "-"), ("outer", s.outer, "--")):
+            if axis_aligned:
+                ring = poly.vertices[:, keep]
+            else:
+                ring = (poly.vertices - s.origin) @ s.basis
+            ring = np.vstack([ring, ring[:1]])
+            ax.plot(ring[:, 0], ring[:, 1], ls, color=_COL[kind], lw=1.2, label=f"{kind} polygon")
+        gp = g[keep] if axis_aligned else (g - s.origin) @ s.basis
+        if axis_aligned:
+            ax.set_xlabel(_label(block, keep[0]), fontsize=8)
+            ax.set_ylabel(_label(block, keep[1]), fontsize=8)
+            if keep[1] == 2:
+                ax.invert_yaxis()
+        else:
+            ax.set_xlabel(f"in-plane axis {np.round(s.basis[:, 0], 3).tolist()} [{s.unit}]", fontsize=8)
+            ax.set_ylabel(f"in-plane axis {np.round(s.basis[:, 1], 3).tolist()} [{s.unit}]", fontsize=8)
+        title = f"{s.name} set: its plane (normal {np.round(s.normal, 3).tolist()})"
+    elif s.dimension == 3:
+        cut = 1 if block == "force" else 2  # N-D plane for forces, roll-pitch plane for moments
+        keep = [k for k in range(3) if k != cut]
+        nrm = np.eye(3)[cut]
+        for kind, poly, ls in (("inner", s.inner, "-"), ("outer", s.outer, "--")):
+            seg = _section(poly, g, nrm)
+            for j, sgm in enumerate(seg):
+                ax.plot(
+                    sgm[:, keep[0]],
+                    sgm[:, keep[1]],
+                    ls,
+                    color=_COL[kind],
+                    lw=1.2,
+                    label=f"{kind} polytope" if j == 0 else None,
+                )
+        gp = g[keep]
+        ax.set_xlabel(_label(block, keep[0]), fontsize=8)
+        ax.set_ylabel(_label(block, keep[1]), fontsize=8)
+        if keep[1] == 2:
+            ax.invert_yaxis()
+        title = f"{s.name} set: section ${_SYM[block]},{_AXES[cut]}$ = {g[cut] + 0.0:.3g} {s.unit} (through G)"
+    else:
+        ax.set_axis_off()
+        ax.set_title(f"{s.name} set is {'a segment' if s.dimension == 1 else 'a point'}", fontsize=9)
+        return
+    ax.plot(gp[0], gp[1], "kx", ms=9, mew=2, label="G (hover)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.tick_params(labelsize=7)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+
+
+def plot_feasible_sets(
+    sets: FeasibleSets,
+    out: str | Path,
+    wrenches: WrenchSamples | None = None,
+    inside: NDArray[np.bool_] | None = None,
+    dpi: int = 100,
+) -> Path:
+    """Draw the Fig.-4 style figure and write it atomically to ``out`` (format from the suffix).
+
+    Parameters
+    ----------
+    sets : FeasibleSets
+    out : path
+        ``.png``, ``.pdf`` or ``.svg``.
+    wrenches : WrenchSamples, optional
+        Wrench samples to overlay (their force and moment parts).
+    inside : ndarray of bool, shape (m,), optional
+        Membership of each sample in the feasible set (required with ``wrenches``).
+    dpi : int
+        Resolution for raster formats.
+
+    Returns
+    -------
+    Path
+        ``out``.
+    """
+    fig = Figure(figsize=(11, 9.5))
+    which = "hover slices" if sets.slice == "hover" else "projections"
+    fig.suptitle(f"{sets.design}: feasible force and moment sets ({which}, {sets.method})", fontsize=11)
+    for col, block in enumerate(("force", "moment")):
+        s = sets.set(block)
+        g = sets.G_block(block)
+        pts = None if wrenches is None else wrenches.U[:, :3] if block == "force" else wrenches.U[:, 3:]
+        ax3 = cast(Axes3D, fig.add_subplot(2, 2, 1 + col, projection="3d"))
+        _draw_3d(ax3, s, block, g, pts, inside)
+        _draw_2d(fig.add_subplot(2, 2, 3 + col), s, block, g)
+    fig.tight_layout()
+    with atomic_path(out) as tmp:
+        fmt = Path(out).suffix.lstrip(".").lower() or "png"
+        extra: dict[str, Any] = {"pil_kwargs": {"optimize": True}} if fmt == "png" else {}
+        fig.savefig(tmp, dpi=dpi, format=fmt, **extra)
+    return Path(out)

@@ -1,0 +1,157 @@
+"""The reduced barrier allocator (Section IV-B) against the reference SOCP, on every rank-6 design.
+
+Tolerances (acceptance of issue 4): Lambda within 1e-5 relative and cost within
+1e-6 relative of the SOCP (Clarabel at 1e-10 tolerances), constraint
+violations <= 1e-9, and the same feasibility verdicts, including on wrenches
+that the support function certifies infeasible.
+"""
+
+import numpy as np
+import pytest
+
+from smqtool.allocation import allocate, allocate_batch, make_allocator
+from smqtool.allocation.barrier import BarrierAllocator
+from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.design import load_design
+from smqtool.errors import SmqError
+from smqtool.wrenchset.support import support
+from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
+
+RANK6 = ["s3q-prototype", "s3q-tilted", "s4q-square", "s6q-hexagon"]
+N_FEASIBLE = 1200  # per design (plus 300 near hover)
+
+
+def _socp_arrays(p, W):
+    ref = ClarabelAllocator(p)
+    R = [ref.solve(U) for U in W]
+    feas = np.array([r.feasible for r in R])
+    L = np.array([r.Lambda if r.feasible else np.zeros((p.n, 3)) for r in R])
+    cost = np.array([r.cost for r in R])
+    return feas, L, cost
+
+
+@pytest.mark.parametrize("name", RANK6)
+def test_matches_socp_on_random_feasible_wrenches(name, rng):
+    p = load_design(name).platform
+    W = np.vstack(
+        [
+            feasible_wrenches(p, rng, N_FEASIBLE),
+            p.G() + rng.normal(size=(300, 6)) * np.r_[2.0, 2.0, 2.0, 0.3, 0.3, 0.3],
+        ]
+    )
+    b = allocate_batch(p, W, solver="barrier")
+    feas, L, cost = _socp_arrays(p, W)
+    assert feas[:N_FEASIBLE].all()
+    np.testing.assert_array_equal(b.feasible, feas)
+    ok = feas
+    assert rel_err(b.Lambda[ok], L[ok]).max() < 1e-5
+    assert (np.abs(b.cost[ok] - cost[ok]) / cost[ok]).max() < 1e-6
+    # the test set must exercise the constraints, not only the unconstrained shortcut
+    active = (b.thrust_use[ok] > 1 - 1e-6) | (b.tilt_use[ok] > 1 - 1e-6)
+    assert active.any(axis=1).sum() >= 200
+
+
+@pytest.mark.parametrize("name", RANK6)
+def test_returned_solutions_violate_constraints_by_at_most_1e_9(name, rng):
+    p = load_design(name).platform
+    alloc = BarrierAllocator(p)
+    for U in feasible_wrenches(p, rng, 300):
+        r = alloc.solve(U)
+        assert r.feasible and r.solver == "barrier"
+        assert r.violation.max() <= 1e-9, r.violation
+        # independent recomputation of the violations from Lambda
+        L = r.Lambda
+        np.testing.assert_allclose(-(p.B @ L.ravel()), U, atol=1e-9)
+        nrm = np.linalg.norm(L, axis=1)
+        assert np.all(np.sum(p.p * L, axis=1) - nrm * np.cos(p.joint_range) >= -1e-9)
+        assert np.all(nrm <= p.max_thrust + 1e-9)
+
+
+@pytest.mark.parametrize("name", RANK6)
+def test_agrees_on_certainly_infeasible_wrenches(name, rng):
+    p = load_design(name).platform
+    W, w = infeasible_wrenches(p, rng, 300)
+    assert np.all(np.sum(w * W, axis=1) > support(p, w))  # independent certificate
+    b = allocate_batch(p, W, solver="barrier")
+    assert not b.feasible.any()
+    assert np.all(np.isinf(b.cost)) and not b.Lambda.any() and not b.tilt.any() and not b.thrust_use.any()
+    feas, _, _ = _socp_arrays(p, W[:100])
+    assert not feas.any()
+    r = BarrierAllocator(p).solve(W[0])
+    assert not r.feasible and r.status.startswith("infeasible (Phase I")
+
+
+@pytest.mark.parametrize("name", RANK6)
+def test_single_calls_equal_batch_and_warm_starts_do_not_change_the_answer(name, rng):
+    p = load_design(name).platform
+    # a smooth wrench orbit around hover (like a trajectory), half of it pressing on limits
+    t = np.linspace(0, 2 * np.pi, 200)
+    W = p.G() + np.outer(np.cos(t), [6.0, 0, 0, 0, 0.8, 0]) + np.outer(np.sin(t), [0, 6.0, 0, -0.8, 0, 0.3])
+    b = allocate_batch(p, W, solver="barrier")
+    warm = make_allocator(p, "barrier")
+    for k, U in enumerate(W):
+        r = warm.solve(U)
+        assert r.feasible == b.feasible[k]
+        if r.feasible:
+            assert np.linalg.norm(r.Lambda - b.Lambda[k]) <= 1e-7 * np.linalg.norm(b.Lambda[k])
+            np.testing.assert_allclose(r.tilt, b.tilt[k], atol=1e-7)
+            np.testing.assert_allclose(r.thrust_use, b.thrust_use[k], atol=1e-9)
+    # an explicit warm start (a previous allocation) gives the same optimum
+    k = int(np.flatnonzero(b.feasible)[len(t) // 3])
+    r0 = allocate(p, W[k], solver="barrier", warm_start=b.Lambda[k - 1])
+    assert np.linalg.norm(r0.Lambda - b.Lambda[k]) <= 1e-7 * np.linalg.norm(b.Lambda[k])
+
+
+def test_hover_is_the_unconstrained_minimum_norm_solution():
+    p = load_design("s3q-prototype").platform
+    r = allocate(p, p.G(), solver="barrier")
+    assert r.iterations == 0 and "unconstrained" in r.status
+    np.testing.assert_allclose(r.Lambda, np.tile([0, 0, p.mbar * p.gravity / 3], (3, 1)), atol=1e-12)
+
+
+def test_extreme_point_of_the_set_is_solved_exactly_by_the_active_set_step():
+    p = load_design("s3q-prototype").platform
+    # every quadrotor at full thrust along its axis: the extreme point of the set in -e3 force
+    L0 = p.max_thrust[:, None] * p.p
+    r = BarrierAllocator(p).solve(-(p.B @ L0.ravel()))
+    assert r.feasible and r.solver == "barrier" and r.violation.max() <= 1e-9
+    np.testing.assert_allclose(r.Lambda, L0, atol=1e-9)
+    assert set(r.active) == {f"q{i}:thrust" for i in (1, 2, 3)}
+
+
+@pytest.mark.parametrize("name", ["s3q-prototype", "s6q-hexagon"])
+def test_wrenches_on_the_boundary_agree_with_the_socp_and_say_how_they_were_solved(name):
+    """Support points (exactly on the boundary of the set): no strictly feasible start exists."""
+    from smqtool.wrenchset.support import support_point
+
+    p = load_design(name).platform
+    rng = np.random.default_rng(3)
+    W = support_point(p, rng.normal(size=(60, 6)))
+    alloc, ref = BarrierAllocator(p), ClarabelAllocator(p)
+    handed = 0
+    for U in W:
+        r, s = alloc.solve(U), ref.solve(U)
+        assert r.feasible == s.feasible
+        if r.solver == "socp":
+            handed += 1
+            assert "boundary" in r.status or "stalled" in r.status
+        if r.feasible:
+            assert np.linalg.norm(r.Lambda - s.Lambda) <= 1e-5 * np.linalg.norm(s.Lambda)
+            assert r.violation.max() <= 1e-7  # hand-overs carry Clarabel's accuracy
+    assert handed > 0
+    b = allocate_batch(p, W, solver="barrier")
+    assert b.solver == "barrier+socp" and b.feasible.all()
+
+
+def test_rank5_design_is_refused():
+    p = load_design("collinear-3q").platform
+    with pytest.raises(SmqError, match="rank"):
+        BarrierAllocator(p)
+    with pytest.raises(SmqError, match="rank"):
+        allocate(p, p.G(), solver="barrier")
+
+
+def test_nan_wrench_is_refused():
+    p = load_design("s3q-prototype").platform
+    with pytest.raises(SmqError, match="NaN"):
+        BarrierAllocator(p).solve([0, 0, np.nan, 0, 0, 0])

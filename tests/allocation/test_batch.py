@@ -1,0 +1,118 @@
+"""The batch API and solver choice: shapes, infeasible rows, consistency with single calls."""
+
+import numpy as np
+import pytest
+
+from smqtool.allocation import SOLVERS, BatchAllocation, allocate, allocate_batch, choose_solver, make_allocator
+from smqtool.allocation.socp import SocpAllocator
+from smqtool.design import bundled_designs, load_design
+from smqtool.errors import SmqError
+from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
+
+AUTO = {
+    "s2q-prototype": "closed-form",
+    "s3q-prototype": "barrier",
+    "s3q-tilted": "barrier",
+    "s4q-square": "barrier",
+    "s6q-hexagon": "barrier",
+    "collinear-3q": "socp",
+}
+
+
+def test_auto_picks_the_fastest_valid_solver():
+    assert set(AUTO) == set(bundled_designs())
+    for name, solver in AUTO.items():
+        assert choose_solver(load_design(name).platform) == solver
+        assert make_allocator(load_design(name).platform).name == solver
+
+
+@pytest.mark.parametrize("name", bundled_designs())
+def test_batch_fields_and_single_call_consistency(name, rng):
+    p = load_design(name).platform
+    good = feasible_wrenches(p, rng, 40)
+    bad, _ = infeasible_wrenches(p, rng, 10)
+    W = np.vstack([good, bad])
+    b = allocate_batch(p, W)
+    assert isinstance(b, BatchAllocation) and b.solver == AUTO[name] and b.m == 50
+    m, n = W.shape[0], p.n
+    assert b.U.shape == (m, 6) and b.feasible.shape == (m,) and b.Lambda.shape == (m, n, 3)
+    assert b.cost.shape == (m,) and b.thrust_use.shape == b.tilt_use.shape == b.tilt.shape == (m, n)
+    assert b.feasible[:40].all() and not b.feasible[40:].any()
+    # infeasible rows: zeros and +inf cost (documented)
+    assert not b.Lambda[40:].any() and not b.thrust_use[40:].any() and not b.tilt[40:].any()
+    assert np.isinf(b.cost[40:]).all()
+    # derived figures agree with Lambda
+    L = b.Lambda[:40]
+    np.testing.assert_allclose(b.cost[:40], 0.5 * np.sum(L**2, axis=(1, 2)), rtol=1e-12)
+    np.testing.assert_allclose(b.thrust_use[:40], np.linalg.norm(L, axis=2) / p.max_thrust, rtol=1e-12)
+    cosang = np.sum(L * p.p, axis=2) / np.linalg.norm(L, axis=2)
+    np.testing.assert_allclose(b.tilt[:40], np.arccos(np.clip(cosang, -1, 1)), atol=1e-6)
+    np.testing.assert_allclose(b.tilt_use, b.tilt / p.joint_range)
+    # single calls through allocate() give the same answers
+    for k in (0, 7, 39):
+        r = allocate(p, W[k])
+        assert r.feasible and r.solver == AUTO[name]
+        np.testing.assert_allclose(r.Lambda, b.Lambda[k], atol=1e-9 * p.max_thrust.max())
+    assert not allocate(p, W[45]).feasible
+
+
+def test_socp_batch_on_the_rank5_design_matches_cvxpy(rng):
+    p = load_design("collinear-3q").platform
+    W = feasible_wrenches(p, rng, 30)
+    b = allocate_batch(p, W)
+    ref = np.array([SocpAllocator(p).solve(U).Lambda for U in W])
+    assert b.feasible.all() and rel_err(b.Lambda, ref).max() < 1e-4
+
+
+def test_every_solver_agrees_on_hover_of_the_s3q():
+    p = load_design("s3q-prototype").platform
+    ok = [s for s in SOLVERS if s != "closed-form"]
+    Ls = [allocate(p, p.G(), solver=s).Lambda for s in ok]
+    for L in Ls[1:]:
+        np.testing.assert_allclose(L, Ls[0], atol=1e-7)
+
+
+@pytest.mark.parametrize(
+    ("U", "match"),
+    [(np.zeros((3, 5)), "shape"), (np.full((2, 6), np.nan), "NaN"), (np.zeros((2, 3, 6)), "shape")],
+)
+def test_bad_wrench_arrays_are_refused(U, match):
+    with pytest.raises(SmqError, match=match):
+        allocate_batch(load_design("s3q-prototype").platform, U)
+
+
+def test_unknown_and_inapplicable_solvers_are_refused():
+    p = load_design("s3q-prototype").platform
+    with pytest.raises(SmqError, match="unknown solver"):
+        allocate_batch(p, p.G()[None], solver="magic")
+    with pytest.raises(SmqError, match="closed-form"):
+        allocate_batch(p, p.G()[None], solver="closed-form")
+    with pytest.raises(SmqError, match="rank"):
+        make_allocator(load_design("collinear-3q").platform, "barrier")
+
+
+def test_a_single_wrench_is_accepted_as_a_batch_of_one():
+    p = load_design("s3q-prototype").platform
+    b = allocate_batch(p, p.G())
+    assert b.m == 1 and b.feasible[0]
+
+
+@pytest.mark.parametrize("name", bundled_designs())
+def test_auto_and_socp_agree_on_feasibility_just_inside_and_just_outside_the_set(name):
+    """Points 1e-4 of the way inside / outside the boundary along rays from hover (G is inside)."""
+    from smqtool.allocation.socp_direct import ClarabelAllocator
+    from smqtool.model.actuation import analyse_actuation
+    from smqtool.wrenchset.support import support_point
+
+    p = load_design(name).platform
+    rng = np.random.default_rng(11)
+    N = analyse_actuation(p).unactuated
+    w = rng.normal(size=(80, 6))
+    w -= (w @ N) @ N.T
+    S = support_point(p, w)
+    ref = ClarabelAllocator(p)
+    for eps, expect in ((1e-4, True), (-1e-4, False)):
+        W = p.G() + (S - p.G()) * (1 - eps)
+        b = allocate_batch(p, W)
+        assert (b.feasible == expect).all()
+        assert all(ref.solve(U).feasible == expect for U in W[:40])

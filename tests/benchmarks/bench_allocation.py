@@ -1,0 +1,86 @@
+"""Allocation speed: barrier and closed form vs cvxpy+Clarabel and vs Clarabel's own API (issue 4).
+
+Run: ``pytest tests/benchmarks/bench_allocation.py -o addopts="" -s``. Every
+ratio is against a baseline measured in the same run on the same wrenches:
+
+- ``cvxpy``: :class:`SocpAllocator` (cvxpy + Clarabel, DPP problem built once), per call;
+- ``clarabel``: Clarabel's own Python API, matrices built once, only ``b`` updated,
+  default Clarabel tolerances (1e-8), raw solve without building a result object;
+- ``barrier`` / ``closed-form``: a full ``solve`` returning an AllocationResult
+  (warm-started allocator in a loop), and ``allocate_batch`` for the batch figures.
+
+Two wrench sets per design: ``near-hover`` (G plus small perturbations, the
+typical certification load, mostly strictly inside the set) and ``random``
+(-B Lambda with random Lambda inside the cones, where about half of the
+optimal allocations press on a limit).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from smqtool.allocation import allocate_batch, make_allocator
+from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.design import load_design
+from smqtool.model.actuation import analyse_actuation
+from tests.allocation.conftest import feasible_wrenches
+
+DESIGNS = ("s3q-prototype", "s6q-hexagon", "s2q-prototype")
+
+
+def _sets(p, rng, m):
+    near = p.G() + rng.normal(size=(m, 6)) * np.r_[1.5, 1.5, 1.5, 0.2, 0.2, 0.2]
+    N = analyse_actuation(p).unactuated
+    near -= (near @ N) @ N.T  # stay in range(B) for rank-5 designs
+    return {"near-hover": near, "random": feasible_wrenches(p, rng, m)}
+
+
+def _per_call(fn, W, repeat=3):
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for U in W:
+            fn(U)
+        best = min(best, (time.perf_counter() - t0) / len(W))
+    return best
+
+
+def test_single_call_and_batch_speed():
+    rng = np.random.default_rng(1)
+    rows = []
+    for name in DESIGNS:
+        p = load_design(name).platform
+        fast = make_allocator(p, "auto")
+        clar = ClarabelAllocator(p, tol=1e-8)
+        cvx = SocpAllocator(p)
+        for set_name, W in _sets(p, rng, 10_000).items():
+            allocate_batch(p, W[:10])  # compile / load the numba cache outside the timings
+            fast.solve(W[0])
+            t_fast = _per_call(fast.solve, W[:3000])
+            t_clar = _per_call(clar.solve_raw, W[:1000], repeat=2)
+            t_cvx = _per_call(cvx.solve, W[:150], repeat=1)
+            best = np.inf
+            for _ in range(3):
+                t0 = time.perf_counter()
+                b = allocate_batch(p, W)
+                best = min(best, time.perf_counter() - t0)
+            rows.append((name, set_name, fast.name, t_fast, t_clar, t_cvx, best, b.feasible.mean()))
+    print()
+    print(
+        f"{'design':15s} {'wrenches':11s} {'solver':12s} {'single [us]':>11s} {'Clarabel [us]':>13s} "
+        f"{'cvxpy [us]':>10s} {'x Clarabel':>10s} {'x cvxpy':>8s} {'batch 10k [ms]':>14s} "
+        f"{'batch [us/w]':>12s} {'batch x Clarabel':>16s} {'feasible':>8s}"
+    )
+    for name, set_name, solver, tf, tc, tx, tb, fr in rows:
+        print(
+            f"{name:15s} {set_name:11s} {solver:12s} {tf * 1e6:11.2f} {tc * 1e6:13.1f} {tx * 1e6:10.0f} "
+            f"{tc / tf:10.1f} {tx / tf:8.0f} {tb * 1e3:14.1f} {tb / 1e4 * 1e6:12.3f} {tc / (tb / 1e4):16.0f} {fr:8.3f}"
+        )
+    # Targets of issue 4 on the typical (near-hover) load: single >= 5x, batch >= 50x Clarabel's own API.
+    for name, set_name, _, tf, tc, _, tb, _ in rows:
+        if set_name == "near-hover":
+            assert tc / tf >= 5, (name, tc / tf)
+            assert tc / (tb / 1e4) >= 50, (name, tc / (tb / 1e4))

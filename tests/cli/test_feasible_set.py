@@ -1,0 +1,194 @@
+"""``smqtool feasible-set compute|plot`` through CliRunner and a real subprocess."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from smqtool.cli import app
+
+runner = CliRunner()
+
+TOP_KEYS = {
+    "design",
+    "source",
+    "slice",
+    "method",
+    "directions",
+    "refine",
+    "G",
+    "G_feasible",
+    "G_in_interior",
+    "full_dimensional",
+    "hover_margin_N",
+    "characteristic_length_m",
+    "sets",
+}
+SET_KEYS = {
+    "set",
+    "unit",
+    "dimension",
+    "measure",
+    "normal",
+    "directions",
+    "method",
+    "hausdorff_bound",
+    "diameter",
+    "relative_bound",
+    "measure_inner",
+    "measure_outer",
+    "G_point",
+    "G_margin",
+}
+
+
+def _json(args):
+    r = runner.invoke(app, ["feasible-set", "compute", *args, "--json"])
+    assert r.exit_code == 0, r.output
+    return json.loads(r.stdout)
+
+
+def test_compute_json_keys_and_verdicts():
+    d = _json(["s2q-prototype", "--directions", "200"])
+    assert TOP_KEYS <= set(d) and set(d["sets"]) == {"force", "moment"}
+    for s in d["sets"].values():
+        assert SET_KEYS <= set(s)
+        assert s["measure_inner"] <= s["measure_outer"]
+        assert s["G_margin"]["lower"] <= s["G_margin"]["upper"]
+    assert d["G_feasible"] and d["G_in_interior"] and not d["full_dimensional"]
+    m = d["sets"]["moment"]
+    assert m["dimension"] == 2 and m["measure"] == "area" and np.allclose(m["normal"], [1, 0, 0])
+
+
+def test_compute_table_and_hover_slice():
+    r = runner.invoke(app, ["feasible-set", "compute", "s3q-prototype", "--directions", "60", "--slice", "hover"])
+    assert r.exit_code == 0, r.output
+    assert "force | moment = G" in r.stdout and "Hausdorff bound" in r.stdout and "G in the interior: True" in r.stdout
+
+
+def test_compute_out_writes_meshes_and_tables(tmp_path):
+    d = _json(["s3q-prototype", "--directions", "100", "--out", str(tmp_path), "--format", "obj", "--tables", "json"])
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == sorted(
+        [f"s3q-prototype-{b}-{k}.obj" for b in ("force", "moment") for k in ("inner", "outer")]
+        + ["s3q-prototype-force.json", "s3q-prototype-moment.json"]
+    )
+    assert sorted(os.path.basename(f) for f in d["files"]) == names
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["compute", "no-such-design"], "no such design"),
+        (["compute", "s3q-prototype", "--format", "fbx"], "option --format"),
+        (["compute", "s3q-prototype", "--tables", "xml"], "option --tables"),
+        (["compute", "s3q-prototype", "--directions", "0"], "option --directions: must be a positive integer"),
+        (["compute", "s3q-prototype", "--directions", "-5"], "option --directions"),
+        (["compute", "s3q-prototype", "--directions", "abc"], "option --directions: must be an integer"),
+        (["compute", "s3q-prototype", "--refine", "-1"], "option --refine"),
+        (["compute", "s3q-prototype", "--slice", "top"], "option --slice"),
+        (["plot", "s3q-prototype", "--out", "x.png", "--directions", "0"], "option --directions"),
+        (["plot", "s3q-prototype", "--out", "x.gif"], "option --out"),
+        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "0"], "option --dpi"),
+    ],
+)
+def test_bad_options_exit_2_with_one_line(args, needle, tmp_path):
+    r = runner.invoke(app, ["feasible-set", *args])
+    assert r.exit_code == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and needle in lines[0], r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_non_numeric_wrench_file_exits_2_and_writes_nothing(tmp_path):
+    w = tmp_path / "w.csv"
+    w.write_text("0,0,0,-22,0,0,0\n0.1,0,0,oops,0,0,0\n")
+    fig = tmp_path / "fig.png"
+    r = runner.invoke(app, ["feasible-set", "plot", "s3q-prototype", "--out", str(fig), "--wrenches", str(w)])
+    assert r.exit_code == 2
+    assert r.stderr.strip() == f"error: {w}: line 2, column u_f3: not a number: 'oops'"
+    assert not fig.exists()
+
+
+def test_plot_with_wrench_overlay(tmp_path):
+    P_G = [0.0, 0.0, -22.6611]
+    t = np.linspace(0, 1, 12)
+    rows = [[tt, 3 * np.cos(6 * tt) * k, 3 * np.sin(6 * tt) * k, P_G[2], 0, 0, 0] for k in (1, 8) for tt in t]
+    w = tmp_path / "w.csv"
+    w.write_text("t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    fig = tmp_path / "fig.png"
+    r = runner.invoke(
+        app,
+        [
+            "feasible-set",
+            "plot",
+            "s3q-prototype",
+            "--out",
+            str(fig),
+            "--wrenches",
+            str(w),
+            "--directions",
+            "150",
+            "--dpi",
+            "50",
+        ],
+    )
+    assert r.exit_code == 0, r.output
+    assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "12 of 24 wrench samples feasible" in r.stdout  # radius 3 N inside, 24 N outside
+
+
+def test_real_subprocess_plot_s2q(tmp_path):
+    fig = tmp_path / "s2q.png"
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "smqtool",
+            "feasible-set",
+            "plot",
+            "s2q-prototype",
+            "--out",
+            str(fig),
+            "--directions",
+            "120",
+            "--dpi",
+            "40",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
+    assert r.returncode == 0, r.stderr
+    assert fig.stat().st_size > 1000 and not list(tmp_path.glob(".*part*"))
+    r = subprocess.run(
+        [sys.executable, "-m", "smqtool", "feasible-set", "compute", "s2q-prototype", "--format", "x"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+
+
+def test_interrupted_export_leaves_no_files(tmp_path, monkeypatch):
+    import trimesh
+
+    real = trimesh.Trimesh.export
+    calls = {"n": 0}
+
+    def interrupted(self, *a, **k):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(trimesh.Trimesh, "export", interrupted)
+    out = tmp_path / "meshes"
+    r = runner.invoke(app, ["feasible-set", "compute", "s3q-prototype", "--directions", "60", "--out", str(out)])
+    assert r.exit_code == 130 and "no partial output" in r.stderr
+    assert not out.exists() or list(out.iterdir()) == []

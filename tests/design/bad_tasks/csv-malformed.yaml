@@ -1,0 +1,2 @@
+name: x
+trajectory: {primitive: sampled, csv: malformed.csv}

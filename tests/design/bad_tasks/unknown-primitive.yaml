@@ -1,0 +1,2 @@
+name: x
+trajectory: {primitive: spiral, duration_s: 1}

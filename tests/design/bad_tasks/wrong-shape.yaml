@@ -1,0 +1,2 @@
+name: x
+trajectory: {primitive: hover, position: [0, 0], duration_s: 1}
