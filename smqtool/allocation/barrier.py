@@ -41,7 +41,13 @@ Differences to the paper
   only after verifying the KKT conditions of the convex problem (on the cone
   surface ``grad(-C_1)`` is a positive multiple of the gradient of the convex
   form ``cos(phi)|Lambda| - p.Lambda``, so the sign test on the multipliers is
-  the convex one). In the tests > 95% of constrained solves end this way.
+  the convex one). On random wrenches of the bundled designs, 38-72% are
+  unconstrained (step 0) and of the constrained ones 76-97% end in the
+  active-set step, 3-15% in a polish after some barrier centrings and 0-11%
+  run the full barrier (step-wise breakdown in the closing note of issue 4).
+  So on these designs the paper's barrier method is the robust fallback
+  rather than the main path; ``BarrierAllocator(..., exact=False)`` runs it
+  alone (tested against the SOCP like the default).
   When no polish verifies (e.g. a quadrotor at the apex of its cone, where
   C_1 is not smooth), the barrier runs to eps = 1e-10 (normalised: forces
   divided by ``sc = max lambda_bar``), a cost at most ``1e-10 sc^2`` N^2 above
@@ -62,6 +68,8 @@ Differences to the paper
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -146,12 +154,16 @@ class BarrierAllocator:
     platform : Platform
     eps : float
         Target gap, normalised (see :data:`BARRIER_EPS`).
+    exact : bool
+        True (default): active-set step and KKT polish (exact optimum, fast).
+        False: the paper's barrier method alone, eps-suboptimal (for comparison).
     """
 
     name = "barrier"
 
-    def __init__(self, platform: Platform, eps: float = BARRIER_EPS) -> None:
+    def __init__(self, platform: Platform, eps: float = BARRIER_EPS, exact: bool = True) -> None:
         self.platform = platform
+        self.exact = bool(exact)
         self.n = platform.n
         self.k = 3 * self.n - 6
         self.eps = float(eps)
@@ -183,14 +195,14 @@ class BarrierAllocator:
             ``solver`` is ``barrier`` (or ``socp`` for a hand-over, see the module notes).
         """
         Uv = np.array(U, dtype=float).reshape(6)
-        if not np.isfinite(Uv).all():
+        if not math.isfinite(sum(Uv.tolist())):  # NaN or inf anywhere (cheaper than np.isfinite here)
             raise SmqError(f"wrench contains NaN or infinite values: {Uv.tolist()}")
         if warm_start is not None:
             g0 = self.Z.T @ (np.asarray(warm_start, dtype=float).reshape(-1) / self.sc)
         else:
             g0 = self._warm
         out = np.empty(self._width)
-        st = K.allocate_one(Uv, self.D, self.n, self.eps, PHASE1_DELTA, g0, out)
+        st = K.allocate_one(Uv, self.D, self.n, self.eps, PHASE1_DELTA, g0, out, self.exact)
         return self._result(Uv, st, out)
 
     def _result(self, Uv: FloatArray, st: int, out: FloatArray) -> AllocationResult:
@@ -198,38 +210,45 @@ class BarrierAllocator:
         n, k = self.n, self.k
         N = 3 * n
         o = N + 2 * k
-        info = out[o + 4 * n + 3 : o + 4 * n + 8]
-        iters = int(info[0])
+        # info (5), cost, flags (2n), count as Python floats in one call (numpy scalars are slow here)
+        tail = out[o + 4 * n + 3 :].tolist()
+        iters = int(tail[0])
         if st == K.OPTIMAL:
             self._warm = out[N + k : N + 2 * k]
-            tu = out[o + 2 * n : o + 3 * n]
-            au = out[o + 3 * n : o + 4 * n]
+            blk = out[o : o + 4 * n].reshape(4, n)  # thrust, tilt, thrust use, tilt use
             active: list[str] = []
-            if out[o + 6 * n + 9] > 0:
-                flags = out[o + 4 * n + 9 : o + 6 * n + 9]
+            if tail[-1] > 0:
                 for i in range(n):
-                    if flags[2 * i]:
+                    if tail[6 + 2 * i]:
                         active.append(f"{self._names[i]}:thrust")
-                    if flags[2 * i + 1]:
+                    if tail[7 + 2 * i]:
                         active.append(f"{self._names[i]}:joint")
-            status = "optimal (unconstrained minimum-norm solution)" if iters == 0 else "optimal (barrier gap)"
-            return AllocationResult(
+            how = tail[4]
+            if how == 2.0:
+                status = "optimal (active-set step, KKT verified)"
+            elif how == 1.0:
+                status = "optimal (barrier + KKT polish, verified)"
+            elif iters == 0:
+                status = "optimal (unconstrained minimum-norm solution)"
+            else:
+                status = f"optimal (barrier, gap <= {3 * n / tail[2] * self.sc**2:.1e} N^2)"
+            return AllocationResult._trusted(
                 U=Uv,
                 feasible=True,
                 solver=self.name,
                 status=status,
                 iterations=iters,
-                cost=float(out[o + 4 * n + 8]),
-                thrust=out[o : o + n],
-                tilt=out[o + n : o + 2 * n],
-                thrust_use=tu,
-                tilt_use=au,
+                cost=tail[5],
+                thrust=blk[0],
+                tilt=blk[1],
+                thrust_use=blk[2],
+                tilt_use=blk[3],
                 active=tuple(active),
                 violation=out[o + 4 * n : o + 4 * n + 3],
                 _Lambda=out[:N].reshape(n, 3),
             )
         if st == K.INFEASIBLE:
-            ev = (float(info[1]) - 2 * PHASE1_DELTA) * self.sc
+            ev = (tail[1] - 2 * PHASE1_DELTA) * self.sc
             status = f"infeasible (Phase I: every allocation breaks some limit by >= {ev:.3g} N)"
             return AllocationResult.build(self.platform, Uv, None, self.name, status, iters)
         # BOUNDARY / FAILED: hand over to the SOCP and say so.
@@ -282,7 +301,7 @@ class BarrierAllocator:
         o = N + 2 * k
         outs = np.empty((m, K.out_width(n)))
         status = np.empty(m, dtype=np.int64)
-        K.allocate_many(W, self.D, n, self.eps, PHASE1_DELTA, outs, status)
+        K.allocate_many(W, self.D, n, self.eps, PHASE1_DELTA, outs, status, self.exact)
         L = outs[:, :N].reshape(m, n, 3)
         tilt = outs[:, o + n : o + 2 * n]
         tu = outs[:, o + 2 * n : o + 3 * n]

@@ -37,11 +37,13 @@ Differences to the paper
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.allocation._kernels import finish
+from smqtool.allocation._nbcore import finish
 from smqtool.allocation.result import AllocationResult
 from smqtool.errors import SmqError
 from smqtool.model.platform import Platform
@@ -204,7 +206,7 @@ class ClosedFormAllocator:
     def solve(self, U: ArrayLike, warm_start: ArrayLike | None = None) -> AllocationResult:
         """Allocate one wrench U, shape (6,), F_O at x_c [N, N m] (``warm_start`` is ignored)."""
         Uv = np.array(U, dtype=float).reshape(6)
-        if not np.isfinite(Uv).all():
+        if not math.isfinite(sum(Uv.tolist())):  # NaN or inf anywhere (cheaper than np.isfinite here)
             raise SmqError(f"wrench contains NaN or infinite values: {Uv.tolist()}")
         out = np.empty(_W)
         st = _cf_one(Uv, self._geo, self._lim, self._ell, out)
@@ -233,7 +235,7 @@ class ClosedFormAllocator:
                     active.append(f"{self._names[i]}:thrust")
                 if out[o + 13 + 2 * i]:
                     active.append(f"{self._names[i]}:joint")
-        return AllocationResult(
+        return AllocationResult._trusted(
             U=Uv,
             feasible=True,
             solver=self.name,

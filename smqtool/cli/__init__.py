@@ -11,6 +11,7 @@ from smqtool.cli import (
     certify,  # noqa: F401  (registers certify-trajectory)
     check_design,  # noqa: F401  (registers the command)
     feasible_set,  # noqa: F401  (registers the feasible-set group)
+    run,  # noqa: F401  (registers run: check, certify, simulate)
     simulate,  # noqa: F401  (registers simulate)
 )
 from smqtool.cli._common import app

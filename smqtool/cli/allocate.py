@@ -24,7 +24,7 @@ def allocate_cmd(
         typer.Option(
             "--wrench",
             metavar="FX FY FZ TX TY TZ",
-            help="Wrench U = [u_f; u_tau] to produce, F_O at the system CoM [N, N m] (NED: +FZ is down).",
+            help="Wrench U = (u_f, u_tau) to produce, F_O at the system CoM, in N and N m (NED: +FZ is down).",
         ),
     ] = None,
     hover: Annotated[bool, typer.Option("--hover", help="Allocate the level-hover wrench U = G.")] = False,
@@ -75,13 +75,13 @@ def _render(design: str, names: list[str], res: object, hover: bool) -> None:
     if not res.feasible:
         return
     t = Table(title_justify="left")
-    for col in ("quadrotor", "Lambda_i, F_O [N]", "thrust [N]", "% max thrust", "tilt [deg]", "% joint range"):
+    for col in ("quadrotor", "Lambda_i, F_O [N]", "thrust [N]", "% max", "tilt [deg]", "% range"):
         t.add_column(escape(col), justify="right")
     L = res.Lambda
     for i, q in enumerate(names):
         t.add_row(
             escape(q),
-            escape(str(np.round(L[i], 4).tolist())),
+            " ".join(f"{v:+.3f}" for v in L[i]),
             f"{res.thrust[i]:.4f}",
             f"{100 * res.thrust_use[i]:.1f}",
             f"{np.degrees(res.tilt[i]):.3f}",

@@ -22,24 +22,36 @@ def simulate_cmd(
     task: Annotated[str, typer.Argument(help="Task YAML file or bundled task name (designs/tasks).")],
     scenario: Annotated[
         str | None,
-        typer.Option("--scenario", help="Scenario YAML file or bundled name (designs/scenarios): noise, delay, "
-                     "pushes, mismatch, gains, rates. Default: ideal, noise-free."),
+        typer.Option(
+            "--scenario",
+            help="Scenario YAML file or bundled name (designs/scenarios): noise, delay, "
+            "pushes, mismatch, gains, rates. Default: ideal, noise-free.",
+        ),
     ] = None,
     gains: Annotated[
         Path | None, typer.Option("--gains", help="Gains YAML (k_x, k_r, k_v, eta); overrides the scenario's.")
     ] = None,
     plant: Annotated[
-        str, typer.Option("--plant", help="'rigid': reduced dynamics (4) with the allocated thrust applied exactly; "
-                          "'quadrotors': adds attitude dynamics (8), low-level loop, thrust lag, joint stops.")
+        str,
+        typer.Option(
+            "--plant",
+            help="'rigid': reduced dynamics (4) with the allocated thrust applied exactly; "
+            "'quadrotors': adds attitude dynamics (8), low-level loop, thrust lag, joint stops.",
+        ),
     ] = "rigid",
     out: Annotated[
-        Path | None, typer.Option("--out", help="Output folder for report.html, metrics.json, timeseries.csv "
-                                  "(default: smqtool-out/<design>_<task>).")
+        Path | None,
+        typer.Option(
+            "--out",
+            help="Output folder for report.html, metrics.json, timeseries.csv (default: smqtool-out/<design>_<task>).",
+        ),
     ] = None,
     duration: Annotated[
         float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")
     ] = None,
-    solver: Annotated[str, typer.Option("--solver", help="Allocation solver: auto, socp, barrier, closed-form.")] = "auto",
+    solver: Annotated[
+        str, typer.Option("--solver", help="Allocation solver: auto, socp, barrier, closed-form.")
+    ] = "auto",
     json_out: Annotated[bool, typer.Option("--json", help="Print metrics.json to stdout.")] = False,
     no_sets: Annotated[
         bool, typer.Option("--no-sets", help="Skip the wrench-over-feasible-sets figure (saves ~1 s).")
@@ -78,17 +90,25 @@ def simulate_cmd(
     if json_out:
         print_json(m.to_dict())
     else:
-        t = Table(title=f"{escape(m.design)} on {escape(m.task)} ({escape(m.scenario)}, {m.plant} plant)", title_justify="left")
+        t = Table(
+            title=f"{escape(m.design)} on {escape(m.task)} ({escape(m.scenario)}, {m.plant} plant)",
+            title_justify="left",
+        )
         t.add_column("metric")
         t.add_column("value", justify="right")
         t.add_row("status", escape(m.status))
         t.add_row("position error RMS / max \\[cm]", f"{100 * m.position_rms_m:.2f} / {100 * m.position_max_m:.2f}")
-        t.add_row(f"attitude error RMS / max \\[deg] ({m.attitude_kind})", f"{m.attitude_rms_deg:.2f} / {m.attitude_max_deg:.2f}")
+        t.add_row(
+            f"attitude error RMS / max \\[deg] ({m.attitude_kind})",
+            f"{m.attitude_rms_deg:.2f} / {m.attitude_max_deg:.2f}",
+        )
         if m.roll_rms_deg is not None:
             t.add_row("roll about the bar RMS / max \\[deg]", f"{m.roll_rms_deg:.2f} / {m.roll_max_deg:.2f}")
         t.add_row("peak thrust use", ", ".join(f"{u:.0%}" for u in m.peak_thrust_use))
         t.add_row("peak tilt \\[deg]", ", ".join(f"{a:.1f}" for a in m.peak_tilt_deg))
-        t.add_row("infeasible / saturated control steps", f"{m.infeasible_steps} / {m.saturated_steps} of {m.control_steps}")
+        t.add_row(
+            "infeasible / saturated control steps", f"{m.infeasible_steps} / {m.saturated_steps} of {m.control_steps}"
+        )
         t.add_row("joint-stop steps", ", ".join(str(s) for s in m.joint_stop_steps))
         t.add_row("wall time \\[s] / real-time factor", f"{m.wall_time_s:.2f} / {m.real_time_factor:.1f}")
         console.print(t)

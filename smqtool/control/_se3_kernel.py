@@ -77,4 +77,4 @@ def se3_control(
         psi += eta[i] * (1.0 - E[i, i])
     V = 0.5 * kx * (e_x @ e_x) + kr * 0.5 * psi + 0.5 * (mbar * (e_v @ e_v) + e_w @ (J @ e_w))
     diss = kv * (e_v @ e_v + e_w @ e_w)
-    return U, V, diss
+    return U, float(V), float(diss)

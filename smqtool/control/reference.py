@@ -71,4 +71,6 @@ def sample_reference(platform: Platform, task: Task, t: FloatArray) -> Reference
     a[after] = 0.0
     w[after] = 0.0
     wd[after] = 0.0
-    return Reference(t=np.asarray(t, dtype=float), x=k.position, v=v, a=a, R=R, w=w, w_dot=wd, d_e=np.asarray(d_e, dtype=float))
+    return Reference(
+        t=np.asarray(t, dtype=float), x=k.position, v=v, a=a, R=R, w=w, w_dot=wd, d_e=np.asarray(d_e, dtype=float)
+    )

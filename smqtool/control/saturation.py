@@ -77,4 +77,6 @@ class NearestFeasible:
             raise SolverError(f"nearest-feasible projection ended with status {self._prob.status!r}")
         lam = np.asarray(self._lam.value, dtype=float)
         U = -self.platform.B @ lam
-        return Projection(U=U, Lambda=lam.reshape(self.platform.n, 3), distance=float(np.linalg.norm(self._W @ (U - Ud))))
+        return Projection(
+            U=U, Lambda=lam.reshape(self.platform.n, 3), distance=float(np.linalg.norm(self._W @ (U - Ud)))
+        )

@@ -84,7 +84,14 @@ class ControlOutput:
 
 
 def desired_twist(
-    R: FloatArray, w: FloatArray, Rd: FloatArray, vd_w: FloatArray, ad_w: FloatArray, wd: FloatArray, wd_dot: FloatArray, d_e: FloatArray
+    R: FloatArray,
+    w: FloatArray,
+    Rd: FloatArray,
+    vd_w: FloatArray,
+    ad_w: FloatArray,
+    wd: FloatArray,
+    wd_dot: FloatArray,
+    d_e: FloatArray,
 ) -> tuple[FloatArray, FloatArray]:
     """xi_d and its time derivative along the actual attitude (Section IV-A).
 
@@ -143,7 +150,9 @@ class SE3Controller:
     def potential(self, x_c: FloatArray, R: FloatArray, xd: FloatArray, Rd: FloatArray) -> float:
         """Phi = 1/2 k_x |e_x|^2 + k_r 1/2 tr(eta - eta R_d^T R) [J]."""
         e_x = x_c + R @ self.d_e - xd
-        return float(0.5 * self.gains.k_x * e_x @ e_x + self.gains.k_r * 0.5 * np.trace(self._eta - self._eta @ Rd.T @ R))
+        return float(
+            0.5 * self.gains.k_x * e_x @ e_x + self.gains.k_r * 0.5 * np.trace(self._eta - self._eta @ Rd.T @ R)
+        )
 
     def grad_potential(self, x_c: FloatArray, R: FloatArray, xd: FloatArray, Rd: FloatArray) -> FloatArray:
         """One-form grad(Phi)^T, shape (6,), such that dPhi/dt = grad(Phi) . (xi - xi_d)."""

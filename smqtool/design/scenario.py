@@ -52,6 +52,7 @@ __all__ = [
     "bundled_scenarios",
     "load_gains",
     "load_scenario",
+    "parse_gains",
     "parse_scenario",
 ]
 
@@ -144,7 +145,8 @@ def _resolve(spec: str | Path) -> Path:
     raise TaskError(str(spec), "", f"no such scenario file or bundled scenario (bundled: {names})")
 
 
-def _gains(r: Reader, node: Any, path: str) -> GainsSpec:
+def parse_gains(r: Reader, node: Any, path: str) -> GainsSpec:
+    """Validate a gains mapping (keys k_x, k_r, k_v, eta) at ``path``."""
     g = r.mapping(node, path, required=(), optional=_GAIN_KEYS)
     eta = None
     if "eta" in g:
@@ -165,7 +167,7 @@ def load_gains(spec: str | Path) -> GainsSpec:
     if not path.is_file():
         raise TaskError(str(spec), "", "no such gains file")
     r = Reader(str(path), error=TaskError)
-    return _gains(r, load_yaml(path, TaskError), "")
+    return parse_gains(r, load_yaml(path, TaskError), "")
 
 
 def load_scenario(spec: str | Path) -> ScenarioSpec:
@@ -211,7 +213,7 @@ def parse_scenario(doc: Any, source: str) -> ScenarioSpec:
         if key in top:
             kw[key] = r.number(top[key], key, gt=0, le=1e5)
     if "controller" in top:
-        kw["gains"] = _gains(r, top["controller"], "controller")
+        kw["gains"] = parse_gains(r, top["controller"], "controller")
     if "initial_error" in top:
         ie = r.mapping(top["initial_error"], "initial_error", required=(), optional=("position", "attitude_deg"))
         if "position" in ie:
@@ -219,16 +221,16 @@ def parse_scenario(doc: Any, source: str) -> ScenarioSpec:
         if "attitude_deg" in ie:
             kw["initial_attitude_error"] = np.radians(r.vector(ie["attitude_deg"], "initial_error.attitude_deg"))
     if "sensor" in top:
-        keys = ("position_noise", "attitude_noise_deg", "velocity_noise", "rate_noise_deg", "delay")
-        sn = r.mapping(top["sensor"], "sensor", required=(), optional=keys)
-        for key in keys:
+        skeys = ("position_noise", "attitude_noise_deg", "velocity_noise", "rate_noise_deg", "delay")
+        sn = r.mapping(top["sensor"], "sensor", required=(), optional=skeys)
+        for key in skeys:
             if key in sn:
                 val = r.number(sn[key], join("sensor", key), ge=0)
                 kw[key.removesuffix("_deg")] = math.radians(val) if key.endswith("_deg") else val
     if "disturbance" in top:
-        keys = ("force_std", "torque_std", "correlation_time")
-        dn = r.mapping(top["disturbance"], "disturbance", required=(), optional=keys)
-        for key in keys:
+        dkeys = ("force_std", "torque_std", "correlation_time")
+        dn = r.mapping(top["disturbance"], "disturbance", required=(), optional=dkeys)
+        for key in dkeys:
             if key in dn:
                 bound = {"gt": 0.0} if key == "correlation_time" else {"ge": 0.0}
                 kw[key] = r.number(dn[key], join("disturbance", key), **bound)
@@ -275,6 +277,9 @@ def parse_scenario(doc: Any, source: str) -> ScenarioSpec:
         if pol not in ("nearest", "stop"):
             raise r.fail("infeasible_policy", f"must be 'nearest' or 'stop', got {pol!r}")
         kw["infeasible_policy"] = pol
-    if kw.get("sim_rate_hz", 1000.0) < kw.get("control_rate_hz", 500.0):
-        raise r.fail("control_rate_hz", "must not exceed sim_rate_hz")
+    sim, ctl = kw.get("sim_rate_hz", 1000.0), kw.get("control_rate_hz", 500.0)
+    if sim < ctl:
+        raise r.fail("control_rate_hz", f"must not exceed sim_rate_hz ({sim:g})")
+    if abs(sim / ctl - round(sim / ctl)) > 1e-9:
+        raise r.fail("control_rate_hz", f"sim_rate_hz ({sim:g}) must be an integer multiple of it ({ctl:g})")
     return ScenarioSpec(**kw)

@@ -45,6 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.design.loader import designs_dir, load_yaml
+from smqtool.design.scenario import GainsSpec, parse_gains
 from smqtool.design.schema import Reader, join
 from smqtool.errors import TaskError
 
@@ -281,6 +282,9 @@ class TaskSpec:
     external_wrench : ExternalWrenchSpec or None
     source : str
         File name for messages.
+    gains : GainsSpec or None
+        Optional ``controller`` block (k_x, k_r, k_v, eta) used by ``simulate``
+        unless a scenario or gains file gives its own.
     """
 
     name: str
@@ -290,6 +294,7 @@ class TaskSpec:
     trajectory: TrajectorySpec
     external_wrench: ExternalWrenchSpec | None
     source: str
+    gains: GainsSpec | None = None
 
     def retimed(self, alpha: float) -> TaskSpec:
         """The same task flown as x_d(t / alpha): every duration times alpha (NOTES.md §7).
@@ -514,7 +519,10 @@ def parse_task(doc: Any, source: str, base_dir: Path | None = None) -> TaskSpec:
     """
     r = Reader(source, error=TaskError)
     top = r.mapping(
-        doc, "", required=("name", "trajectory"), optional=("description", "point", "attitude", "external_wrench")
+        doc,
+        "",
+        required=("name", "trajectory"),
+        optional=("description", "point", "attitude", "external_wrench", "controller"),
     )
     att = _attitude(r, top.get("attitude"))
     spec = TaskSpec(
@@ -525,5 +533,6 @@ def parse_task(doc: Any, source: str, base_dir: Path | None = None) -> TaskSpec:
         trajectory=_trajectory(r, top["trajectory"], att, base_dir),
         external_wrench=_external(r, top.get("external_wrench")),
         source=source,
+        gains=parse_gains(r, top["controller"], "controller") if "controller" in top else None,
     )
     return spec

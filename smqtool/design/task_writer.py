@@ -94,7 +94,7 @@ def dump_task(spec: TaskSpec, header: str = "") -> str:
     a = spec.attitude
     if a.pointing:
         doc["attitude"] = {"pointing": {"yaw_deg": _deg(a.ypr[0]), "pitch_deg": _deg(a.ypr[1])}}
-    else:
+    elif a.given:  # an attitude the file did not give stays absent (a CSV's angle columns may set it)
         doc["attitude"] = {"yaw_deg": _deg(a.ypr[0]), "pitch_deg": _deg(a.ypr[1]), "roll_deg": _deg(a.ypr[2])}
     if isinstance(spec.trajectory, WaypointsSpec) and a.pointing:
         tr = _trajectory_doc(spec.trajectory)
@@ -111,5 +111,11 @@ def dump_task(spec: TaskSpec, header: str = "") -> str:
             "frame": e.frame,
             "point": e.point,
         }
+    if spec.gains is not None:
+        g = spec.gains
+        ctrl: dict[str, Any] = {k: getattr(g, k) for k in ("k_x", "k_r", "k_v") if getattr(g, k) is not None}
+        if g.eta is not None:
+            ctrl["eta"] = [float(x) for x in g.eta]
+        doc["controller"] = ctrl
     lines = "".join(f"# {ln}\n" for ln in header.splitlines()) if header else ""
     return lines + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)

@@ -152,6 +152,13 @@ def _timeseries_csv(s: TimeSeries, names: tuple[str, ...]) -> str:
     return buf.getvalue()
 
 
+_CSS = (
+    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222} "
+    "td{padding:2px 10px;border-bottom:1px solid #ddd;font-size:13px} img{max-width:100%} "
+    ".ok{color:#176b1a;font-weight:bold} .bad{color:#b00020;font-weight:bold} pre{background:#f5f5f5;padding:8px}"
+)
+
+
 def _html(result: SimulationResult, figs: list[tuple[str, str]]) -> str:
     m = result.metrics
     d = m.to_dict()
@@ -163,15 +170,18 @@ def _html(result: SimulationResult, figs: list[tuple[str, str]]) -> str:
     settings = html.escape(json.dumps(d["settings"], indent=2))
     ok = m.status == "completed"
     banner = f'<p class="{"ok" if ok else "bad"}">Status: {html.escape(m.status)}</p>'
-    body = "".join(f'<h2>{html.escape(t)}</h2><img alt="{html.escape(t)}" src="data:image/png;base64,{b}"/>' for t, b in figs)
+    body = "".join(
+        f'<h2>{html.escape(t)}</h2><img alt="{html.escape(t)}" src="data:image/png;base64,{b}"/>' for t, b in figs
+    )
+    title = f"{html.escape(m.design)} on {html.escape(m.task)}"
     return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>smqtool simulation: {html.escape(m.design)} / {html.escape(m.task)}</title>
-<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}} td{{padding:2px 10px;border-bottom:1px solid #ddd;font-size:13px}}
-img{{max-width:100%}} .ok{{color:#176b1a;font-weight:bold}} .bad{{color:#b00020;font-weight:bold}} pre{{background:#f5f5f5;padding:8px}}</style>
+<html lang="en"><head><meta charset="utf-8"><title>smqtool simulation: {title}</title>
+<style>{_CSS}</style>
 </head><body>
-<h1>Simulation report: {html.escape(m.design)} on {html.escape(m.task)}</h1>
-<p>Scenario <b>{html.escape(m.scenario)}</b>, plant <b>{html.escape(m.plant)}</b>, controller {html.escape(m.controller)};
-{m.simulated_s:.2f} s simulated in {m.wall_time_s:.2f} s (real-time factor {m.real_time_factor:.1f}).</p>
+<h1>Simulation report: {title}</h1>
+<p>Scenario <b>{html.escape(m.scenario)}</b>, plant <b>{html.escape(m.plant)}</b>,
+controller {html.escape(m.controller)}; {m.simulated_s:.2f} s simulated in {m.wall_time_s:.2f} s
+(real-time factor {m.real_time_factor:.1f}).</p>
 {banner}
 <h2>Metrics</h2><table>{rows}</table>
 <h2>Settings that produced them</h2><pre>{settings}</pre>
@@ -206,7 +216,10 @@ def write_simulation_outputs(
     s = result.series
     figs = [
         ("Pose tracking and errors", _png(_fig_tracking(s))),
-        ("Per-quadrotor thrust vs limit and tilt vs joint range", _png(_fig_actuators(s, platform, result.quadrotor_names))),
+        (
+            "Per-quadrotor thrust vs limit and tilt vs joint range",
+            _png(_fig_actuators(s, platform, result.quadrotor_names)),
+        ),
         ("Lyapunov function", _png(_fig_lyapunov(s))),
     ]
     if wrench_sets:

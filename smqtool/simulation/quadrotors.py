@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from smqtool.geometry.so3 import exp_so3, rot_from_ypr, vee
 from smqtool.model.platform import Platform
+from smqtool.simulation._quad_kernel import quad_bank_step
 
 FloatArray = NDArray[np.float64]
 
@@ -96,7 +97,23 @@ class QuadrotorBank:
         return self.thrust[:, None] * np.einsum("ji,njk,k->ni", R_o, self.R, E3)
 
     def step(self, h: float, R_o: FloatArray, Lambda_cmd: FloatArray) -> None:
-        """Advance the quadrotors by h [s] under the thrust command (n, 3) [N], held over the step."""
+        """Advance the quadrotors by h [s] under the thrust command (n, 3) [N], held over the step.
+
+        Runs the compiled kernel; :meth:`step_reference` is the same maths in numpy (tested equal).
+        """
+        p = self.platform
+        if not hasattr(self, "_J"):
+            self._J = np.array([q.inertia for q in p.quadrotors])
+            self._Jinv = np.linalg.inv(self._J)
+        sat, stops = quad_bank_step(
+            self.R, self.w, self.thrust, self._J, self._Jinv, np.ascontiguousarray(Lambda_cmd, dtype=float), R_o,
+            p.max_thrust, p.p, p.joint_range, self.bandwidth, self.damping, self.thrust_lag, h,
+        )  # fmt: skip
+        self.saturated_steps += int(sat)
+        self.stop_steps += stops.astype(int)
+
+    def step_reference(self, h: float, R_o: FloatArray, Lambda_cmd: FloatArray) -> None:
+        """Numpy version of :meth:`step` (readable reference)."""
         p = self.platform
         wn, z = self.bandwidth, self.damping
         lam_c = np.linalg.norm(Lambda_cmd, axis=1)

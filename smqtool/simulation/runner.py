@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,16 +51,22 @@ DIVERGE_POSITION_M = 20.0
 DIVERGE_ATTITUDE_RAD = np.radians(170.0)
 
 
-def gains_for(scenario: ScenarioSpec, override: Gains | None = None) -> Gains:
-    """The scenario's gains over the defaults of :class:`Gains` (an explicit override wins)."""
+def gains_for(scenario: ScenarioSpec, task: Task | None = None, override: Gains | None = None) -> Gains:
+    """Gains by precedence: explicit override > scenario (or gains file) > task's ``controller`` > defaults."""
     if override is not None:
         return override
-    g, d = scenario.gains, Gains()
+    layers = [scenario.gains] + ([task.spec.gains] if task is not None and task.spec.gains is not None else [])
+    d = Gains()
+
+    def pick(name: str) -> Any:
+        for g in layers:
+            v = getattr(g, name)
+            if v is not None:
+                return v
+        return getattr(d, name)
+
     return Gains(
-        k_x=g.k_x if g.k_x is not None else d.k_x,
-        k_r=g.k_r if g.k_r is not None else d.k_r,
-        k_v=g.k_v if g.k_v is not None else d.k_v,
-        eta=g.eta if g.eta is not None else d.eta,
+        k_x=float(pick("k_x")), k_r=float(pick("k_r")), k_v=float(pick("k_v")), eta=np.asarray(pick("eta"), dtype=float)
     )
 
 
@@ -114,7 +121,7 @@ def simulate(
     if plant not in PLANTS:
         raise SmqError(f"option --plant: unknown plant {plant!r} (one of: {', '.join(PLANTS)})")
     act = analyse_actuation(platform)
-    g = gains_for(scenario, gains)
+    g = gains_for(scenario, task, gains)
     h = 1.0 / scenario.sim_rate_hz
     ratio = scenario.sim_rate_hz / scenario.control_rate_hz
     sub = int(round(ratio))
@@ -144,7 +151,7 @@ def simulate(
     # The true plant.
     m_true = platform.mbar * scenario.mass_scale
     J_true = platform.Jbar * scenario.inertia_scale
-    J_inv = np.linalg.inv(J_true)
+    J_inv = np.asarray(np.linalg.inv(J_true), dtype=np.float64)
     allocator = make_allocator(platform, solver)
     projector: NearestFeasible | None = None
     rng = np.random.default_rng(scenario.seed)
@@ -175,7 +182,8 @@ def simulate(
         k: np.zeros(s)
         for k, s in {
             "x": (n_ctrl, 3), "x_d": (n_ctrl, 3), "ypr": (n_ctrl, 3), "ypr_d": (n_ctrl, 3), "e_x": (n_ctrl, 3),
-            "e_att": (n_ctrl,), "roll": (n_ctrl,), "V": (n_ctrl,), "dissipation": (n_ctrl,), "U_cmd": (n_ctrl, 6), "U_applied": (n_ctrl, 6),
+            "e_att": (n_ctrl,), "roll": (n_ctrl,), "V": (n_ctrl,), "dissipation": (n_ctrl,),
+            "U_cmd": (n_ctrl, 6), "U_applied": (n_ctrl, 6),
             "Lambda": (n_ctrl, n, 3), "thrust_use": (n_ctrl, n), "tilt": (n_ctrl, n),
         }.items()
     }  # fmt: skip
@@ -247,8 +255,10 @@ def simulate(
                 bank.step(h, R, Lam)
             else:
                 Uap = -B @ Lam.reshape(-1)
-            x, R, v, w = rigid_step(x, R, v, w, h, m_true, J_true, J_inv, platform.gravity, Uap,
-                                    _Z3, Fe[:3].copy(), Fe[3:].copy(), _Z3)  # fmt: skip
+            x, R, v, w = rigid_step(
+                x, R, v, w, h, m_true, J_true, J_inv, platform.gravity, np.asarray(Uap, dtype=np.float64),
+                _Z3, Fe[:3].copy(), Fe[3:].copy(), _Z3,
+            )  # fmt: skip
         if progress is not None and k % 500 == 0:
             progress(k / (n_ctrl - 1))
     m = last + 1
@@ -256,7 +266,9 @@ def simulate(
     wall = time.perf_counter() - wall0
     if progress is not None:
         progress(1.0)
-    series = TimeSeries(t=t_ctrl[:m], infeasible=infeasible[:m], saturated=saturated[:m], **{k: v[:m] for k, v in log.items()})
+    series = TimeSeries(
+        t=t_ctrl[:m], infeasible=infeasible[:m], saturated=saturated[:m], **{k: v[:m] for k, v in log.items()}
+    )
     metrics = _metrics(platform, task, scenario, plant, controller_name, status, series, bank, wall, g)
     return SimulationResult(series=series, metrics=metrics, quadrotor_names=tuple(q.name for q in platform.quadrotors))
 
@@ -265,7 +277,13 @@ _Z3 = np.zeros(3)
 
 
 def _derive_angles(
-    log: dict[str, FloatArray], R: FloatArray, Rd: FloatArray, xd: FloatArray, r_bar: FloatArray | None, platform: Platform, m: int
+    log: dict[str, FloatArray],
+    R: FloatArray,
+    Rd: FloatArray,
+    xd: FloatArray,
+    r_bar: FloatArray | None,
+    platform: Platform,
+    m: int,
 ) -> None:
     """Fill the logged errors, angles and actuator use from the logged states (vectorised)."""
     log["x_d"][:m] = xd
@@ -352,5 +370,3 @@ def _metrics(
             "seed": scenario.seed,
         },
     )  # fmt: skip
-
-

@@ -155,3 +155,20 @@ def test_nan_wrench_is_refused():
     p = load_design("s3q-prototype").platform
     with pytest.raises(SmqError, match="NaN"):
         BarrierAllocator(p).solve([0, 0, np.nan, 0, 0, 0])
+
+
+@pytest.mark.parametrize("name", RANK6)
+def test_the_papers_barrier_alone_matches_the_socp(name, rng):
+    """exact=False: no active-set step, no KKT polish; barrier to eps = 1e-10 (normalised)."""
+    p = load_design(name).platform
+    W = feasible_wrenches(p, rng, 300)
+    alloc = BarrierAllocator(p, exact=False)
+    feas, L, cost = _socp_arrays(p, W)
+    R = [alloc.solve(U) for U in W]
+    assert all(r.feasible for r in R)
+    Lb = np.array([r.Lambda for r in R])
+    assert rel_err(Lb, L).max() < 1e-5
+    assert (np.abs(np.array([r.cost for r in R]) - cost) / cost).max() < 1e-6
+    assert max(r.violation.max() for r in R) <= 1e-9
+    assert sum(r.iterations > 0 for r in R) >= 50  # the barrier really ran
+    assert not any("active-set" in r.status or "polish" in r.status for r in R)

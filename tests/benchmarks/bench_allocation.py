@@ -7,7 +7,9 @@ ratio is against a baseline measured in the same run on the same wrenches:
 - ``clarabel``: Clarabel's own Python API, matrices built once, only ``b`` updated,
   default Clarabel tolerances (1e-8), raw solve without building a result object;
 - ``barrier`` / ``closed-form``: a full ``solve`` returning an AllocationResult
-  (warm-started allocator in a loop), and ``allocate_batch`` for the batch figures.
+  (warm-started allocator in a loop), and ``allocate_batch`` for the batch figures;
+  ``paper barrier``: ``BarrierAllocator(exact=False)`` (no active-set step, no
+  KKT polish), single calls, for comparison.
 
 Two wrench sets per design: ``near-hover`` (G plus small perturbations, the
 typical certification load, mostly strictly inside the set) and ``random``
@@ -22,6 +24,7 @@ import time
 import numpy as np
 
 from smqtool.allocation import allocate_batch, make_allocator
+from smqtool.allocation.barrier import BarrierAllocator
 from smqtool.allocation.socp import SocpAllocator
 from smqtool.allocation.socp_direct import ClarabelAllocator
 from smqtool.design import load_design
@@ -49,6 +52,9 @@ def _per_call(fn, W, repeat=3):
 
 
 def test_single_call_and_batch_speed():
+    import os
+
+    print(f"\nload average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     rng = np.random.default_rng(1)
     rows = []
     for name in DESIGNS:
@@ -62,25 +68,31 @@ def test_single_call_and_batch_speed():
             t_fast = _per_call(fast.solve, W[:3000])
             t_clar = _per_call(clar.solve_raw, W[:1000], repeat=2)
             t_cvx = _per_call(cvx.solve, W[:150], repeat=1)
+            t_paper = np.nan
+            if fast.name == "barrier":
+                paper = BarrierAllocator(p, exact=False)
+                paper.solve(W[0])
+                t_paper = _per_call(paper.solve, W[:1000], repeat=2)
             best = np.inf
-            for _ in range(3):
+            for _ in range(7):  # best of 7: the 2 cores are shared, a preempted thread stalls a parallel batch
                 t0 = time.perf_counter()
                 b = allocate_batch(p, W)
                 best = min(best, time.perf_counter() - t0)
-            rows.append((name, set_name, fast.name, t_fast, t_clar, t_cvx, best, b.feasible.mean()))
+            rows.append((name, set_name, fast.name, t_fast, t_clar, t_cvx, best, b.feasible.mean(), t_paper))
     print()
     print(
         f"{'design':15s} {'wrenches':11s} {'solver':12s} {'single [us]':>11s} {'Clarabel [us]':>13s} "
         f"{'cvxpy [us]':>10s} {'x Clarabel':>10s} {'x cvxpy':>8s} {'batch 10k [ms]':>14s} "
-        f"{'batch [us/w]':>12s} {'batch x Clarabel':>16s} {'feasible':>8s}"
+        f"{'batch [us/w]':>12s} {'batch x Clarabel':>16s} {'feasible':>8s} {'paper barrier [us]':>18s}"
     )
-    for name, set_name, solver, tf, tc, tx, tb, fr in rows:
+    for name, set_name, solver, tf, tc, tx, tb, fr, tp in rows:
         print(
             f"{name:15s} {set_name:11s} {solver:12s} {tf * 1e6:11.2f} {tc * 1e6:13.1f} {tx * 1e6:10.0f} "
             f"{tc / tf:10.1f} {tx / tf:8.0f} {tb * 1e3:14.1f} {tb / 1e4 * 1e6:12.3f} {tc / (tb / 1e4):16.0f} {fr:8.3f}"
+            f" {tp * 1e6:18.1f}"
         )
     # Targets of issue 4 on the typical (near-hover) load: single >= 5x, batch >= 50x Clarabel's own API.
-    for name, set_name, _, tf, tc, _, tb, _ in rows:
+    for name, set_name, _, tf, tc, _, tb, _, _ in rows:
         if set_name == "near-hover":
             assert tc / tf >= 5, (name, tc / tf)
             assert tc / (tb / 1e4) >= 50, (name, tc / (tb / 1e4))

@@ -13,7 +13,8 @@ def _random_case(rng):
     R = exp_so3(rng.standard_normal(3))
     return dict(
         x=rng.standard_normal(3), R=R, v=rng.standard_normal(3), w=rng.standard_normal(3),
-        xd=rng.standard_normal(3), vd=rng.standard_normal(3), Rd=exp_so3(rng.standard_normal(3)), wd=rng.standard_normal(3),
+        xd=rng.standard_normal(3), vd=rng.standard_normal(3), Rd=exp_so3(rng.standard_normal(3)),
+        wd=rng.standard_normal(3),
     )  # fmt: skip
 
 
@@ -48,7 +49,7 @@ def test_desired_twist_derivative_matches_finite_difference():
         d_e, ad, wdd = rng.standard_normal(3), rng.standard_normal(3), rng.standard_normal(3)
         dt = 1e-6
 
-        def xi_d(t):
+        def xi_d(t, c=c, ad=ad, wdd=wdd, d_e=d_e):
             R = c["R"] @ exp_so3(t * c["w"])
             Rd = c["Rd"] @ exp_so3(t * c["wd"] + 0.5 * t * t * wdd)
             return desired_twist(R, c["w"], Rd, c["vd"] + t * ad, ad, c["wd"] + t * wdd, wdd, d_e)[0]

@@ -114,3 +114,29 @@ def test_quadrotors_plant_approaches_rigid_as_low_level_loop_gets_fast(s3q):
         diffs.append(float(np.sqrt(np.mean(np.sum((q.x - rigid.x) ** 2, axis=1)))))
     assert diffs[0] > diffs[1] > diffs[2]
     assert diffs[2] < 2e-3  # [m] RMS difference to the rigid plant with a 200 rad/s, 2 ms loop
+
+
+def test_compiled_quadrotor_step_matches_numpy_reference(s3q):
+    from smqtool.simulation.quadrotors import QuadrotorBank
+
+    rng = np.random.default_rng(31)
+    a = QuadrotorBank(s3q, bandwidth=40.0, damping=0.7, thrust_lag=0.03)
+    b = QuadrotorBank(s3q, bandwidth=40.0, damping=0.7, thrust_lag=0.03)
+    from smqtool.geometry.so3 import exp_so3
+
+    Ro = exp_so3(0.2 * rng.standard_normal(3))
+    L0 = np.tile([0.0, 0.0, 7.5], (3, 1))
+    a.reset(Ro, L0)
+    b.reset(Ro, L0)
+    for k in range(300):
+        # commands that wander, some beyond the joint range (to exercise the stops)
+        L = L0 + 6.0 * np.sin(0.05 * k) * rng.standard_normal((3, 3))
+        if 100 <= k < 200:
+            L[:, 0] += 12.0  # ~60 deg off the joint axis: drives the quadrotors onto their stops
+        a.step(1e-3, Ro, L)
+        b.step_reference(1e-3, Ro, L)
+    np.testing.assert_allclose(a.R, b.R, atol=1e-10)
+    np.testing.assert_allclose(a.w, b.w, atol=1e-8)
+    np.testing.assert_allclose(a.thrust, b.thrust, atol=1e-10)
+    np.testing.assert_array_equal(a.stop_steps, b.stop_steps)
+    assert a.stop_steps.sum() > 0

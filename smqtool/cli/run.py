@@ -1,0 +1,81 @@
+"""``smqtool run``: the main job in one command — check the design, certify the task, simulate it."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+
+from smqtool.cli._common import EXIT_VERDICT, app, bad_option, console, err_console
+
+
+@app.command("run")
+def run_cmd(
+    design: Annotated[str, typer.Argument(help="Design YAML file or bundled design name.")],
+    task: Annotated[str, typer.Argument(help="Task YAML file or bundled task name (designs/tasks).")],
+    scenario: Annotated[
+        str | None, typer.Option("--scenario", help="Scenario for the simulation (file or bundled name).")
+    ] = None,
+    plant: Annotated[str, typer.Option("--plant", help="Simulation plant: rigid or quadrotors.")] = "rigid",
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Output folder (default: smqtool-out/<design>_<task>).")
+    ] = None,
+    rate: Annotated[float, typer.Option("--rate", help="Certification sample rate [Hz].")] = 100.0,
+) -> None:
+    """Check the design (hover must be feasible), certify the task, simulate it and write the report.
+
+    Stops with exit code 1 at the first failed verdict (no hover, task not certified,
+    simulation diverged); prints the report's path on success.
+    """
+    if plant not in ("rigid", "quadrotors"):
+        raise bad_option("--plant", f"unknown plant {plant!r} (one of: rigid, quadrotors)")
+    if not rate > 0:
+        raise bad_option("--rate", f"must be > 0, got {rate:g}")
+    from smqtool.design.loader import load_design
+    from smqtool.design.scenario import ScenarioSpec, load_scenario
+    from smqtool.report.design import check_design
+    from smqtool.report.sim_report import write_simulation_outputs
+    from smqtool.simulation.runner import simulate
+    from smqtool.trajectory.certify import certify
+    from smqtool.trajectory.task import load_task
+
+    d = load_design(design)
+    tk = load_task(task)
+    sc = load_scenario(scenario) if scenario is not None else ScenarioSpec()
+    p = d.platform
+    rep = check_design(d)
+    a, c = rep.actuation, rep.capability
+    console.print(
+        f"[bold]1. check-design[/bold] {escape(p.name)}: {escape(a.actuation_class)}, hover "
+        f"{'feasible' if rep.hover.feasible else 'INFEASIBLE'}, payload {c.max_payload_kg:.2f} kg, "
+        f"lateral force {c.lateral_min_N:.1f} N, hover margin {c.margin.radius:.2f} N"
+    )
+    if not rep.hover.feasible:
+        err_console.print("stopped: the design cannot hover")
+        raise typer.Exit(EXIT_VERDICT)
+    cert = certify(p, tk, rate=rate)
+    w = cert.worst
+    console.print(
+        f"[bold]2. certify-trajectory[/bold] {escape(tk.name)}: "
+        f"{'CERTIFIED' if cert.certified else 'NOT CERTIFIED'} ({cert.t.size} samples, "
+        f"{cert.n_infeasible} infeasible; worst at t = {w.time:.2f} s, {escape(str(w.quadrotor))} {escape(w.limit)})"
+    )
+    if not cert.certified:
+        err_console.print("stopped: the task is not feasible as given (try certify-trajectory --time-scale)")
+        raise typer.Exit(EXIT_VERDICT)
+    res = simulate(p, tk, replace(sc), plant=plant)
+    m = res.metrics
+    out_dir = out or Path("smqtool-out") / re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{p.name}_{tk.name}")
+    paths = write_simulation_outputs(res, p, out_dir)
+    console.print(
+        f"[bold]3. simulate[/bold] ({escape(m.scenario)}, {m.plant} plant): {escape(m.status)}; position RMS "
+        f"{100 * m.position_rms_m:.2f} cm, attitude RMS {m.attitude_rms_deg:.2f} deg, real-time factor "
+        f"{m.real_time_factor:.0f}"
+    )
+    console.print(f"report: {escape(str(paths['report']))}")
+    if m.status != "completed":
+        raise typer.Exit(EXIT_VERDICT)

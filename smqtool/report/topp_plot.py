@@ -1,0 +1,64 @@
+"""Speed-profile figure of ``certify-trajectory --time-optimal``: s_dot vs s with the maximum velocity curve.
+
+matplotlib object API (``Figure`` with the Agg canvas, never pyplot), written
+atomically (:mod:`smqtool._atomic`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from smqtool._atomic import atomic_path
+from smqtool.trajectory.topp import X_CAP, ToppResult
+
+__all__ = ["plot_speed_profile"]
+
+
+def plot_speed_profile(result: ToppResult, target: Path, title: str, uniform_sdot: float | None = None) -> Path:
+    """Write the speed profile figure (PNG) to ``target``.
+
+    Top: s_dot(s) of the time-optimal profile [1/s], the maximum velocity curve
+    (capped values, where the path does not bound the speed, drawn at the top
+    of the axis) and the upper bound of the controllable sets. Bottom: the
+    tracked point's speed |p'(s)| s_dot [m/s] over time.
+
+    Parameters
+    ----------
+    result : ToppResult
+    target : Path
+    title : str
+    uniform_sdot : float, optional
+        Constant s_dot [1/s] of the uniformly time-scaled task, for reference
+        (only meaningful for constant-speed timing).
+    """
+    fig = Figure(figsize=(8.0, 6.5))
+    ax, ax2 = fig.subplots(2, 1)
+    top = float(np.nanmax(result.sdot)) * 1.6 + 1e-9
+    mvc = result.mvc.copy()
+    capped = mvc >= np.sqrt(X_CAP) * (1 - 1e-6)
+    mvc[capped] = np.inf
+    if np.any(np.isfinite(result.mvc)):
+        ax.plot(result.s, np.minimum(mvc, top), color="0.5", lw=1.2, label="maximum velocity curve")
+    ax.plot(result.s, np.sqrt(result.controllable[:, 1]), color="tab:orange", lw=0.9, ls="--", label="controllable set (upper)")
+    ax.plot(result.s, result.sdot, color="tab:blue", lw=1.8, label=f"time optimal ({result.duration:.3f} s)")
+    if uniform_sdot is not None:
+        ax.axhline(uniform_sdot, color="tab:green", lw=1.0, ls=":", label="uniform time scaling")
+    ax.set_ylim(0.0, top)
+    ax.set_xlim(0.0, 1.0)
+    ax.set_xlabel("path parameter s")
+    ax.set_ylabel("s_dot [1/s]")
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(alpha=0.3)
+    speed = np.linalg.norm(result.dynamics.points.d1, axis=1) * result.sdot
+    ax2.plot(result.t, speed, color="tab:blue", lw=1.5)
+    ax2.set_xlabel("t [s]")
+    ax2.set_ylabel("tracked point speed [m/s]")
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, dpi=110)
+    return target

@@ -1,0 +1,1 @@
+infeasible_policy: clip

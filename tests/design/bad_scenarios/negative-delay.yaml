@@ -1,0 +1,1 @@
+sensor: {delay: -0.1}
