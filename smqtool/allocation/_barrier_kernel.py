@@ -252,6 +252,17 @@ def barrier_solve(
         ``[Newton iterations, Phase I lower bound on min_gamma max_j f_j (NaN if not
         computed), final s, Newton iterations of Phase I, how it ended: 0 barrier gap or
         unconstrained, 1 KKT polish after a centring, 2 active-set guess (no barrier)]``.
+    mu, s0, ntol : float
+        Growth factor of s, Phase II start value of s, centring tolerance on the
+        squared Newton decrement (defaults :data:`MU`, :data:`S0`, :data:`NEWTON_TOL`).
+    s1 : float
+        Phase I start value of its barrier parameter.
+    predict : bool
+        Take the central-path predictor step between Phase II centrings.
+    polish_s : float
+        Try the KKT polish after centrings with s >= polish_s (inf: never).
+    try_guess : bool
+        Try the active-set step before Phase I (False: the paper's method alone).
 
     Returns
     -------
@@ -275,7 +286,9 @@ def barrier_solve(
         return OPTIMAL
     # 0b. Active-set shortcut: the limits that Lambda^dagger breaks, solved as equalities
     # and verified as a KKT point (exact optimum) - otherwise the barrier method runs.
-    if try_guess and kkt_from_violations(a, Z, p, c, c2, lb, L, gam):
+    if try_guess and kkt_from_violations(a, Z, p, c, c2, lb, G, Pz, L, gam):
+        for j in range(k):
+            gam_warm[j] = 0.0  # no interior point computed: the next call starts from gamma = 0
         info[4] = 2.0
         return OPTIMAL
     # 1. Starting point: the warm start if it is strictly feasible, else Phase I from gamma = 0
@@ -429,7 +442,7 @@ def barrier_solve(
             return FAILED
         if m2 / s < eps:
             break
-        if centred and s >= polish_s and kkt_polish(a, Z, p, c, c2, lb, gam, s, Ltry, gtry):
+        if centred and s >= polish_s and kkt_polish(a, Z, p, c, c2, lb, G, Pz, gam, s, Ltry, gtry):
             for j in range(k):
                 gam[j] = gtry[j]
             for j in range(L.shape[0]):

@@ -28,6 +28,8 @@ trouble). The last two are handed to the SOCP by the wrappers.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit, prange
 
@@ -64,7 +66,7 @@ __all__ = [
 
 
 @njit(cache=True)
-def _unpack(D: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
+def _unpack(D: np.ndarray, n: int) -> tuple[Any, ...]:
     N = 3 * n
     k = N - 6
     o = 0
@@ -96,33 +98,30 @@ def out_width(n: int) -> int:
 
 
 @njit(cache=True)
-def allocate_one(
+def _solve_row(
     U: np.ndarray,
-    D: np.ndarray,
-    n: int,
+    a: np.ndarray,
+    Z: np.ndarray,
+    p: np.ndarray,
+    c: np.ndarray,
+    c2: np.ndarray,
+    lb: np.ndarray,
+    lbar: np.ndarray,
+    phi: np.ndarray,
+    d: np.ndarray,
+    sc: float,
+    G: np.ndarray,
+    Pz: np.ndarray,
     eps: float,
     delta: float,
     gam0: np.ndarray,
     out: np.ndarray,
-    polish: bool = True,
+    polish: bool,
 ) -> int:
-    """Barrier allocation of one wrench U (6,) [N, N m] with packed data D (see above).
-
-    ``polish=False`` runs the paper's barrier method alone (no active-set step, no KKT
-    polish). ``out`` (out_width(n),) receives ``L (3n) [N] | gamma (k) | warm gamma (k) |
-    thrust (n) | tilt (n) | thrust use (n) | tilt use (n) | violations (3) | info (5) |
-    cost (1) | active flags (2n: thrust_i, joint_i) | number of active limits (1)``;
-    returns the status. A limit is active when its use exceeds 1 - 1e-6.
-    """
-    Pd, Z, p, c, c2, lb, lbar, phi, d, sc, G, Pz = _unpack(D, n)
+    """Solve one wrench U given ``a = Lambda^dagger / sc``; fills the output row (see :func:`allocate_one`)."""
+    n = p.shape[0]
     N = 3 * n
     k = N - 6
-    a = np.empty(N)
-    for r in range(N):
-        v = 0.0
-        for j in range(6):
-            v += Pd[r, j] * U[j]
-        a[r] = v
     L = out[:N]
     gam = out[N : N + k]
     gw = out[N + k : N + 2 * k]
@@ -157,6 +156,36 @@ def allocate_one(
     return st
 
 
+@njit(cache=True)
+def allocate_one(
+    U: np.ndarray,
+    D: np.ndarray,
+    n: int,
+    eps: float,
+    delta: float,
+    gam0: np.ndarray,
+    out: np.ndarray,
+    polish: bool = True,
+) -> int:
+    """Barrier allocation of one wrench U (6,) [N, N m] with packed data D (see above).
+
+    ``polish=False`` runs the paper's barrier method alone (no active-set step, no KKT
+    polish). ``out`` (out_width(n),) receives ``L (3n) [N] | gamma (k) | warm gamma (k) |
+    thrust (n) | tilt (n) | thrust use (n) | tilt use (n) | violations (3) | info (5) |
+    cost (1) | active flags (2n: thrust_i, joint_i) | number of active limits (1)``;
+    returns the status. A limit is active when its use exceeds 1 - 1e-6.
+    """
+    Pd, Z, p, c, c2, lb, lbar, phi, d, sc, G, Pz = _unpack(D, n)
+    N = 3 * n
+    a = np.empty(N)
+    for r in range(N):
+        v = 0.0
+        for j in range(6):
+            v += Pd[r, j] * U[j]
+        a[r] = v
+    return _solve_row(U, a, Z, p, c, c2, lb, lbar, phi, d, sc, G, Pz, eps, delta, gam0, out, polish)
+
+
 @njit(cache=True, parallel=True)
 def allocate_many(
     W: np.ndarray,
@@ -169,11 +198,18 @@ def allocate_many(
     polish: bool = True,
 ) -> None:
     """:func:`allocate_one` over the rows of W (m, 6) in parallel (cold starts)."""
+    Pd, Z, p, c, c2, lb, lbar, phi, d, sc, G, Pz = _unpack(D, n)
     m = W.shape[0]
-    k = 3 * n - 6
+    N = 3 * n
+    g0 = np.zeros(N - 6)  # read only
+    A = np.empty((m, N))
     for i in prange(m):
-        g0 = np.zeros(k)
-        status[i] = allocate_one(W[i], D, n, eps, delta, g0, outs[i], polish)
+        for r in range(N):
+            v = 0.0
+            for j in range(6):
+                v += Pd[r, j] * W[i, j]
+            A[i, r] = v
+        status[i] = _solve_row(W[i], A[i], Z, p, c, c2, lb, lbar, phi, d, sc, G, Pz, eps, delta, g0, outs[i], polish)
 
 
 @njit(cache=True)
@@ -191,8 +227,10 @@ def polish_point(U: np.ndarray, D: np.ndarray, n: int, L0: np.ndarray, out: np.n
         a[r] = v
         Ln[r] = L0[r] / sc
     L = out[:N]
-    if not kkt_from_point(a, Z, p, c, c2, lb, Ln, 1e-6, L, out[N : N + k]):
+    if not kkt_from_point(a, Z, p, c, c2, lb, G, Pz, Ln, 1e-6, L, out[N : N + k]):
         return False
+    for r in range(N + k, N + 2 * k):
+        out[r] = 0.0  # no interior point: the next warm start is gamma = 0
     for r in range(N):
         L[r] *= sc
     o = N + 2 * k

@@ -21,6 +21,8 @@ def _kkt_residual(
     p: np.ndarray,
     c2: np.ndarray,
     lb: np.ndarray,
+    G: np.ndarray,
+    Pz: np.ndarray,
     gam: np.ndarray,
     nu: np.ndarray,
     act_q: np.ndarray,
@@ -28,17 +30,21 @@ def _kkt_residual(
     L: np.ndarray,
     F: np.ndarray,
     J: np.ndarray,
+    zx: np.ndarray,
 ) -> None:
     """Residual F and Jacobian J of the KKT system of (23)-(25) with the guessed active set.
 
     Unknowns ``(gamma, nu)``; active limits as equalities ``g = 0`` with
     ``g_cone = -q_i`` and ``g_ball = |L_i|^2 - lb_i^2``; stationarity
-    ``gamma + sum_j nu_j Z_i^T grad g_j = 0`` (recall ``Z^T a = 0``).
+    ``gamma + sum_j nu_j Z_i^T grad g_j = 0`` (recall ``Z^T a = 0``). In gamma,
+    ``Z_i^T grad g_cone = -2 (pl Pz_i - c2 Z_i^T x)``, ``Z_i^T Hess g_cone Z_i =
+    -2 Pz_i Pz_i^T + 2 c2 G_i``, ``Z_i^T grad g_ball = 2 Z_i^T x`` and
+    ``Z_i^T Hess g_ball Z_i = 2 G_i`` (``G_i = Z_i^T Z_i``, ``Pz_i = Z_i^T p_i``).
+    zx: work array (k,).
     """
     n = p.shape[0]
     k = Z.shape[1]
-    na = nu.shape[0]
-    K = k + na
+    K = F.shape[0]
     lam_from_gamma(a, Z, gam, L)
     for r in range(K):
         F[r] = 0.0
@@ -47,45 +53,40 @@ def _kkt_residual(
     for j in range(k):
         F[j] = gam[j]
         J[j, j] = 1.0
-    gx = np.empty(3)
-    hx = np.empty((3, 3))
     for i in range(n):
-        for which in range(2):
-            jn = act_q[i] if which == 0 else act_r[i]
-            if jn < 0:
-                continue
-            x0, x1, x2 = L[3 * i], L[3 * i + 1], L[3 * i + 2]
-            x = (x0, x1, x2)
-            pl = p[i, 0] * x0 + p[i, 1] * x1 + p[i, 2] * x2
-            nx2 = x0 * x0 + x1 * x1 + x2 * x2
-            if which == 0:
-                g = -(pl * pl - c2[i] * nx2)
-                for u in range(3):
-                    gx[u] = -2.0 * (pl * p[i, u] - c2[i] * x[u])
-                    for v in range(3):
-                        hx[u, v] = -2.0 * p[i, u] * p[i, v] + (2.0 * c2[i] if u == v else 0.0)
-            else:
-                g = nx2 - lb[i] * lb[i]
-                for u in range(3):
-                    gx[u] = 2.0 * x[u]
-                    for v in range(3):
-                        hx[u, v] = 2.0 if u == v else 0.0
-            row = k + jn
-            F[row] = g
-            r0 = 3 * i
+        if act_q[i] < 0 and act_r[i] < 0:
+            continue
+        r0 = 3 * i
+        x0, x1, x2 = L[r0], L[r0 + 1], L[r0 + 2]
+        pl = p[i, 0] * x0 + p[i, 1] * x1 + p[i, 2] * x2
+        nx2 = x0 * x0 + x1 * x1 + x2 * x2
+        for j in range(k):
+            zx[j] = Z[r0, j] * x0 + Z[r0 + 1, j] * x1 + Z[r0 + 2, j] * x2
+        jq = act_q[i]
+        if jq >= 0:
+            row = k + jq
+            F[row] = -(pl * pl - c2[i] * nx2)
+            w = nu[jq]
             for j in range(k):
-                zg = Z[r0, j] * gx[0] + Z[r0 + 1, j] * gx[1] + Z[r0 + 2, j] * gx[2]
-                F[j] += nu[jn] * zg
+                zg = -2.0 * (pl * Pz[i, j] - c2[i] * zx[j])
+                F[j] += w * zg
                 J[j, row] = zg
                 J[row, j] = zg
-            for j in range(k):
+                wp = -2.0 * w * Pz[i, j]
                 for m in range(k):
-                    h = 0.0
-                    for u in range(3):
-                        zu = Z[r0 + u, j]
-                        if zu != 0.0:
-                            h += zu * (hx[u, 0] * Z[r0, m] + hx[u, 1] * Z[r0 + 1, m] + hx[u, 2] * Z[r0 + 2, m])
-                    J[j, m] += nu[jn] * h
+                    J[j, m] += wp * Pz[i, m] + 2.0 * w * c2[i] * G[i, j, m]
+        jr = act_r[i]
+        if jr >= 0:
+            row = k + jr
+            F[row] = nx2 - lb[i] * lb[i]
+            w = nu[jr]
+            for j in range(k):
+                zg = 2.0 * zx[j]
+                F[j] += w * zg
+                J[j, row] = zg
+                J[row, j] = zg
+                for m in range(k):
+                    J[j, m] += 2.0 * w * G[i, j, m]
 
 
 @njit(cache=True)
@@ -96,6 +97,8 @@ def kkt_polish(
     c: np.ndarray,
     c2: np.ndarray,
     lb: np.ndarray,
+    G: np.ndarray,
+    Pz: np.ndarray,
     gam: np.ndarray,
     s: float,
     Lout: np.ndarray,
@@ -148,7 +151,7 @@ def kkt_polish(
             x[k + act_q[i]] = 1.0 / (s * (pl * pl - c2[i] * nx2))
         if act_r[i] >= 0:
             x[k + act_r[i]] = 1.0 / (s * (lb[i] * lb[i] - nx2))
-    return kkt_newton(a, Z, p, c, c2, lb, x, act_q, act_r, Lout, gout)
+    return kkt_newton(a, Z, p, c, c2, lb, G, Pz, x, act_q, act_r, Lout, gout)
 
 
 @njit(cache=True)
@@ -159,6 +162,8 @@ def kkt_from_violations(
     c: np.ndarray,
     c2: np.ndarray,
     lb: np.ndarray,
+    G: np.ndarray,
+    Pz: np.ndarray,
     Lout: np.ndarray,
     gout: np.ndarray,
 ) -> bool:
@@ -188,7 +193,7 @@ def kkt_from_violations(
     if na == 0 or na > k:
         return False
     x = np.zeros(k + na)
-    return kkt_newton(a, Z, p, c, c2, lb, x, act_q, act_r, Lout, gout)
+    return kkt_newton(a, Z, p, c, c2, lb, G, Pz, x, act_q, act_r, Lout, gout)
 
 
 @njit(cache=True)
@@ -199,6 +204,8 @@ def kkt_from_point(
     c: np.ndarray,
     c2: np.ndarray,
     lb: np.ndarray,
+    G: np.ndarray,
+    Pz: np.ndarray,
     L0: np.ndarray,
     tol: float,
     Lout: np.ndarray,
@@ -234,7 +241,7 @@ def kkt_from_point(
         for r in range(3 * n):
             v += Z[r, j] * L0[r]
         x[j] = v
-    return kkt_newton(a, Z, p, c, c2, lb, x, act_q, act_r, Lout, gout)
+    return kkt_newton(a, Z, p, c, c2, lb, G, Pz, x, act_q, act_r, Lout, gout)
 
 
 @njit(cache=True)
@@ -245,6 +252,8 @@ def kkt_newton(
     c: np.ndarray,
     c2: np.ndarray,
     lb: np.ndarray,
+    G: np.ndarray,
+    Pz: np.ndarray,
     x: np.ndarray,
     act_q: np.ndarray,
     act_r: np.ndarray,
@@ -268,14 +277,20 @@ def kkt_newton(
     F = np.empty(K)
     J = np.empty((K, K))
     dx = np.empty(K)
+    zx = np.empty(k)
     res = np.inf
+    prev = np.inf
     for _ in range(KKT_MAX_NEWTON):
-        _kkt_residual(a, Z, p, c2, lb, g_, nu, act_q, act_r, L, F, J)
+        _kkt_residual(a, Z, p, c2, lb, G, Pz, g_, nu, act_q, act_r, L, F, J, zx)
         res = 0.0
         for r in range(K):
             res = max(res, abs(F[r]))
-        if res < 1e-14:
+        # converged, or stuck at round-off level (quadratic convergence has stopped)
+        if res < 1e-14 or (res < 1e-12 and res > 0.25 * prev):
             break
+        if res > 1e3 * prev:
+            return False  # diverging: a wrong guess
+        prev = res
         for r in range(K):
             F[r] = -F[r]
         if not lu_solve(J, F, K, dx):

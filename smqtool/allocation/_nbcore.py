@@ -108,6 +108,8 @@ def strict_margin(L: np.ndarray, p: np.ndarray, c: np.ndarray, lb: np.ndarray) -
         nx = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
         pl = p[i, 0] * x0 + p[i, 1] * x1 + p[i, 2] * x2
         v = max(c[i] * nx - pl, nx - lb[i])
+        if not v == v:
+            return np.inf  # NaN: not a feasible point
         if v > worst:
             worst = v
     return worst

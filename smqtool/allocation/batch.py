@@ -26,9 +26,12 @@ Solvers (``solver=``):
 from __future__ import annotations
 
 import weakref
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -47,6 +50,27 @@ __all__ = ["SOLVERS", "Allocator", "BatchAllocation", "allocate", "allocate_batc
 
 #: Solver names accepted by ``solver=`` (and ``smqtool allocate --solver``).
 SOLVERS = ("auto", "socp", "barrier", "closed-form")
+
+#: Batches with at least this many wrenches run on all numba threads; smaller ones on one.
+#: Measured on the 2-core development machine (10,000 near-hover wrenches, s3q): one thread
+#: 2.6-3.7 ms; two OpenMP threads 2.0 ms when the machine is idle but 12-16 ms when other
+#: processes load it (a preempted worker stalls the parallel region), so a few-millisecond
+#: batch gains little from threads and can lose a lot.
+PARALLEL_MIN = 50_000
+
+
+@contextmanager
+def _threads_for(m: int) -> Iterator[None]:
+    """Run the enclosed numba-parallel call on one thread when m < PARALLEL_MIN (thread-local setting)."""
+    if m >= PARALLEL_MIN:
+        yield
+        return
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
 
 
 class Allocator(Protocol):
@@ -147,6 +171,15 @@ def _cached(platform: Platform, name: str) -> Any:
     return per[name]
 
 
+def _resolve(platform: Platform, solver: str) -> str:
+    """:func:`choose_solver`, memoised per platform (it runs an SVD of B)."""
+    per = _CACHE.setdefault(platform, {})
+    key = "choice:" + solver
+    if key not in per:
+        per[key] = choose_solver(platform, solver)
+    return str(per[key])
+
+
 def _build(platform: Platform, name: str) -> Any:
     if name == "barrier":
         return BarrierAllocator(platform)
@@ -184,7 +217,7 @@ def allocate(
     -------
     AllocationResult
     """
-    alloc = _cached(platform, choose_solver(platform, solver))
+    alloc = _cached(platform, _resolve(platform, solver))
     if warm_start is not None and isinstance(alloc, BarrierAllocator):
         return alloc.solve(U, warm_start=warm_start)
     return alloc.solve(U)
@@ -242,8 +275,9 @@ def allocate_batch(platform: Platform, U: ArrayLike, solver: str = "auto") -> Ba
     U : array_like, shape (m, 6)
         Wrenches, F_O at the system CoM [N, N m].
     solver : str
-        See :data:`SOLVERS`. ``barrier`` and ``closed-form`` run in parallel
-        (numba); ``socp`` loops over the samples.
+        See :data:`SOLVERS`. ``barrier`` and ``closed-form`` run compiled
+        (numba; in parallel from :data:`PARALLEL_MIN` wrenches on); ``socp``
+        loops over the samples.
 
     Returns
     -------
@@ -257,9 +291,10 @@ def allocate_batch(platform: Platform, U: ArrayLike, solver: str = "auto") -> Ba
         Wrong shape, NaN/inf entries, unknown or inapplicable solver.
     """
     W = _as_wrenches(U)
-    name = choose_solver(platform, solver)
+    name = _resolve(platform, solver)
     alloc = _cached(platform, name)
     if name == "socp":
         return _batch_by_loop(platform, W, alloc)
-    feas, L, cost, tilt, tu, handed = alloc.solve_batch(W)
+    with _threads_for(W.shape[0]):
+        feas, L, cost, tilt, tu, handed = alloc.solve_batch(W)
     return _assemble(platform, W, feas, L, cost, tilt, name if handed == 0 else f"{name}+socp", tu)

@@ -32,6 +32,9 @@ class _SmqGroup(TyperGroup):
         except SmqError as exc:
             typer.echo(f"error: {exc}", err=True)
             raise typer.Exit(EXIT_BAD_INPUT) from None
+        except MemoryError:
+            typer.echo("error: out of memory: reduce the duration, rate, samples or directions asked for", err=True)
+            raise typer.Exit(EXIT_BAD_INPUT) from None
         except KeyboardInterrupt:
             typer.echo("interrupted: no partial output was kept", err=True)
             raise typer.Exit(130) from None
@@ -43,6 +46,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,
 )
 
 console = Console()

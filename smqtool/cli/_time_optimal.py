@@ -28,7 +28,7 @@ if TYPE_CHECKING:
 DEFAULT_GRID = 200
 DEFAULT_SAFETY = 0.1
 CHECK_FACTOR = 4
-SUBSTEPS = 8
+SUBSTEPS = 16
 
 
 @dataclass(frozen=True)
@@ -79,7 +79,7 @@ def run_time_optimal(
     from smqtool.trajectory.certify import certify
     from smqtool.trajectory.path_dynamics import geometric_path
     from smqtool.trajectory.topp import ToppLimits, time_optimal
-    from smqtool.trajectory.topp_retime import check_profile, write_retimed_task
+    from smqtool.trajectory.topp_retime import check_profile, uniform_profile, write_retimed_task
 
     path = geometric_path(task)
     limits = ToppLimits(safety=safety, max_speed=max_speed, max_accel=max_accel)
@@ -99,9 +99,8 @@ def run_time_optimal(
     outputs = {"retimed_task": str(yaml_path), "retimed_csv": str(csv_path)}
     try:
         plot = folder / f"{task.name}-speed-profile.png"
-        alpha = uniform.alpha if uniform.status == "scaled" else task.duration
-        sd_uniform = 1.0 / (alpha * task.duration) if uniform.status == "scaled" else None
-        plot_speed_profile(res, plot, f"{task.name} on {platform.name}: time-optimal speed profile", sd_uniform)
+        ref = uniform_profile(path, uniform.alpha) if uniform.status == "scaled" else None
+        plot_speed_profile(res, plot, f"{task.name} on {platform.name}: time-optimal speed profile", ref)
     except BaseException:
         yaml_path.unlink(missing_ok=True)
         csv_path.unlink(missing_ok=True)
@@ -150,6 +149,8 @@ def run_dict(r: TimeOptimalRun) -> dict[str, Any]:
         "profile_error": r.profile_error or None,
         "retimed_certified": r.check.certified if r.check else None,
         "retimed_infeasible_samples": r.check.n_infeasible if r.check else None,
+        "retimed_dense_samples": r.check.dense_samples if r.check else None,
+        "retimed_dense_infeasible": r.check.dense_infeasible if r.check else None,
         "retimed_worst_time_s": r.check.worst.time if r.check else None,
         "retimed_error": r.check_error or None,
     }
@@ -164,7 +165,11 @@ def certified(r: TimeOptimalRun) -> bool:
 def render(r: TimeOptimalRun) -> None:
     """Print the time-optimal summary."""
     res = r.result
-    uni = f"{r.uniform_duration:.3f} s (alpha = {r.uniform.alpha:.4g})" if r.uniform.status == "scaled" else r.uniform.status
+    uni = (
+        f"{r.uniform_duration:.3f} s (alpha = {r.uniform.alpha:.4g})"
+        if r.uniform.status == "scaled"
+        else r.uniform.status
+    )
     console.print(
         f"time optimal: {res.duration:.3f} s on a {res.s.size - 1}-interval grid (safety {res.limits.safety:g}; "
         f"{res.solves} SOCPs in {r.runtime:.2f} s); uniform time scaling: {escape(uni)}"
@@ -178,7 +183,11 @@ def render(r: TimeOptimalRun) -> None:
         console.print(f"  exact profile check failed: {escape(r.profile_error)}")
     if r.check is not None:
         ok = "[green]certified[/green]" if r.check.certified else "[red]NOT certified[/red]"
-        extra = "" if r.check.certified else f" ({r.check.n_infeasible} infeasible; first worst at t = {r.check.worst.time:.3f} s)"
+        extra = (
+            ""
+            if r.check.certified
+            else f" ({r.check.n_infeasible} infeasible; first worst at t = {r.check.worst.time:.3f} s)"
+        )
         console.print(f"  retimed task at {r.check_samples} samples: {ok}{extra}")
     else:
         console.print(f"  retimed task: [red]certification failed[/red]: {escape(r.check_error)}")

@@ -36,6 +36,11 @@ def _cert_dict(c: Certification, platform: Platform) -> dict[str, Any]:
         "duration_s": float(c.t[-1] - c.t[0]),
         "solver": c.allocation.solver,
         "infeasible_samples": c.n_infeasible,
+        "dense_check": {
+            "samples": c.dense_samples,
+            "infeasible": c.dense_infeasible,
+            "first_infeasible_time_s": c.dense_first_infeasible_time,
+        },
         "worst_sample": {
             "index": w.index,
             "time_s": w.time,
@@ -81,6 +86,11 @@ def _render(c: Certification, ts: TimeScaling | None, outputs: dict[str, str]) -
         f"({c.t.size} samples over {c.t[-1] - c.t[0]:.3f} s, {c.n_infeasible} infeasible; solver {c.allocation.solver})"
     )
     w = c.worst
+    if c.dense_infeasible:
+        console.print(
+            f"[red]between the samples[/red]: {c.dense_infeasible} of {c.dense_samples} points of the dense check "
+            f"are infeasible (first at t = {c.dense_first_infeasible_time:.3f} s): sample more densely to see them"
+        )
     if w.measure == "utilisation":
         use = f"{100 * w.value:.1f}% of its limit"
         console.print(f"worst sample: t = {w.time:.3f} s, {escape(w.quadrotor)} {w.limit} limit at {use}")
@@ -141,8 +151,27 @@ def certify_trajectory(
         bool, typer.Option("--time-scale", help="Find the smallest uniform time scale alpha; write the retimed task.")
     ] = False,
     solver: Annotated[str, typer.Option("--solver", help="Allocation solver (see smqtool allocate).")] = "auto",
+    time_optimal: Annotated[
+        bool,
+        typer.Option(
+            "--time-optimal", help="Retime along the path time-optimally; write and certify the retimed task."
+        ),
+    ] = False,
+    grid: Annotated[int, typer.Option("--grid", help="Time-optimal: grid intervals N (>= 2).")] = 200,
+    safety: Annotated[
+        float, typer.Option("--safety", help="Time-optimal: shrink lambda_bar and phi by this fraction.")
+    ] = 0.1,
+    max_speed: Annotated[
+        float | None, typer.Option("--max-speed", help="Time-optimal: tracked-point speed limit [m/s].")
+    ] = None,
+    max_accel: Annotated[
+        float | None, typer.Option("--max-accel", help="Time-optimal: tracked-point acceleration limit [m/s^2].")
+    ] = None,
 ) -> None:
-    """Certify a task sample by sample: exit 0 certified, 1 not certified, 2 bad input."""
+    """Certify a task sample by sample: exit 0 certified, 1 not certified, 2 bad input.
+
+    With --time-optimal the verdict is that of the retimed task.
+    """
     if samples is not None and rate is not None:
         raise bad_option("--samples/--rate", "give one of them, not both")
     if samples is not None and samples < 2:
@@ -151,6 +180,10 @@ def certify_trajectory(
         raise bad_option("--rate", f"must be a finite number > 0, got {rate}")
     if out is not None and out.exists() and not out.is_dir():
         raise bad_option("--out", f"{out} exists and is not a folder")
+    if time_optimal:
+        from smqtool.cli import _time_optimal as topt
+
+        topt.validate_options(grid, safety, max_speed, max_accel)
     if samples is None and rate is None:
         rate = DEFAULT_RATE
 
@@ -164,7 +197,12 @@ def certify_trajectory(
     platform = load_design(design).platform
     tk = load_task(task)
     cert = certify(platform, tk, samples=samples, rate=rate, solver=solver)
-    ts = find_time_scale(platform, tk, samples=samples, rate=rate, solver=solver) if time_scale else None
+    want_ts = time_scale or time_optimal
+    ts = find_time_scale(platform, tk, samples=samples, rate=rate, solver=solver) if want_ts else None
+    run = None
+    if time_optimal:
+        assert ts is not None
+        run = topt.run_time_optimal(platform, tk, out or Path.cwd(), grid, safety, max_speed, max_accel, ts)
 
     outputs: dict[str, str] = {}
     if out is not None:
@@ -173,7 +211,9 @@ def certify_trajectory(
 
         written = write_certification_outputs(out, platform, cert, feasible_sets(platform))
         outputs |= {k: str(v) for k, v in written.items()}
-    if ts is not None and ts.retimed is not None:
+    if run is not None:
+        outputs |= run.outputs
+    if time_scale and ts is not None and ts.retimed is not None:
         folder = out if out is not None else Path.cwd()
         target = folder / f"{tk.name}-retimed.yaml"
         header = (
@@ -188,8 +228,13 @@ def certify_trajectory(
         doc |= _cert_dict(cert, platform)
         if ts is not None:
             doc["time_scale"] = _ts_dict(ts)
+        if run is not None:
+            doc["time_optimal"] = topt.run_dict(run)
         doc["outputs"] = outputs
         print_json(doc)
     else:
         _render(cert, ts, outputs)
-    raise typer.Exit(EXIT_OK if cert.certified else EXIT_VERDICT)
+        if run is not None:
+            topt.render(run)
+    verdict = topt.certified(run) if run is not None else cert.certified
+    raise typer.Exit(EXIT_OK if verdict else EXIT_VERDICT)

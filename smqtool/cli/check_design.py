@@ -99,7 +99,7 @@ def _render(rep: DesignReport) -> None:
         "hover_margin": f"hover margin, L = {c.margin.length:.3f} m [N]",
     }
     for key, val in rep.figures().items():
-        row = [labels[key], f"{val:.3f}"]
+        row = [labels[key], "n/a (cannot hover)" if val is None else f"{val:.3f}"]
         if refs:
             if key in refs:
                 r, _ = refs[key]

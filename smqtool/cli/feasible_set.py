@@ -23,6 +23,7 @@ __all__ = ["feasible_app"]
 feasible_app = typer.Typer(
     help="Feasible force and moment sets (paper Fig. 4): polytopes with a proven error bound, meshes, figures.",
     no_args_is_help=True,
+    rich_markup_mode=None,
 )
 app.add_typer(feasible_app, name="feasible-set")
 

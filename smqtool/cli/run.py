@@ -33,8 +33,8 @@ def run_cmd(
     """
     if plant not in ("rigid", "quadrotors"):
         raise bad_option("--plant", f"unknown plant {plant!r} (one of: rigid, quadrotors)")
-    if not rate > 0:
-        raise bad_option("--rate", f"must be > 0, got {rate:g}")
+    if not (rate > 0 and rate < 1e6):
+        raise bad_option("--rate", f"must be a finite number in (0, 1e6) Hz, got {rate:g}")
     from smqtool.design.loader import load_design
     from smqtool.design.scenario import ScenarioSpec, load_scenario
     from smqtool.report.design import check_design
@@ -52,7 +52,8 @@ def run_cmd(
     console.print(
         f"[bold]1. check-design[/bold] {escape(p.name)}: {escape(a.actuation_class)}, hover "
         f"{'feasible' if rep.hover.feasible else 'INFEASIBLE'}, payload {c.max_payload_kg:.2f} kg, "
-        f"lateral force {c.lateral_min_N:.1f} N, hover margin {c.margin.radius:.2f} N"
+        + (f"lateral force {c.lateral_min_N:.1f} N, " if c.lateral_min_N is not None else "")
+        + f"hover margin {c.margin.radius:.2f} N"
     )
     if not rep.hover.feasible:
         err_console.print("stopped: the design cannot hover")

@@ -27,43 +27,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.control.se3 import ControlOutput, Gains, desired_twist
+from smqtool.errors import DesignError
 from smqtool.geometry.so3 import cross3, hat
+from smqtool.model.decomposition import PassiveDecomposition
 from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
 
 __all__ = ["PassiveDecomposition", "S2QController"]
-
-
-class PassiveDecomposition:
-    """The constant matrices of Eq. (31) for a rank-5 platform with two attachment points.
-
-    Attributes
-    ----------
-    Delta_a : ndarray, shape (6, 5)
-    Delta_u : ndarray, shape (6, 1)
-    Omega_a : ndarray, shape (5, 6)
-    Omega_u : ndarray, shape (1, 6)
-    M_a : ndarray, shape (5, 5)
-        Delta_a^T M Delta_a.
-    M_u : float
-        Delta_u^T M Delta_u.
-    """
-
-    def __init__(self, platform: Platform) -> None:
-        d1, d2 = platform.d[0], platform.d[-1]
-        M = platform.M
-        Minv = np.linalg.inv(M)
-        Du = np.concatenate([cross3(d1, d2), d2 - d1])[:, None]
-        Ub, s, _ = np.linalg.svd(platform.B)
-        OaT = Ub[:, :5]
-        self.Omega_a = OaT.T
-        self.Delta_a = Minv @ OaT @ np.linalg.inv(self.Omega_a @ Minv @ OaT)
-        self.Delta_u = Du
-        self.Omega_u = ((M @ Du) / (Du.T @ M @ Du).item()).T
-        self.M_a = self.Delta_a.T @ M @ self.Delta_a
-        self.M_u = (Du.T @ M @ Du).item()
-        self.r_e = (d2 - d1) / np.linalg.norm(d2 - d1)
 
 
 class S2QController:
@@ -85,6 +56,15 @@ class S2QController:
         self.d_e = np.asarray(d_e, dtype=float)
         self.pd = PassiveDecomposition(platform)
         r = self.pd.r_e
+        off = float(np.linalg.norm(cross3(r, self.d_e - platform.d[0])))
+        if off > 1e-6 * float(np.linalg.norm(platform.d[-1] - platform.d[0])):
+            what = "the tracked point (tool tip)" if np.any(self.d_e) else "the system CoM (the tracked point)"
+            raise DesignError(
+                platform.source or platform.name,
+                "tool_tip" if np.any(self.d_e) else "quadrotors",
+                f"{what} is {off:.3g} m off the line of the quadrotors: S2Q tracking needs it on that line "
+                "(Eq. (17), Theorem 2)",
+            )
         # S_bar = [I -S(d_e); 0 +S(r_e)] (Eq. (35), sign of the second block corrected; module docstring)
         Sb = np.zeros((6, 6))
         Sb[:3, :3] = np.eye(3)

@@ -9,6 +9,7 @@ impossible values are rejected with one ``FILE: field.path: problem`` line.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -119,14 +120,41 @@ def resolve_design_path(spec: str | Path) -> Path:
     raise DesignError(str(spec), "", f"no such design file or bundled design (bundled: {names})")
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that reads YAML 1.2 floats (``1e-3``, ``1e9``) and rejects duplicate keys."""
+
+
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _mapping_no_duplicates(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates)
+
+
 def load_yaml(path: Path, error: type[DesignError] = DesignError) -> Any:
-    """Parse a YAML file, turning I/O and syntax problems into ``error``."""
+    """Parse a YAML file strictly (duplicate keys are errors; ``1e-3`` is a number).
+
+    I/O and syntax problems become ``error`` with the line and column.
+    """
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise error(str(path), "", f"cannot read file ({exc.__class__.__name__}: {exc})") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -256,6 +284,10 @@ def parse_design(doc: Any, source: str, path: Path | None = None) -> Design:
 def _check_distinct(r: Reader, quads: list[Quadrotor]) -> None:
     for j in range(len(quads)):
         for i in range(j):
+            if quads[i].name == quads[j].name:
+                raise r.fail(
+                    join(join("quadrotors", j), "name"), f"duplicates the name of quadrotors[{i}] ({quads[i].name!r})"
+                )
             if np.linalg.norm(quads[i].position - quads[j].position) < 1e-6:
                 raise r.fail(
                     join(join("quadrotors", j), "position"),

@@ -149,5 +149,6 @@ def _kind(node: Any) -> str:
     if isinstance(node, list):
         return "a list"
     if isinstance(node, str):
-        return f"the string {node!r}"
+        shown = node if len(node) <= 40 else node[:37] + "..."
+        return f"the string {shown!r}"
     return type(node).__name__

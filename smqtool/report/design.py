@@ -41,7 +41,7 @@ class DesignReport:
     hover: AllocationResult
     capability: Capability
 
-    def figures(self) -> dict[str, float]:
+    def figures(self) -> dict[str, float | None]:
         """Flat figure table, keyed like :data:`smqtool.design.loader.REFERENCE_FIGURES`."""
         c = self.capability
         return {
@@ -67,7 +67,7 @@ class DesignReport:
                 failed.append(req)
         return failed
 
-    def reference_rows(self) -> list[tuple[ReferenceFigure, float]]:
+    def reference_rows(self) -> list[tuple[ReferenceFigure, float | None]]:
         """Each literature figure of the design with the computed value beside it."""
         figs = self.figures()
         return [(r, figs[r.figure]) for r in self.design.reference]
@@ -113,7 +113,9 @@ class DesignReport:
             },
             "max_horizontal_force_N": c.horizontal_N,
             "max_torque_Nm": {ax: c.torque(ax) for ax in ("roll", "pitch", "yaw")},
-            "max_torque_signed_Nm": {ax: {"negative": v[0], "positive": v[1]} for ax, v in c.torque_Nm.items()},
+            "max_torque_signed_Nm": None
+            if c.torque_Nm is None
+            else {ax: {"negative": v[0], "positive": v[1]} for ax, v in c.torque_Nm.items()},
             "hover_margin": c.margin.radius,
             "hover_margin_length_m": c.margin.length,
             "hover_margin_ray_check": None if not np.isfinite(c.margin.ray_check) else c.margin.ray_check,

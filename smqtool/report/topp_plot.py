@@ -10,14 +10,19 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
 from smqtool._atomic import atomic_path
 from smqtool.trajectory.topp import X_CAP, ToppResult
 
 __all__ = ["plot_speed_profile"]
 
+FloatArray = NDArray[np.float64]
 
-def plot_speed_profile(result: ToppResult, target: Path, title: str, uniform_sdot: float | None = None) -> Path:
+
+def plot_speed_profile(
+    result: ToppResult, target: Path, title: str, uniform: tuple[FloatArray, FloatArray] | None = None
+) -> Path:
     """Write the speed profile figure (PNG) to ``target``.
 
     Top: s_dot(s) of the time-optimal profile [1/s], the maximum velocity curve
@@ -30,9 +35,8 @@ def plot_speed_profile(result: ToppResult, target: Path, title: str, uniform_sdo
     result : ToppResult
     target : Path
     title : str
-    uniform_sdot : float, optional
-        Constant s_dot [1/s] of the uniformly time-scaled task, for reference
-        (only meaningful for constant-speed timing).
+    uniform : (s, s_dot), optional
+        The uniformly time-scaled task's s_dot(s) [1/s], shapes (k,), for reference.
     """
     fig = Figure(figsize=(8.0, 6.5))
     ax, ax2 = fig.subplots(2, 1)
@@ -42,10 +46,17 @@ def plot_speed_profile(result: ToppResult, target: Path, title: str, uniform_sdo
     mvc[capped] = np.inf
     if np.any(np.isfinite(result.mvc)):
         ax.plot(result.s, np.minimum(mvc, top), color="0.5", lw=1.2, label="maximum velocity curve")
-    ax.plot(result.s, np.sqrt(result.controllable[:, 1]), color="tab:orange", lw=0.9, ls="--", label="controllable set (upper)")
+    ax.plot(
+        result.s,
+        np.sqrt(result.controllable[:, 1]),
+        color="tab:orange",
+        lw=0.9,
+        ls="--",
+        label="controllable set (upper)",
+    )
     ax.plot(result.s, result.sdot, color="tab:blue", lw=1.8, label=f"time optimal ({result.duration:.3f} s)")
-    if uniform_sdot is not None:
-        ax.axhline(uniform_sdot, color="tab:green", lw=1.0, ls=":", label="uniform time scaling")
+    if uniform is not None:
+        ax.plot(uniform[0], uniform[1], color="tab:green", lw=1.0, ls=":", label="uniform time scaling")
     ax.set_ylim(0.0, top)
     ax.set_xlim(0.0, 1.0)
     ax.set_xlabel("path parameter s")

@@ -19,6 +19,7 @@ Unmodelled disturbances are Ornstein-Uhlenbeck forces (F_W) and torques (F_O).
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -31,14 +32,14 @@ from smqtool.control.s2q import S2QController
 from smqtool.control.saturation import NearestFeasible
 from smqtool.control.se3 import Gains, SE3Controller
 from smqtool.design.scenario import ScenarioSpec
-from smqtool.errors import SmqError
+from smqtool.errors import SmqError, TaskError
 from smqtool.geometry.so3 import exp_so3, log_so3_many, rot_from_ypr, ypr_from_rot
 from smqtool.model.actuation import analyse_actuation
 from smqtool.model.platform import Platform
 from smqtool.simulation.quadrotors import QuadrotorBank
 from smqtool.simulation.result import Metrics, SimulationResult, TimeSeries
 from smqtool.simulation.rigid import rigid_step
-from smqtool.trajectory.inverse_dynamics import required_wrench
+from smqtool.trajectory.inverse_dynamics import external_wrench_body, required_wrench
 from smqtool.trajectory.task import Task
 
 FloatArray = NDArray[np.float64]
@@ -46,6 +47,8 @@ FloatArray = NDArray[np.float64]
 __all__ = ["PLANTS", "simulate", "gains_for"]
 
 PLANTS = ("rigid", "quadrotors")
+#: Largest number of integration steps a run may ask for (memory guard).
+MAX_STEPS = 20_000_000
 #: A run stops as diverged past these errors.
 DIVERGE_POSITION_M = 20.0
 DIVERGE_ATTITUDE_RAD = np.radians(170.0)
@@ -130,13 +133,25 @@ def simulate(
     T = scenario.duration if scenario.duration is not None else task.duration
     t0 = task.start
     n_ctrl = int(np.floor(T * scenario.control_rate_hz + 1e-9)) + 1
+    if n_ctrl * sub > MAX_STEPS:
+        raise SmqError(
+            f"{scenario.source or 'scenario'}: {T:g} s at {scenario.sim_rate_hz:g} Hz is {n_ctrl * sub:,} steps "
+            f"(limit {MAX_STEPS:,}): shorten the duration or lower the rate"
+        )
+    for k, e in enumerate(scenario.events):
+        if isinstance(e.point, str) and e.point == "tool-tip" and platform.tool_tip is None:
+            raise TaskError(
+                scenario.source or "scenario",
+                f"events[{k}].point",
+                f"tool-tip, but design {platform.name} has no tool_tip",
+            )
     t_ctrl = t0 + np.arange(n_ctrl) / scenario.control_rate_hz
     ref = sample_reference(platform, task, t_ctrl)
     d_e = ref.d_e
     if act.rank == 6:
         ctrl: SE3Controller | S2QController = SE3Controller(platform, g, d_e)
         controller_name = "SE(3) tracking, Eq. (20)"
-    elif act.rank == 5 and platform.n == 2:
+    elif act.rank == 5 and act.unactuated_axis is not None:
         ctrl = S2QController(platform, g, d_e)
         controller_name = "S2Q tracking in R^3 x S^2, Eq. (37)"
     else:
@@ -147,6 +162,9 @@ def simulate(
     G_d[:, :3] = -platform.mbar * platform.gravity * rw.R[:, 2, :]
     F_e_ff = G_d - rw.U_static
     has_ff = bool(np.any(np.abs(F_e_ff) > 1e-12))
+    # The task's expected external wrench is what the environment applies in the plant too
+    # (scenario events add the unexpected ones).
+    task_wrench = task.spec.external_wrench is not None
 
     # The true plant.
     m_true = platform.mbar * scenario.mass_scale
@@ -166,11 +184,14 @@ def simulate(
     if plant == "quadrotors":
         bank = QuadrotorBank(platform, scenario.low_level_bandwidth, scenario.low_level_damping, scenario.thrust_lag)
         hover = allocator.solve(platform.G(R))
-        bank.reset(R, hover.Lambda if hover.feasible else np.tile(platform.p[0] * 1e-3, (platform.n, 1)))
+        bank.reset(R, hover.Lambda if hover.feasible else NearestFeasible(platform)(platform.G(R)).Lambda)
     r_bar = (platform.d[-1] - platform.d[0]) / np.linalg.norm(platform.d[-1] - platform.d[0]) if act.rank == 5 else None
 
+    # Measurement delay at the integration step's resolution: the controller at t sees the state
+    # of t - delay_steps * h (the initial state until that much time has passed).
     delay_steps = int(round(scenario.delay / h))
-    hist: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = []
+    hist: deque[tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = deque(maxlen=delay_steps + 1)
+    hist.append((x.copy(), R.copy(), v.copy(), w.copy()))
     tau_c = scenario.correlation_time
     a_ou = np.exp(-h / tau_c)
     b_ou = np.sqrt(1 - a_ou * a_ou)
@@ -198,10 +219,7 @@ def simulate(
     for k in range(n_ctrl):
         tk = t_ctrl[k]
         # ---- measurement ---------------------------------------------------------------------
-        hist.append((x.copy(), R.copy(), v.copy(), w.copy()))
-        xm, Rm, vm, wm = hist[max(0, len(hist) - 1 - delay_steps // sub)] if delay_steps else hist[-1]
-        if len(hist) > delay_steps // sub + 2:
-            hist.pop(0)
+        xm, Rm, vm, wm = hist[0]
         if scenario.position_noise or scenario.attitude_noise or scenario.velocity_noise or scenario.rate_noise:
             xm = xm + scenario.position_noise * rng.standard_normal(3)
             Rm = Rm @ exp_so3(scenario.attitude_noise * rng.standard_normal(3))
@@ -243,6 +261,8 @@ def simulate(
         for j in range(sub):
             ts = tk + j * h
             Fe = _event_wrench(platform, scenario, ts, R)
+            if task_wrench:
+                Fe += external_wrench_body(platform, task, R[None])[0]
             if scenario.force_std or scenario.torque_std:
                 dist_f = a_ou * dist_f + b_ou * scenario.force_std * rng.standard_normal(3)
                 dist_t = a_ou * dist_t + b_ou * scenario.torque_std * rng.standard_normal(3)
@@ -259,6 +279,7 @@ def simulate(
                 x, R, v, w, h, m_true, J_true, J_inv, platform.gravity, np.asarray(Uap, dtype=np.float64),
                 _Z3, Fe[:3].copy(), Fe[3:].copy(), _Z3,
             )  # fmt: skip
+            hist.append((x, R, v, w))
         if progress is not None and k % 500 == 0:
             progress(k / (n_ctrl - 1))
     m = last + 1
@@ -359,6 +380,7 @@ def _metrics(
                 "velocity_noise_mps": scenario.velocity_noise,
                 "rate_noise_degps": float(np.degrees(scenario.rate_noise)),
                 "delay_s": scenario.delay,
+                "delay_effective_s": round(scenario.delay * scenario.sim_rate_hz) / scenario.sim_rate_hz,
             },
             "disturbance": {"force_std_N": scenario.force_std, "torque_std_Nm": scenario.torque_std,
                             "correlation_time_s": scenario.correlation_time},

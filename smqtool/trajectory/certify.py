@@ -16,20 +16,30 @@ allocation over the samples not yet known to be feasible beyond it (samples
 proved feasible at some beta >= the current upper bound are dropped). If
 U_static is infeasible somewhere, no time scale can help.
 
-For rank-5 designs a sample is also infeasible when U_d has a component
-along an unactuated wrench direction (null(B^T), Eq. (16)); this is checked
-exactly rather than left to the allocator's equality tolerance, so that time
-scaling cannot shrink such a component into apparent feasibility.
+Between samples: besides the samples asked for, every certification also
+checks a denser grid (DENSE_FACTOR times the samples, and at least
+DENSE_MIN_RATE Hz); a violation found only there makes the task NOT certified
+and is reported as such (``dense_infeasible``, ``dense_first_infeasible_time``).
+
+Rank-5 designs (collinear attachment points): the task fixes position and the
+bar's pointing direction, and leaves the roll about the bar to the internal
+dynamics (Section V, Lemma 1). The certificate therefore keeps only the
+actuated part ``Omega_a^T Delta_a^T U_d`` of the required wrench (passive
+decomposition (31), :class:`~smqtool.model.decomposition.PassiveDecomposition`),
+which is what the control law (37) commands at zero tracking error; the
+dropped roll torque is what swings the roll. For tasks with constant pointing
+(the bundled ones) it is zero.
 
 Differences to the paper: Section III-B checks feasibility by plotting U_d
 against 𝒰 (Fig. 4); here it is decided sample by sample with the allocator,
-and the time scale is computed rather than found by trial.
+and the time scale is computed rather than found by trial. For rank-5 designs
+the actuated part of U_d is certified (above).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -37,9 +47,10 @@ from numpy.typing import ArrayLike, NDArray
 from smqtool.allocation.batch import BatchAllocation, allocate_batch
 from smqtool.errors import SolverError
 from smqtool.model.actuation import analyse_actuation
+from smqtool.model.decomposition import PassiveDecomposition
 from smqtool.model.platform import Platform
 from smqtool.trajectory.inverse_dynamics import RequiredWrench, required_wrench
-from smqtool.trajectory.task import Task
+from smqtool.trajectory.task import MAX_SAMPLES, Task
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -48,6 +59,12 @@ __all__ = ["BELOW_FACTOR", "Certification", "QuadrotorPeak", "TimeScaling", "Wor
 
 #: A wrench component along an unactuated direction above this, relative to 1 + max|U|, is infeasible.
 UNACTUATED_TOL = 1e-9
+#: The between-sample check uses this many times the samples asked for ...
+DENSE_FACTOR = 4
+#: ... and at least this rate [Hz].
+DENSE_MIN_RATE = 200.0
+#: The time scale found is rounded up by this much (relative), off the feasibility boundary.
+ALPHA_MARGIN = 1e-3
 #: The time-scaling check: alpha * BELOW_FACTOR must NOT certify.
 BELOW_FACTOR = 0.98
 _BETA_FLOOR = 1e-12  # beta below this (alpha > 1e6) counts as "only at rest"
@@ -141,6 +158,12 @@ class Certification:
         Whether U_static = G(R_d) - F_e is feasible (computed where the sample is infeasible; True elsewhere).
     worst : WorstSample
     peaks : tuple of QuadrotorPeak
+    dense_samples : int
+        Size of the between-sample check grid (0 when the samples were already as dense).
+    dense_infeasible : int
+        Infeasible samples on that grid (any makes the task NOT certified).
+    dense_first_infeasible_time : float or None
+        The first of them [s].
     """
 
     task: str
@@ -154,6 +177,9 @@ class Certification:
     static_feasible: BoolArray
     worst: WorstSample
     peaks: tuple[QuadrotorPeak, ...]
+    dense_samples: int = 0
+    dense_infeasible: int = 0
+    dense_first_infeasible_time: float | None = None
 
     @property
     def t(self) -> FloatArray:
@@ -164,6 +190,33 @@ class Certification:
     def n_infeasible(self) -> int:
         """Number of infeasible samples."""
         return int(np.count_nonzero(~self.feasible))
+
+
+def _wrench(platform: Platform, task: Task, times: FloatArray) -> RequiredWrench:
+    """U_d at the times; for rank-5 designs only its actuated part (module docstring)."""
+    W = required_wrench(platform, task, times)
+    act = analyse_actuation(platform)
+    if act.rank != 5 or act.unactuated_axis is None:
+        return W
+    pd = PassiveDecomposition(platform)
+    Us, Ud = pd.actuated_part(W.U_static), pd.actuated_part(W.U_dyn)
+    return replace(W, U=Us + Ud, U_static=Us, U_dyn=Ud)
+
+
+def _dense_times(task: Task, times: FloatArray) -> FloatArray | None:
+    """The between-sample grid for ``times``, or None when ``times`` is already as dense."""
+    t0, t1 = float(times[0]), float(times[-1])
+    m = max(DENSE_FACTOR * (times.size - 1) + 1, int(math.ceil((t1 - t0) * DENSE_MIN_RATE)) + 1)
+    m = min(m, MAX_SAMPLES)
+    if m <= times.size or t1 <= t0:
+        return None
+    return np.linspace(t0, t1, m)
+
+
+def _feasible_flags(platform: Platform, W: RequiredWrench, solver: str) -> BoolArray:
+    """Verdict per sample (allocation exists and nothing along unactuated directions)."""
+    un_static, un_dyn = _unactuated_flags(platform, W)
+    return np.asarray(_probe(platform, W.U, solver) & ~un_static & ~un_dyn, dtype=bool)
 
 
 def _unactuated_flags(platform: Platform, W: RequiredWrench) -> tuple[BoolArray, BoolArray]:
@@ -298,7 +351,7 @@ def certify(
         :func:`~smqtool.trajectory.inverse_dynamics.check_task_for_platform`).
     """
     times = task.times(samples, rate) if t is None else np.atleast_1d(np.asarray(t, dtype=float))
-    W = required_wrench(platform, task, times)
+    W = _wrench(platform, task, times)
     a = allocate_batch(platform, W.U, solver)
     un_static, un_dyn = _unactuated_flags(platform, W)
     feas = a.feasible & ~un_static & ~un_dyn
@@ -347,10 +400,20 @@ def certify(
                 tilt_time=float(times[ka]) if any_feas else None,
             )
         )
+    dense = _dense_times(task, times) if t is None else None
+    dense_bad = 0
+    dense_first = None
+    dense_n = 0
+    if dense is not None:
+        fd = _feasible_flags(platform, _wrench(platform, task, dense), solver)
+        dense_n = int(dense.size)
+        dense_bad = int(np.count_nonzero(~fd))
+        if dense_bad:
+            dense_first = float(dense[int(np.flatnonzero(~fd)[0])])
     return Certification(
         task=task.name,
         design=platform.name,
-        certified=bool(np.all(feas)),
+        certified=bool(np.all(feas)) and dense_bad == 0,
         feasible=feas,
         wrench=W,
         allocation=a,
@@ -359,6 +422,9 @@ def certify(
         static_feasible=static_ok,
         worst=worst,
         peaks=tuple(peaks),
+        dense_samples=dense_n,
+        dense_infeasible=dense_bad,
+        dense_first_infeasible_time=dense_first,
     )
 
 
@@ -404,15 +470,11 @@ class TimeScaling:
 
 
 def _certified(platform: Platform, task: Task, samples: int, solver: str) -> bool:
-    """Verdict only (no explanation of infeasible samples): is every sample feasible?"""
-    W = required_wrench(platform, task, task.times(samples=samples))
-    un_static, un_dyn = _unactuated_flags(platform, W)
-    if np.any(un_static | un_dyn):
-        return False
-    try:
-        return bool(np.all(allocate_batch(platform, W.U, solver).feasible))
-    except SolverError:
-        return bool(np.all(_probe(platform, W.U, solver)))
+    """Verdict only (no explanation of infeasible samples): is every sample (and the dense grid) feasible?"""
+    times = task.times(samples=samples)
+    dense = _dense_times(task, times)
+    grid = times if dense is None else dense  # the dense grid contains the samples' span at >= their density
+    return bool(np.all(_feasible_flags(platform, _wrench(platform, task, grid), solver)))
 
 
 def time_scale(
@@ -440,9 +502,12 @@ def time_scale(
         When the retimed task fails to certify at the computed alpha (a numerical
         inconsistency between bisection and re-certification).
     """
-    times = task.times(samples, rate)
-    n = times.size
-    W = required_wrench(platform, task, times)
+    n = task.times(samples, rate).size
+    # Bisect on the between-sample grid, so that the retimed task passes certify's dense check.
+    user = task.times(samples, rate)
+    times = _dense_times(task, user)
+    times = user if times is None else times
+    W = _wrench(platform, task, times)
     un_static, un_dyn = _unactuated_flags(platform, W)
     st = allocate_batch(platform, W.U_static, solver).feasible & ~un_static
     if np.any(un_dyn):
@@ -521,7 +586,7 @@ def time_scale(
             lo = mid
         else:
             hi = mid
-    alpha = 1.0 / math.sqrt(lo)
+    alpha = (1.0 + ALPHA_MARGIN) / math.sqrt(lo)
     for _ in range(6):
         retimed = task.retimed(alpha)
         try:
@@ -530,7 +595,7 @@ def time_scale(
             check = None  # a solver failure on the boundary: step away from it and retry
         if check is not None and check.certified:
             break
-        alpha *= 1.0 + 1e-6
+        alpha *= 1.0 + ALPHA_MARGIN
     else:
         raise SolverError(f"task {task.name} retimed by alpha = {alpha:.6g} did not certify (bisection inconsistent)")
     assert check is not None

@@ -40,7 +40,14 @@ from smqtool.trajectory.task import Task
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["RequiredWrench", "attitude_kinematics", "bar_alignment", "check_task_for_platform", "required_wrench"]
+__all__ = [
+    "RequiredWrench",
+    "attitude_kinematics",
+    "bar_alignment",
+    "check_task_for_platform",
+    "external_wrench_body",
+    "required_wrench",
+]
 
 E1 = np.array([1.0, 0.0, 0.0])
 E3 = np.array([0.0, 0.0, 1.0])
@@ -177,8 +184,14 @@ def check_task_for_platform(platform: Platform, task: Task) -> None:
             )
 
 
-def _external_body(platform: Platform, task: Task, R: FloatArray) -> FloatArray:
-    """F_e in F_O at x_c, shape (m, 6) [N, N m]."""
+def external_wrench_body(platform: Platform, task: Task, R: FloatArray) -> FloatArray:
+    """The task's expected external wrench F_e in F_O at x_c, shape (m, 6) [N, N m].
+
+    Parameters
+    ----------
+    R : ndarray, shape (m, 3, 3)
+        Attitudes at which to express a world-frame wrench.
+    """
     m = R.shape[0]
     ew = task.spec.external_wrench
     if ew is None:
@@ -243,5 +256,9 @@ def required_wrench(platform: Platform, task: Task, t: ArrayLike) -> RequiredWre
     )
     G = np.zeros_like(U_dyn)
     G[:, :3] = -platform.mbar * platform.gravity * R[:, 2, :]  # -mbar g R^T e3 (row 3 of R)
-    U_static = G - _external_body(platform, task, R)
+    U_static = G - external_wrench_body(platform, task, R)
     return RequiredWrench(k.t, U_static + U_dyn, U_static, U_dyn, R, x_c, xi, xi_dot)
+
+
+#: Former private name, kept for callers inside the package.
+_external_body = external_wrench_body

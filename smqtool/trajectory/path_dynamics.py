@@ -75,6 +75,9 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["PathPoints", "GeometricPath", "PathDynamics", "geometric_path", "path_dynamics"]
 
+#: Offset [in s] for evaluating a primitive path just left of a point (the piece ending at a knot).
+_LEFT = 1e-9
+
 
 @dataclass(frozen=True)
 class PathPoints:
@@ -115,12 +118,17 @@ class GeometricPath:
         ``segments`` [m], the task duration T [s] for ``time``.
     breaks : ndarray, shape (k,)
         Interior points s where the path must stop (waypoint corners); empty otherwise.
+    knots : ndarray, shape (j,)
+        Interior points s where the path's curvature jumps (e.g. where the
+        rectangle's arcs meet its sides); the retiming puts grid points there
+        so that no grid interval straddles a jump of a(s), b(s).
     """
 
     task: Task
     parameter: str
     scale: float
     breaks: FloatArray
+    knots: FloatArray
     _trajectory: Primitive | SampledTrajectory | None
     _t0: float
     _T: float
@@ -146,6 +154,8 @@ class GeometricPath:
             z = np.zeros((ss.size, 3))
             return PathPoints(ss, self._P[k] + dP * sig, dP / h, z, self._A[k] + dA * sig, dA / h, z.copy())
         assert self._trajectory is not None
+        if side == "left":  # just before s: the smooth piece that ends at a knot
+            ss = np.where(ss > _LEFT, ss - _LEFT, ss)
         k = self._trajectory.evaluate(self._t0 + ss * self._T)
         T = self._T
         return PathPoints(
@@ -169,16 +179,47 @@ def geometric_path(task: Task) -> GeometricPath:
         unit = replace(tr, duration=1.0, timing=TimingSpec("constant"))
         prim = build_primitive(unit, task.spec.attitude.ypr)
         k = prim.evaluate(np.array([0.5]))
-        path = GeometricPath(task, "arc-length", float(np.linalg.norm(k.velocity[0])), np.zeros(0), prim, 0.0, 1.0)
+        L = float(np.linalg.norm(k.velocity[0]))
+        path = GeometricPath(task, "arc-length", L, np.zeros(0), np.zeros(0), prim, 0.0, 1.0)
+        path = replace(path, knots=_curvature_jumps(path))
     elif isinstance(tr, WaypointsSpec):
         path = _segments_path(task, tr)
     else:
-        path = GeometricPath(task, "time", task.duration, np.zeros(0), task.trajectory, task.start, task.duration)
+        path = GeometricPath(
+            task, "time", task.duration, np.zeros(0), np.zeros(0), task.trajectory, task.start, task.duration
+        )
     probe = path.evaluate(np.linspace(0.0, 1.0, 101))
     moves = np.ptp(probe.position, axis=0).max() + np.ptp(probe.ypr, axis=0).max()
     if not moves > 1e-9:
         raise TaskError(src, "trajectory", "the path does not move (nothing to retime)")
     return path
+
+
+def _curvature_jumps(path: GeometricPath, m: int = 20001) -> FloatArray:
+    """Interior s where d2p/ds2 jumps by more than a quarter of its largest size, located by bisection.
+
+    Returns the point just right of each jump (within 1e-13 in s).
+    """
+    s = np.linspace(0.0, 1.0, m)
+    d2 = path.evaluate(s).d2
+    big = float(np.abs(d2).max())
+    if big == 0:
+        return np.zeros(0)
+    jump = np.linalg.norm(np.diff(d2, axis=0), axis=1)
+    out = []
+    for k in np.flatnonzero(jump > 0.25 * big):
+        lo, hi = float(s[k]), float(s[k + 1])
+        ref = path.evaluate(np.array([lo])).d2[0]
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if np.linalg.norm(path.evaluate(np.array([mid])).d2[0] - ref) > 0.5 * jump[k]:
+                hi = mid
+            else:
+                lo = mid
+            if hi - lo < 1e-13:
+                break
+        out.append(hi)
+    return np.asarray(out, dtype=float)
 
 
 def _segments_path(task: Task, tr: WaypointsSpec) -> GeometricPath:
@@ -193,7 +234,7 @@ def _segments_path(task: Task, tr: WaypointsSpec) -> GeometricPath:
     total = float(lengths.sum())
     knots = np.concatenate([[0.0], np.cumsum(lengths) / total])
     knots[-1] = 1.0
-    return GeometricPath(task, "segments", total, knots[1:-1].copy(), None, 0.0, 1.0, knots, P, A)
+    return GeometricPath(task, "segments", total, knots[1:-1].copy(), np.zeros(0), None, 0.0, 1.0, knots, P, A)
 
 
 @dataclass(frozen=True)
@@ -219,6 +260,13 @@ class PathDynamics:
     c: FloatArray
     R: FloatArray
     points: PathPoints
+
+    def at(self, i: int) -> PathDynamics:
+        """The coefficients at grid point ``i`` alone (arrays of length 1)."""
+        sl = slice(i, i + 1)
+        P = self.points
+        pts = PathPoints(P.s[sl], P.position[sl], P.d1[sl], P.d2[sl], P.ypr[sl], P.ypr_d1[sl], P.ypr_d2[sl])
+        return PathDynamics(self.s[sl], self.a[sl], self.b[sl], self.c[sl], self.R[sl], pts)
 
     def wrench(self, sdot: ArrayLike, sddot: ArrayLike) -> FloatArray:
         """U = a s_ddot + b s_dot^2 + c, shape (m, 6), for s_dot, s_ddot of shape (m,) [1/s, 1/s^2]."""

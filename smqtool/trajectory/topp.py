@@ -12,7 +12,7 @@ polytope of 𝒰) by reachability analysis in the manner of TOPP-RA (Pham &
 Pham, "A new approach to time-optimal path parameterization based on
 reachability analysis", IEEE T-RO 2018):
 
-* grid 0 = s_0 < ... < s_N = 1 (uniform, plus the path's stops), Delta_i = s_{i+1} - s_i; x_i at the
+* grid 0 = s_0 < ... < s_N = 1 (uniform, plus the path's stops and curvature jumps), Delta_i = s_{i+1} - s_i; x_i at the
   grid points, u_i constant on [s_i, s_{i+1}], so x_{i+1} = x_i + 2 Delta_i u_i;
 * stage i is *admissible* when (u_i, x_i) satisfies the constraints at s_i
   (collocation), optionally with limits on the tracked point's speed
@@ -252,7 +252,7 @@ class StageSolver:
         end of an interval; differs from ``D`` at waypoint corners).
         """
         j = min(i + 1, D.s.size - 1) if d2 > 0 else i
-        out = []
+        out: list[tuple[FloatArray, ...]] = []
         for E, k, shift in ((D, i, 0.0), (Dn if d2 > 0 else D, j, d2)):
             P = E.points
             v2 = float(P.d1[k] @ P.d1[k])
@@ -269,7 +269,9 @@ class StageSolver:
             )
         return out
 
-    def x_range(self, D: PathDynamics, Dn: PathDynamics, i: int, d2: float, lo: float, hi: float) -> tuple[float, float] | None:
+    def x_range(
+        self, D: PathDynamics, Dn: PathDynamics, i: int, d2: float, lo: float, hi: float
+    ) -> tuple[float, float] | None:
         """[min x, max x] admissible on interval i with x + d2 u in [lo, hi]; None when empty.
 
         Raises
@@ -293,7 +295,9 @@ class StageSolver:
             out.append(float(self._x1.value))
         return max(out[0], 0.0), max(out[1], 0.0)
 
-    def max_u(self, D: PathDynamics, Dn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float) -> tuple[float, str] | None:
+    def max_u(
+        self, D: PathDynamics, Dn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float
+    ) -> tuple[float, str] | None:
         """Largest u admissible on interval i with x fixed and x + d2 u in [lo, hi]; None when none."""
         for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(self._ends(D, Dn, i, d2)):
             self.fA[e].value, self.fC[e].value = A, Bx * x + C
@@ -310,10 +314,10 @@ class StageSolver:
 
 
 def _grid(n: int, breaks: FloatArray) -> FloatArray:
-    """Uniform grid of n intervals on [0, 1] with the stops as grid points.
+    """Uniform grid of n intervals on [0, 1] with the stops and knots as grid points.
 
-    A uniform point closer than a quarter interval to a stop is replaced by
-    the stop, so the grid has n + 1 points plus at most one per stop.
+    A uniform point closer than a quarter interval to a stop/knot is replaced
+    by it, so the grid has n + 1 points plus at most one per stop/knot.
     """
     s = np.linspace(0.0, 1.0, n + 1)
     if breaks.size:
@@ -331,7 +335,7 @@ def _where(D: PathDynamics, i: int) -> str:
 def time_optimal(
     platform: Platform,
     path: GeometricPath,
-    grid: int = 200,
+    grid: int | FloatArray = 200,
     limits: ToppLimits | None = None,
     mvc: bool = True,
 ) -> ToppResult:
@@ -341,9 +345,12 @@ def time_optimal(
     ----------
     platform : Platform
     path : GeometricPath
-    grid : int
-        Number of uniform intervals N >= 2 (N + 1 grid points; the stops of
-        ``path.breaks`` are added as grid points, see :func:`_grid`).
+    grid : int or array_like
+        Number of uniform intervals N >= 2, or an explicit grid (strictly
+        increasing from 0 to 1, containing ``path.breaks``; used as given,
+        e.g. to share a grid with another solver). With an int: N (N + 1 grid points; the stops
+        ``path.breaks`` and curvature jumps ``path.knots`` are added as grid
+        points, see :func:`_grid`).
     limits : ToppLimits, optional
         Safety margin, speed/acceleration limits, boundary speeds (default rest to rest, no margin).
     mvc : bool
@@ -365,9 +372,16 @@ def time_optimal(
     """
     lim = limits or ToppLimits()
     lim.validate()
-    if grid < 2:
-        raise SmqError(f"grid must have at least 2 intervals, got {grid}")
-    s = _grid(int(grid), path.breaks)
+    if isinstance(grid, int | np.integer):
+        if grid < 2:
+            raise SmqError(f"grid must have at least 2 intervals, got {grid}")
+        s = _grid(int(grid), np.union1d(path.breaks, path.knots))
+    else:
+        s = np.asarray(grid, dtype=float)
+        if s.ndim != 1 or s.size < 3 or s[0] != 0.0 or s[-1] != 1.0 or np.any(np.diff(s) <= 0):
+            raise SmqError("an explicit grid must be strictly increasing from 0 to 1 with at least 3 points")
+        if not np.all(np.isin(path.breaks, s)):
+            raise SmqError("an explicit grid must contain the path's stops (path.breaks)")
     N = s.size - 1
     stops = np.isin(s, path.breaks)
     D = path_dynamics(platform, path, s)
@@ -376,6 +390,13 @@ def time_optimal(
     delta = np.diff(s)
     xs, xe = lim.sdot_start**2, lim.sdot_end**2
     K = np.zeros((N + 1, 2))
+    # Rest at an end means staying there: the static wrench c = G - F_e must be feasible (u = 0, x = 0).
+    for i, sd0 in ((0, lim.sdot_start), (N, lim.sdot_end)):
+        if sd0 == 0 and solver.max_u(D.at(i), D.at(i), 0, 0.0, 1.0, 0.0, 0.0) is None:
+            raise InfeasibleError(
+                f"no retiming exists: {_where(D, i)} cannot be held at rest "
+                "(its static wrench G(R) - F_e is outside the feasible set, even with the safety margin)"
+            )
     # The end stage: x_end admissible with some u (no successor constraint: d2 = 0).
     end = solver.x_range(D, Dn, N, 0.0, xe, xe)
     if end is None:

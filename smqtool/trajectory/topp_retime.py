@@ -2,15 +2,20 @@
 
 The profile of :func:`smqtool.trajectory.topp.time_optimal` has constant
 s_ddot on each grid interval, so s(t) is piecewise quadratic and exact. The
-retimed task samples it at the grid times and ``substeps - 1`` equally spaced
-times inside every interval, evaluates the geometric path there, and writes a
+retimed task samples it at ``substeps * N + 1`` equally spaced times (N grid
+intervals), evaluates the geometric path there, and writes a
 ``sampled`` task (:mod:`smqtool.trajectory.sampled`): CSV columns
 ``t, north, east, down`` [s, m] (plus ``yaw_deg, pitch_deg, roll_deg`` when the
 attitude changes along the path) and a YAML task file pointing at it. Loading
 it fits the interpolating quintic spline of the sampled-trajectory format, so
 the certificate of the retimed task (at a finer sampling) also checks what the
 spline makes of the profile between grid points, where the bang-bang jumps
-of s_ddot are smoothed.
+of s_ddot are smoothed. Where the path's own curvature jumps (the
+rectangle's arc junctions) the tracked point's acceleration jumps at any
+timing, and the interpolating quintic spline overshoots there by a few per
+cent of the jump (Gibbs-like ringing, independent of the sample spacing):
+the safety margin has to cover it (see the README). Uniform time spacing
+rang less than samples placed per grid interval in our trials.
 
 Differences to the paper: none (the paper has no retiming along the path).
 """
@@ -36,10 +41,17 @@ from smqtool.trajectory.topp import ToppResult
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["RetimedSamples", "retimed_samples", "write_retimed_task"]
+__all__ = [
+    "ProfileCheck",
+    "RetimedSamples",
+    "check_profile",
+    "retimed_samples",
+    "uniform_profile",
+    "write_retimed_task",
+]
 
-#: Samples per grid interval written to the CSV (grid times included).
-DEFAULT_SUBSTEPS = 4
+#: CSV rows per grid interval (on average: the rows are uniform in time).
+DEFAULT_SUBSTEPS = 16
 
 
 @dataclass(frozen=True)
@@ -68,12 +80,10 @@ class RetimedSamples:
 
 
 def retimed_samples(result: ToppResult, path: GeometricPath, substeps: int = DEFAULT_SUBSTEPS) -> RetimedSamples:
-    """Sample the retimed motion: grid times plus ``substeps - 1`` times inside each interval."""
+    """Sample the retimed motion at ``substeps * N + 1`` uniform times (N grid intervals)."""
     if substeps < 1:
         raise ValueError("substeps must be >= 1")
-    frac = np.arange(substeps) / substeps
-    t = (result.t[:-1, None] + np.diff(result.t)[:, None] * frac[None, :]).ravel()
-    t = np.append(t, result.t[-1])
+    t = np.linspace(0.0, result.duration, substeps * (result.s.size - 1) + 1)
     s, _, _ = result.at_times(t)
     s[-1] = 1.0
     P = path.evaluate(s)
@@ -184,3 +194,41 @@ def check_profile(platform: Platform, result: ToppResult, path: GeometricPath, s
     k = int(bad[0]) if bad.size else int(np.argmax(use))
     worst = float(use[feas].max()) if feas.any() else math.inf
     return ProfileCheck(samples, int(bad.size), worst, float(t[k]))
+
+
+def uniform_profile(path: GeometricPath, alpha: float, samples: int = 400) -> tuple[FloatArray, FloatArray]:
+    """s and s_dot [1/s] of the task uniformly time-scaled by ``alpha``, in the path's parameter (for the plot).
+
+    The task as given flies s(t) (its timing law for arc-length paths, the
+    minimum-jerk sigma per segment for waypoints, t/T otherwise); scaled by
+    alpha, s_dot(s) is divided by alpha. Holds (no motion) are left out.
+    """
+    from smqtool.design.task_loader import WaypointsSpec
+    from smqtool.trajectory.primitives import Timing, smoothstep
+
+    task = path.task
+    tr = task.spec.trajectory
+    t = np.linspace(0.0, task.duration, samples)
+    if path.parameter == "arc-length":
+        f, fd, _, _ = Timing(tr.timing, task.duration)(t)  # type: ignore[union-attr]
+        return f, fd / alpha
+    if path.parameter == "segments" and isinstance(tr, WaypointsSpec):
+        knots = np.concatenate([[0.0], path.breaks, [1.0]])
+        durations = [w.duration for w, ln in zip(tr.points[1:], _moving(tr), strict=True) if ln]
+        ss, sd = [], []
+        for k, T in enumerate(durations):
+            u = np.linspace(0.0, 1.0, max(samples // len(durations), 3))
+            h = knots[k + 1] - knots[k]
+            ss.append(knots[k] + h * smoothstep(u))
+            sd.append(h * smoothstep(u, 1) / (T * alpha))
+        return np.concatenate(ss), np.concatenate(sd)
+    return t / task.duration, np.full(samples, 1.0 / (task.duration * alpha))
+
+
+def _moving(tr: object) -> list[bool]:
+    """Per waypoint segment: does it move (position or angles)? Same test as the path builder."""
+    pts = tr.points  # type: ignore[attr-defined]
+    return [
+        bool(np.linalg.norm(b.position - a.position) + np.linalg.norm(b.ypr - a.ypr) > 1e-12)
+        for a, b in zip(pts[:-1], pts[1:], strict=True)
+    ]

@@ -129,13 +129,16 @@ class HoverMargin:
         L [m], the torque-to-force scale.
     ray_check : float
         Independent check: the SOCP ray length from G along that direction
-        (equals ``radius`` at the true minimiser).
+        (equals ``sampled`` at the true minimiser).
+    sampled : float
+        The support-function minimum found by sampling + L-BFGS-B [N].
     """
 
     radius: float
     direction: FloatArray
     length: float
     ray_check: float
+    sampled: float
 
 
 def _actuated_basis(platform: Platform, D: FloatArray) -> FloatArray:
@@ -151,8 +154,9 @@ def hover_margin(
     """Hover margin: ``min_{|w|=1} h_U(D^-1 w) - (D^-1 w).G`` over the actuated subspace.
 
     Sampled on ``samples`` seeded directions with the closed-form support
-    function, refined by Nelder-Mead from the 6 best, then checked by SOCP
-    ray shooting along the minimising direction.
+    function, refined by L-BFGS-B from the 8 best, then checked by SOCP ray
+    shooting along the minimising direction; the smaller of the two (both
+    upper bounds of the true radius) is reported.
     """
     L = platform.characteristic_length
     D = np.diag([1.0, 1.0, 1.0, L, L, L])
@@ -169,24 +173,17 @@ def hover_margin(
 
     vals = f_many(Y)
     best_y, best_f = Y[int(np.argmin(vals))], float(vals.min())
-    for k in np.argsort(vals)[:6]:
-        res = minimize(
-            lambda y: float(f_many(y[None])[0]),
-            Y[k],
-            method="Nelder-Mead",
-            options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000},
-        )
+    for k in np.argsort(vals)[:8]:
+        res = minimize(lambda y: float(f_many(y[None])[0]), Y[k], method="L-BFGS-B")
         if res.fun < best_f:
             best_y, best_f = res.x, float(res.fun)
-    # The objective has kinks (sums of sector supports); a quasi-Newton polish
-    # from the Nelder-Mead point recovers the last digits.
-    res = minimize(lambda y: float(f_many(y[None])[0]), best_y, method="L-BFGS-B")
-    if res.fun < best_f:
-        best_y, best_f = res.x, float(res.fun)
     w = Q @ (best_y / np.linalg.norm(best_y))
     shooter = shooter or RayShooter(platform)
     ray = shooter(G, D @ w) if best_f > 0 else float("nan")
-    return HoverMargin(radius=best_f, direction=w, length=L, ray_check=ray)
+    # Both the sampled minimum and the ray along its direction are upper bounds of the true
+    # radius (equal at the true minimiser): report the smaller.
+    radius = min(best_f, ray) if best_f > 0 else best_f
+    return HoverMargin(radius=radius, direction=w, length=L, ray_check=ray, sampled=best_f)
 
 
 @dataclass(frozen=True)
@@ -197,8 +194,9 @@ class Capability:
     ----------
     max_payload_kg : float
         Largest extra mass at the CoM that can hover level [kg] (negative: cannot hover).
-    lateral_north_N, lateral_east_N : float
+    lateral_north_N, lateral_east_N : float or None
         Lateral force along +N / +E while hovering level with zero moment [N].
+        These hovering figures (and the torques) are None when the design cannot hover.
     lateral_min_N : float
         Minimum over horizontal directions [N]; ``lateral_min_heading_deg`` where.
     horizontal_N : float
@@ -209,17 +207,17 @@ class Capability:
     """
 
     max_payload_kg: float
-    lateral_north_N: float
-    lateral_east_N: float
-    lateral_min_N: float
-    lateral_min_heading_deg: float
+    lateral_north_N: float | None
+    lateral_east_N: float | None
+    lateral_min_N: float | None
+    lateral_min_heading_deg: float | None
     horizontal_N: float
-    torque_Nm: dict[str, tuple[float, float]]
+    torque_Nm: dict[str, tuple[float, float]] | None
     margin: HoverMargin
 
-    def torque(self, axis: str) -> float:
-        """Guaranteed pure torque about a body axis: min of both signs [N m]."""
-        return min(self.torque_Nm[axis])
+    def torque(self, axis: str) -> float | None:
+        """Guaranteed pure torque about a body axis: min of both signs [N m]; None without hover."""
+        return None if self.torque_Nm is None else min(self.torque_Nm[axis])
 
 
 def capability(platform: Platform) -> Capability:
@@ -241,8 +239,17 @@ def capability(platform: Platform) -> Capability:
             e[3 + k] = 1.0
             torque[ax] = (max(shoot(G, -e), 0.0), max(shoot(G, e), 0.0))
     else:
-        north = east = lmin = lhead = 0.0
-        torque = {ax: (0.0, 0.0) for ax in ("roll", "pitch", "yaw")}
+        # Hovering figures do not exist when the design cannot hover: None, not 0.
+        return Capability(
+            max_payload_kg=float(payload),
+            lateral_north_N=None,
+            lateral_east_N=None,
+            lateral_min_N=None,
+            lateral_min_heading_deg=None,
+            horizontal_N=horizontal,
+            torque_Nm=None,
+            margin=hover_margin(platform, shoot),
+        )
     return Capability(
         max_payload_kg=float(payload),
         lateral_north_N=north,

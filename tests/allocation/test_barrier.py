@@ -172,3 +172,21 @@ def test_the_papers_barrier_alone_matches_the_socp(name, rng):
     assert max(r.violation.max() for r in R) <= 1e-9
     assert sum(r.iterations > 0 for r in R) >= 50  # the barrier really ran
     assert not any("active-set" in r.status or "polish" in r.status for r in R)
+
+
+@pytest.mark.parametrize("name", RANK6)
+def test_one_allocator_over_unrelated_wrenches_keeps_a_sane_warm_start(name, rng):
+    """Every way a solve can end leaves a finite warm start; no spurious hand-overs to the SOCP."""
+    p = load_design(name).platform
+    alloc = make_allocator(p, "barrier")
+    good = feasible_wrenches(p, rng, 400)
+    bad = infeasible_wrenches(p, rng, 50)[0]
+    W = np.vstack([good, bad])
+    order = rng.permutation(len(W))
+    for k in order:
+        r = alloc.solve(W[k])
+        if k < len(good):
+            assert r.feasible and r.solver == "barrier", r.status
+        else:  # Phase I may hand hard infeasible cases to the SOCP; the verdict must hold
+            assert not r.feasible
+        assert np.all(np.isfinite(alloc._warm))

@@ -116,3 +116,20 @@ def test_auto_and_socp_agree_on_feasibility_just_inside_and_just_outside_the_set
         b = allocate_batch(p, W)
         assert (b.feasible == expect).all()
         assert all(ref.solve(U).feasible == expect for U in W[:40])
+
+
+def test_parallel_and_single_thread_batches_agree_and_the_thread_count_is_restored():
+    import numba
+
+    from smqtool.allocation.batch import PARALLEL_MIN
+
+    p = load_design("s3q-prototype").platform
+    rng = np.random.default_rng(4)
+    W = p.G() + rng.normal(size=(PARALLEL_MIN, 6)) * np.r_[3.0, 3.0, 3.0, 0.5, 0.5, 0.5]
+    before = numba.get_num_threads()
+    big = allocate_batch(p, W)  # all threads
+    small = allocate_batch(p, W[:1000])  # one thread
+    assert numba.get_num_threads() == before
+    np.testing.assert_array_equal(big.feasible[:1000], small.feasible)
+    np.testing.assert_allclose(big.Lambda[:1000], small.Lambda, atol=1e-12)
+    assert big.feasible.mean() > 0.5 and (~big.feasible).any()

@@ -41,14 +41,20 @@ def _sets(p, rng, m):
     return {"near-hover": near, "random": feasible_wrenches(p, rng, m)}
 
 
-def _per_call(fn, W, repeat=3):
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for U in W:
-            fn(U)
-        best = min(best, (time.perf_counter() - t0) / len(W))
-    return best
+def _per_call(fn, W, repeat=3, chunk=100):
+    """Mean time per call [s]: each chunk of wrenches is timed ``repeat`` times and its best
+    time kept (the 2 cores are shared with other work; the minimum filters interruptions)."""
+    total = 0.0
+    for k in range(0, len(W), chunk):
+        part = W[k : k + chunk]
+        best = np.inf
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            for U in part:
+                fn(U)
+            best = min(best, time.perf_counter() - t0)
+        total += best
+    return total / len(W)
 
 
 def test_single_call_and_batch_speed():
@@ -65,14 +71,14 @@ def test_single_call_and_batch_speed():
         for set_name, W in _sets(p, rng, 10_000).items():
             allocate_batch(p, W[:10])  # compile / load the numba cache outside the timings
             fast.solve(W[0])
-            t_fast = _per_call(fast.solve, W[:3000])
-            t_clar = _per_call(clar.solve_raw, W[:1000], repeat=2)
-            t_cvx = _per_call(cvx.solve, W[:150], repeat=1)
+            t_fast = _per_call(fast.solve, W[:1000], repeat=5)
+            t_clar = _per_call(clar.solve_raw, W[:1000], repeat=3)
+            t_cvx = _per_call(cvx.solve, W[:150], repeat=1, chunk=150)
             t_paper = np.nan
             if fast.name == "barrier":
                 paper = BarrierAllocator(p, exact=False)
                 paper.solve(W[0])
-                t_paper = _per_call(paper.solve, W[:1000], repeat=2)
+                t_paper = _per_call(paper.solve, W[:1000], repeat=3)
             best = np.inf
             for _ in range(7):  # best of 7: the 2 cores are shared, a preempted thread stalls a parallel batch
                 t0 = time.perf_counter()

@@ -81,6 +81,8 @@ def test_require_hover_fails_for_an_overweight_design(tmp_path):
     d = json.loads(r.stdout)
     assert d["hover"]["feasible"] is False and d["requirements"] == {"hover": False}
     assert d["hover_margin"] < 0
+    # hovering figures do not exist: null, never a made-up 0
+    assert d["max_lateral_force_N"]["north"] is None and d["max_torque_Nm"]["roll"] is None
 
 
 def test_bad_option_value_exits_2():

@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
-from smqtool.control.s2q import PassiveDecomposition, S2QController
+from smqtool.control.s2q import S2QController
 from smqtool.control.se3 import Gains, SE3Controller, desired_twist
 from smqtool.design import load_design
 from smqtool.geometry.so3 import exp_so3
+from smqtool.model.decomposition import PassiveDecomposition
 
 
 def _random_case(rng):

@@ -27,6 +27,8 @@ BAD_CASES = {
     "not-a-number": ("defaults.max_thrust", "must be a number"),
     "missing-key": ("frame.mass", "missing"),
     "not-mapping": ("(top level)", "mapping"),
+    "duplicate-key": ("line 16", "duplicate key 'gravity'"),
+    "duplicate-name": ("quadrotors[2].name", "duplicates the name"),
 }
 
 
@@ -105,3 +107,16 @@ def test_bad_file_through_real_subprocess_exits_2_with_one_line(stem):
 def test_unknown_design_name():
     with pytest.raises(DesignError, match="no such design file or bundled design"):
         load_design("no-such-design")
+
+
+def test_yaml_1_2_floats_are_numbers(tmp_path):
+    f = tmp_path / "e.yaml"
+    f.write_text(
+        "name: e\nframe: {mass: 5e-1, inertia: [5e-2, 5e-2, 9e-2]}\n"
+        "defaults: {mass: 6e-1, inertia: [3.4e-3, 3.4e-3, 6e-3], joint_axis: [0, 0, 1], joint_range_deg: 3.2e1,"
+        " max_thrust: 1.18e1}\n"
+        "quadrotors:\n  - {position: [0.5, 0, 0]}\n  - {position: [-0.25, 0.43, 0]}\n"
+        "  - {position: [-0.25, -0.43, 0]}\n"
+    )
+    p = load_design(f).platform
+    assert p.frame.mass == pytest.approx(0.5) and p.max_thrust[0] == pytest.approx(11.8)

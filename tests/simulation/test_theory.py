@@ -140,3 +140,43 @@ def test_compiled_quadrotor_step_matches_numpy_reference(s3q):
     np.testing.assert_allclose(a.thrust, b.thrust, atol=1e-10)
     np.testing.assert_array_equal(a.stop_steps, b.stop_steps)
     assert a.stop_steps.sum() > 0
+
+
+def test_task_external_wrench_is_applied_in_the_plant_and_fed_forward(s3q, tmp_path):
+    """A hover task expecting a constant 5 N push: the plant applies it and (20) feeds it forward: no offset."""
+    t = tmp_path / "push.yaml"
+    t.write_text(
+        "name: push\nexternal_wrench: {force_N: [5, 0, 0], torque_Nm: [0, 0, 0], frame: world, point: com}\n"
+        "trajectory: {primitive: hover, position: [0, 0, -1.5], duration_s: 5}\n"
+    )
+    r = simulate(s3q, load_task(t), ScenarioSpec())
+    assert np.abs(r.series.e_x).max() < 1e-6  # [m]
+
+
+def test_collinear_three_quadrotor_design_flies_with_the_rank5_controller(tmp_path):
+    p = load_design("collinear-3q").platform  # bar along E^o
+    t = tmp_path / "h.yaml"
+    t.write_text(
+        "name: h\nattitude: {pointing: {yaw_deg: 90, pitch_deg: 0}}\n"
+        "trajectory: {primitive: hover, position: [0, 0, -1.5], duration_s: 3}\n"
+    )
+    r = simulate(p, load_task(t), ScenarioSpec(duration=3.0, initial_position_error=np.array([0.05, 0, 0])))
+    assert r.metrics.status == "completed" and r.metrics.controller.startswith("S2Q")
+    assert np.linalg.norm(r.series.e_x[-1]) < 0.2 * 0.05
+
+
+def test_s2q_tool_tip_off_the_bar_is_rejected(tmp_path):
+    from smqtool.control.s2q import S2QController
+    from smqtool.control.se3 import Gains
+    from smqtool.errors import DesignError
+    from tests.helpers import make_platform
+
+    p = make_platform(np.array([[-0.5, 0, 0], [0.5, 0, 0]]))
+    with pytest.raises(DesignError, match=r"Eq\. \(17\)"):
+        S2QController(p, Gains(), np.array([1.0, 0.3, 0.0]))
+
+
+def test_measurement_delay_has_integration_step_resolution(s3q):
+    sc = ScenarioSpec(duration=1.0, delay=0.003, initial_position_error=np.array([0.1, 0, 0]))
+    m = simulate(s3q, load_task("s3q-hover"), sc).metrics
+    assert m.settings["sensor"]["delay_effective_s"] == pytest.approx(0.003)

@@ -10,7 +10,8 @@ import pytest
 from smqtool.allocation.socp import SocpAllocator
 from smqtool.design import load_design
 from smqtool.design.task_loader import AttitudeSpec, ExternalWrenchSpec, HoverSpec, TaskSpec, bundled_tasks
-from smqtool.trajectory.certify import BELOW_FACTOR, certify, time_scale
+from smqtool.model.decomposition import PassiveDecomposition
+from smqtool.trajectory.certify import ALPHA_MARGIN, BELOW_FACTOR, _dense_times, _wrench, certify, time_scale
 from smqtool.trajectory.inverse_dynamics import required_wrench
 from smqtool.trajectory.task import build_task, load_task
 from smqtool.wrenchset.capability import RayShooter
@@ -60,12 +61,15 @@ def test_time_scale_alpha_certifies_below_does_not_and_matches_ray_shooting(name
     assert ts.check is not None and ts.check.certified
     assert ts.below_certified is False
     assert ts.retimed is not None and ts.retimed.duration == pytest.approx(ts.alpha * tk.duration)
-    # independent: beta_max per sample by SOCP ray shooting along U_dyn from U_static
-    W = required_wrench(p, tk, tk.times(samples=N))
+    # independent: beta_max per sample by SOCP ray shooting along U_dyn from U_static, on the
+    # between-sample grid the time scale is computed on (DENSE_FACTOR x the samples, >= 200 Hz)
+    grid = _dense_times(tk, tk.times(samples=N))
+    W = _wrench(p, tk, grid)
     ray = RayShooter(p)
     moving = np.flatnonzero(np.abs(W.U_dyn).max(axis=1) > 1e-9)
     beta = np.array([ray(W.U_static[k], W.U_dyn[k]) for k in moving])
-    assert ts.alpha == pytest.approx(1 / math.sqrt(beta.min()), rel=2e-4)
+    # alpha is rounded up by ALPHA_MARGIN off the boundary; bisection width 1e-6
+    assert ts.alpha == pytest.approx((1 + ALPHA_MARGIN) / math.sqrt(beta.min()), rel=2e-4)
     assert BELOW_FACTOR == 0.98
 
 
@@ -98,8 +102,9 @@ def test_every_bundled_task_certifies_unless_it_is_an_aggressive_version(name):
     assert c.certified == (not name.endswith("-aggressive"))
 
 
-def test_rank5_task_turning_yaw_and_pitch_together_needs_unactuated_torque():
-    """With roll held at 0 (our R_d choice), combined yaw and pitch rates need torque about the bar."""
+def test_rank5_task_turning_yaw_and_pitch_together_leaves_roll_torque_to_internal_dynamics():
+    """With roll held at 0 in R_d, combined yaw and pitch rates ask for torque about the bar; the
+    certificate keeps only the actuated part (passive decomposition (31)), as the control law (37) does."""
     from smqtool.design.task_loader import WaypointSpec, WaypointsSpec
 
     pts = (
@@ -108,20 +113,25 @@ def test_rank5_task_turning_yaw_and_pitch_together_needs_unactuated_torque():
     )
     spec = TaskSpec("turn", "", "com", AttitudeSpec(np.zeros(3), pointing=True), WaypointsSpec(pts), None, "turn.yaml")
     p = _platform("s2q")
-    c = certify(p, build_task(spec), samples=21)
-    assert not c.certified and np.all(c.static_feasible)
-    assert c.worst.limit == "unactuated" and math.isinf(c.worst.value)
+    task = build_task(spec)
+    c = certify(p, task, samples=21)
+    assert c.certified
+    full = required_wrench(p, task, c.t)
     # hand calculation: the torque about the bar (N^o) is J11 w1_dot + (J33 - J22) w2 w3, nonzero inside the turn
-    w, wd, J = c.wrench.xi[:, 3:], c.wrench.xi_dot[:, 3:], p.Jbar
+    w, wd, J = full.xi[:, 3:], full.xi_dot[:, 3:], p.Jbar
     roll_torque = J[0, 0] * wd[:, 0] + (J[2, 2] - J[1, 1]) * w[:, 1] * w[:, 2]
-    np.testing.assert_allclose(c.wrench.U[:, 3], roll_torque, atol=1e-12)
-    np.testing.assert_array_equal(~c.feasible, np.abs(roll_torque) > 1e-9 * (1 + np.abs(c.wrench.U).max(axis=1)))
-    # the reference SOCP agrees where the torque exceeds its own equality tolerance (1e-6 |U|)
+    np.testing.assert_allclose(full.U[:, 3], roll_torque, atol=1e-12)
+    assert np.abs(roll_torque).max() > 1e-4  # [N m]
+    # the full U_d is not producible there (reference SOCP) ...
     ref = SocpAllocator(p)
     big = np.flatnonzero(np.abs(roll_torque) > 1e-4)
-    assert big.size and not any(ref.solve(c.wrench.U[k]).feasible for k in big)
-    ts = time_scale(p, build_task(spec), samples=21)
-    assert ts.status == "impossible" and "unactuated" in ts.reason
+    assert big.size and not any(ref.solve(full.U[k]).feasible for k in big)
+    # ... the certified wrench is its actuated part: in range(B), and it differs from U_d by Omega_u^T Delta_u^T U_d
+    N = np.linalg.svd(p.B)[0][:, 5]
+    np.testing.assert_allclose(c.wrench.U @ N, 0, atol=1e-10)
+    pd = PassiveDecomposition(p)
+    np.testing.assert_allclose(full.U - c.wrench.U, full.U @ (pd.Omega_u.T @ pd.Delta_u.T).T, atol=1e-10)
+    assert all(ref.solve(c.wrench.U[k]).feasible for k in big)
 
 
 def test_solver_failures_in_bisection_probes_are_conservative(monkeypatch):
@@ -144,4 +154,5 @@ def test_solver_failures_in_bisection_probes_are_conservative(monkeypatch):
     monkeypatch.setattr(cert_mod, "allocate_batch", flaky)
     ts = time_scale(p, tk, samples=40)
     assert ts.status == "scaled" and ts.check is not None and ts.check.certified and ts.below_certified is False
-    assert ts.alpha == pytest.approx(ref.alpha, rel=1e-5)
+    # forced failures may cost one extra ALPHA_MARGIN step in the re-certification loop
+    assert ref.alpha <= ts.alpha <= ref.alpha * (1 + ALPHA_MARGIN) ** 2 * (1 + 1e-9)

@@ -84,8 +84,9 @@ def test_hover_margin_ball_is_inside_and_touches(caps, name):
     p, c = caps[name]
     m = c.margin
     assert m.radius > 0
-    # Tight: the SOCP ray along the minimising direction ends at the ball (5e-6 relative)
-    assert m.ray_check == pytest.approx(m.radius, rel=5e-6)
+    # Tight: the SOCP ray along the minimising direction ends at the ball (1e-6 relative)
+    assert m.ray_check == pytest.approx(m.sampled, rel=1e-6)
+    assert m.radius == min(m.ray_check, m.sampled)
     # Inside: rays in random directions of the actuated subspace are at least as long.
     shoot = RayShooter(p)
     L = m.length
@@ -99,6 +100,13 @@ def test_hover_margin_ball_is_inside_and_touches(caps, name):
         u = Q @ (Q.T @ u)
         u /= np.linalg.norm(u)
         assert shoot(p.G(), D @ u) >= m.radius * (1 - 1e-6)
+
+
+@pytest.mark.parametrize("name", ["s6q-hexagon", "s4q-square", "collinear-3q"])
+def test_hover_margin_sampling_meets_the_ray_on_other_designs(name):
+    p = load_design(name).platform
+    m = hover_margin(p)
+    assert m.ray_check == pytest.approx(m.sampled, rel=1e-6)
 
 
 def test_hover_margin_is_negative_when_hover_is_impossible():
