@@ -28,7 +28,6 @@ if TYPE_CHECKING:
 DEFAULT_GRID = 200
 DEFAULT_SAFETY = 0.1
 CHECK_FACTOR = 4
-SUBSTEPS = 16
 
 
 @dataclass(frozen=True)
@@ -95,7 +94,7 @@ def run_time_optimal(
         f"for design {platform.name}: grid {res.s.size - 1} intervals, safety {safety:g}, "
         f"duration {res.duration:.6f} s (uniform time scaling: {uniform.reason})"
     )
-    yaml_path, csv_path, retimed = write_retimed_task(platform, res, path, folder, SUBSTEPS, header)
+    yaml_path, csv_path, retimed = write_retimed_task(platform, res, path, folder, header=header)
     outputs = {"retimed_task": str(yaml_path), "retimed_csv": str(csv_path)}
     try:
         plot = folder / f"{task.name}-speed-profile.png"

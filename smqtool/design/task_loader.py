@@ -53,6 +53,7 @@ FloatArray = NDArray[np.float64]
 
 __all__ = [
     "PRIMITIVES",
+    "ProfileSpec",
     "TIMINGS",
     "AttitudeSpec",
     "CircleSpec",
@@ -72,7 +73,7 @@ __all__ = [
     "tasks_dir",
 ]
 
-PRIMITIVES = ("hover", "line", "circle", "rectangle", "waypoints", "sampled")
+PRIMITIVES = ("hover", "line", "circle", "rectangle", "waypoints", "sampled", "profile")
 TIMINGS = ("constant", "ramp", "minimum-jerk")
 _ANGLES = ("yaw_deg", "pitch_deg", "roll_deg")
 
@@ -242,7 +243,32 @@ class SampledSpec:
     primitive: str = "sampled"
 
 
-TrajectorySpec = HoverSpec | LineSpec | CircleSpec | RectangleSpec | WaypointsSpec | SampledSpec
+@dataclass(frozen=True)
+class ProfileSpec:
+    """A base task's geometric path flown with a stored speed profile s_dot(s) (time-optimal retiming).
+
+    Attributes
+    ----------
+    base : TaskSpec
+        The task whose path is retimed (its own timing is ignored).
+    base_file : Path
+        Where it was read from.
+    profile_csv : Path
+        CSV with columns ``s, sdot``: grid of the path parameter in [0, 1] (strictly increasing,
+        0 and 1 included) and the speed s_dot >= 0 at each grid point [1/s]; between grid
+        points s_ddot is constant (the TOPP-RA discretisation), so the motion is exact.
+    time_scale : float
+        alpha: flown as x(t / alpha).
+    """
+
+    base: TaskSpec
+    base_file: Path
+    profile_csv: Path
+    time_scale: float = 1.0
+    primitive: str = "profile"
+
+
+TrajectorySpec = HoverSpec | LineSpec | CircleSpec | RectangleSpec | WaypointsSpec | SampledSpec | ProfileSpec
 
 
 @dataclass(frozen=True)
@@ -310,7 +336,7 @@ class TaskSpec:
         new: TrajectorySpec
         if isinstance(tr, WaypointsSpec):
             new = replace(tr, points=tuple(replace(p, duration=p.duration * alpha) for p in tr.points))
-        elif isinstance(tr, SampledSpec):
+        elif isinstance(tr, SampledSpec | ProfileSpec):
             new = replace(tr, time_scale=tr.time_scale * alpha)
         elif isinstance(tr, HoverSpec):
             new = replace(tr, duration=tr.duration * alpha)
@@ -477,6 +503,23 @@ def _trajectory(r: Reader, node: Any, att: AttitudeSpec, base_dir: Path | None) 
             rf = join(wp, "roll_deg") if "roll_deg" in w else att.field
             out.append(WaypointSpec(r.vector(w["position"], join(wp, "position")), ypr, dur, rf))
         return WaypointsSpec(tuple(out))
+    if prim == "profile":
+        t = r.mapping(node, p, required=("primitive", "base_task", "profile_csv"), optional=("time_scale",))
+        files = []
+        for key in ("base_task", "profile_csv"):
+            f = Path(r.string(t[key], join(p, key)))
+            files.append(f if f.is_absolute() or base_dir is None else base_dir / f)
+        if not files[0].is_file():
+            raise r.fail(join(p, "base_task"), f"no such task file: {files[0]}")
+        base = load_task_spec(files[0])
+        if isinstance(base.trajectory, ProfileSpec):
+            raise r.fail(join(p, "base_task"), "must not itself be a profile task")
+        return ProfileSpec(
+            base=base,
+            base_file=files[0],
+            profile_csv=files[1],
+            time_scale=r.number(t.get("time_scale", 1.0), join(p, "time_scale"), gt=0),
+        )
     # sampled
     t = r.mapping(
         node, p, required=("primitive", "csv"), optional=("position_noise_m", "attitude_noise_deg", "time_scale")

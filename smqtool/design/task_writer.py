@@ -15,6 +15,7 @@ from smqtool.design.task_loader import (
     CircleSpec,
     HoverSpec,
     LineSpec,
+    ProfileSpec,
     RectangleSpec,
     TaskSpec,
     TimingSpec,
@@ -69,6 +70,13 @@ def _trajectory_doc(tr: TrajectorySpec) -> dict[str, Any]:
             d |= {"yaw_deg": _deg(w.ypr[0]), "pitch_deg": _deg(w.ypr[1]), "roll_deg": _deg(w.ypr[2])}
             pts.append(d)
         return {"primitive": "waypoints", "points": pts}
+    if isinstance(tr, ProfileSpec):
+        return {
+            "primitive": "profile",
+            "base_task": str(tr.base_file.resolve()),
+            "profile_csv": str(tr.profile_csv.resolve()),
+            "time_scale": tr.time_scale,
+        }
     return {
         "primitive": "sampled",
         "csv": str(tr.csv.resolve()),

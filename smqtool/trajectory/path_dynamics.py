@@ -47,6 +47,7 @@ the along-the-path form that the paper leaves to "dynamics-based planning".
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -69,6 +70,9 @@ from smqtool.trajectory.inverse_dynamics import (
 )
 from smqtool.trajectory.primitives import Primitive, build_primitive
 from smqtool.trajectory.sampled import SampledTrajectory
+
+if TYPE_CHECKING:
+    from smqtool.trajectory.profile import ProfileTrajectory
 from smqtool.trajectory.task import Task
 
 FloatArray = NDArray[np.float64]
@@ -129,7 +133,7 @@ class GeometricPath:
     scale: float
     breaks: FloatArray
     knots: FloatArray
-    _trajectory: Primitive | SampledTrajectory | None
+    _trajectory: Primitive | SampledTrajectory | ProfileTrajectory | None
     _t0: float
     _T: float
     _knots: FloatArray | None = None  # (K+1,) s at the waypoints

@@ -11,14 +11,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.design.task_loader import SampledSpec, TaskSpec, WaypointsSpec, load_task_spec
+from smqtool.design.task_loader import ProfileSpec, SampledSpec, TaskSpec, WaypointsSpec, load_task_spec
 from smqtool.errors import SmqError
 from smqtool.trajectory.primitives import Kinematics, Primitive, build_primitive
 from smqtool.trajectory.sampled import SampledTrajectory, build_sampled
+
+if TYPE_CHECKING:
+    from smqtool.trajectory.profile import ProfileTrajectory
 
 FloatArray = NDArray[np.float64]
 
@@ -41,7 +45,7 @@ class Task:
     """
 
     spec: TaskSpec
-    trajectory: Primitive | SampledTrajectory
+    trajectory: Primitive | SampledTrajectory | ProfileTrajectory
 
     @property
     def name(self) -> str:
@@ -69,6 +73,8 @@ class Task:
         tr = self.trajectory
         if isinstance(tr, SampledTrajectory):
             return tr.max_abs_roll
+        if isinstance(tr.spec, ProfileSpec):
+            return float(np.abs(tr.evaluate(np.linspace(0.0, tr.duration, 201)).ypr[:, 2]).max())
         if isinstance(tr.spec, WaypointsSpec):
             return float(max(abs(w.ypr[2]) for w in tr.spec.points))
         return abs(float(tr.ypr[2]))
@@ -135,7 +141,13 @@ def build_task(spec: TaskSpec) -> Task:
     """
     tr = spec.trajectory
     if isinstance(tr, SampledSpec):
-        traj: Primitive | SampledTrajectory = build_sampled(tr, spec.attitude.ypr, spec.attitude.given, spec.source)
+        traj: Primitive | SampledTrajectory | ProfileTrajectory = build_sampled(
+            tr, spec.attitude.ypr, spec.attitude.given, spec.source
+        )
+    elif isinstance(tr, ProfileSpec):
+        from smqtool.trajectory.profile import build_profile
+
+        traj = build_profile(tr)
     else:
         traj = build_primitive(tr, spec.attitude.ypr)
     return Task(spec, traj)

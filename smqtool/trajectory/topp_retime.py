@@ -1,21 +1,12 @@
-"""Turn a time-optimal speed profile into a timed, sampled task (CSV + YAML) that every command accepts.
+"""Turn a time-optimal speed profile into a task file (YAML + profile CSV) that every command accepts.
 
 The profile of :func:`smqtool.trajectory.topp.time_optimal` has constant
 s_ddot on each grid interval, so s(t) is piecewise quadratic and exact. The
-retimed task samples it at ``substeps * N + 1`` equally spaced times (N grid
-intervals), evaluates the geometric path there, and writes a
-``sampled`` task (:mod:`smqtool.trajectory.sampled`): CSV columns
-``t, north, east, down`` [s, m] (plus ``yaw_deg, pitch_deg, roll_deg`` when the
-attitude changes along the path) and a YAML task file pointing at it. Loading
-it fits the interpolating quintic spline of the sampled-trajectory format, so
-the certificate of the retimed task (at a finer sampling) also checks what the
-spline makes of the profile between grid points, where the bang-bang jumps
-of s_ddot are smoothed. Where the path's own curvature jumps (the
-rectangle's arc junctions) the tracked point's acceleration jumps at any
-timing, and the interpolating quintic spline overshoots there by a few per
-cent of the jump (Gibbs-like ringing, independent of the sample spacing):
-the safety margin has to cover it (see the README). Uniform time spacing
-rang less than samples placed per grid interval in our trials.
+retimed task is written as ``primitive: profile`` (:mod:`smqtool.trajectory.profile`):
+a CSV of the grid ``s, sdot`` and a YAML task that points at it and at the base
+task whose geometric path is retimed. Loading it evaluates the exact motion
+(no spline), so the certificate of the retimed task at any sampling checks the
+profile itself.
 
 Differences to the paper: none (the paper has no retiming along the path).
 """
@@ -30,12 +21,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool._atomic import atomic_path, write_text_atomic
-from smqtool.design.task_loader import AttitudeSpec, SampledSpec
+from smqtool.design.task_loader import ProfileSpec
 from smqtool.design.task_writer import dump_task
-from smqtool.errors import TaskError
 from smqtool.model.platform import Platform
-from smqtool.trajectory.inverse_dynamics import bar_alignment
 from smqtool.trajectory.path_dynamics import GeometricPath
+from smqtool.trajectory.profile import profile_csv_text
 from smqtool.trajectory.task import Task, build_task
 from smqtool.trajectory.topp import ToppResult
 
@@ -43,63 +33,10 @@ FloatArray = NDArray[np.float64]
 
 __all__ = [
     "ProfileCheck",
-    "RetimedSamples",
     "check_profile",
-    "retimed_samples",
     "uniform_profile",
     "write_retimed_task",
 ]
-
-#: CSV rows per grid interval (on average: the rows are uniform in time).
-DEFAULT_SUBSTEPS = 16
-
-
-@dataclass(frozen=True)
-class RetimedSamples:
-    """The retimed motion sampled in time.
-
-    Attributes
-    ----------
-    t : ndarray, shape (m,)
-        Times [s], strictly increasing, from 0 to the duration.
-    s : ndarray, shape (m,)
-        Path parameter s(t).
-    position : ndarray, shape (m, 3)
-        Tracked point, F_W (NED) [m].
-    ypr : ndarray, shape (m, 3)
-        ZYX angles [rad].
-    angles_vary : bool
-        Whether the attitude changes along the path (then the CSV carries the angles).
-    """
-
-    t: FloatArray
-    s: FloatArray
-    position: FloatArray
-    ypr: FloatArray
-    angles_vary: bool
-
-
-def retimed_samples(result: ToppResult, path: GeometricPath, substeps: int = DEFAULT_SUBSTEPS) -> RetimedSamples:
-    """Sample the retimed motion at ``substeps * N + 1`` uniform times (N grid intervals)."""
-    if substeps < 1:
-        raise ValueError("substeps must be >= 1")
-    t = np.linspace(0.0, result.duration, substeps * (result.s.size - 1) + 1)
-    s, _, _ = result.at_times(t)
-    s[-1] = 1.0
-    P = path.evaluate(s)
-    vary = bool(np.ptp(P.ypr, axis=0).max() > 1e-12)
-    return RetimedSamples(t, s, P.position, P.ypr, vary)
-
-
-def _csv_text(smp: RetimedSamples, header: str) -> str:
-    cols = ["t", "north", "east", "down"] + (["yaw_deg", "pitch_deg", "roll_deg"] if smp.angles_vary else [])
-    lines = [f"# {ln}" for ln in header.splitlines()] + [",".join(cols)]
-    for k in range(smp.t.size):
-        row = [smp.t[k], *smp.position[k]]
-        if smp.angles_vary:
-            row += [math.degrees(a) for a in smp.ypr[k]]
-        lines.append(",".join(f"{v:.15g}" for v in row))
-    return "\n".join(lines) + "\n"
 
 
 def write_retimed_task(
@@ -107,43 +44,31 @@ def write_retimed_task(
     result: ToppResult,
     path: GeometricPath,
     folder: Path,
-    substeps: int = DEFAULT_SUBSTEPS,
     header: str = "",
 ) -> tuple[Path, Path, Task]:
-    """Write ``<task>-time-optimal.csv`` and ``<task>-time-optimal.yaml`` into ``folder``; both or none.
+    """Write ``<task>-time-optimal.csv`` (profile) and ``<task>-time-optimal.yaml`` into ``folder``; both or none.
 
     Returns
     -------
     yaml_path, csv_path : Path
     task : Task
         The written task, loaded back (built from the spec written).
-
-    Raises
-    ------
-    TaskError
-        A rank-5 pointing task whose bar is not along N^o and whose attitude
-        changes along the path (the CSV angles cannot express its R_d).
     """
     task = path.task
     spec = task.spec
-    smp = retimed_samples(result, path, substeps)
-    if smp.angles_vary and spec.attitude.pointing and not np.allclose(bar_alignment(platform), np.eye(3), atol=1e-9):
-        raise TaskError(
-            spec.source, "attitude.pointing", "cannot write a changing pointing attitude of a bar off N^o as CSV angles"
-        )
     name = f"{spec.name}-time-optimal"
     csv_path = (folder / f"{name}.csv").resolve()
     yaml_path = folder / f"{name}.yaml"
-    attitude = AttitudeSpec(np.zeros(3), given=False) if smp.angles_vary else spec.attitude
+    # The task is the base path with the exact profile (primitive: profile), not a spline through
+    # samples: splines overshoot where the time-optimal acceleration jumps.
     new = replace(
         spec,
         name=name,
         description=f"{spec.name} retimed time-optimally ({result.duration:.4f} s)",
-        attitude=attitude,
-        trajectory=SampledSpec(csv_path),
+        trajectory=ProfileSpec(base=spec, base_file=Path(spec.source).resolve(), profile_csv=csv_path),
         source=str(yaml_path),
     )
-    write_text_atomic(csv_path, _csv_text(smp, header))
+    write_text_atomic(csv_path, profile_csv_text(result.s, result.sdot, header))
     try:
         with atomic_path(yaml_path) as tmp:
             tmp.write_text(dump_task(new, header=header), encoding="utf-8")

@@ -7,7 +7,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
@@ -15,11 +14,6 @@ from smqtool.cli import app
 runner = CliRunner()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect (issue 6 open): the retimed task is written as a CSV whose interpolating spline "
-    "overshoots where the time-optimal acceleration jumps; certify's between-sample check finds violations",
-)
 def test_time_optimal_writes_a_task_that_certifies(tmp_path: Path) -> None:
     r = runner.invoke(
         app,
