@@ -1,6 +1,6 @@
 """Compiled (numba) evaluation of the SE(3) control law (20) for the simulation loop.
 
-Same maths as :meth:`smqtool.control.se3.SE3Controller.reference` (the readable
+Same maths as :meth:`smqtool.control.se3.SE3Controller.__call__` (the readable
 numpy version); a test checks that both agree to rounding on random states.
 """
 
@@ -10,18 +10,11 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.geometry._nb import cross_nb
+
 FloatArray = NDArray[np.float64]
 
 __all__ = ["se3_control"]
-
-
-@nb.njit(cache=True)
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
 
 
 @nb.njit(cache=True)
@@ -50,11 +43,11 @@ def se3_control(
     w = xi[3:]
     A = R.T @ Rd
     wdo = A @ wd
-    wdo_dot = -_cross(w, wdo) + A @ wdd
+    wdo_dot = -cross_nb(w, wdo) + A @ wdd
     vw = R.T @ vd
-    vw_dot = -_cross(w, vw) + R.T @ ad
-    xid_v = _cross(d_e, wdo) + vw
-    xid_v_dot = _cross(d_e, wdo_dot) + vw_dot
+    vw_dot = -cross_nb(w, vw) + R.T @ ad
+    xid_v = cross_nb(d_e, wdo) + vw
+    xid_v_dot = cross_nb(d_e, wdo_dot) + vw_dot
     e_v = v - xid_v
     e_w = w - wdo
     # potential and one-form
@@ -67,11 +60,11 @@ def se3_control(
         for j in range(3):
             M1[i, j] = eta[i] * E[i, j] - E[j, i] * eta[j]
     fr = 0.25 * kr * np.array([M1[2, 1] - M1[1, 2], M1[0, 2] - M1[2, 0], M1[1, 0] - M1[0, 1]])
-    grad_t = _cross(d_e, fx) + fr
+    grad_t = cross_nb(d_e, fx) + fr
     Jw = J @ w
     U = np.empty(6)
-    U[:3] = mbar * xid_v_dot + mbar * _cross(w, xid_v) - kv * e_v - fx - mbar * g * R[2, :] - Fe[:3]
-    U[3:] = J @ wdo_dot - _cross(Jw, wdo) - kv * e_w - grad_t - Fe[3:]
+    U[:3] = mbar * xid_v_dot + mbar * cross_nb(w, xid_v) - kv * e_v - fx - mbar * g * R[2, :] - Fe[:3]
+    U[3:] = J @ wdo_dot - cross_nb(Jw, wdo) - kv * e_w - grad_t - Fe[3:]
     psi = 0.0
     for i in range(3):
         psi += eta[i] * (1.0 - E[i, i])

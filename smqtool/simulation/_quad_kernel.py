@@ -6,20 +6,11 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.simulation.rigid import expm_so3
+from smqtool.geometry._nb import cross_nb, expm_so3_nb
 
 FloatArray = NDArray[np.float64]
 
 __all__ = ["quad_bank_step"]
-
-
-@nb.njit(cache=True)
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
 
 
 @nb.njit(cache=True)
@@ -82,12 +73,12 @@ def quad_bank_step(
             Rc = Ri
         k1 = _wdot(Ri, wi, Rc, J[i], Jinv[i], wn, z)
         w2 = wi + 0.5 * h * k1
-        k2 = _wdot(Ri @ expm_so3(0.5 * h * wi), w2, Rc, J[i], Jinv[i], wn, z)
+        k2 = _wdot(Ri @ expm_so3_nb(0.5 * h * wi), w2, Rc, J[i], Jinv[i], wn, z)
         w3 = wi + 0.5 * h * k2
-        k3 = _wdot(Ri @ expm_so3(0.5 * h * w2), w3, Rc, J[i], Jinv[i], wn, z)
+        k3 = _wdot(Ri @ expm_so3_nb(0.5 * h * w2), w3, Rc, J[i], Jinv[i], wn, z)
         w4 = wi + h * k3
-        k4 = _wdot(Ri @ expm_so3(h * w3), w4, Rc, J[i], Jinv[i], wn, z)
-        R[i] = Ri @ expm_so3(h / 6.0 * (wi + 2 * w2 + 2 * w3 + w4))
+        k4 = _wdot(Ri @ expm_so3_nb(h * w3), w4, Rc, J[i], Jinv[i], wn, z)
+        R[i] = Ri @ expm_so3_nb(h / 6.0 * (wi + 2 * w2 + 2 * w3 + w4))
         w[i] = wi + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         thrust[i] = a * thrust[i] + (1 - a) * min(lc, lam_bar[i])
         # joint stop
@@ -96,13 +87,13 @@ def quad_bank_step(
         ang = np.arccos(c)
         if ang > phi[i]:
             stops[i] = 1.0
-            axis = _cross(b, p[i])
+            axis = cross_nb(b, p[i])
             na = np.sqrt(axis @ axis)
             if na > 1e-12:
                 axis = axis / na
             else:
                 axis = np.array([1.0, 0.0, 0.0])
-            corr = Ro @ expm_so3(axis * (ang - phi[i])) @ Ro.T
+            corr = Ro @ expm_so3_nb(axis * (ang - phi[i])) @ Ro.T
             R[i] = corr @ R[i]
             ai = R[i].T @ (Ro @ axis)
             out = w[i] @ ai

@@ -17,34 +17,11 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.geometry._nb import cross_nb, expm_so3_nb
+
 FloatArray = NDArray[np.float64]
 
-__all__ = ["rigid_step", "expm_so3"]
-
-
-@nb.njit(cache=True, fastmath=False)
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
-
-
-@nb.njit(cache=True)
-def expm_so3(w: FloatArray) -> FloatArray:
-    """Rodrigues' formula, safe at small angles; w shape (3,) [rad] -> (3, 3)."""
-    th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-    if th2 < 1e-12:
-        a = 1.0 - th2 / 6.0
-        b = 0.5 - th2 / 24.0
-    else:
-        th = np.sqrt(th2)
-        a = np.sin(th) / th
-        b = (1.0 - np.cos(th)) / th2
-    W = np.zeros((3, 3))
-    W[0, 1], W[0, 2], W[1, 0], W[1, 2], W[2, 0], W[2, 1] = -w[2], w[1], w[2], -w[0], -w[1], w[0]
-    return np.eye(3) + a * W + b * (W @ W)
+__all__ = ["rigid_step"]
 
 
 @nb.njit(cache=True)
@@ -64,19 +41,19 @@ def _rhs(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(x_dot, v_dot, w_dot) of Eq. (4): M xi_dot + C xi + G = U + F_e."""
     fe = R.T @ f_world + f_body
-    te = tau_body + _cross(arm, fe)
+    te = tau_body + cross_nb(arm, fe)
     xd = R @ v
     # v_dot = (u_f + f_e)/m - w x v + g R^T e3
-    vd = (U[:3] + fe) / m - _cross(w, v) + g * R[2, :]
+    vd = (U[:3] + fe) / m - cross_nb(w, v) + g * R[2, :]
     Jw = J @ w
-    wd = Jinv @ (U[3:] + te + _cross(Jw, w))
+    wd = Jinv @ (U[3:] + te + cross_nb(Jw, w))
     return xd, vd, wd
 
 
 @nb.njit(cache=True)
 def _dexpinv(th: FloatArray, w: FloatArray) -> FloatArray:
-    c1 = _cross(th, w)
-    return w + 0.5 * c1 + _cross(th, c1) / 12.0
+    c1 = cross_nb(th, w)
+    return w + 0.5 * c1 + cross_nb(th, c1) / 12.0
 
 
 @nb.njit(cache=True)
@@ -103,23 +80,23 @@ def rigid_step(
     th = 0.5 * h * k1
     w2 = w + 0.5 * h * wd1
     v2 = v + 0.5 * h * vd1
-    R2 = R @ expm_so3(th)
+    R2 = R @ expm_so3_nb(th)
     xd2, vd2, wd2 = _rhs(R2, v2, w2, m, J, Jinv, g, U, f_world, f_body, tau_body, arm)
     k2 = _dexpinv(th, w2)
     th = 0.5 * h * k2
     w3 = w + 0.5 * h * wd2
     v3 = v + 0.5 * h * vd2
-    R3 = R @ expm_so3(th)
+    R3 = R @ expm_so3_nb(th)
     xd3, vd3, wd3 = _rhs(R3, v3, w3, m, J, Jinv, g, U, f_world, f_body, tau_body, arm)
     k3 = _dexpinv(th, w3)
     th = h * k3
     w4 = w + h * wd3
     v4 = v + h * vd3
-    R4 = R @ expm_so3(th)
+    R4 = R @ expm_so3_nb(th)
     xd4, vd4, wd4 = _rhs(R4, v4, w4, m, J, Jinv, g, U, f_world, f_body, tau_body, arm)
     k4 = _dexpinv(th, w4)
     xn = x + h / 6.0 * (xd1 + 2 * xd2 + 2 * xd3 + xd4)
     vn = v + h / 6.0 * (vd1 + 2 * vd2 + 2 * vd3 + vd4)
     wn = w + h / 6.0 * (wd1 + 2 * wd2 + 2 * wd3 + wd4)
-    Rn = R @ expm_so3(h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4))
+    Rn = R @ expm_so3_nb(h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4))
     return xn, Rn, vn, wn
