@@ -23,6 +23,8 @@ Differences to the paper
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -85,21 +87,9 @@ class S2QController:
         r_d = Rd @ self.pd.r_e
         return np.asarray(np.concatenate([self.gains.k_x * (R.T @ e_x), self.gains.k_r * (R.T @ r_d)]) @ self._SbDa)
 
-    def fast(
-        self,
-        x_c: FloatArray,
-        R: FloatArray,
-        xi: FloatArray,
-        xd: FloatArray,
-        vd_w: FloatArray,
-        ad_w: FloatArray,
-        Rd: FloatArray,
-        wd: FloatArray,
-        wd_dot: FloatArray,
-        F_e: FloatArray | None = None,
-    ) -> tuple[FloatArray, float, float]:
-        """(U, V, dissipation); same interface as :meth:`SE3Controller.fast` (numpy here)."""
-        out = self(x_c, R, xi, xd, vd_w, ad_w, Rd, wd, wd_dot, F_e)
+    def fast(self, *args: Any, **kwargs: Any) -> tuple[FloatArray, float, float]:
+        """(U, V, dissipation) of :meth:`__call__`; the interface of :meth:`SE3Controller.fast` (numpy here)."""
+        out = self(*args, **kwargs)
         return out.U, out.V, out.dissipation
 
     def __call__(
