@@ -43,6 +43,7 @@ from smqtool.allocation._nbcore import (
     NEWTON_TOL,
     OPTIMAL,
     S0,
+    active_flags,
     finish,
 )
 
@@ -137,14 +138,7 @@ def _solve_row(
         for r in range(N):
             L[r] *= sc
         out[o + 4 * n + 8] = finish(U, L, p, c, lbar, phi, d, out[o : o + 4 * n + 3])
-        na = 0
-        for i in range(n):
-            ft = 1.0 if out[o + 2 * n + i] > 1.0 - 1e-6 else 0.0
-            fj = 1.0 if (out[o + 3 * n + i] > 1.0 - 1e-6 and out[o + i] > 1e-9) else 0.0
-            out[o + 4 * n + 9 + 2 * i] = ft
-            out[o + 4 * n + 10 + 2 * i] = fj
-            na += int(ft + fj)
-        out[o + 6 * n + 9] = na
+        out[o + 6 * n + 9] = active_flags(out[o : o + 4 * n + 3], n, out[o + 4 * n + 9 : o + 6 * n + 9])
     else:
         for r in range(o, o + 4 * n + 3):
             out[r] = 0.0
@@ -237,12 +231,5 @@ def polish_point(U: np.ndarray, D: np.ndarray, n: int, L0: np.ndarray, out: np.n
     out[o + 4 * n + 8] = finish(U, L, p, c, lbar, phi, d, out[o : o + 4 * n + 3])
     for r in range(o + 4 * n + 3, o + 4 * n + 8):
         out[r] = 0.0
-    na = 0
-    for i in range(n):
-        ft = 1.0 if out[o + 2 * n + i] > 1.0 - 1e-6 else 0.0
-        fj = 1.0 if (out[o + 3 * n + i] > 1.0 - 1e-6 and out[o + i] > 1e-9) else 0.0
-        out[o + 4 * n + 9 + 2 * i] = ft
-        out[o + 4 * n + 10 + 2 * i] = fj
-        na += int(ft + fj)
-    out[o + 6 * n + 9] = na
+    out[o + 6 * n + 9] = active_flags(out[o : o + 4 * n + 3], n, out[o + 4 * n + 9 : o + 6 * n + 9])
     return True

@@ -166,3 +166,22 @@ def finish(
     out[4 * n + 1] = cone
     out[4 * n + 2] = thr
     return cost
+
+
+@njit(cache=True)
+def active_flags(fig: np.ndarray, n: int, flags: np.ndarray) -> int:
+    """Active-limit flags of an allocation from the figures block of :func:`finish`.
+
+    ``fig`` is the ``out`` block written by :func:`finish` (thrust, tilt, thrust
+    use, tilt use, violations); ``flags`` (2n,) receives ``[thrust_i, joint_i]``
+    as 1.0/0.0, a limit counting as active when its use exceeds 1 - 1e-6 (a joint
+    limit only for a quadrotor with thrust > 1e-9 N). Returns the number of active limits.
+    """
+    na = 0
+    for i in range(n):
+        ft = 1.0 if fig[2 * n + i] > 1.0 - 1e-6 else 0.0
+        fj = 1.0 if (fig[3 * n + i] > 1.0 - 1e-6 and fig[i] > 1e-9) else 0.0
+        flags[2 * i] = ft
+        flags[2 * i + 1] = fj
+        na += int(ft + fj)
+    return na

@@ -75,6 +75,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from smqtool.allocation import _kernels as K
+from smqtool.allocation._rows import batch_rows, relabel_socp, row_result
 from smqtool.allocation.result import AllocationResult
 from smqtool.allocation.socp_direct import ClarabelAllocator
 from smqtool.errors import SmqError
@@ -215,14 +216,6 @@ class BarrierAllocator:
         iters = int(tail[0])
         if st == K.OPTIMAL:
             self._warm = out[N + k : N + 2 * k]
-            blk = out[o : o + 4 * n].reshape(4, n)  # thrust, tilt, thrust use, tilt use
-            active: list[str] = []
-            if tail[-1] > 0:
-                for i in range(n):
-                    if tail[6 + 2 * i]:
-                        active.append(f"{self._names[i]}:thrust")
-                    if tail[7 + 2 * i]:
-                        active.append(f"{self._names[i]}:joint")
             how = tail[4]
             if how == 2.0:
                 status = "optimal (active-set step, KKT verified)"
@@ -232,21 +225,7 @@ class BarrierAllocator:
                 status = "optimal (unconstrained minimum-norm solution)"
             else:
                 status = f"optimal (barrier, gap <= {3 * n / tail[2] * self.sc**2:.1e} N^2)"
-            return AllocationResult._trusted(
-                U=Uv,
-                feasible=True,
-                solver=self.name,
-                status=status,
-                iterations=iters,
-                cost=tail[5],
-                thrust=blk[0],
-                tilt=blk[1],
-                thrust_use=blk[2],
-                tilt_use=blk[3],
-                active=tuple(active),
-                violation=out[o + 4 * n : o + 4 * n + 3],
-                _Lambda=out[:N].reshape(n, 3),
-            )
+            return row_result(Uv, out, o, self._names, self.name, status, iters, tail[5], tail[6 : 6 + 2 * n])
         if st == K.INFEASIBLE:
             ev = (tail[1] - 2 * PHASE1_DELTA) * self.sc
             status = f"infeasible (Phase I: every allocation breaks some limit by >= {ev:.3g} N)"
@@ -263,62 +242,20 @@ class BarrierAllocator:
         out = np.empty(self._width)
         if K.polish_point(Uv, self.D, self.n, np.ascontiguousarray(r._Lambda.ravel()), out):
             res = self._result(Uv, K.OPTIMAL, out)
-            status = f"{why}; socp: {r.status}, polished to a verified KKT point"
-        else:
-            res, status = r, f"{why}; socp: {r.status}"
-        return AllocationResult(
-            U=Uv,
-            feasible=True,
-            solver="socp",
-            status=status,
-            iterations=r.iterations,
-            cost=res.cost,
-            thrust=res.thrust,
-            tilt=res.tilt,
-            thrust_use=res.thrust_use,
-            tilt_use=res.tilt_use,
-            active=res.active,
-            violation=res.violation,
-            _Lambda=res._Lambda,
-        )
+            return relabel_socp(Uv, r, f"{why}; socp: {r.status}, polished to a verified KKT point", res)
+        return relabel_socp(Uv, r, f"{why}; socp: {r.status}")
 
     def solve_batch(self, W: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, int]:
         """Allocate the rows of W (m, 6) [N, N m] in parallel (cold starts).
 
-        Returns
-        -------
-        feasible : (m,) bool
-        Lambda : (m, n, 3) [N], zeros where infeasible
-        cost : (m,) [N^2], +inf where infeasible
-        tilt : (m, n) [rad], zeros where infeasible
-        thrust_use : (m, n), zeros where infeasible
-        handed : int
-            Number of samples handed to the SOCP (boundary / stalled).
+        Returns ``(feasible, Lambda, cost, tilt, thrust_use, handed)`` as documented in
+        :func:`smqtool.allocation._rows.batch_rows`; ``handed`` counts the samples
+        handed to the SOCP (boundary / stalled).
         """
         n, k = self.n, self.k
         m = W.shape[0]
-        N = 3 * n
-        o = N + 2 * k
+        o = 3 * n + 2 * k
         outs = np.empty((m, K.out_width(n)))
         status = np.empty(m, dtype=np.int64)
         K.allocate_many(W, self.D, n, self.eps, PHASE1_DELTA, outs, status, self.exact)
-        L = outs[:, :N].reshape(m, n, 3)
-        tilt = outs[:, o + n : o + 2 * n]
-        tu = outs[:, o + 2 * n : o + 3 * n]
-        cost = outs[:, o + 4 * n + 8]
-        feas = status == K.OPTIMAL
-        hand = np.flatnonzero((status == K.BOUNDARY) | (status == K.FAILED))
-        for i in hand:
-            r = self._hand_over(W[i], int(status[i]))
-            if r.feasible:
-                feas[i] = True
-                L[i] = r.Lambda
-                cost[i] = r.cost
-                tilt[i] = r.tilt
-                tu[i] = r.thrust_use
-            else:
-                L[i] = 0.0
-                cost[i] = np.inf
-                tilt[i] = 0.0
-                tu[i] = 0.0
-        return feas, L, cost, tilt, tu, int(hand.size)
+        return batch_rows(W, outs, status, n, o, o + 4 * n + 8, self._hand_over)

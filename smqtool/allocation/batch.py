@@ -4,7 +4,7 @@
 returns a reusable (warm-started) allocator with ``.solve(U)``, and
 ``allocate_batch(platform, U)`` allocates an array of wrenches at once into a
 :class:`BatchAllocation` of stacked arrays (numba-parallel over samples for
-the barrier and closed-form solvers).
+the compiled solvers).
 
 Solvers (``solver=``):
 
@@ -15,12 +15,17 @@ Solvers (``solver=``):
 ``barrier``
     The paper's reduced barrier method, rank-6 designs
     (:class:`~smqtool.allocation.barrier.BarrierAllocator`).
+``dual``
+    Semismooth Newton on the 6-dimensional Lagrange dual, rank-6 designs
+    (:class:`~smqtool.allocation.dual.DualAllocator`; not in the paper).
 ``closed-form``
     The S2Q clamp solution, two quadrotors with joint axes perpendicular to
     the bar (:class:`~smqtool.allocation.closed_form.ClosedFormAllocator`).
 ``auto``
-    The fastest valid one: ``closed-form`` when eligible, else ``barrier`` for
-    rank 6, else ``socp`` (e.g. collinear-3q).
+    The fastest valid one: ``closed-form`` when eligible, else ``dual`` for
+    rank 6, else ``socp`` (e.g. collinear-3q). ``dual`` beats ``barrier`` on
+    every bundled rank-6 design, by the most on wrenches that press on a limit
+    (``tests/benchmarks/bench_allocation.py``).
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from smqtool.allocation.barrier import BarrierAllocator
 from smqtool.allocation.closed_form import ClosedFormAllocator, closed_form_eligible
+from smqtool.allocation.dual import DualAllocator
 from smqtool.allocation.result import AllocationResult
 from smqtool.allocation.socp_direct import ClarabelAllocator
 from smqtool.errors import SmqError
@@ -49,7 +55,7 @@ BoolArray = NDArray[np.bool_]
 __all__ = ["SOLVERS", "Allocator", "BatchAllocation", "allocate", "allocate_batch", "choose_solver", "make_allocator"]
 
 #: Solver names accepted by ``solver=`` (and ``smqtool allocate --solver``).
-SOLVERS = ("auto", "socp", "barrier", "closed-form")
+SOLVERS = ("auto", "socp", "barrier", "dual", "closed-form")
 
 #: Batches with at least this many wrenches run on all numba threads; smaller ones on one.
 #: Measured on the 2-core development machine (10,000 near-hover wrenches, s3q): one thread
@@ -150,12 +156,12 @@ def choose_solver(platform: Platform, solver: str = "auto") -> str:
     if solver == "auto":
         if cf_reason is None:
             return "closed-form"
-        return "barrier" if rank == 6 else "socp"
+        return "dual" if rank == 6 else "socp"
     if solver == "closed-form" and cf_reason is not None:
         raise SmqError(f"solver closed-form cannot handle {platform.name}: {cf_reason}")
-    if solver == "barrier" and rank != 6:
+    if solver in ("barrier", "dual") and rank != 6:
         raise SmqError(
-            f"solver barrier cannot handle {platform.name}: it needs rank B = 6 (this design has rank {rank})"
+            f"solver {solver} cannot handle {platform.name}: it needs rank B = 6 (this design has rank {rank})"
         )
     return solver
 
@@ -183,6 +189,8 @@ def _resolve(platform: Platform, solver: str) -> str:
 def _build(platform: Platform, name: str) -> Any:
     if name == "barrier":
         return BarrierAllocator(platform)
+    if name == "dual":
+        return DualAllocator(platform)
     if name == "closed-form":
         return ClosedFormAllocator(platform)
     return ClarabelAllocator(platform)
@@ -275,15 +283,15 @@ def allocate_batch(platform: Platform, U: ArrayLike, solver: str = "auto") -> Ba
     U : array_like, shape (m, 6)
         Wrenches, F_O at the system CoM [N, N m].
     solver : str
-        See :data:`SOLVERS`. ``barrier`` and ``closed-form`` run compiled
+        See :data:`SOLVERS`. ``barrier``, ``dual`` and ``closed-form`` run compiled
         (numba; in parallel from :data:`PARALLEL_MIN` wrenches on); ``socp``
         loops over the samples.
 
     Returns
     -------
     BatchAllocation
-        ``solver`` is ``barrier+socp`` when the barrier handed samples near the
-        boundary of the feasible set to the SOCP (see :mod:`smqtool.allocation.barrier`).
+        ``solver`` is e.g. ``dual+socp`` when the solver handed samples near the
+        boundary of the feasible set to the SOCP (see :mod:`smqtool.allocation.dual`).
 
     Raises
     ------

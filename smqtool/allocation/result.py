@@ -14,7 +14,7 @@ from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["AllocationResult", "constraint_violation", "VIOLATION_TOL"]
+__all__ = ["AllocationResult", "constraint_violation", "fill_row", "VIOLATION_TOL"]
 
 #: A returned allocation may violate (10)-(12) by at most this much [N] to count as feasible.
 VIOLATION_TOL = 1e-6
@@ -188,3 +188,29 @@ class AllocationResult:
             violation=constraint_violation(platform, np.asarray(U, dtype=float), L),
             _Lambda=L,
         )
+
+
+def fill_row(
+    r: AllocationResult,
+    i: int,
+    feasible: NDArray[np.bool_],
+    Lambda: FloatArray,
+    cost: FloatArray,
+    tilt: FloatArray,
+    thrust_use: FloatArray,
+) -> None:
+    """Write one result into row i of stacked batch arrays (zeros / +inf cost when infeasible).
+
+    Shapes: feasible (m,), Lambda (m, n, 3) [N], cost (m,) [N^2], tilt (m, n) [rad], thrust_use (m, n).
+    """
+    feasible[i] = r.feasible
+    if r.feasible:
+        Lambda[i] = r._Lambda
+        cost[i] = r.cost
+        tilt[i] = r.tilt
+        thrust_use[i] = r.thrust_use
+    else:
+        Lambda[i] = 0.0
+        cost[i] = np.inf
+        tilt[i] = 0.0
+        thrust_use[i] = 0.0

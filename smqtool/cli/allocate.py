@@ -13,7 +13,7 @@ from smqtool.cli._common import EXIT_VERDICT, app, bad_option, console, err_cons
 from smqtool.design.loader import load_design
 
 #: Accepted --solver values (kept here so that --help needs no solver import; checked against the library).
-SOLVER_CHOICES = ("auto", "socp", "barrier", "closed-form")
+SOLVER_CHOICES = ("auto", "socp", "barrier", "dual", "closed-form")
 
 
 @app.command("allocate")
@@ -29,7 +29,7 @@ def allocate_cmd(
     ] = None,
     hover: Annotated[bool, typer.Option("--hover", help="Allocate the level-hover wrench U = G.")] = False,
     solver: Annotated[
-        str, typer.Option("--solver", help="auto | socp | barrier | closed-form (auto = fastest valid one).")
+        str, typer.Option("--solver", help="auto | socp | barrier | dual | closed-form (auto = fastest valid one).")
     ] = "auto",
     json_out: Annotated[bool, typer.Option("--json", help="Print the allocation as JSON (keys in README).")] = False,
 ) -> None:

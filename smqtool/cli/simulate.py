@@ -50,7 +50,7 @@ def simulate_cmd(
         float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")
     ] = None,
     solver: Annotated[
-        str, typer.Option("--solver", help="Allocation solver: auto, socp, barrier, closed-form.")
+        str, typer.Option("--solver", help="Allocation solver: auto, socp, barrier, dual, closed-form.")
     ] = "auto",
     json_out: Annotated[bool, typer.Option("--json", help="Print metrics.json to stdout.")] = False,
     no_sets: Annotated[

@@ -2,7 +2,7 @@
 
 ``simulate(platform, task, scenario, plant)`` runs the SE(3) controller (20) on
 rank-6 designs or the S2Q controller (37) on two-quadrotor rank-5 designs,
-allocates each commanded wrench with the fastest valid allocator (warm-started),
+allocates each commanded wrench with the fastest valid allocator (one allocator per run),
 applies the policy of :mod:`smqtool.control.saturation` when a command is
 infeasible (and counts it), and integrates the ``rigid`` plant (4) — or the
 ``quadrotors`` plant (frame (4) driven by the quadrotors' actual thrust vectors,

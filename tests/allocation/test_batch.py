@@ -11,10 +11,10 @@ from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, re
 
 AUTO = {
     "s2q-prototype": "closed-form",
-    "s3q-prototype": "barrier",
-    "s3q-tilted": "barrier",
-    "s4q-square": "barrier",
-    "s6q-hexagon": "barrier",
+    "s3q-prototype": "dual",
+    "s3q-tilted": "dual",
+    "s4q-square": "dual",
+    "s6q-hexagon": "dual",
     "collinear-3q": "socp",
 }
 
@@ -45,8 +45,11 @@ def test_batch_fields_and_single_call_consistency(name, rng):
     L = b.Lambda[:40]
     np.testing.assert_allclose(b.cost[:40], 0.5 * np.sum(L**2, axis=(1, 2)), rtol=1e-12)
     np.testing.assert_allclose(b.thrust_use[:40], np.linalg.norm(L, axis=2) / p.max_thrust, rtol=1e-12)
-    cosang = np.sum(L * p.p, axis=2) / np.linalg.norm(L, axis=2)
-    np.testing.assert_allclose(b.tilt[:40], np.arccos(np.clip(cosang, -1, 1)), atol=1e-6)
+    nrm = np.linalg.norm(L, axis=2)
+    cosang = np.sum(L * p.p, axis=2) / np.where(nrm > 0, nrm, 1.0)
+    # a quadrotor at zero thrust (the apex of its cone, an exact optimum of the dual solver) has tilt 0
+    expect = np.where(nrm > 0, np.arccos(np.clip(cosang, -1, 1)), 0.0)
+    np.testing.assert_allclose(b.tilt[:40], expect, atol=1e-6)
     np.testing.assert_allclose(b.tilt_use, b.tilt / p.joint_range)
     # single calls through allocate() give the same answers
     for k in (0, 7, 39):

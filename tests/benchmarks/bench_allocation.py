@@ -6,8 +6,8 @@ ratio is against a baseline measured in the same run on the same wrenches:
 - ``cvxpy``: :class:`SocpAllocator` (cvxpy + Clarabel, DPP problem built once), per call;
 - ``clarabel``: Clarabel's own Python API, matrices built once, only ``b`` updated,
   default Clarabel tolerances (1e-8), raw solve without building a result object;
-- ``barrier`` / ``closed-form``: a full ``solve`` returning an AllocationResult
-  (warm-started allocator in a loop), and ``allocate_batch`` for the batch figures;
+- ``barrier`` / ``dual`` / ``closed-form``: a full ``solve`` returning an AllocationResult
+  (one allocator in a loop; the barrier warm-starts), and ``allocate_batch`` for the batch figures;
   ``paper barrier``: ``BarrierAllocator(exact=False)`` (no active-set step, no
   KKT polish), single calls, for comparison.
 
@@ -65,40 +65,47 @@ def test_single_call_and_batch_speed():
     rows = []
     for name in DESIGNS:
         p = load_design(name).platform
-        fast = make_allocator(p, "auto")
+        auto = make_allocator(p, "auto").name
+        solvers = ["barrier", "dual"] if auto == "dual" else [auto]
         clar = ClarabelAllocator(p, tol=1e-8)
         cvx = SocpAllocator(p)
         for set_name, W in _sets(p, rng, 10_000).items():
-            allocate_batch(p, W[:10])  # compile / load the numba cache outside the timings
-            fast.solve(W[0])
-            t_fast = _per_call(fast.solve, W[:1000], repeat=5)
             t_clar = _per_call(clar.solve_raw, W[:1000], repeat=3)
             t_cvx = _per_call(cvx.solve, W[:150], repeat=1, chunk=150)
-            t_paper = np.nan
-            if fast.name == "barrier":
-                paper = BarrierAllocator(p, exact=False)
-                paper.solve(W[0])
-                t_paper = _per_call(paper.solve, W[:1000], repeat=3)
-            best = np.inf
-            for _ in range(7):  # best of 7: the 2 cores are shared, a preempted thread stalls a parallel batch
-                t0 = time.perf_counter()
-                b = allocate_batch(p, W)
-                best = min(best, time.perf_counter() - t0)
-            rows.append((name, set_name, fast.name, t_fast, t_clar, t_cvx, best, b.feasible.mean(), t_paper))
+            for solver in solvers:
+                fast = make_allocator(p, solver)
+                allocate_batch(p, W[:10], solver=solver)  # compile / load the numba cache outside the timings
+                fast.solve(W[0])
+                t_fast = _per_call(fast.solve, W[:1000], repeat=5)
+                t_paper = np.nan
+                if solver == "barrier":
+                    paper = BarrierAllocator(p, exact=False)
+                    paper.solve(W[0])
+                    t_paper = _per_call(paper.solve, W[:1000], repeat=3)
+                best = np.inf
+                for _ in range(7):  # best of 7: the 2 cores are shared with other work
+                    t0 = time.perf_counter()
+                    b = allocate_batch(p, W, solver=solver)
+                    best = min(best, time.perf_counter() - t0)
+                rows.append(
+                    (name, set_name, solver, solver == auto, t_fast, t_clar, t_cvx, best, b.feasible.mean(), t_paper)
+                )
     print()
     print(
         f"{'design':15s} {'wrenches':11s} {'solver':12s} {'single [us]':>11s} {'Clarabel [us]':>13s} "
         f"{'cvxpy [us]':>10s} {'x Clarabel':>10s} {'x cvxpy':>8s} {'batch 10k [ms]':>14s} "
         f"{'batch [us/w]':>12s} {'batch x Clarabel':>16s} {'feasible':>8s} {'paper barrier [us]':>18s}"
     )
-    for name, set_name, solver, tf, tc, tx, tb, fr, tp in rows:
+    for name, set_name, solver, is_auto, tf, tc, tx, tb, fr, tp in rows:
+        label = solver + (" (auto)" if is_auto else "")
         print(
-            f"{name:15s} {set_name:11s} {solver:12s} {tf * 1e6:11.2f} {tc * 1e6:13.1f} {tx * 1e6:10.0f} "
+            f"{name:15s} {set_name:11s} {label:12s} {tf * 1e6:11.2f} {tc * 1e6:13.1f} {tx * 1e6:10.0f} "
             f"{tc / tf:10.1f} {tx / tf:8.0f} {tb * 1e3:14.1f} {tb / 1e4 * 1e6:12.3f} {tc / (tb / 1e4):16.0f} {fr:8.3f}"
             f" {tp * 1e6:18.1f}"
         )
-    # Targets of issue 4 on the typical (near-hover) load: single >= 5x, batch >= 50x Clarabel's own API.
-    for name, set_name, _, tf, tc, _, tb, _, _ in rows:
-        if set_name == "near-hover":
-            assert tc / tf >= 5, (name, tc / tf)
-            assert tc / (tb / 1e4) >= 50, (name, tc / (tb / 1e4))
+    # Targets of issue 4 for the solver ``auto`` picks, on both wrench sets:
+    # single call >= 5x and batch of 10,000 >= 50x per wrench faster than Clarabel's own API.
+    for name, set_name, solver, is_auto, tf, tc, _, tb, _, _ in rows:
+        if is_auto:
+            assert tc / tf >= 5, (name, set_name, solver, tc / tf)
+            assert tc / (tb / 1e4) >= 50, (name, set_name, solver, tc / (tb / 1e4))

@@ -24,7 +24,7 @@ def _json(args):
 def test_hover_json_is_equal_share_and_exit_0():
     code, d, r = _json(["s3q-prototype", "--hover"])
     assert code == 0, r.output
-    assert KEYS <= set(d) and d["feasible"] and d["solver"] == "barrier"
+    assert KEYS <= set(d) and d["feasible"] and d["solver"] == "dual"
     p = load_design("s3q-prototype").platform
     for q in d["quadrotors"]:
         np.testing.assert_allclose(q["Lambda_N"], [0, 0, p.mbar * p.gravity / 3], atol=1e-9)
@@ -32,7 +32,7 @@ def test_hover_json_is_equal_share_and_exit_0():
     np.testing.assert_allclose(d["wrench"]["force_N"], p.G()[:3])
 
 
-@pytest.mark.parametrize("solver", ["socp", "barrier", "auto"])
+@pytest.mark.parametrize("solver", ["socp", "barrier", "dual", "auto"])
 def test_solvers_agree_on_a_wrench(solver):
     code, d, r = _json(["s3q-prototype", "--wrench", "6", "1", "-20", "0.5", "0.2", "0.1", "--solver", solver])
     assert code == 0, r.output
@@ -64,6 +64,7 @@ def test_infeasible_wrench_exits_1_with_evidence():
         (["s3q-prototype", "--hover", "--solver", "magic"], "--solver"),
         (["s3q-prototype", "--hover", "--solver", "closed-form"], "closed-form"),
         (["collinear-3q", "--hover", "--solver", "barrier"], "rank"),
+        (["collinear-3q", "--hover", "--solver", "dual"], "rank"),
         (["no-such-design", "--hover"], "no-such-design"),
         (["s3q-prototype", "--wrench", "nan", "0", "0", "0", "0", "0"], "--wrench"),
     ],
@@ -91,3 +92,10 @@ def test_real_subprocess():
         timeout=120,
     )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and bad.stdout == ""
+
+
+def test_solver_choices_match_the_library():
+    from smqtool.allocation import SOLVERS
+    from smqtool.cli.allocate import SOLVER_CHOICES
+
+    assert tuple(SOLVER_CHOICES) == tuple(SOLVERS)

@@ -1,0 +1,216 @@
+"""Allocation (9)-(12) by semismooth Newton on its 6-dimensional Lagrange dual, rank-6 designs.
+
+The minimum-norm allocation is the projection of the origin onto the
+intersection of the affine set (10) with the product of the sectors
+``K_i = {x : p_i.x >= cos(phi_i)|x|, |x| <= lambda_bar_i}`` (the SOC form (2)
+of the joint limit and the bound (12)). Dualising only (10), with multiplier
+y (6,), the inner minimisation separates per quadrotor and has the closed form
+``Lambda_i(y) = P_{K_i}(-B_i^T y)`` (Euclidean projection onto K_i, itself a
+closed form: projection onto the cone, then onto the ball). The dual
+
+    max_y  g(y) = y.U - sum_i phi_i(-B_i^T y),   grad g = U + B Lambda(y),
+
+is a smooth concave problem in 6 unknowns, whatever n is. It is solved by a
+regularised semismooth Newton method with Armijo backtracking (compiled,
+:mod:`smqtool.allocation._dual_kernel`), after recombining the rows of (10)
+with ``T = chol(B B^T)^-1`` so that the dual Hessian is the identity wherever
+every quadrotor is strictly inside its sector. One solve:
+
+1. starts at the minimum-norm solution ``Lambda^dagger`` (y = (B B^T)^-1 U);
+   when it is inside every K_i the residual is zero and it is returned at once
+   (status "unconstrained minimum-norm solution");
+2. otherwise takes Newton steps until ``|T (B Lambda + U)|_inf / sc <= 1e-12``
+   (sc = max lambda_bar_i), typically 1-10 steps on the bundled designs.
+   The answer is then *exactly* inside every cone and bound (it is a
+   projection) and meets (10) to about 1e-10 N; it minimises the Lagrangian at
+   y, so it is the optimum of (9)-(12) (strong duality; the error in Lambda is
+   of the order of the residual);
+3. when U is not feasible, g is unbounded above and the iterates run off along
+   a separating direction: the solve stops as soon as ``w = T^T z`` gives a
+   supporting hyperplane of the feasible set that U lies beyond,
+   ``w.U - h(w) > 1e-9 sc |z|`` with h the support function of the feasible
+   set (the closed form of NOTES.md Section 3), and reports it as the evidence;
+4. wrenches that neither converge nor certify within 60 steps (within about
+   1e-9 sc of the boundary of the feasible set) are handed to the SOCP
+   (Clarabel), and the status says so.
+
+Differences to the paper
+------------------------
+The paper solves (9)-(12) by a barrier method on the 3n - 6 null-space
+coordinates (Section IV-B; :class:`~smqtool.allocation.barrier.BarrierAllocator`).
+This solver is not in the paper: it works on the 6 dual coordinates instead,
+needs no Phase I and no strictly feasible start, and certifies infeasibility
+with a separating hyperplane. It solves the same problem and is checked against
+the SOCP and the barrier method in ``tests/allocation/test_dual.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from smqtool.allocation import _dual_kernel as K
+from smqtool.allocation._rows import batch_rows, relabel_socp, row_result
+from smqtool.allocation.result import AllocationResult
+from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.errors import SmqError
+from smqtool.model.actuation import analyse_actuation
+from smqtool.model.platform import Platform
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["DUAL_CERT_TOL", "DUAL_TOL", "DualAllocator", "pack_dual"]
+
+#: Converged when ``|T (B Lambda + U)|_inf / sc`` is below this (normalised, T = chol(B B^T)^-1).
+DUAL_TOL = 1e-12
+#: Infeasible when a dual iterate separates U from the feasible set by more than this (normalised).
+DUAL_CERT_TOL = 1e-9
+
+
+def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
+    """Pack the static data of the dual kernels into one float array (layout in ``_dual_kernel``).
+
+    Returns
+    -------
+    D : ndarray, shape (len,)
+        Packed data.
+    sc : float
+        Force scale max lambda_bar_i [N].
+    T : ndarray, shape (6, 6)
+        ``chol(B B^T)^-1`` (lower triangular), the row recombination of (10).
+
+    Raises
+    ------
+    SmqError
+        When rank(B) < 6 (collinear attachment points): B B^T is singular.
+    """
+    rank = analyse_actuation(platform).rank
+    if rank != 6:
+        raise SmqError(f"the dual solver needs a fully actuated design (rank B = 6); {platform.name} has rank {rank}")
+    B = platform.B
+    sc = float(np.max(platform.max_thrust))
+    T = np.linalg.inv(np.linalg.cholesky(B @ B.T))
+    Bt = (T @ B).reshape(6, platform.n, 3)
+    D = np.concatenate(
+        [
+            Bt.reshape(6, -1).ravel(),
+            (T / sc).ravel(),
+            platform.p.ravel(),
+            np.cos(platform.joint_range),
+            np.sin(platform.joint_range),
+            platform.max_thrust / sc,
+            platform.max_thrust,
+            platform.joint_range,
+            platform.d.ravel(),
+            [sc],
+            np.einsum("aik,bik->iab", Bt, Bt).ravel(),
+        ]
+    )
+    return np.ascontiguousarray(D, dtype=float), sc, T
+
+
+class DualAllocator:
+    """Semismooth Newton on the Lagrange dual of (9)-(12), compiled with numba; rank-6 designs.
+
+    Every solve starts from the minimum-norm solution (cold starts are cheap:
+    most wrenches need 0-3 Newton steps), so results do not depend on call order.
+
+    Parameters
+    ----------
+    platform : Platform
+    tol : float
+        Residual tolerance, normalised (see :data:`DUAL_TOL`).
+    """
+
+    name = "dual"
+
+    def __init__(self, platform: Platform, tol: float = DUAL_TOL) -> None:
+        self.platform = platform
+        self.n = platform.n
+        self.tol = float(tol)
+        self.D, self.sc, self.T = pack_dual(platform)
+        self._width = K.dual_out_width(self.n)
+        self._names = [q.name for q in platform.quadrotors]
+        self._fallback: ClarabelAllocator | None = None
+
+    def _socp(self) -> ClarabelAllocator:
+        if self._fallback is None:
+            self._fallback = ClarabelAllocator(self.platform)
+        return self._fallback
+
+    def solve(self, U: ArrayLike) -> AllocationResult:
+        """Allocate one wrench.
+
+        Parameters
+        ----------
+        U : array_like, shape (6,)
+            Wrench [u_f; u_tau], F_O at the system CoM [N, N m].
+
+        Returns
+        -------
+        AllocationResult
+            ``solver`` is ``dual`` (or ``socp`` for a hand-over, see the module notes).
+        """
+        Uv = np.array(U, dtype=float).reshape(6)
+        if not math.isfinite(sum(Uv.tolist())):  # NaN or inf anywhere (cheaper than np.isfinite here)
+            raise SmqError(f"wrench contains NaN or infinite values: {Uv.tolist()}")
+        out = np.empty(self._width)
+        st = K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, False, out)
+        return self._result(Uv, st, out)
+
+    def separation(self, z: FloatArray, margin: float) -> tuple[FloatArray, float]:
+        """Unit normal w (6,) of the separating hyperplane and ``w.U - h(w)`` [N-weighted] from a dual iterate.
+
+        ``margin`` is the kernel's ``(z.Ut - sum_i lb_i |P_C(v_i)|) / |z|`` (normalised).
+        """
+        w = self.T.T @ z
+        nw = float(np.linalg.norm(w))
+        return w / nw, margin * float(np.linalg.norm(z)) * self.sc / nw
+
+    def _result(self, Uv: FloatArray, st: int, out: FloatArray) -> AllocationResult:
+        """Result object from one kernel output row ``out`` (a fresh array: its views are kept)."""
+        n = self.n
+        N = 3 * n
+        o = N + 6
+        tail = out[o + 4 * n + 3 :].tolist()  # info (3), cost, flags (2n), count
+        iters = int(tail[0])
+        if st == K.OPTIMAL:
+            status = (
+                "optimal (unconstrained minimum-norm solution)"
+                if iters == 0
+                else f"optimal (dual Newton, {iters} steps)"
+            )
+            return row_result(Uv, out, o, self._names, self.name, status, iters, tail[3], tail[4 : 4 + 2 * n])
+        if st == K.INFEASIBLE:
+            w, gap = self.separation(out[N : N + 6], tail[2])
+            status = (
+                f"infeasible (dual certificate: w.U exceeds the support function h(w) of the feasible set by "
+                f"{gap:.3g}, unit w = {np.round(w, 4).tolist()})"
+            )
+            return AllocationResult.build(self.platform, Uv, None, self.name, status, iters)
+        return self._hand_over(Uv, st)
+
+    def _hand_over(self, Uv: FloatArray, st: int) -> AllocationResult:
+        """BOUNDARY / FAILED: solve with the SOCP and say why."""
+        r = self._socp().solve(Uv)
+        why = (
+            "near the boundary of the feasible set, dual Newton undecided" if st == K.BOUNDARY else "dual Newton failed"
+        )
+        return relabel_socp(Uv, r, f"{why}; socp: {r.status}")
+
+    def solve_batch(self, W: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, int]:
+        """Allocate the rows of W (m, 6) [N, N m] in parallel (cold starts).
+
+        Returns ``(feasible, Lambda, cost, tilt, thrust_use, handed)`` as documented in
+        :func:`smqtool.allocation._rows.batch_rows`; ``handed`` counts the samples
+        the kernel left undecided, which the SOCP solved.
+        """
+        n = self.n
+        m = W.shape[0]
+        o = 3 * n + 6
+        outs = np.empty((m, self._width))
+        status = np.empty(m, dtype=np.int64)
+        K.dual_many(W, self.D, n, self.tol, DUAL_CERT_TOL, outs, status)
+        return batch_rows(W, outs, status, n, o, o + 4 * n + 6, self._hand_over)
