@@ -4,8 +4,12 @@ Problem (normalised units: forces divided by ``sc`` = max lambda_bar_i)::
 
     min 1/2 |L|^2   s.t.   Bt L = -Ut,   L_i in K_i = {x : p_i.x >= cos(phi_i)|x|, |x| <= lb_i}
 
-with ``Bt = T B``, ``Ut = T U / sc`` and ``T = chol(B B^T)^-1`` (so ``Bt Bt^T = I``:
-the same constraint as (10), rows recombined). Its Lagrangian dual in z (6,) is
+with ``Bt = T B``, ``Ut = T U / sc`` and ``T = Sigma_r^-1 W_r^T`` from the SVD
+``B = W Sigma V^T`` (r = rank B), so ``Bt = V_r^T`` has orthonormal rows: the
+same constraint as (10), rows recombined, for the component of U in range(B).
+The component along null(B^T) (rank-5 designs: rotation about the bar, Eq.
+(16)) cannot be produced at all and is checked first. Arrays are stored with 6
+rows, rows r..5 zero, so one code serves every rank. The dual in z (6,) is
 
     max_z g(z) = z.Ut - sum_i phi_i(v_i),   v_i = -Bt_i^T z,
     phi_i(v) = max_{x in K_i} (v.x - 1/2 |x|^2) = v.P_i(v) - 1/2 |P_i(v)|^2,
@@ -59,6 +63,8 @@ DUAL_MAX_BACKTRACK = 40
 #: A solve whose line search stalls at round-off still counts as converged below this
 #: residual (normalised transformed units; about 1e-10 N for the bundled designs).
 STALL_TOL = 1e-11
+#: Largest component of U along null(B^T) still treated as zero [N, N m] (as the S2Q closed form).
+OFF_RANGE_TOL = 1e-9
 
 
 @njit(cache=True, inline="always")
@@ -334,7 +340,8 @@ def dual_solve(
 
 # ---- packed entry points ----------------------------------------------------------------
 # Static data in ONE float array: Bt (6*3n), T/sc (36), p (3n), cos phi, sin phi, lb (n each,
-# normalised), lbar (n, N), phi (n, rad), d (3n, m), sc (1), Hi = Bt_i Bt_i^T (36n).
+# normalised), lbar (n, N), phi (n, rad), d (3n, m), sc (1), Hi = Bt_i Bt_i^T (36n),
+# Nm (36: rows = orthonormal basis of null(B^T), zero rows beyond 6 - r).
 
 
 @njit(cache=True)
@@ -357,7 +364,9 @@ def _unpack(D: np.ndarray, n: int) -> tuple[Any, ...]:
     sc = D[o + N]
     o += N + 1
     Hi = D[o : o + 36 * n].reshape(n, 6, 6)
-    return Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi
+    o += 36 * n
+    Nm = D[o : o + 36].reshape(6, 6)
+    return Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm
 
 
 def dual_out_width(n: int) -> int:
@@ -371,6 +380,7 @@ def _solve_row(
     Bt: np.ndarray,
     Ts: np.ndarray,
     Hi: np.ndarray,
+    Nm: np.ndarray,
     p: np.ndarray,
     c: np.ndarray,
     sn: np.ndarray,
@@ -397,7 +407,21 @@ def _solve_row(
         Ut[a] = v
     L = out[:N]
     z = out[N : N + 6]
-    if warm:
+    off = 0.0  # |N^T U|: the part of U no allocation can produce (rank < 6)
+    for a in range(6):
+        v = 0.0
+        for b in range(6):
+            v += Nm[a, b] * U[b]
+        off += v * v
+    off = np.sqrt(off)
+    if off > OFF_RANGE_TOL:  # certificate: w = N N^T U / off has h(w) = 0 < w.U = off
+        for a in range(6):
+            z[a] = 0.0
+        info[0] = 0.0
+        info[1] = 0.0
+        info[2] = off
+        st = INFEASIBLE
+    elif warm:
         st = dual_solve(Ut, Bt, Hi, p, c, sn, lb, tol, cert_tol, z, L, info)
     else:
         # start at the minimum-norm solution L = -Bt^T Ut (z = Ut); when it lies in every K_i
@@ -447,11 +471,13 @@ def dual_one(U: np.ndarray, D: np.ndarray, n: int, tol: float, cert_tol: float, 
     ``out`` (dual_out_width(n),) receives ``L (3n) [N] | z (6) | thrust (n) | tilt (n) |
     thrust use (n) | tilt use (n) | violations (3) | info (3: iterations, residual,
     certificate) | cost (1) | active flags (2n: thrust_i, joint_i) | number active (1)``.
+    The certificate is the margin ``(z.Ut - sum_i lb_i |P_C(v_i)|) / |z|`` (normalised), or,
+    when z = 0, ``|N^T U|`` [N, N m] of a wrench with a component along null(B^T).
     With ``warm`` the solve starts from the z already in ``out[3n:3n+6]``, else from the
     minimum-norm solution.
     """
-    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi = _unpack(D, n)
-    return _solve_row(U, Bt, Ts, Hi, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, warm, out)
+    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm = _unpack(D, n)
+    return _solve_row(U, Bt, Ts, Hi, Nm, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, warm, out)
 
 
 @njit(cache=True, parallel=True)
@@ -459,6 +485,6 @@ def dual_many(
     W: np.ndarray, D: np.ndarray, n: int, tol: float, cert_tol: float, outs: np.ndarray, status: np.ndarray
 ) -> None:
     """:func:`dual_one` over the rows of W (m, 6) in parallel (cold starts)."""
-    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi = _unpack(D, n)
+    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm = _unpack(D, n)
     for i in prange(W.shape[0]):
-        status[i] = _solve_row(W[i], Bt, Ts, Hi, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, False, outs[i])
+        status[i] = _solve_row(W[i], Bt, Ts, Hi, Nm, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, False, outs[i])

@@ -16,15 +16,15 @@ Solvers (``solver=``):
     The paper's reduced barrier method, rank-6 designs
     (:class:`~smqtool.allocation.barrier.BarrierAllocator`).
 ``dual``
-    Semismooth Newton on the 6-dimensional Lagrange dual, rank-6 designs
+    Semismooth Newton on the (at most 6-dimensional) Lagrange dual, every design
     (:class:`~smqtool.allocation.dual.DualAllocator`; not in the paper).
 ``closed-form``
     The S2Q clamp solution, two quadrotors with joint axes perpendicular to
     the bar (:class:`~smqtool.allocation.closed_form.ClosedFormAllocator`).
 ``auto``
-    The fastest valid one: ``closed-form`` when eligible, else ``dual`` for
-    rank 6, else ``socp`` (e.g. collinear-3q). ``dual`` beats ``barrier`` on
-    every bundled rank-6 design, by the most on wrenches that press on a limit
+    The fastest valid one: ``closed-form`` when eligible, else ``dual``.
+    ``dual`` beats ``barrier`` on every bundled rank-6 design, by the most on
+    wrenches that press on a limit, and Clarabel everywhere
     (``tests/benchmarks/bench_allocation.py``).
 """
 
@@ -156,10 +156,10 @@ def choose_solver(platform: Platform, solver: str = "auto") -> str:
     if solver == "auto":
         if cf_reason is None:
             return "closed-form"
-        return "dual" if rank == 6 else "socp"
+        return "dual"
     if solver == "closed-form" and cf_reason is not None:
         raise SmqError(f"solver closed-form cannot handle {platform.name}: {cf_reason}")
-    if solver in ("barrier", "dual") and rank != 6:
+    if solver == "barrier" and rank != 6:
         raise SmqError(
             f"solver {solver} cannot handle {platform.name}: it needs rank B = 6 (this design has rank {rank})"
         )

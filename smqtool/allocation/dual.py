@@ -1,4 +1,4 @@
-"""Allocation (9)-(12) by semismooth Newton on its 6-dimensional Lagrange dual, rank-6 designs.
+"""Allocation (9)-(12) by semismooth Newton on its (at most) 6-dimensional Lagrange dual, any design.
 
 The minimum-norm allocation is the projection of the origin onto the
 intersection of the affine set (10) with the product of the sectors
@@ -10,13 +10,18 @@ closed form: projection onto the cone, then onto the ball). The dual
 
     max_y  g(y) = y.U - sum_i phi_i(-B_i^T y),   grad g = U + B Lambda(y),
 
-is a smooth concave problem in 6 unknowns, whatever n is. It is solved by a
-regularised semismooth Newton method with Armijo backtracking (compiled,
-:mod:`smqtool.allocation._dual_kernel`), after recombining the rows of (10)
-with ``T = chol(B B^T)^-1`` so that the dual Hessian is the identity wherever
-every quadrotor is strictly inside its sector. One solve:
+is a smooth concave problem in rank(B) <= 6 unknowns, whatever n is. It is
+solved by a regularised semismooth Newton method with Armijo backtracking
+(compiled, :mod:`smqtool.allocation._dual_kernel`), after recombining the rows
+of (10) with ``T = Sigma_r^-1 W_r^T`` (SVD ``B = W Sigma V^T``) so that the
+dual Hessian is the identity wherever every quadrotor is strictly inside its
+sector. One solve:
 
-1. starts at the minimum-norm solution ``Lambda^dagger`` (y = (B B^T)^-1 U);
+0. rank-5 designs (collinear attachment points, Proposition 1): a wrench with a
+   component along null(B^T) (torque about the bar, Eq. (16)) larger than
+   1e-9 is infeasible, with that direction as the certificate (as the S2Q
+   closed form);
+1. starts at the minimum-norm solution ``Lambda^dagger = -B^+ U``;
    when it is inside every K_i the residual is zero and it is returned at once
    (status "unconstrained minimum-norm solution");
 2. otherwise takes Newton steps until ``|T (B Lambda + U)|_inf / sc <= 1e-12``
@@ -38,10 +43,11 @@ Differences to the paper
 ------------------------
 The paper solves (9)-(12) by a barrier method on the 3n - 6 null-space
 coordinates (Section IV-B; :class:`~smqtool.allocation.barrier.BarrierAllocator`).
-This solver is not in the paper: it works on the 6 dual coordinates instead,
-needs no Phase I and no strictly feasible start, and certifies infeasibility
-with a separating hyperplane. It solves the same problem and is checked against
-the SOCP and the barrier method in ``tests/allocation/test_dual.py``.
+This solver is not in the paper: it works on the (at most 6) dual coordinates
+instead, needs no Phase I and no strictly feasible start, certifies
+infeasibility with a separating hyperplane, and handles rank-5 designs too.
+It solves the same problem and is checked against the SOCP, the barrier method
+and the S2Q closed form in ``tests/allocation/test_dual.py``.
 """
 
 from __future__ import annotations
@@ -69,7 +75,7 @@ DUAL_TOL = 1e-12
 DUAL_CERT_TOL = 1e-9
 
 
-def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
+def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray, FloatArray]:
     """Pack the static data of the dual kernels into one float array (layout in ``_dual_kernel``).
 
     Returns
@@ -79,19 +85,19 @@ def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
     sc : float
         Force scale max lambda_bar_i [N].
     T : ndarray, shape (6, 6)
-        ``chol(B B^T)^-1`` (lower triangular), the row recombination of (10).
-
-    Raises
-    ------
-    SmqError
-        When rank(B) < 6 (collinear attachment points): B B^T is singular.
+        ``Sigma_r^-1 W_r^T`` (rows r..5 zero), the row recombination of (10) (SVD ``B = W Sigma V^T``).
+    N : ndarray, shape (6, 6 - r)
+        Orthonormal basis of null(B^T), the wrench directions no allocation produces.
     """
-    rank = analyse_actuation(platform).rank
-    if rank != 6:
-        raise SmqError(f"the dual solver needs a fully actuated design (rank B = 6); {platform.name} has rank {rank}")
+    act = analyse_actuation(platform)
+    r = act.rank
     B = platform.B
     sc = float(np.max(platform.max_thrust))
-    T = np.linalg.inv(np.linalg.cholesky(B @ B.T))
+    Wl, sig, _ = np.linalg.svd(B, full_matrices=True)
+    T = np.zeros((6, 6))
+    T[:r] = Wl[:, :r].T / sig[:r, None]
+    Nm = np.zeros((6, 6))
+    Nm[: 6 - r] = Wl[:, r:].T
     Bt = (T @ B).reshape(6, platform.n, 3)
     D = np.concatenate(
         [
@@ -106,13 +112,14 @@ def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
             platform.d.ravel(),
             [sc],
             np.einsum("aik,bik->iab", Bt, Bt).ravel(),
+            Nm.ravel(),
         ]
     )
-    return np.ascontiguousarray(D, dtype=float), sc, T
+    return np.ascontiguousarray(D, dtype=float), sc, T, np.ascontiguousarray(Wl[:, r:])
 
 
 class DualAllocator:
-    """Semismooth Newton on the Lagrange dual of (9)-(12), compiled with numba; rank-6 designs.
+    """Semismooth Newton on the Lagrange dual of (9)-(12), compiled with numba; any design.
 
     Every solve starts from the minimum-norm solution (cold starts are cheap:
     most wrenches need 0-3 Newton steps), so results do not depend on call order.
@@ -130,7 +137,7 @@ class DualAllocator:
         self.platform = platform
         self.n = platform.n
         self.tol = float(tol)
-        self.D, self.sc, self.T = pack_dual(platform)
+        self.D, self.sc, self.T, self.N = pack_dual(platform)
         self._width = K.dual_out_width(self.n)
         self._names = [q.name for q in platform.quadrotors]
         self._fallback: ClarabelAllocator | None = None
@@ -160,11 +167,18 @@ class DualAllocator:
         st = K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, False, out)
         return self._result(Uv, st, out)
 
-    def separation(self, z: FloatArray, margin: float) -> tuple[FloatArray, float]:
-        """Unit normal w (6,) of the separating hyperplane and ``w.U - h(w)`` [N-weighted] from a dual iterate.
+    def separation(self, U: FloatArray, z: FloatArray, margin: float) -> tuple[FloatArray, float]:
+        """Unit normal w (6,) of a hyperplane separating U from the feasible set, and ``w.U - h(w)``.
 
-        ``margin`` is the kernel's ``(z.Ut - sum_i lb_i |P_C(v_i)|) / |z|`` (normalised).
+        From the kernel's last dual iterate z and its certificate ``margin``
+        (``(z.Ut - sum_i lb_i |P_C(v_i)|) / |z|``, normalised); when z = 0, the
+        wrench has a component ``N^T U`` along null(B^T), w is along it and h(w) = 0.
+        h is the support function of the feasible set; units of w.U are N and N m mixed.
         """
+        if not np.any(z):
+            w = self.N @ (self.N.T @ U)
+            nw = float(np.linalg.norm(w))
+            return w / nw, nw
         w = self.T.T @ z
         nw = float(np.linalg.norm(w))
         return w / nw, margin * float(np.linalg.norm(z)) * self.sc / nw
@@ -184,7 +198,7 @@ class DualAllocator:
             )
             return row_result(Uv, out, o, self._names, self.name, status, iters, tail[3], tail[4 : 4 + 2 * n])
         if st == K.INFEASIBLE:
-            w, gap = self.separation(out[N : N + 6], tail[2])
+            w, gap = self.separation(Uv, out[N : N + 6], tail[2])
             status = (
                 f"infeasible (dual certificate: w.U exceeds the support function h(w) of the feasible set by "
                 f"{gap:.3g}, unit w = {np.round(w, 4).tolist()})"

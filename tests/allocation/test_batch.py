@@ -15,7 +15,7 @@ AUTO = {
     "s3q-tilted": "dual",
     "s4q-square": "dual",
     "s6q-hexagon": "dual",
-    "collinear-3q": "socp",
+    "collinear-3q": "dual",
 }
 
 
@@ -59,10 +59,11 @@ def test_batch_fields_and_single_call_consistency(name, rng):
     assert not allocate(p, W[45]).feasible
 
 
-def test_socp_batch_on_the_rank5_design_matches_cvxpy(rng):
+@pytest.mark.parametrize("solver", ["socp", "dual"])
+def test_batches_on_the_rank5_design_match_cvxpy(solver, rng):
     p = load_design("collinear-3q").platform
     W = feasible_wrenches(p, rng, 30)
-    b = allocate_batch(p, W)
+    b = allocate_batch(p, W, solver=solver)
     ref = np.array([SocpAllocator(p).solve(U).Lambda for U in W])
     assert b.feasible.all() and rel_err(b.Lambda, ref).max() < 1e-4
 

@@ -107,5 +107,5 @@ def test_ineligible_designs_are_refused():
         ClosedFormAllocator(s3q)
     leaning = make_platform(np.array([[-0.5, 0, 0], [0.5, 0, 0]]), joint_axes=np.array([[0.1, 0, 1.0], [0, 0, 1.0]]))
     assert "perpendicular" in closed_form_eligible(leaning)
-    assert choose_solver(leaning) == "socp"  # rank 5, not eligible: auto falls back to the SOCP
+    assert choose_solver(leaning) == "dual"  # rank 5, not eligible: auto falls back to the dual solver
     assert choose_solver(load_design("s2q-prototype").platform) == "closed-form"

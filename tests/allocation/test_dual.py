@@ -172,7 +172,7 @@ def test_infeasible_wrenches_come_with_a_separating_hyperplane(name, rng):
     for U in W[:60]:
         st = DK.dual_one(U, alloc.D, p.n, alloc.tol, DUAL_CERT_TOL, False, out)
         assert st == DK.INFEASIBLE
-        wu, gap = alloc.separation(out[N : N + 6], out[N + 6 + 4 * p.n + 5])
+        wu, gap = alloc.separation(U, out[N : N + 6], out[N + 6 + 4 * p.n + 5])
         # the dual's hyperplane, checked with the closed-form support function of the feasible set
         assert gap > 0 and wu @ U - support(p, wu[None])[0] == pytest.approx(gap, rel=1e-6, abs=1e-9)
     r = alloc.solve(W[0])
@@ -219,20 +219,60 @@ def test_newton_converges_in_few_steps(rng):
     assert (its > 0).sum() >= 100 and its.max() <= 20
 
 
-def test_rank5_design_and_nan_are_refused():
-    with pytest.raises(SmqError, match="rank"):
-        DualAllocator(load_design("collinear-3q").platform)
+def test_nan_is_refused():
     with pytest.raises(SmqError, match="NaN"):
         DualAllocator(load_design("s3q-prototype").platform).solve([0, 0, np.nan, 0, 0, 0])
 
 
-@pytest.mark.parametrize("name", RANK6)
+@pytest.mark.parametrize("name", ["collinear-3q", "s2q-prototype"])
+def test_rank5_designs_match_socp_and_the_closed_form(name, rng):
+    """Collinear attachment points (rank B = 5): the dual works in the 5-D range of B."""
+    from smqtool.allocation.closed_form import closed_form_eligible
+
+    p = load_design(name).platform
+    W = np.vstack([feasible_wrenches(p, rng, 800), _switched_off(p, rng, 100)])
+    b = allocate_batch(p, W, solver="dual")
+    feas, L, cost = _socp_arrays(p, W)
+    assert feas.all() and b.feasible.all() and b.solver == "dual"
+    assert rel_err(b.Lambda, L).max() < 1e-5
+    assert (np.abs(b.cost - cost) / cost).max() < 1e-6
+    active = (b.thrust_use > 1 - 1e-6) | (b.tilt_use > 1 - 1e-6)
+    assert active.any(axis=1).sum() >= 100
+    if closed_form_eligible(p) is None:  # the S2Q: an exact closed form to compare with
+        cf = allocate_batch(p, W, solver="closed-form")
+        assert rel_err(b.Lambda, cf.Lambda).max() < 1e-7
+    Wi, w = infeasible_wrenches(p, rng, 200)  # in range(B), beyond the support function
+    assert not allocate_batch(p, Wi, solver="dual").feasible.any()
+
+
+def test_rank5_torque_about_the_bar_is_infeasible_with_its_certificate():
+    """A wrench with a component along null(B^T) (Eq. (16)) beyond 1e-9 cannot be produced."""
+    from smqtool.model.actuation import analyse_actuation
+
+    p = load_design("collinear-3q").platform
+    Nv = analyse_actuation(p).unactuated[:, 0]
+    alloc = DualAllocator(p)
+    for eps, expect in ((1e-6, False), (1e-11, True)):
+        r = alloc.solve(p.G() + eps * Nv)
+        assert r.feasible == expect, r.status
+        if not expect:
+            assert r.status.startswith("infeasible (dual certificate") and f"{eps:.3g}" in r.status
+    out = np.empty(DK.dual_out_width(p.n))
+    U = p.G() + 1e-6 * Nv
+    assert DK.dual_one(U, alloc.D, p.n, alloc.tol, DUAL_CERT_TOL, False, out) == DK.INFEASIBLE
+    wu, gap = alloc.separation(U, out[3 * p.n : 3 * p.n + 6], out[3 * p.n + 6 + 4 * p.n + 5])
+    assert gap == pytest.approx(1e-6, rel=1e-6)
+    assert wu @ U - support(p, wu[None])[0] == pytest.approx(gap, rel=1e-6, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", [*RANK6, "collinear-3q"])
 def test_dual_gradient_and_hessian_match_finite_differences(name):
     """grad g = Ut + Bt L(z) and H = sum_i Bt_i J_i Bt_i^T, against central differences of g and of grad g."""
     p = load_design(name).platform
     alloc = DualAllocator(p)
-    Bt, Ts, pp, c, sn, lb, _, _, _, sc, Hi = DK._unpack(alloc.D, p.n)
-    np.testing.assert_allclose(Bt @ Bt.T, np.eye(6), atol=1e-12)  # the recombined rows of (10)
+    Bt, Ts, pp, c, sn, lb, _, _, _, sc, Hi, _ = DK._unpack(alloc.D, p.n)
+    r_ = int(np.round(np.trace(Bt @ Bt.T)))
+    np.testing.assert_allclose(Bt @ Bt.T, np.diag([1.0] * r_ + [0.0] * (6 - r_)), atol=1e-12)  # rows of (10)
     rng = np.random.default_rng(8)
     N = 3 * p.n
     L, r, H, x, q, b = np.empty(N), np.empty(6), np.empty((6, 6)), np.empty(3), np.empty(6), np.empty(6)

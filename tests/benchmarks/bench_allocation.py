@@ -31,7 +31,7 @@ from smqtool.design import load_design
 from smqtool.model.actuation import analyse_actuation
 from tests.allocation.conftest import feasible_wrenches
 
-DESIGNS = ("s3q-prototype", "s6q-hexagon", "s2q-prototype")
+DESIGNS = ("s3q-prototype", "s6q-hexagon", "s2q-prototype", "collinear-3q")
 
 
 def _sets(p, rng, m):
@@ -66,7 +66,8 @@ def test_single_call_and_batch_speed():
     for name in DESIGNS:
         p = load_design(name).platform
         auto = make_allocator(p, "auto").name
-        solvers = ["barrier", "dual"] if auto == "dual" else [auto]
+        rank6 = analyse_actuation(p).rank == 6
+        solvers = (["barrier"] if rank6 else []) + ([auto, "dual"] if auto != "dual" else ["dual"])
         clar = ClarabelAllocator(p, tol=1e-8)
         cvx = SocpAllocator(p)
         for set_name, W in _sets(p, rng, 10_000).items():

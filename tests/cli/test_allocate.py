@@ -64,7 +64,6 @@ def test_infeasible_wrench_exits_1_with_evidence():
         (["s3q-prototype", "--hover", "--solver", "magic"], "--solver"),
         (["s3q-prototype", "--hover", "--solver", "closed-form"], "closed-form"),
         (["collinear-3q", "--hover", "--solver", "barrier"], "rank"),
-        (["collinear-3q", "--hover", "--solver", "dual"], "rank"),
         (["no-such-design", "--hover"], "no-such-design"),
         (["s3q-prototype", "--wrench", "nan", "0", "0", "0", "0", "0"], "--wrench"),
     ],
