@@ -75,7 +75,7 @@ def run_cmd(
     console.print(
         f"[bold]3. simulate[/bold] ({escape(m.scenario)}, {m.plant} plant): {escape(m.status)}; position RMS "
         f"{100 * m.position_rms_m:.2f} cm, attitude RMS {m.attitude_rms_deg:.2f} deg, real-time factor "
-        f"{m.real_time_factor:.0f}"
+        f"{m.real_time_factor:.1f}"
     )
     console.print(f"report: {escape(str(paths['report']))}")
     if m.status != "completed":
