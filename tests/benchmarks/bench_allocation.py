@@ -95,13 +95,15 @@ def test_single_call_and_batch_speed():
     print(
         f"{'design':15s} {'wrenches':11s} {'solver':12s} {'single [us]':>11s} {'Clarabel [us]':>13s} "
         f"{'cvxpy [us]':>10s} {'x Clarabel':>10s} {'x cvxpy':>8s} {'batch 10k [ms]':>14s} "
-        f"{'batch [us/w]':>12s} {'batch x Clarabel':>16s} {'feasible':>8s} {'paper barrier [us]':>18s}"
+        f"{'batch [us/w]':>12s} {'batch x Clarabel':>16s} {'batch x cvxpy':>13s} {'feasible':>8s} "
+        f"{'paper barrier [us]':>18s}"
     )
     for name, set_name, solver, is_auto, tf, tc, tx, tb, fr, tp in rows:
         label = solver + (" (auto)" if is_auto else "")
         print(
             f"{name:15s} {set_name:11s} {label:12s} {tf * 1e6:11.2f} {tc * 1e6:13.1f} {tx * 1e6:10.0f} "
-            f"{tc / tf:10.1f} {tx / tf:8.0f} {tb * 1e3:14.1f} {tb / 1e4 * 1e6:12.3f} {tc / (tb / 1e4):16.0f} {fr:8.3f}"
+            f"{tc / tf:10.1f} {tx / tf:8.0f} {tb * 1e3:14.1f} {tb / 1e4 * 1e6:12.3f} {tc / (tb / 1e4):16.0f} "
+            f"{tx / (tb / 1e4):13.0f} {fr:8.3f}"
             f" {tp * 1e6:18.1f}"
         )
     # Targets of issue 4 for the solver ``auto`` picks, on both wrench sets:
