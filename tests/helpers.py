@@ -13,13 +13,18 @@ def make_platform(
     frame_mass: float = 0.5,
     masses: np.ndarray | None = None,
     joint_axes: np.ndarray | None = None,
-    joint_range_deg: float = 32.0,
-    max_thrust: float = 11.8,
+    joint_range_deg: float | np.ndarray = 32.0,
+    max_thrust: float | np.ndarray = 11.8,
     frame_inertia: np.ndarray | None = None,
 ) -> Platform:
-    """A platform built directly from arrays (no YAML), for property-style tests."""
+    """A platform built directly from arrays (no YAML), for property-style tests.
+
+    ``joint_range_deg`` and ``max_thrust`` are one value for every quadrotor or one per quadrotor.
+    """
     pos = np.asarray(positions, dtype=float)
     n = pos.shape[0]
+    phi = np.broadcast_to(np.asarray(joint_range_deg, dtype=float), (n,))
+    lbar = np.broadcast_to(np.asarray(max_thrust, dtype=float), (n,))
     m = np.full(n, 0.6) if masses is None else np.asarray(masses, dtype=float)
     P = np.tile([0.0, 0.0, 1.0], (n, 1)) if joint_axes is None else np.asarray(joint_axes, dtype=float)
     P = P / np.linalg.norm(P, axis=1, keepdims=True)
@@ -30,8 +35,8 @@ def make_platform(
             float(m[i]),
             np.diag([0.003, 0.003, 0.006]),
             P[i],
-            np.radians(joint_range_deg),
-            max_thrust,
+            float(np.radians(phi[i])),
+            float(lbar[i]),
         )
         for i in range(n)
     )

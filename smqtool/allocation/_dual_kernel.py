@@ -58,13 +58,21 @@ __all__ = ["dual_many", "dual_one", "dual_out_width", "project"]
 
 #: Newton iterations allowed per wrench.
 DUAL_MAX_ITER = 60
-#: Backtracking steps allowed per Newton iteration.
-DUAL_MAX_BACKTRACK = 40
-#: A solve whose line search stalls at round-off still counts as converged below this
-#: residual (normalised transformed units; about 1e-10 N for the bundled designs).
-STALL_TOL = 1e-11
-#: Largest component of U along null(B^T) still treated as zero [N, N m] (as the S2Q closed form).
+#: Backtracking steps allowed per Newton step (and regularisation).
+DUAL_MAX_BACKTRACK = 30
+#: Regularisation mu = DUAL_MU_FACTOR |residual| of the Newton system (Levenberg-Marquardt style).
+DUAL_MU_FACTOR = 1e-3
+#: Regularisations tried per Newton iteration (mu x 1e3 each) before giving up.
+DUAL_MU_RETRIES = 4
+#: A solve that stalls (no acceptable step) or runs out of iterations still counts as converged
+#: below this residual (normalised transformed units); its answer is then exactly optimal for a
+#: wrench within the residual of U, and (10) is checked in physical units against EQ_TOL.
+STALL_TOL = 1e-10
+#: Largest component of U along null(B^T) still treated as zero [N, N m] (as the S2Q closed form);
+#: :func:`smqtool.allocation.dual.pack_dual` adds what the dropped singular values can produce.
 OFF_RANGE_TOL = 1e-9
+#: A converged answer must meet (10) to this, relative to max(1, |U|_inf) [N, N m].
+EQ_TOL = 1e-9
 
 
 @njit(cache=True, inline="always")
@@ -90,7 +98,8 @@ def project_lowrank(
     p0, p1, p2 : float
         The unit joint axis p.
     c, sn : float
-        cos(phi), sin(phi) of the cone's half-angle phi in (0, pi/2].
+        cos(phi), sin(phi) of the cone's half-angle phi (designs have 0 < phi < pi/2; the
+        formulas also hold at pi/2, a half-space).
     lb : float
         Radius of the ball (normalised thrust bound).
     x : ndarray, shape (3,)
@@ -227,6 +236,21 @@ def _evaluate(
 
 
 @njit(cache=True, inline="always")
+def _norm6(v: np.ndarray) -> float:
+    """Euclidean norm of v (6,) without overflow or underflow of the squares."""
+    amax = 0.0
+    for a in range(6):
+        amax = max(amax, abs(v[a]))
+    if amax == 0.0:
+        return 0.0
+    acc = 0.0
+    for a in range(6):
+        t = v[a] / amax
+        acc += t * t
+    return amax * np.sqrt(acc)
+
+
+@njit(cache=True, inline="always")
 def _start_check(L: np.ndarray, p: np.ndarray, c: np.ndarray, sn: np.ndarray, lb: np.ndarray) -> tuple[bool, float]:
     """Is the minimum-norm start L (3n,) inside every K_i, and ``sum_i lb_i |P_{C_i}(L_i)|`` (its support sum)."""
     n = p.shape[0]
@@ -236,7 +260,8 @@ def _start_check(L: np.ndarray, p: np.ndarray, c: np.ndarray, sn: np.ndarray, lb
         x0, x1, x2 = L[3 * i], L[3 * i + 1], L[3 * i + 2]
         t = p[i, 0] * x0 + p[i, 1] * x1 + p[i, 2] * x2
         nx2 = x0 * x0 + x1 * x1 + x2 * x2
-        s = np.sqrt(max(nx2 - t * t, 0.0))
+        w0, w1, w2 = x0 - t * p[i, 0], x1 - t * p[i, 1], x2 - t * p[i, 2]
+        s = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)  # as in project_lowrank (no cancellation)
         if s * c[i] <= t * sn[i]:
             sup += lb[i] * np.sqrt(nx2)
             if nx2 > lb[i] * lb[i]:
@@ -288,7 +313,7 @@ def dual_solve(
         info[1] = res
         if res <= tol:
             return OPTIMAL
-        nz = np.sqrt(z[0] ** 2 + z[1] ** 2 + z[2] ** 2 + z[3] ** 2 + z[4] ** 2 + z[5] ** 2)
+        nz = _norm6(z)
         if nz > 0.0:
             m = 0.0
             for a in range(6):
@@ -298,33 +323,42 @@ def dual_solve(
             if m > cert_tol:
                 return INFEASIBLE
         if it == DUAL_MAX_ITER:
-            break
+            return OPTIMAL if res <= STALL_TOL else BOUNDARY
         # regularised Newton step (H + mu I) dz = r, mu ~ |r| (Levenberg-Marquardt style:
-        # H is singular when quadrotors sit at their apex, J_i = 0)
-        mu = min(1e-2, max(1e-14, res))
+        # H is singular when quadrotors sit at their apex, J_i = 0). When no step along dz is
+        # accepted, the step overshoots along a near-flat direction of the dual (H nearly
+        # singular, a kink of g close by): mu grows by 1e3 and the step is recomputed.
+        mu = min(1e-2, max(1e-14, DUAL_MU_FACTOR * res))
         for a in range(6):
             for b in range(a):
                 H[b, a] = H[a, b]
             H[a, a] += mu
-        if not chol_solve(H, r, 6, dz, W):
-            return FAILED
-        slope = 0.0
-        for a in range(6):
-            slope += r[a] * dz[a]
-        step = 1.0
         accepted = False
-        for _ in range(DUAL_MAX_BACKTRACK):
+        gt, supt = g, sup
+        for _ in range(DUAL_MU_RETRIES):
+            if not chol_solve(H, r, 6, dz, W):
+                return FAILED
+            slope = 0.0
             for a in range(6):
-                zt[a] = z[a] + step * dz[a]
-            gt, supt = _evaluate(zt, Ut, Bt, Hi, p, c, sn, lb, Lt, rt, Ht, True, x, q, b6)
-            rest = 0.0
-            for a in range(6):
-                rest = max(rest, abs(rt[a]))
-            # Armijo on g, or (near the optimum, where g is flat to round-off) a halved residual
-            if gt >= g + 1e-4 * step * slope or rest <= 0.5 * res:
-                accepted = True
+                slope += r[a] * dz[a]
+            step = 1.0
+            for _ in range(DUAL_MAX_BACKTRACK):
+                for a in range(6):
+                    zt[a] = z[a] + step * dz[a]
+                gt, supt = _evaluate(zt, Ut, Bt, Hi, p, c, sn, lb, Lt, rt, Ht, True, x, q, b6)
+                rest = 0.0
+                for a in range(6):
+                    rest = max(rest, abs(rt[a]))
+                # Armijo on g, or (near the optimum, where g is flat to round-off) a halved residual
+                if gt >= g + 1e-4 * step * slope or rest <= 0.5 * res:
+                    accepted = True
+                    break
+                step *= 0.5
+            if accepted:
                 break
-            step *= 0.5
+            for a in range(6):
+                H[a, a] += 999.0 * mu
+            mu *= 1000.0
         if not accepted:  # no ascent possible at round-off level
             return OPTIMAL if res <= STALL_TOL else BOUNDARY
         g, sup = gt, supt
@@ -341,11 +375,13 @@ def dual_solve(
 # ---- packed entry points ----------------------------------------------------------------
 # Static data in ONE float array: Bt (6*3n), T/sc (36), p (3n), cos phi, sin phi, lb (n each,
 # normalised), lbar (n, N), phi (n, rad), d (3n, m), sc (1), Hi = Bt_i Bt_i^T (36n),
-# Nm (36: rows = orthonormal basis of null(B^T), zero rows beyond 6 - r).
+# Nm (36: rows = orthonormal basis of null(B^T), zero rows beyond 6 - r), off_tol (1) [N, N m],
+# lbn = sqrt(sum lb_i^2) (1, normalised).
 
 
 @njit(cache=True)
 def _unpack(D: np.ndarray, n: int) -> tuple[Any, ...]:
+    """Views of the packed static data D (layout above) for n quadrotors."""
     N = 3 * n
     o = 0
     Bt = D[o : o + 6 * N].reshape(6, N)
@@ -366,11 +402,13 @@ def _unpack(D: np.ndarray, n: int) -> tuple[Any, ...]:
     Hi = D[o : o + 36 * n].reshape(n, 6, 6)
     o += 36 * n
     Nm = D[o : o + 36].reshape(6, 6)
-    return Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm
+    off_tol = D[o + 36]
+    lbn = D[o + 37]
+    return Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm, off_tol, lbn
 
 
 def dual_out_width(n: int) -> int:
-    """Length of one output row of :func:`dual_one` for n quadrotors."""
+    """Length of one output row of :func:`dual_one` for n quadrotors (layout in its docstring)."""
     return 3 * n + 6 + (4 * n + 3) + 3 + 1 + 2 * n + 1
 
 
@@ -381,6 +419,8 @@ def _solve_row(
     Ts: np.ndarray,
     Hi: np.ndarray,
     Nm: np.ndarray,
+    off_tol: float,
+    lbn: float,
     p: np.ndarray,
     c: np.ndarray,
     sn: np.ndarray,
@@ -394,12 +434,13 @@ def _solve_row(
     warm: bool,
     out: np.ndarray,
 ) -> int:
+    """One wrench U (6,) [N, N m]: checks, minimum-norm shortcut, Newton; fills ``out`` (see :func:`dual_one`)."""
     n = p.shape[0]
     N = 3 * n
     o = N + 6
-    tmp = np.empty(9)
+    tmp = np.empty(15)  # one allocation per call
     Ut = tmp[:6]
-    info = tmp[6:]
+    info = tmp[6:9]
     for a in range(6):
         v = 0.0
         for b in range(6):
@@ -407,19 +448,34 @@ def _solve_row(
         Ut[a] = v
     L = out[:N]
     z = out[N : N + 6]
-    off = 0.0  # |N^T U|: the part of U no allocation can produce (rank < 6)
+    nw = tmp[9:15]  # N^T U: the part of U no allocation can produce (rank < 6)
     for a in range(6):
         v = 0.0
         for b in range(6):
             v += Nm[a, b] * U[b]
-        off += v * v
-    off = np.sqrt(off)
-    if off > OFF_RANGE_TOL:  # certificate: w = N N^T U / off has h(w) = 0 < w.U = off
+        nw[a] = v
+    off = _norm6(nw)
+    nu = _norm6(Ut)
+    info[0] = 0.0
+    info[1] = 0.0
+    if off > off_tol:  # certificate: w = N N^T U / off has h(w) = 0 < w.U = off
         for a in range(6):
             z[a] = 0.0
-        info[0] = 0.0
-        info[1] = 0.0
         info[2] = off
+        st = INFEASIBLE
+    elif nu > 2.0 * lbn:
+        # |Ut| <= |L| <= sqrt(sum lb_i^2) = lbn for every feasible U (Bt has orthonormal rows), so
+        # z = Ut separates (margin >= nu - lbn > 0). The margin nu - sum_i lb_i |P_C(L_i)| / nu is
+        # evaluated on L / nu (the cone projection is positively homogeneous): no square can overflow
+        for a in range(6):
+            z[a] = Ut[a]
+        for col in range(N):
+            v = 0.0
+            for a in range(6):
+                v -= Bt[a, col] * (Ut[a] / nu)
+            L[col] = v
+        _, sup1 = _start_check(L, p, c, sn, lb)
+        info[2] = nu - sup1
         st = INFEASIBLE
     elif warm:
         st = dual_solve(Ut, Bt, Hi, p, c, sn, lb, tol, cert_tol, z, L, info)
@@ -434,12 +490,7 @@ def _solve_row(
                 v -= Bt[a, col] * Ut[a]
             L[col] = v
         inside, sup = _start_check(L, p, c, sn, lb)
-        uu = 0.0
-        for a in range(6):
-            uu += Ut[a] * Ut[a]
-        info[0] = 0.0
-        info[1] = 0.0
-        info[2] = (uu - sup) / np.sqrt(uu) if uu > 0.0 else 0.0
+        info[2] = nu - sup / nu if nu > 0.0 else 0.0
         if inside:
             st = OPTIMAL
         elif info[2] > cert_tol:  # z = Ut already separates U from the feasible set
@@ -453,7 +504,14 @@ def _solve_row(
             L[a] *= sc
         out[o + 4 * n + 6] = finish(U, L, p, c, lbar, phi, d, out[o : o + 4 * n + 3])
         out[o + 6 * n + 7] = active_flags(out[o : o + 4 * n + 3], n, out[o + 4 * n + 7 : o + 6 * n + 7])
-    else:
+        umax = 1.0
+        for a in range(6):
+            umax = max(umax, abs(U[a]))
+        if not out[o + 4 * n] <= EQ_TOL * umax:
+            # (10) checked in physical units: the recombination T amplifies round-off on
+            # ill-conditioned designs (sigma_min / sigma_max ~ 1e-9); let the SOCP decide
+            st = BOUNDARY
+    if st != OPTIMAL:
         for a in range(N):
             L[a] = 0.0
         for a in range(o, o + 4 * n + 3):
@@ -476,8 +534,8 @@ def dual_one(U: np.ndarray, D: np.ndarray, n: int, tol: float, cert_tol: float, 
     With ``warm`` the solve starts from the z already in ``out[3n:3n+6]``, else from the
     minimum-norm solution.
     """
-    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm = _unpack(D, n)
-    return _solve_row(U, Bt, Ts, Hi, Nm, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, warm, out)
+    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm, off_tol, lbn = _unpack(D, n)
+    return _solve_row(U, Bt, Ts, Hi, Nm, off_tol, lbn, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, warm, out)
 
 
 @njit(cache=True, parallel=True)
@@ -485,6 +543,8 @@ def dual_many(
     W: np.ndarray, D: np.ndarray, n: int, tol: float, cert_tol: float, outs: np.ndarray, status: np.ndarray
 ) -> None:
     """:func:`dual_one` over the rows of W (m, 6) in parallel (cold starts)."""
-    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm = _unpack(D, n)
+    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm, off_tol, lbn = _unpack(D, n)
     for i in prange(W.shape[0]):
-        status[i] = _solve_row(W[i], Bt, Ts, Hi, Nm, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, False, outs[i])
+        status[i] = _solve_row(
+            W[i], Bt, Ts, Hi, Nm, off_tol, lbn, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, False, outs[i]
+        )

@@ -24,20 +24,29 @@ sector. One solve:
 1. starts at the minimum-norm solution ``Lambda^dagger = -B^+ U``;
    when it is inside every K_i the residual is zero and it is returned at once
    (status "unconstrained minimum-norm solution");
-2. otherwise takes Newton steps until ``|T (B Lambda + U)|_inf / sc <= 1e-12``
-   (sc = max lambda_bar_i), typically 1-10 steps on the bundled designs.
-   The answer is then *exactly* inside every cone and bound (it is a
-   projection) and meets (10) to about 1e-10 N; it minimises the Lagrangian at
-   y, so it is the optimum of (9)-(12) (strong duality; the error in Lambda is
-   of the order of the residual);
+2. otherwise takes regularised Newton steps until ``|T (B Lambda + U)|_inf / sc
+   <= 1e-12`` (sc = max lambda_bar_i), typically 1-10 steps on the bundled
+   designs (a step that no backtracking accepts is recomputed with 1e3 times
+   the regularisation: near-singular Hessians at apex and rim quadrotors). The
+   answer is then *exactly* inside every cone and bound (it is a projection)
+   and minimises the Lagrangian at y, so it is the optimum of (9)-(12) for a
+   wrench within the residual of U; (10) is checked in physical units:
+   ``|B Lambda + U|_inf <= 1e-9 max(1, |U|_inf)`` (N, N m), else step 4;
 3. when U is not feasible, g is unbounded above and the iterates run off along
    a separating direction: the solve stops as soon as ``w = T^T z`` gives a
    supporting hyperplane of the feasible set that U lies beyond,
    ``w.U - h(w) > 1e-9 sc |z|`` with h the support function of the feasible
    set (the closed form of NOTES.md Section 3), and reports it as the evidence;
-4. wrenches that neither converge nor certify within 60 steps (within about
-   1e-9 sc of the boundary of the feasible set) are handed to the SOCP
-   (Clarabel), and the status says so.
+4. wrenches that neither converge nor certify within 60 steps (0-0.5 % of
+   wrenches within 1e-7 of the boundary of the feasible set, where the dual
+   optimum is huge or not attained) are handed to the SOCP (Clarabel), whose
+   multipliers warm-start a second Newton solve that usually finishes the job
+   exactly. An SOCP answer that misses the bar of step 2, or a Clarabel
+   failure, counts as infeasible (conservative); the status says which.
+
+So every feasible answer meets (10) to ``1e-9 max(1, |U|_inf)`` and the cones
+and bounds to round-off, and verdicts are exact up to that tolerance: a wrench
+closer than it to the boundary of the feasible set may be reported either way.
 
 Differences to the paper
 ------------------------
@@ -61,7 +70,7 @@ from smqtool.allocation import _dual_kernel as K
 from smqtool.allocation._rows import batch_rows, relabel_socp, row_result
 from smqtool.allocation.result import AllocationResult
 from smqtool.allocation.socp_direct import ClarabelAllocator
-from smqtool.errors import SmqError
+from smqtool.errors import SmqError, SolverError
 from smqtool.model.actuation import analyse_actuation
 from smqtool.model.platform import Platform
 
@@ -69,7 +78,7 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["DUAL_CERT_TOL", "DUAL_TOL", "DualAllocator", "pack_dual"]
 
-#: Converged when ``|T (B Lambda + U)|_inf / sc`` is below this (normalised, T = chol(B B^T)^-1).
+#: Converged when ``|T (B Lambda + U)|_inf / sc`` is below this (normalised; T from :func:`pack_dual`).
 DUAL_TOL = 1e-12
 #: Infeasible when a dual iterate separates U from the feasible set by more than this (normalised).
 DUAL_CERT_TOL = 1e-9
@@ -113,6 +122,10 @@ def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray, FloatA
             [sc],
             np.einsum("aik,bik->iab", Bt, Bt).ravel(),
             Nm.ravel(),
+            # |N^T U| a feasible wrench can reach through the singular values dropped by the
+            # rank decision (RANK_RTOL), plus the absolute 1e-9 of the S2Q closed form
+            [K.OFF_RANGE_TOL + (sig[r] if r < sig.size else 0.0) * float(np.linalg.norm(platform.max_thrust))],
+            [float(np.linalg.norm(platform.max_thrust)) / sc],
         ]
     )
     return np.ascontiguousarray(D, dtype=float), sc, T, np.ascontiguousarray(Wl[:, r:])
@@ -138,6 +151,7 @@ class DualAllocator:
         self.n = platform.n
         self.tol = float(tol)
         self.D, self.sc, self.T, self.N = pack_dual(platform)
+        self._zmap = np.linalg.pinv(self.T.T)  # Clarabel's multipliers y -> kernel dual z = zmap y / sc
         self._width = K.dual_out_width(self.n)
         self._names = [q.name for q in platform.quadrotors]
         self._fallback: ClarabelAllocator | None = None
@@ -161,8 +175,10 @@ class DualAllocator:
             ``solver`` is ``dual`` (or ``socp`` for a hand-over, see the module notes).
         """
         Uv = np.array(U, dtype=float).reshape(6)
-        if not math.isfinite(sum(Uv.tolist())):  # NaN or inf anywhere (cheaper than np.isfinite here)
-            raise SmqError(f"wrench contains NaN or infinite values: {Uv.tolist()}")
+        vals = Uv.tolist()
+        # a finite sum means no NaN/inf (cheaper than np.isfinite); an overflowing sum is checked one by one
+        if not math.isfinite(sum(vals)) and not all(map(math.isfinite, vals)):
+            raise SmqError(f"wrench contains NaN or infinite values: {vals}")
         out = np.empty(self._width)
         st = K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, False, out)
         return self._result(Uv, st, out)
@@ -176,12 +192,14 @@ class DualAllocator:
         h is the support function of the feasible set; units of w.U are N and N m mixed.
         """
         if not np.any(z):
-            w = self.N @ (self.N.T @ U)
+            w = self.N @ (self.N.T @ (U / float(np.max(np.abs(U)))))
             nw = float(np.linalg.norm(w))
-            return w / nw, nw
-        w = self.T.T @ z
+            return w / nw, float(w @ U) / nw
+        zs = z / float(np.max(np.abs(z)))  # scaled: |z| may be near the overflow limit for huge U
+        w = self.T.T @ zs
         nw = float(np.linalg.norm(w))
-        return w / nw, margin * float(np.linalg.norm(z)) * self.sc / nw
+        # w.U - h(w) = sc (z.Ut - sum_i lb_i |P_C(v_i)|) = sc margin |z| for w = T^T z; per unit w:
+        return w / nw, margin * (float(np.linalg.norm(zs)) / nw) * self.sc
 
     def _result(self, Uv: FloatArray, st: int, out: FloatArray) -> AllocationResult:
         """Result object from one kernel output row ``out`` (a fresh array: its views are kept)."""
@@ -207,11 +225,50 @@ class DualAllocator:
         return self._hand_over(Uv, st)
 
     def _hand_over(self, Uv: FloatArray, st: int) -> AllocationResult:
-        """BOUNDARY / FAILED: solve with the SOCP and say why."""
-        r = self._socp().solve(Uv)
+        """BOUNDARY / FAILED: solve with the SOCP, then polish its answer by dual Newton; say so.
+
+        Clarabel's multipliers y of (10) map to the kernel's dual variable
+        (``y = sc T^T z``), and Newton warm-started there usually converges in a
+        few steps to an exact answer (a projection, (10) to 1e-12 sc), or
+        certifies infeasibility by more than the kernel's margin, which then
+        overrides an "almost solved" SOCP. If Clarabel fails outright (numerical
+        error within round-off of the boundary), or its allocation misses (10),
+        a cone or a bound by more than ``EQ_TOL max(1, |U|_inf)`` (the bar every
+        answer of this solver meets), the wrench is counted infeasible and the
+        status says so (conservative, never a silent pass).
+        """
         why = (
             "near the boundary of the feasible set, dual Newton undecided" if st == K.BOUNDARY else "dual Newton failed"
         )
+        socp = self._socp()
+        try:
+            r = socp.solve(Uv)
+        except SolverError as exc:
+            status = f"{why}; socp failed ({exc}); counted infeasible (conservative)"
+            return AllocationResult.build(self.platform, Uv, None, "socp", status, 0)
+        if not r.feasible:
+            return relabel_socp(Uv, r, f"{why}; socp: {r.status}")
+        out = np.empty(self._width)
+        N = 3 * self.n
+        out[N : N + 6] = self._zmap @ socp.last_multipliers / self.sc
+        st2 = K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, True, out)
+        if st2 == K.OPTIMAL:
+            res = self._result(Uv, st2, out)
+            return relabel_socp(Uv, r, f"{why}; socp: {r.status}, polished by dual Newton from its multipliers", res)
+        if st2 == K.INFEASIBLE:
+            w, gap = self.separation(Uv, out[N : N + 6], float(out[N + 6 + 4 * self.n + 5]))
+            status = (
+                f"{why}; socp: {r.status} (violation {r.violation.max():.1e} N), but the dual certificate from its "
+                f"multipliers separates U by {gap:.3g} (unit w = {np.round(w, 4).tolist()}): infeasible"
+            )
+            return AllocationResult.build(self.platform, Uv, None, "socp", status, r.iterations)
+        bar = K.EQ_TOL * max(1.0, float(np.max(np.abs(Uv))))
+        if float(r.violation.max()) > bar:  # the SOCP's best allocation misses U by more than the dual's bar
+            status = (
+                f"{why}; socp: {r.status} with violation {r.violation.max():.1e} N > {bar:.1e} N: within round-off "
+                "of the boundary, counted infeasible (conservative)"
+            )
+            return AllocationResult.build(self.platform, Uv, None, "socp", status, r.iterations)
         return relabel_socp(Uv, r, f"{why}; socp: {r.status}")
 
     def solve_batch(self, W: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, int]:

@@ -74,6 +74,9 @@ class ClarabelAllocator:
         settings.tol_feas = tol
         P = sp.triu(sp.identity(N, format="csc"), format="csc")
         self._solver = clarabel.DefaultSolver(P, np.zeros(N), sp.csc_matrix(A), b.copy(), cones, settings)
+        #: Multipliers y (6,) of (10) from the last solve that returned an allocation (zeros before):
+        #: the KKT point satisfies ``Lambda + B^T y + (cone terms) = 0``.
+        self.last_multipliers = np.zeros(6)
 
     def solve(self, U: ArrayLike) -> AllocationResult:
         """Allocate one wrench U, shape (6,), F_O at x_c [N, N m].
@@ -99,6 +102,7 @@ class ClarabelAllocator:
             return AllocationResult.build(
                 self.platform, Uv, None, self.name, f"{status} (violation {viol.max():.2e})", iters
             )
+        self.last_multipliers = np.array(sol.z[:6], dtype=float)
         return AllocationResult.build(self.platform, Uv, L, self.name, status, iters)
 
     def solve_raw(self, U: FloatArray) -> tuple[str, FloatArray]:

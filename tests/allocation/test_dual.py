@@ -215,8 +215,10 @@ def test_newton_converges_in_few_steps(rng):
     """Semismooth Newton is locally quadratic: constrained random wrenches need only a handful of steps."""
     p = load_design("s6q-hexagon").platform
     alloc = DualAllocator(p)
-    its = np.array([alloc.solve(U).iterations for U in feasible_wrenches(p, rng, 400)])
-    assert (its > 0).sum() >= 100 and its.max() <= 20
+    R = [alloc.solve(U) for U in feasible_wrenches(p, rng, 400)]
+    assert all(r.solver == "dual" for r in R)  # no hand-over hides a slow solve
+    its = np.array([r.iterations for r in R])
+    assert (its > 0).sum() >= 100 and its.max() <= 12
 
 
 def test_nan_is_refused():
@@ -270,7 +272,7 @@ def test_dual_gradient_and_hessian_match_finite_differences(name):
     """grad g = Ut + Bt L(z) and H = sum_i Bt_i J_i Bt_i^T, against central differences of g and of grad g."""
     p = load_design(name).platform
     alloc = DualAllocator(p)
-    Bt, Ts, pp, c, sn, lb, _, _, _, sc, Hi, _ = DK._unpack(alloc.D, p.n)
+    Bt, Ts, pp, c, sn, lb, _, _, _, sc, Hi, *_ = DK._unpack(alloc.D, p.n)
     r_ = int(np.round(np.trace(Bt @ Bt.T)))
     np.testing.assert_allclose(Bt @ Bt.T, np.diag([1.0] * r_ + [0.0] * (6 - r_)), atol=1e-12)  # rows of (10)
     rng = np.random.default_rng(8)
@@ -295,3 +297,111 @@ def test_dual_gradient_and_hessian_match_finite_differences(name):
             H_fd[:, k] = -(rp - rm) / (2 * h)  # Hessian of -g
         np.testing.assert_allclose(r, g_fd, atol=1e-7)
         np.testing.assert_allclose(Hs, H_fd, atol=1e-5)
+
+
+def _random_platform(rng, n):
+    """n quadrotors at random points with tilted axes, unequal ranges (10-60 deg) and bounds (5-20 N)."""
+    from tests.helpers import make_platform
+
+    pos = rng.normal(size=(n, 3)) * np.r_[0.5, 0.5, 0.1]
+    axes = np.c_[rng.normal(size=(n, 2)) * 0.3, np.ones(n)]
+    return make_platform(
+        pos, joint_axes=axes, joint_range_deg=rng.uniform(10, 60, size=n), max_thrust=rng.uniform(5, 20, size=n)
+    )
+
+
+def test_random_platforms_with_unequal_limits_match_socp_and_certificates_hold():
+    """Unequal lambda_bar_i and phi_i (every bundled design has equal ones): SOCP agreement and exact certificates."""
+    rng = np.random.default_rng(21)
+    for n in (3, 4, 5, 7):
+        p = _random_platform(rng, n)
+        alloc = DualAllocator(p)
+        W = np.vstack([feasible_wrenches(p, rng, 150), _switched_off(p, rng, 50)])
+        b = allocate_batch(p, W, solver="dual")
+        feas, L, cost = _socp_arrays(p, W)
+        np.testing.assert_array_equal(b.feasible, feas)
+        assert feas.all() and rel_err(b.Lambda, L).max() < 1e-5
+        Wi, _ = infeasible_wrenches(p, rng, 60)
+        out = np.empty(DK.dual_out_width(n))
+        for U in Wi:
+            assert DK.dual_one(U, alloc.D, n, alloc.tol, DUAL_CERT_TOL, False, out) == DK.INFEASIBLE
+            wu, gap = alloc.separation(U, out[3 * n : 3 * n + 6], out[3 * n + 6 + 4 * n + 5])
+            assert gap > 0 and wu @ U - support(p, wu[None])[0] == pytest.approx(gap, rel=1e-6, abs=1e-9)
+
+
+@pytest.mark.parametrize("name", ["s3q-prototype", "s4q-square", "s6q-hexagon", "collinear-3q"])
+def test_verdicts_just_inside_and_outside_the_boundary(name):
+    """Support points scaled by 1 -+ 1e-7: feasible inside; outside infeasible wherever h(w) > 0 (else the
+    scaled point stays on the supporting plane). At most 1 % may be left to the SOCP, and at most 1 % of the
+    inside points may be counted infeasible (the conservative side) by a hand-over."""
+    from smqtool.model.actuation import analyse_actuation
+
+    p = load_design(name).platform
+    act = analyse_actuation(p)
+    rng = np.random.default_rng(3)
+    w = rng.normal(size=(300, 6))
+    if act.rank < 6:
+        w -= (w @ act.unactuated) @ act.unactuated.T
+    S, h = support_point(p, w), support(p, w)
+    alloc = DualAllocator(p)
+    inside = [alloc.solve(U * (1 - 1e-7)) for U in S]
+    outside = [alloc.solve(U * (1 + 1e-7)) for U in S]
+    assert sum(not r.feasible for r in inside) <= 3
+    assert not any(r.feasible for r, hk in zip(outside, h, strict=True) if hk > 1e-6)
+    handed = sum(r.solver != "dual" for r in inside + outside)
+    assert handed <= 6, handed
+    assert max(r.violation.max() for r in inside if r.feasible) <= 1e-9 * np.abs(S).max()
+
+
+def test_warm_start_from_the_socp_multipliers_polishes_and_clarabel_failures_are_conservative(monkeypatch):
+    from smqtool.allocation import dual as dual_mod
+    from smqtool.errors import SolverError
+
+    p = load_design("s3q-prototype").platform
+    alloc = DualAllocator(p)
+    U = feasible_wrenches(p, np.random.default_rng(2), 40)
+    n, N = p.n, 3 * p.n
+    for Uk in U:  # Clarabel's multipliers y map to the kernel's z = pinv(T^T) y / sc: a warm start at the optimum
+        ref = alloc._socp().solve(Uk)
+        out = np.empty(DK.dual_out_width(n))
+        out[N : N + 6] = alloc._zmap @ alloc._socp().last_multipliers / alloc.sc
+        assert DK.dual_one(Uk, alloc.D, n, alloc.tol, DUAL_CERT_TOL, True, out) == DK.OPTIMAL
+        assert out[N + 6 + 4 * n + 3] <= 4  # a few Newton steps from Clarabel's point
+        assert np.linalg.norm(out[:N] - ref.Lambda.ravel()) <= 1e-5 * np.linalg.norm(ref.Lambda)
+    # an undecided wrench whose SOCP fails: infeasible, says so, and the batch does not raise
+    r = alloc._hand_over(U[0], DK.BOUNDARY)
+    assert r.feasible and "polished by dual Newton" in r.status and r.violation.max() <= 1e-9
+
+    def boom(self, Uv):
+        raise SolverError("Clarabel returned status 'NumericalError'")
+
+    monkeypatch.setattr(dual_mod.ClarabelAllocator, "solve", boom)
+    r = alloc._hand_over(U[0], DK.BOUNDARY)
+    assert not r.feasible and "counted infeasible (conservative)" in r.status
+
+
+def test_nearly_collinear_and_ill_conditioned_designs():
+    """Middle quadrotor 1e-9 m off the line (rank decided 5): no false certificates; 1e-8 m (rank 6 with
+    sigma_min/sigma_max ~ 5e-9): every feasible answer meets (10) to 1e-9 max(1, |U|), else the SOCP decides."""
+    from tests.helpers import make_platform
+
+    rng = np.random.default_rng(4)
+    for delta in (1e-9, 1e-8):
+        p = make_platform(np.array([[-0.5, 0, 0], [0.0, delta, 0], [0.5, 0, 0]]))
+        W = feasible_wrenches(p, rng, 200)
+        b = allocate_batch(p, W, solver="dual")
+        assert b.feasible.all(), delta
+        alloc = DualAllocator(p)
+        for U in W[:50]:
+            r = alloc.solve(U)
+            assert r.feasible and r.violation.max() <= 1e-9 * max(1.0, np.abs(U).max()), (delta, r.status)
+
+
+def test_huge_wrenches_are_infeasible_with_a_finite_certificate():
+    p = load_design("s6q-hexagon").platform
+    alloc = DualAllocator(p)
+    for scale in (1e3, 1e155, 1e300):
+        U = p.G() * scale
+        r = alloc.solve(U)
+        assert not r.feasible and r.status.startswith("infeasible (dual certificate") and "inf" not in r.status[40:]
+        assert not allocate_batch(p, U[None], solver="dual").feasible[0]
