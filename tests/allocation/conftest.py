@@ -64,6 +64,21 @@ def infeasible_wrenches(
     return U, w
 
 
+def assert_allocation_valid(platform: Platform, U: np.ndarray, L: np.ndarray, eq: float, cone: float) -> None:
+    """Recompute from Lambda (n, 3) [N], independently of the solver's figures: (10) to ``eq`` [N, N m],
+    the SOC-form joint cone (2) and the bound (12) to ``cone`` [N]."""
+    np.testing.assert_allclose(-(platform.B @ L.ravel()), U, atol=eq)
+    nrm = np.linalg.norm(L, axis=1)
+    assert np.all(np.sum(platform.p * L, axis=1) - nrm * np.cos(platform.joint_range) >= -cone)
+    assert np.all(nrm <= platform.max_thrust + cone)
+
+
+def assert_all_infeasible(b) -> None:
+    """A BatchAllocation with every row infeasible, filled as documented (zeros, +inf cost)."""
+    assert not b.feasible.any()
+    assert np.all(np.isinf(b.cost)) and not b.Lambda.any() and not b.tilt.any() and not b.thrust_use.any()
+
+
 def rel_err(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Per-sample ``|a - b| / |b|`` over all trailing axes."""
     m = a.shape[0]

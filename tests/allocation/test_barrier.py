@@ -15,7 +15,13 @@ from smqtool.allocation.socp_direct import ClarabelAllocator
 from smqtool.design import load_design
 from smqtool.errors import SmqError
 from smqtool.wrenchset.support import support
-from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
+from tests.allocation.conftest import (
+    assert_all_infeasible,
+    assert_allocation_valid,
+    feasible_wrenches,
+    infeasible_wrenches,
+    rel_err,
+)
 
 RANK6 = ["s3q-prototype", "s3q-tilted", "s4q-square", "s6q-hexagon"]
 N_FEASIBLE = 1200  # per design (plus 300 near hover)
@@ -59,12 +65,7 @@ def test_returned_solutions_violate_constraints_by_at_most_1e_9(name, rng):
         r = alloc.solve(U)
         assert r.feasible and r.solver == "barrier"
         assert r.violation.max() <= 1e-9, r.violation
-        # independent recomputation of the violations from Lambda
-        L = r.Lambda
-        np.testing.assert_allclose(-(p.B @ L.ravel()), U, atol=1e-9)
-        nrm = np.linalg.norm(L, axis=1)
-        assert np.all(np.sum(p.p * L, axis=1) - nrm * np.cos(p.joint_range) >= -1e-9)
-        assert np.all(nrm <= p.max_thrust + 1e-9)
+        assert_allocation_valid(p, U, r.Lambda, eq=1e-9, cone=1e-9)
 
 
 @pytest.mark.parametrize("name", RANK6)
@@ -73,8 +74,7 @@ def test_agrees_on_certainly_infeasible_wrenches(name, rng):
     W, w = infeasible_wrenches(p, rng, 300)
     assert np.all(np.sum(w * W, axis=1) > support(p, w))  # independent certificate
     b = allocate_batch(p, W, solver="barrier")
-    assert not b.feasible.any()
-    assert np.all(np.isinf(b.cost)) and not b.Lambda.any() and not b.tilt.any() and not b.thrust_use.any()
+    assert_all_infeasible(b)
     feas, _, _ = _socp_arrays(p, W[:100])
     assert not feas.any()
     r = BarrierAllocator(p).solve(W[0])

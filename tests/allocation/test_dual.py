@@ -19,7 +19,14 @@ from smqtool.allocation.socp_direct import ClarabelAllocator
 from smqtool.design import load_design
 from smqtool.errors import SmqError
 from smqtool.wrenchset.support import sector_support, support, support_point
-from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, inside_lambdas, rel_err
+from tests.allocation.conftest import (
+    assert_all_infeasible,
+    assert_allocation_valid,
+    feasible_wrenches,
+    infeasible_wrenches,
+    inside_lambdas,
+    rel_err,
+)
 
 RANK6 = ["s3q-prototype", "s3q-tilted", "s4q-square", "s6q-hexagon"]
 N_FEASIBLE = 1200  # per design (plus 300 near hover and 200 with a quadrotor switched off)
@@ -151,11 +158,7 @@ def test_returned_solutions_violate_constraints_by_at_most_1e_9(name, rng):
         r = alloc.solve(U)
         assert r.feasible and r.solver == "dual", r.status
         assert r.violation.max() <= 1e-9, r.violation
-        L = r.Lambda  # independent recomputation of the violations
-        np.testing.assert_allclose(-(p.B @ L.ravel()), U, atol=1e-9)
-        nrm = np.linalg.norm(L, axis=1)
-        assert np.all(np.sum(p.p * L, axis=1) - nrm * np.cos(p.joint_range) >= -1e-12)
-        assert np.all(nrm <= p.max_thrust + 1e-12)
+        assert_allocation_valid(p, U, r.Lambda, eq=1e-9, cone=1e-12)
 
 
 @pytest.mark.parametrize("name", RANK6)
@@ -164,8 +167,8 @@ def test_infeasible_wrenches_come_with_a_separating_hyperplane(name, rng):
     W, w = infeasible_wrenches(p, rng, 300)
     assert np.all(np.sum(w * W, axis=1) > support(p, w))  # independent certificate
     b = allocate_batch(p, W, solver="dual")
-    assert not b.feasible.any() and b.solver == "dual"
-    assert np.all(np.isinf(b.cost)) and not b.Lambda.any() and not b.tilt.any() and not b.thrust_use.any()
+    assert_all_infeasible(b)
+    assert b.solver == "dual"
     alloc = DualAllocator(p)
     out = np.empty(DK.dual_out_width(p.n))
     N = 3 * p.n
