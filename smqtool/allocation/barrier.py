@@ -140,9 +140,6 @@ def pack_platform(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
     return np.ascontiguousarray(D, dtype=float), sc, Z
 
 
-_STATUS = {K.OPTIMAL: "optimal", K.INFEASIBLE: "infeasible", K.BOUNDARY: "boundary", K.FAILED: "stalled"}
-
-
 class BarrierAllocator:
     """The paper's reduced barrier method (Section IV-B), compiled with numba; rank-6 designs.
 

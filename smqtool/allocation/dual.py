@@ -135,7 +135,7 @@ class DualAllocator:
     """Semismooth Newton on the Lagrange dual of (9)-(12), compiled with numba; any design.
 
     Every solve starts from the minimum-norm solution (cold starts are cheap:
-    most wrenches need 0-3 Newton steps), so results do not depend on call order.
+    most wrenches need 0-7 Newton steps), so results do not depend on call order.
 
     Parameters
     ----------
@@ -157,6 +157,7 @@ class DualAllocator:
         self._fallback: ClarabelAllocator | None = None
 
     def _socp(self) -> ClarabelAllocator:
+        """The SOCP used for hand-overs, built on first use."""
         if self._fallback is None:
             self._fallback = ClarabelAllocator(self.platform)
         return self._fallback
