@@ -2,7 +2,7 @@
 
 An SmQ platform is a rigid frame carried by n quadrotors on passive spherical
 joints, each acting as a rotating thrust vector confined to a cone and a
-magnitude bound. The theory is the paper in ../shared/paper/smq-paper.txt.
+magnitude bound. The theory is the SmQ paper; docs/conventions.md fixes the conventions the code uses.
 """
 
 from smqtool.errors import DesignError, InfeasibleError, SmqError, SolverError, TaskError

@@ -7,7 +7,16 @@ code 2 (bad input) or reports a failed verdict with exit code 1.
 
 from __future__ import annotations
 
-__all__ = ["SmqError", "DesignError", "TaskError", "InfeasibleError", "SolverError"]
+__all__ = [
+    "SmqError",
+    "DesignError",
+    "TaskError",
+    "ArgumentError",
+    "BudgetError",
+    "InfeasibleError",
+    "SolverError",
+    "UndecidedError",
+]
 
 
 class SmqError(Exception):
@@ -40,9 +49,37 @@ class TaskError(DesignError):
     """A task (trajectory) or scenario file is malformed or impossible."""
 
 
+class ArgumentError(SmqError, ValueError):
+    """An argument or option value is impossible (a library call's or a CLI option's).
+
+    Parameters
+    ----------
+    name : str
+        The argument or option, e.g. ``--samples`` or ``joint_range``.
+    problem : str
+        What is wrong, in a few words (with the allowed range where there is one).
+    """
+
+    def __init__(self, name: str, problem: str) -> None:
+        self.name = name
+        self.problem = problem
+        super().__init__(f"option {name}: {problem}" if name.startswith("-") else f"{name}: {problem}")
+
+
+class BudgetError(ArgumentError):
+    """The work asked for exceeds a stated budget (steps, samples, memory); says how to raise it."""
+
+
 class InfeasibleError(SmqError):
     """A wrench (or task) asked for lies outside the feasible set."""
 
 
 class SolverError(SmqError):
     """A numerical solver failed or returned an unusable status."""
+
+
+class UndecidedError(SolverError):
+    """A well-formed input on which the numerics could not reach a verdict ("could not decide").
+
+    Distinct from bad input: the CLI reports it with its own exit code (3).
+    """

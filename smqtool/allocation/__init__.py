@@ -1,4 +1,9 @@
-"""Optimal thrust allocation (9)-(12): SOCP reference, reduced barrier method, S2Q closed form, batch API.
+"""Optimal thrust allocation (9)-(12): SOCP reference, reduced barrier method, dual Newton, S2Q closed form, batch API.
+
+Layout: ``socp_cvxpy`` / ``socp_clarabel`` (the SOCP through cvxpy / Clarabel's own API),
+``barrier``, ``dual``, ``closed_form`` (the compiled solvers, all subclasses of
+``compiled.CompiledAllocator``; their numba kernels in ``kernels/``), ``result``
+(result object and :class:`AllocationStatus`) and ``batch`` (solver choice, batch API).
 
 ``SocpAllocator`` (cvxpy) is imported lazily, so that code using only the
 batch API or the compiled solvers does not pay for importing cvxpy.
@@ -14,11 +19,12 @@ from smqtool.allocation.batch import (
     choose_solver,
     make_allocator,
 )
-from smqtool.allocation.result import AllocationResult, constraint_violation
+from smqtool.allocation.result import AllocationResult, AllocationStatus, constraint_violation
 
 __all__ = [
     "SOLVERS",
     "AllocationResult",
+    "AllocationStatus",
     "BatchAllocation",
     "SocpAllocator",
     "allocate",
@@ -31,7 +37,7 @@ __all__ = [
 
 def __getattr__(name: str) -> Any:
     if name == "SocpAllocator":
-        from smqtool.allocation.socp import SocpAllocator
+        from smqtool.allocation.socp_cvxpy import SocpAllocator
 
         return SocpAllocator
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -4,7 +4,7 @@ Every solution of (10) is ``Lambda = Lambda^dagger + Z gamma`` (22) with
 ``Lambda^dagger = -B^T (B B^T)^{-1} U`` and Z an orthonormal basis of null(B)
 (dimension 3n - 6), so (9)-(12) becomes a problem in gamma alone (23)-(25),
 whose cost is ``1/2 |Lambda^dagger|^2 + 1/2 |gamma|^2``. One solve
-(compiled with numba, :mod:`smqtool.allocation._kernels`):
+(compiled with numba, :mod:`smqtool.allocation.kernels.barrier`):
 
 0. If ``gamma = 0`` (the minimum-norm solution) is strictly feasible it is the
    optimum: returned at once (status "unconstrained minimum-norm solution").
@@ -30,7 +30,7 @@ whose cost is ``1/2 |Lambda^dagger|^2 + 1/2 |gamma|^2``. One solve
 Differences to the paper
 ------------------------
 - The barrier is ``-log(-C_1) - log(-C_2)`` (the paper prints C_1 twice,
-  NOTES.md Section 4), and ``-log(-C_1)`` is only used on the right nappe
+  ``docs/conventions.md`` Section 4), and ``-log(-C_1)`` is only used on the right nappe
   ``p_i.Lambda_i > 0`` (the line search rejects points off it), so the cone is
   the SOC form (2), never the double cone (11).
 - The gap bound is ``3n/s``, not the paper's ``2n/s``: ``-log(-C_1)`` is the
@@ -62,24 +62,31 @@ Differences to the paper
   no strictly feasible start may exist, or a Phase I centring that did not
   converge) and the rare solves whose last centring stalls are handed to the
   SOCP (Clarabel), whose answer is polished to a verified KKT point when
-  possible; the status says so and ``solver`` is ``socp``. Barrier answers are
+  possible; the reason says so and ``solver`` is ``socp``. Barrier answers are
   strictly inside the cones and bounds (or on them to 1e-13 sc after a
   polish); (10) holds to round-off.
+- Every answer is checked in physical units before it is called optimal:
+  (10) to ``EQ_TOL max(1, |U|_inf)`` and the cones and bounds to ``CONE_TOL``
+  (1e-9 each); one that misses them (ill-conditioned B: Lambda^dagger amplifies
+  round-off) is handed to the SOCP like a boundary case, and a hand-over that
+  neither polishes nor meets them is UNDECIDED. Wrenches beyond any possible
+  thrust (``|u_f| > sum lambda_bar_i`` or ``|u_tau| > sum |d_i| lambda_bar_i``)
+  are infeasible without a solve, so no square overflows.
 """
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.allocation import _kernels as K
-from smqtool.allocation._rows import batch_rows, relabel_socp, row_result
-from smqtool.allocation.result import AllocationResult
-from smqtool.allocation.socp_direct import ClarabelAllocator
-from smqtool.errors import SmqError
-from smqtool.model.actuation import analyse_actuation
+from smqtool.allocation.compiled import CompiledAllocator, relabel_socp
+from smqtool.allocation.kernels import barrier as K
+from smqtool.allocation.kernels import core
+from smqtool.allocation.kernels.layout import barrier_extra
+from smqtool.allocation.result import AllocationResult, check_wrench
+from smqtool.errors import ArgumentError
 from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
@@ -93,7 +100,7 @@ PHASE1_DELTA = 1e-5
 
 
 def pack_platform(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
-    """Pack the static data the kernels need into one float array (layout in ``_kernels``).
+    """Pack the static data the kernels need into one float array (layout in ``kernels.barrier``).
 
     Returns
     -------
@@ -106,14 +113,15 @@ def pack_platform(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
 
     Raises
     ------
-    SmqError
+    ArgumentError
         When rank(B) < 6 (collinear attachment points, Proposition 1): then
         (22) has no 3n-6 dimensional parametrisation and the barrier does not apply.
     """
-    act = analyse_actuation(platform)
+    act = platform.actuation
     if act.rank != 6:
-        raise SmqError(
-            f"the barrier solver needs a fully actuated design (rank B = 6); {platform.name} has rank {act.rank}"
+        raise ArgumentError(
+            "solver",
+            f"the barrier solver needs a fully actuated design (rank B = 6); {platform.name} has rank {act.rank}",
         )
     B = platform.B
     sc = float(np.max(platform.max_thrust))
@@ -135,12 +143,13 @@ def pack_platform(platform: Platform) -> tuple[FloatArray, float, FloatArray]:
             [sc],
             np.einsum("iuj,ium->ijm", Zi, Zi).ravel(),
             np.einsum("iuj,iu->ij", Zi, platform.p).ravel(),
+            [np.sum(platform.max_thrust), np.sum(np.linalg.norm(platform.d, axis=1) * platform.max_thrust)],
         ]
     )
     return np.ascontiguousarray(D, dtype=float), sc, Z
 
 
-class BarrierAllocator:
+class BarrierAllocator(CompiledAllocator):
     """The paper's reduced barrier method (Section IV-B), compiled with numba; rank-6 designs.
 
     The allocator keeps a deep-interior point of the last solve (its first
@@ -160,21 +169,13 @@ class BarrierAllocator:
     name = "barrier"
 
     def __init__(self, platform: Platform, eps: float = BARRIER_EPS, exact: bool = True) -> None:
-        self.platform = platform
+        self.D, self.sc, self.Z = pack_platform(platform)
+        super().__init__(platform, barrier_extra.py_func(platform.n))
         self.exact = bool(exact)
-        self.n = platform.n
         self.k = 3 * self.n - 6
         self.eps = float(eps)
-        self.D, self.sc, self.Z = pack_platform(platform)
         self._warm = np.zeros(self.k)
-        self._width = K.out_width(self.n)
-        self._names = [q.name for q in platform.quadrotors]
-        self._fallback: ClarabelAllocator | None = None
-
-    def _socp(self) -> ClarabelAllocator:
-        if self._fallback is None:
-            self._fallback = ClarabelAllocator(self.platform)
-        return self._fallback
+        self._g0: FloatArray | None = None
 
     def solve(self, U: ArrayLike, warm_start: ArrayLike | None = None) -> AllocationResult:
         """Allocate one wrench.
@@ -191,10 +192,13 @@ class BarrierAllocator:
         -------
         AllocationResult
             ``solver`` is ``barrier`` (or ``socp`` for a hand-over, see the module notes).
+
+        Raises
+        ------
+        ArgumentError
+            Wrong shape, NaN or infinite entries.
         """
-        Uv = np.array(U, dtype=float).reshape(6)
-        if not math.isfinite(sum(Uv.tolist())):  # NaN or inf anywhere (cheaper than np.isfinite here)
-            raise SmqError(f"wrench contains NaN or infinite values: {Uv.tolist()}")
+        Uv = check_wrench(U)
         if warm_start is not None:
             g0 = self.Z.T @ (np.asarray(warm_start, dtype=float).reshape(-1) / self.sc)
         else:
@@ -203,56 +207,40 @@ class BarrierAllocator:
         st = K.allocate_one(Uv, self.D, self.n, self.eps, PHASE1_DELTA, g0, out, self.exact)
         return self._result(Uv, st, out)
 
+    def _run_one(self, Uv: FloatArray, out: FloatArray) -> int:
+        return int(K.allocate_one(Uv, self.D, self.n, self.eps, PHASE1_DELTA, self._warm, out, self.exact))
+
+    def _run_many(self, W: FloatArray, outs: FloatArray, status: NDArray[np.int64]) -> None:
+        K.allocate_many(W, self.D, self.n, self.eps, PHASE1_DELTA, outs, status, self.exact)
+
     def _result(self, Uv: FloatArray, st: int, out: FloatArray) -> AllocationResult:
-        """Result object from one kernel output row ``out`` (a fresh array: its views are kept)."""
-        n, k = self.n, self.k
-        N = 3 * n
-        o = N + 2 * k
-        # info (5), cost, flags (2n), count as Python floats in one call (numpy scalars are slow here)
-        tail = out[o + 4 * n + 3 :].tolist()
-        iters = int(tail[0])
-        if st == K.OPTIMAL:
-            self._warm = out[N + k : N + 2 * k]
-            how = tail[4]
-            if how == 2.0:
-                status = "optimal (active-set step, KKT verified)"
-            elif how == 1.0:
-                status = "optimal (barrier + KKT polish, verified)"
-            elif iters == 0:
-                status = "optimal (unconstrained minimum-norm solution)"
-            else:
-                status = f"optimal (barrier, gap <= {3 * n / tail[2] * self.sc**2:.1e} N^2)"
-            return row_result(Uv, out, o, self._names, self.name, status, iters, tail[5], tail[6 : 6 + 2 * n])
-        if st == K.INFEASIBLE:
-            ev = (tail[1] - 2 * PHASE1_DELTA) * self.sc
-            status = f"infeasible (Phase I: every allocation breaks some limit by >= {ev:.3g} N)"
-            return AllocationResult.build(self.platform, Uv, None, self.name, status, iters)
-        # BOUNDARY / FAILED: hand over to the SOCP and say so.
-        return self._hand_over(Uv, st)
+        if st == core.OPTIMAL:  # keep its interior point for the next warm start
+            e = self._lay.extra
+            self._warm = out[e + self.k : e + 2 * self.k]
+        return super()._result(Uv, st, out)
 
-    def _hand_over(self, Uv: FloatArray, st: int) -> AllocationResult:
-        """Solve with the SOCP, then polish its answer to a verified KKT point when possible."""
-        r = self._socp().solve(Uv)
-        why = "near the boundary of the feasible set, Phase I undecided" if st == K.BOUNDARY else "barrier stalled"
-        if not r.feasible:
-            return AllocationResult.build(self.platform, Uv, None, "socp", f"{why}; socp: {r.status}", r.iterations)
+    def _optimal_reason(self, tail: Sequence[float]) -> tuple[str, int]:
+        info = tail[2 * self.k :]  # iterations, Phase I bound, final s, Phase I iterations, how it ended
+        iters = int(info[0])
+        if info[4] == 2.0:
+            return "active-set step, KKT verified", iters
+        if info[4] == 1.0:
+            return "barrier + KKT polish, verified", iters
+        if iters == 0:
+            return "unconstrained minimum-norm solution", iters
+        return f"barrier, gap <= {3 * self.n / info[2] * self.sc**2:.1e} N^2", iters
+
+    def _infeasible_reason(self, Uv: FloatArray, st: int, out: FloatArray) -> tuple[str, int]:
+        info = out[self._lay.extra + 2 * self.k :].tolist()
+        ev = (info[1] - 2 * PHASE1_DELTA) * self.sc
+        return f"Phase I: every allocation breaks some limit by >= {ev:.3g} N", int(info[0])
+
+    def _polish(self, Uv: FloatArray, r: AllocationResult, why: str) -> AllocationResult | None:
+        """The SOCP answer polished to a verified KKT point that meets the tolerances, or None."""
         out = np.empty(self._width)
-        if K.polish_point(Uv, self.D, self.n, np.ascontiguousarray(r._Lambda.ravel()), out):
-            res = self._result(Uv, K.OPTIMAL, out)
-            return relabel_socp(Uv, r, f"{why}; socp: {r.status}, polished to a verified KKT point", res)
-        return relabel_socp(Uv, r, f"{why}; socp: {r.status}")
-
-    def solve_batch(self, W: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, int]:
-        """Allocate the rows of W (m, 6) [N, N m] in parallel (cold starts).
-
-        Returns ``(feasible, Lambda, cost, tilt, thrust_use, handed)`` as documented in
-        :func:`smqtool.allocation._rows.batch_rows`; ``handed`` counts the samples
-        handed to the SOCP (boundary / stalled).
-        """
-        n, k = self.n, self.k
-        m = W.shape[0]
-        o = 3 * n + 2 * k
-        outs = np.empty((m, K.out_width(n)))
-        status = np.empty(m, dtype=np.int64)
-        K.allocate_many(W, self.D, n, self.eps, PHASE1_DELTA, outs, status, self.exact)
-        return batch_rows(W, outs, status, n, o, o + 4 * n + 8, self._hand_over)
+        if not K.polish_point(Uv, self.D, self.n, np.ascontiguousarray(r._Lambda.ravel()), out):
+            return None
+        e = self._lay.extra
+        self._warm = out[e + self.k : e + 2 * self.k]  # zeros: no interior point from a polish
+        res = self._row_result(Uv, out, out[self._lay.cost :].tolist(), "", 0)
+        return relabel_socp(Uv, r, f"{why}; socp: {r.reason}, polished to a verified KKT point", res)

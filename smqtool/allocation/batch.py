@@ -10,7 +10,7 @@ Solvers (``solver=``):
 
 ``socp``
     The SOCP (9)-(12) through Clarabel's own API, matrices built once
-    (:class:`~smqtool.allocation.socp_direct.ClarabelAllocator`); the reference.
+    (:class:`~smqtool.allocation.socp_clarabel.ClarabelAllocator`); the reference.
     Works for every design, including rank-5 ones.
 ``barrier``
     The paper's reduced barrier method, rank-6 designs
@@ -33,7 +33,7 @@ from __future__ import annotations
 import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numba
@@ -43,10 +43,9 @@ from numpy.typing import ArrayLike, NDArray
 from smqtool.allocation.barrier import BarrierAllocator
 from smqtool.allocation.closed_form import ClosedFormAllocator, closed_form_eligible
 from smqtool.allocation.dual import DualAllocator
-from smqtool.allocation.result import AllocationResult
-from smqtool.allocation.socp_direct import ClarabelAllocator
-from smqtool.errors import SmqError
-from smqtool.model.actuation import analyse_actuation
+from smqtool.allocation.result import AllocationResult, AllocationStatus
+from smqtool.allocation.socp_clarabel import ClarabelAllocator
+from smqtool.errors import ArgumentError
 from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
@@ -111,6 +110,9 @@ class BatchAllocation:
     solver : str
         The solver that produced the batch, e.g. ``barrier``; ``barrier+socp``
         when some samples were handed to the SOCP (see the solver's notes).
+    undecided : ndarray, shape (m,), bool
+        Samples no solver could decide (``AllocationStatus.UNDECIDED``): not feasible,
+        but not proved infeasible either. All False when not given.
     """
 
     U: FloatArray
@@ -121,6 +123,11 @@ class BatchAllocation:
     tilt_use: FloatArray
     tilt: FloatArray
     solver: str
+    undecided: BoolArray = field(default=None)  # type: ignore[arg-type]  # filled in __post_init__
+
+    def __post_init__(self) -> None:
+        if self.undecided is None:
+            object.__setattr__(self, "undecided", np.zeros(self.feasible.shape, dtype=bool))
 
     @property
     def m(self) -> int:
@@ -144,24 +151,25 @@ def choose_solver(platform: Platform, solver: str = "auto") -> str:
 
     Raises
     ------
-    SmqError
+    ArgumentError
         Unknown solver name, or a solver that cannot handle this design.
     """
     if solver not in SOLVERS:
-        raise SmqError(f"unknown solver {solver!r} (choose from {', '.join(SOLVERS)})")
+        raise ArgumentError("solver", f"unknown solver {solver!r} (choose from {', '.join(SOLVERS)})")
     if solver == "socp":
         return solver
     cf_reason = closed_form_eligible(platform)
-    rank = analyse_actuation(platform).rank
+    rank = platform.actuation.rank
     if solver == "auto":
         if cf_reason is None:
             return "closed-form"
         return "dual"
     if solver == "closed-form" and cf_reason is not None:
-        raise SmqError(f"solver closed-form cannot handle {platform.name}: {cf_reason}")
+        raise ArgumentError("solver", f"solver closed-form cannot handle {platform.name}: {cf_reason}")
     if solver == "barrier" and rank != 6:
-        raise SmqError(
-            f"solver {solver} cannot handle {platform.name}: it needs rank B = 6 (this design has rank {rank})"
+        raise ArgumentError(
+            "solver",
+            f"solver {solver} cannot handle {platform.name}: it needs rank B = 6 (this design has rank {rank})",
         )
     return solver
 
@@ -236,32 +244,35 @@ def _as_wrenches(U: ArrayLike) -> FloatArray:
     if W.ndim == 1:
         W = W.reshape(1, -1)
     if W.ndim != 2 or W.shape[1] != 6:
-        raise SmqError(f"wrenches must have shape (m, 6), got {np.shape(U)}")
+        raise ArgumentError("U", f"wrenches must have shape (m, 6), got {np.shape(U)}")
     if not np.all(np.isfinite(W)):
-        raise SmqError("wrenches contain NaN or infinite values")
+        raise ArgumentError("U", "wrenches contain NaN or infinite values")
     return np.ascontiguousarray(W)
 
 
 def _batch_by_loop(platform: Platform, W: FloatArray, allocator: Allocator) -> BatchAllocation:
     m, n = W.shape[0], platform.n
     feas = np.zeros(m, dtype=bool)
+    und = np.zeros(m, dtype=bool)
     L = np.zeros((m, n, 3))
     cost = np.full(m, np.inf)
     tilt = np.zeros((m, n))
     for k in range(m):
         r = allocator.solve(W[k])
+        und[k] = r.status is AllocationStatus.UNDECIDED
         if r.feasible:
             feas[k] = True
             L[k] = r.Lambda
             cost[k] = r.cost
             tilt[k] = r.tilt
-    return _assemble(platform, W, feas, L, cost, tilt, allocator.name)
+    return _assemble(platform, W, feas, und, L, cost, tilt, allocator.name)
 
 
 def _assemble(
     platform: Platform,
     W: FloatArray,
     feas: BoolArray,
+    und: BoolArray,
     L: FloatArray,
     cost: FloatArray,
     tilt: FloatArray,
@@ -271,7 +282,7 @@ def _assemble(
     if tu is None:
         tu = np.sqrt(np.einsum("mij,mij->mi", L, L)) / platform.max_thrust
     au = tilt / platform.joint_range
-    return BatchAllocation(W, feas, L, cost, tu, au, tilt, solver)
+    return BatchAllocation(W, feas, L, cost, tu, au, tilt, solver, und)
 
 
 def allocate_batch(platform: Platform, U: ArrayLike, solver: str = "auto") -> BatchAllocation:
@@ -295,7 +306,7 @@ def allocate_batch(platform: Platform, U: ArrayLike, solver: str = "auto") -> Ba
 
     Raises
     ------
-    SmqError
+    ArgumentError
         Wrong shape, NaN/inf entries, unknown or inapplicable solver.
     """
     W = _as_wrenches(U)
@@ -304,5 +315,5 @@ def allocate_batch(platform: Platform, U: ArrayLike, solver: str = "auto") -> Ba
     if name == "socp":
         return _batch_by_loop(platform, W, alloc)
     with _threads_for(W.shape[0]):
-        feas, L, cost, tilt, tu, handed = alloc.solve_batch(W)
-    return _assemble(platform, W, feas, L, cost, tilt, name if handed == 0 else f"{name}+socp", tu)
+        feas, und, L, cost, tilt, tu, handed = alloc.solve_batch(W)
+    return _assemble(platform, W, feas, und, L, cost, tilt, name if handed == 0 else f"{name}+socp", tu)

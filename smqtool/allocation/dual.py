@@ -12,7 +12,7 @@ closed form: projection onto the cone, then onto the ball). The dual
 
 is a smooth concave problem in rank(B) <= 6 unknowns, whatever n is. It is
 solved by a regularised semismooth Newton method with Armijo backtracking
-(compiled, :mod:`smqtool.allocation._dual_kernel`), after recombining the rows
+(compiled, :mod:`smqtool.allocation.kernels.dual`), after recombining the rows
 of (10) with ``T = Sigma_r^-1 W_r^T`` (SVD ``B = W Sigma V^T``) so that the
 dual Hessian is the identity wherever every quadrotor is strictly inside its
 sector. One solve:
@@ -36,17 +36,19 @@ sector. One solve:
    a separating direction: the solve stops as soon as ``w = T^T z`` gives a
    supporting hyperplane of the feasible set that U lies beyond,
    ``w.U - h(w) > 1e-9 sc |z|`` with h the support function of the feasible
-   set (the closed form of NOTES.md Section 3), and reports it as the evidence;
+   set (the closed form of ``docs/conventions.md`` Section 3), and reports it as the evidence;
 4. wrenches that neither converge nor certify within 60 steps (0-0.5 % of
    wrenches within 1e-7 of the boundary of the feasible set, where the dual
    optimum is huge or not attained) are handed to the SOCP (Clarabel), whose
    multipliers warm-start a second Newton solve that usually finishes the job
-   exactly. An SOCP answer that misses the bar of step 2, or a Clarabel
-   failure, counts as infeasible (conservative); the status says which.
+   exactly. An SOCP answer that misses the bar of step 2 (also on the cones and
+   bounds, ``CONE_TOL`` = 1e-9 N), or a Clarabel failure, is UNDECIDED (not
+   feasible, never optimal); the reason says which.
 
-So every feasible answer meets (10) to ``1e-9 max(1, |U|_inf)`` and the cones
-and bounds to round-off, and verdicts are exact up to that tolerance: a wrench
-closer than it to the boundary of the feasible set may be reported either way.
+So every feasible answer meets (10) to ``EQ_TOL max(1, |U|_inf)`` and the cones
+and bounds to ``CONE_TOL`` (1e-9 each; checked in physical units on every
+answer), and verdicts are exact up to that tolerance: a wrench closer than it
+to the boundary of the feasible set may be reported either way, or undecided.
 
 Differences to the paper
 ------------------------
@@ -61,17 +63,17 @@ and the S2Q closed form in ``tests/allocation/test_dual.py``.
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from smqtool.allocation import _dual_kernel as K
-from smqtool.allocation._rows import batch_rows, relabel_socp, row_result
-from smqtool.allocation.result import AllocationResult
-from smqtool.allocation.socp_direct import ClarabelAllocator
-from smqtool.errors import SmqError, SolverError
-from smqtool.model.actuation import analyse_actuation
+from smqtool.allocation.compiled import CompiledAllocator, relabel_socp
+from smqtool.allocation.kernels import core
+from smqtool.allocation.kernels import dual as K
+from smqtool.allocation.kernels.dual_newton import OFF_RANGE_TOL
+from smqtool.allocation.kernels.layout import DUAL_INFO
+from smqtool.allocation.result import AllocationResult, AllocationStatus
 from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
@@ -85,7 +87,7 @@ DUAL_CERT_TOL = 1e-9
 
 
 def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray, FloatArray]:
-    """Pack the static data of the dual kernels into one float array (layout in ``_dual_kernel``).
+    """Pack the static data of the dual kernels into one float array (layout in ``kernels.dual``).
 
     Returns
     -------
@@ -98,7 +100,7 @@ def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray, FloatA
     N : ndarray, shape (6, 6 - r)
         Orthonormal basis of null(B^T), the wrench directions no allocation produces.
     """
-    act = analyse_actuation(platform)
+    act = platform.actuation
     r = act.rank
     B = platform.B
     sc = float(np.max(platform.max_thrust))
@@ -124,14 +126,15 @@ def pack_dual(platform: Platform) -> tuple[FloatArray, float, FloatArray, FloatA
             Nm.ravel(),
             # |N^T U| a feasible wrench can reach through the singular values dropped by the
             # rank decision (RANK_RTOL), plus the absolute 1e-9 of the S2Q closed form
-            [K.OFF_RANGE_TOL + (sig[r] if r < sig.size else 0.0) * float(np.linalg.norm(platform.max_thrust))],
+            [OFF_RANGE_TOL + (sig[r] if r < sig.size else 0.0) * float(np.linalg.norm(platform.max_thrust))],
             [float(np.linalg.norm(platform.max_thrust)) / sc],
+            [np.sum(platform.max_thrust), np.sum(np.linalg.norm(platform.d, axis=1) * platform.max_thrust)],
         ]
     )
     return np.ascontiguousarray(D, dtype=float), sc, T, np.ascontiguousarray(Wl[:, r:])
 
 
-class DualAllocator:
+class DualAllocator(CompiledAllocator):
     """Semismooth Newton on the Lagrange dual of (9)-(12), compiled with numba; any design.
 
     Every solve starts from the minimum-norm solution (cold starts are cheap:
@@ -147,42 +150,21 @@ class DualAllocator:
     name = "dual"
 
     def __init__(self, platform: Platform, tol: float = DUAL_TOL) -> None:
-        self.platform = platform
-        self.n = platform.n
+        super().__init__(platform, 6 + DUAL_INFO)
         self.tol = float(tol)
         self.D, self.sc, self.T, self.N = pack_dual(platform)
         self._zmap = np.linalg.pinv(self.T.T)  # Clarabel's multipliers y -> kernel dual z = zmap y / sc
-        self._width = K.dual_out_width(self.n)
-        self._names = [q.name for q in platform.quadrotors]
-        self._fallback: ClarabelAllocator | None = None
 
-    def _socp(self) -> ClarabelAllocator:
-        """The SOCP used for hand-overs, built on first use."""
-        if self._fallback is None:
-            self._fallback = ClarabelAllocator(self.platform)
-        return self._fallback
+    def _run_one(self, Uv: FloatArray, out: FloatArray) -> int:
+        return K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, False, out)
 
-    def solve(self, U: ArrayLike) -> AllocationResult:
-        """Allocate one wrench.
+    def _run_many(self, W: FloatArray, outs: FloatArray, status: NDArray[np.int64]) -> None:
+        K.dual_many(W, self.D, self.n, self.tol, DUAL_CERT_TOL, outs, status)
 
-        Parameters
-        ----------
-        U : array_like, shape (6,)
-            Wrench [u_f; u_tau], F_O at the system CoM [N, N m].
-
-        Returns
-        -------
-        AllocationResult
-            ``solver`` is ``dual`` (or ``socp`` for a hand-over, see the module notes).
-        """
-        Uv = np.array(U, dtype=float).reshape(6)
-        vals = Uv.tolist()
-        # a finite sum means no NaN/inf (cheaper than np.isfinite); an overflowing sum is checked one by one
-        if not math.isfinite(sum(vals)) and not all(map(math.isfinite, vals)):
-            raise SmqError(f"wrench contains NaN or infinite values: {vals}")
-        out = np.empty(self._width)
-        st = K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, False, out)
-        return self._result(Uv, st, out)
+    def z_and_margin(self, out: FloatArray) -> tuple[FloatArray, float]:
+        """The last dual iterate z (6,) and the certificate margin of a kernel output row."""
+        e = self._lay.extra
+        return out[e : e + 6], float(out[e + 8])
 
     def separation(self, U: FloatArray, z: FloatArray, margin: float) -> tuple[FloatArray, float]:
         """Unit normal w (6,) of a hyperplane separating U from the feasible set, and ``w.U - h(w)``.
@@ -202,87 +184,40 @@ class DualAllocator:
         # w.U - h(w) = sc (z.Ut - sum_i lb_i |P_C(v_i)|) = sc margin |z| for w = T^T z; per unit w:
         return w / nw, margin * (float(np.linalg.norm(zs)) / nw) * self.sc
 
-    def _result(self, Uv: FloatArray, st: int, out: FloatArray) -> AllocationResult:
-        """Result object from one kernel output row ``out`` (a fresh array: its views are kept)."""
-        n = self.n
-        N = 3 * n
-        o = N + 6
-        tail = out[o + 4 * n + 3 :].tolist()  # info (3), cost, flags (2n), count
-        iters = int(tail[0])
-        if st == K.OPTIMAL:
-            status = (
-                "optimal (unconstrained minimum-norm solution)"
-                if iters == 0
-                else f"optimal (dual Newton, {iters} steps)"
-            )
-            return row_result(Uv, out, o, self._names, self.name, status, iters, tail[3], tail[4 : 4 + 2 * n])
-        if st == K.INFEASIBLE:
-            w, gap = self.separation(Uv, out[N : N + 6], tail[2])
-            status = (
-                f"infeasible (dual certificate: w.U exceeds the support function h(w) of the feasible set by "
-                f"{gap:.3g}, unit w = {np.round(w, 4).tolist()})"
-            )
-            return AllocationResult.build(self.platform, Uv, None, self.name, status, iters)
-        return self._hand_over(Uv, st)
+    def _optimal_reason(self, tail: Sequence[float]) -> tuple[str, int]:
+        iters = int(tail[6])
+        if iters == 0:
+            return "unconstrained minimum-norm solution", 0
+        return f"dual Newton, {iters} steps", iters
 
-    def _hand_over(self, Uv: FloatArray, st: int) -> AllocationResult:
-        """BOUNDARY / FAILED: solve with the SOCP, then polish its answer by dual Newton; say so.
+    def _certificate(self, Uv: FloatArray, out: FloatArray) -> str:
+        w, gap = self.separation(Uv, *self.z_and_margin(out))
+        return (
+            f"dual certificate: w.U exceeds the support function h(w) of the feasible set by "
+            f"{gap:.3g}, unit w = {np.round(w, 4).tolist()}"
+        )
+
+    def _infeasible_reason(self, Uv: FloatArray, st: int, out: FloatArray) -> tuple[str, int]:
+        return self._certificate(Uv, out), int(out[self._lay.extra + 6])
+
+    def _polish(self, Uv: FloatArray, r: AllocationResult, why: str) -> AllocationResult | None:
+        """Dual Newton warm-started from Clarabel's multipliers: exact, or a certificate that overrides the SOCP.
 
         Clarabel's multipliers y of (10) map to the kernel's dual variable
         (``y = sc T^T z``), and Newton warm-started there usually converges in a
         few steps to an exact answer (a projection, (10) to 1e-12 sc), or
-        certifies infeasibility by more than the kernel's margin, which then
-        overrides an "almost solved" SOCP. If Clarabel fails outright (numerical
-        error within round-off of the boundary), or its allocation misses (10),
-        a cone or a bound by more than ``EQ_TOL max(1, |U|_inf)`` (the bar every
-        answer of this solver meets), the wrench is counted infeasible and the
-        status says so (conservative, never a silent pass).
+        certifies infeasibility by more than the kernel's margin. None when neither.
         """
-        why = (
-            "near the boundary of the feasible set, dual Newton undecided" if st == K.BOUNDARY else "dual Newton failed"
-        )
-        socp = self._socp()
-        try:
-            r = socp.solve(Uv)
-        except SolverError as exc:
-            status = f"{why}; socp failed ({exc}); counted infeasible (conservative)"
-            return AllocationResult.build(self.platform, Uv, None, "socp", status, 0)
-        if not r.feasible:
-            return relabel_socp(Uv, r, f"{why}; socp: {r.status}")
         out = np.empty(self._width)
-        N = 3 * self.n
-        out[N : N + 6] = self._zmap @ socp.last_multipliers / self.sc
+        e = self._lay.extra
+        out[e : e + 6] = self._zmap @ self._socp().last_multipliers / self.sc
         st2 = K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, True, out)
-        if st2 == K.OPTIMAL:
+        if st2 == core.OPTIMAL:
             res = self._result(Uv, st2, out)
-            return relabel_socp(Uv, r, f"{why}; socp: {r.status}, polished by dual Newton from its multipliers", res)
-        if st2 == K.INFEASIBLE:
-            w, gap = self.separation(Uv, out[N : N + 6], float(out[N + 6 + 4 * self.n + 5]))
-            status = (
-                f"{why}; socp: {r.status} (violation {r.violation.max():.1e} N), but the dual certificate from its "
-                f"multipliers separates U by {gap:.3g} (unit w = {np.round(w, 4).tolist()}): infeasible"
+            return relabel_socp(Uv, r, f"{why}; socp: {r.reason}, polished by dual Newton from its multipliers", res)
+        if st2 == core.INFEASIBLE:
+            reason = (
+                f"{why}; socp: {r.reason} (violation {r.violation.max():.1e} N), but the {self._certificate(Uv, out)}"
             )
-            return AllocationResult.build(self.platform, Uv, None, "socp", status, r.iterations)
-        bar = K.EQ_TOL * max(1.0, float(np.max(np.abs(Uv))))
-        if float(r.violation.max()) > bar:  # the SOCP's best allocation misses U by more than the dual's bar
-            status = (
-                f"{why}; socp: {r.status} with violation {r.violation.max():.1e} N > {bar:.1e} N: within round-off "
-                "of the boundary, counted infeasible (conservative)"
-            )
-            return AllocationResult.build(self.platform, Uv, None, "socp", status, r.iterations)
-        return relabel_socp(Uv, r, f"{why}; socp: {r.status}")
-
-    def solve_batch(self, W: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, int]:
-        """Allocate the rows of W (m, 6) [N, N m] in parallel (cold starts).
-
-        Returns ``(feasible, Lambda, cost, tilt, thrust_use, handed)`` as documented in
-        :func:`smqtool.allocation._rows.batch_rows`; ``handed`` counts the samples
-        the kernel left undecided, which the SOCP solved.
-        """
-        n = self.n
-        m = W.shape[0]
-        o = 3 * n + 6
-        outs = np.empty((m, self._width))
-        status = np.empty(m, dtype=np.int64)
-        K.dual_many(W, self.D, n, self.tol, DUAL_CERT_TOL, outs, status)
-        return batch_rows(W, outs, status, n, o, o + 4 * n + 6, self._hand_over)
+            return self._no_allocation(Uv, AllocationStatus.INFEASIBLE, reason, r.iterations, "socp")
+        return None

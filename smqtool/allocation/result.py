@@ -1,23 +1,79 @@
-"""Result object of the optimal thrust allocation (9)-(12)."""
+"""Result object and status of the optimal thrust allocation (9)-(12).
+
+Every allocator says what it found with an :class:`AllocationStatus` and a
+free-text ``reason`` (the evidence). The one way to say "infeasible" is
+``status is AllocationStatus.INFEASIBLE`` (no allocation exists, the reason
+gives the certificate); ``UNDECIDED`` means the numerics could not decide and
+no allocation is returned either. ``feasible`` is ``status is OPTIMAL``.
+"""
 
 from __future__ import annotations
 
+import enum
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from smqtool.errors import InfeasibleError
+from smqtool.allocation.kernels.core import CONE_TOL, EQ_TOL
+from smqtool.errors import ArgumentError, InfeasibleError, UndecidedError
 from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["AllocationResult", "constraint_violation", "fill_row", "VIOLATION_TOL"]
+__all__ = [
+    "CONE_TOL",
+    "EQ_TOL",
+    "VIOLATION_TOL",
+    "AllocationResult",
+    "AllocationStatus",
+    "check_wrench",
+    "constraint_violation",
+    "fill_row",
+    "meets_tolerance",
+]
 
-#: A returned allocation may violate (10)-(12) by at most this much [N] to count as feasible.
+#: The SOCP accepts its own (interior-point) answer when it violates (10)-(12) by at most this,
+#: relative to max(1, |U|_inf) [N]; answers of the other solvers meet ``EQ_TOL`` / ``CONE_TOL``.
 VIOLATION_TOL = 1e-6
+
+
+class AllocationStatus(enum.StrEnum):
+    """What an allocation found (str-valued: JSON and comparisons with strings see the value)."""
+
+    #: An allocation meeting the solver's documented tolerances.
+    OPTIMAL = "optimal"
+    #: No allocation exists; ``reason`` gives the evidence (a certificate).
+    INFEASIBLE = "infeasible"
+    #: The numerics could not decide; ``reason`` says why. Not an allocation.
+    UNDECIDED = "undecided"
+
+
+_OPTIMAL = AllocationStatus.OPTIMAL
+
+
+def check_wrench(U: ArrayLike) -> FloatArray:
+    """U as a float array (6,); ArgumentError on a wrong shape or a NaN/inf entry (finite extremes pass)."""
+    Uv = np.array(U, dtype=float).reshape(-1)
+    vals = Uv.tolist()
+    if len(vals) != 6:
+        raise ArgumentError("U", f"a wrench has 6 components, got shape {np.shape(U)}")
+    # a finite sum means no NaN/inf (cheaper than np.isfinite); an overflowing sum is checked one by one
+    if not math.isfinite(sum(vals)) and not all(map(math.isfinite, vals)):
+        raise ArgumentError("U", f"wrench contains NaN or infinite values: {vals}")
+    return Uv
+
+
+def meets_tolerance(U: FloatArray, violation: FloatArray) -> bool:
+    """Whether violations (3,) [N] of an allocation of U meet ``EQ_TOL max(1, |U|_inf)`` and ``CONE_TOL``."""
+    return bool(
+        violation[0] <= EQ_TOL * max(1.0, float(np.max(np.abs(U))))
+        and violation[1] <= CONE_TOL
+        and violation[2] <= CONE_TOL
+    )
 
 
 def constraint_violation(platform: Platform, U: FloatArray, Lambda: FloatArray) -> FloatArray:
@@ -52,12 +108,12 @@ class AllocationResult:
     ----------
     U : ndarray, shape (6,)
         Wrench asked for, F_O at the system CoM [N, N m].
-    feasible : bool
-        Whether thrust vectors inside every cone and bound produce U exactly.
+    status : AllocationStatus
+        OPTIMAL, INFEASIBLE or UNDECIDED (see the module docstring).
+    reason : str
+        How the solver got there / the evidence, free text (may be empty).
     solver : str
-        ``socp``, ``barrier`` or ``closed-form``.
-    status : str
-        The solver's own status word (evidence for an infeasible verdict).
+        ``socp``, ``barrier``, ``dual`` or ``closed-form``.
     iterations : int
         Solver iterations (0 for closed forms).
     cost : float
@@ -75,9 +131,9 @@ class AllocationResult:
     """
 
     U: FloatArray
-    feasible: bool
+    status: AllocationStatus
+    reason: str
     solver: str
-    status: str
     iterations: int
     cost: float
     thrust: FloatArray
@@ -89,6 +145,16 @@ class AllocationResult:
     _Lambda: FloatArray = field(repr=False)
 
     @property
+    def feasible(self) -> bool:
+        """Whether thrust vectors inside every cone and bound produce U (status OPTIMAL)."""
+        return self.status is AllocationStatus.OPTIMAL
+
+    @property
+    def status_text(self) -> str:
+        """``"status (reason)"``, or the status alone without a reason (the JSON ``status`` value)."""
+        return f"{self.status.value} ({self.reason})" if self.reason else self.status.value
+
+    @property
     def Lambda(self) -> FloatArray:
         """Thrust vectors Lambda_i, shape (n, 3), F_O [N].
 
@@ -96,9 +162,13 @@ class AllocationResult:
         ------
         InfeasibleError
             When the wrench is infeasible: there is no allocation to return.
+        UndecidedError
+            When the solver could not decide.
         """
+        if self.status is AllocationStatus.UNDECIDED:
+            raise UndecidedError(f"wrench {np.round(self.U, 4).tolist()}: {self.solver} {self.status_text}")
         if not self.feasible:
-            raise InfeasibleError(f"wrench {np.round(self.U, 4).tolist()} is infeasible ({self.solver}: {self.status})")
+            raise InfeasibleError(f"wrench {np.round(self.U, 4).tolist()} is infeasible ({self.solver}: {self.reason})")
         return self._Lambda
 
     def to_dict(self, names: Sequence[str]) -> dict[str, Any]:
@@ -112,7 +182,7 @@ class AllocationResult:
         doc: dict[str, Any] = {
             "feasible": bool(self.feasible),
             "solver": self.solver,
-            "status": self.status,
+            "status": self.status_text,
             "iterations": int(self.iterations),
             "wrench": {"force_N": self.U[:3].tolist(), "torque_Nm": self.U[3:].tolist()},
             "cost_N2": float(self.cost) if self.feasible else None,
@@ -134,14 +204,19 @@ class AllocationResult:
         return doc
 
     @classmethod
-    def _trusted(cls, **fields: Any) -> AllocationResult:
+    def _trusted(cls, U: FloatArray, reason: str, **fields: Any) -> AllocationResult:
         """Internal fast constructor for the compiled solvers (about 1.5 us cheaper than ``__init__``).
 
         Skips the frozen-dataclass ``__setattr__`` path; the caller passes every
-        field, already of the right type and shape.
+        field but ``U``, ``status`` and ``reason`` (an OPTIMAL result), already of the
+        right type and shape.
         """
         obj = object.__new__(cls)
-        obj.__dict__.update(fields)
+        d = obj.__dict__
+        d["U"] = U
+        d["status"] = _OPTIMAL
+        d["reason"] = reason
+        d.update(fields)
         return obj
 
     @classmethod
@@ -151,15 +226,21 @@ class AllocationResult:
         U: FloatArray,
         Lambda: FloatArray | None,
         solver: str,
-        status: str,
+        status: AllocationStatus,
+        reason: str,
         iterations: int,
     ) -> AllocationResult:
-        """Assemble a result, computing the per-quadrotor figures from Lambda (None = infeasible)."""
+        """Assemble a result, computing the per-quadrotor figures from Lambda.
+
+        Lambda is None exactly when status is not OPTIMAL (no allocation).
+        """
         n = platform.n
+        if (Lambda is None) != (status is not AllocationStatus.OPTIMAL):
+            raise ArgumentError("Lambda", f"an allocation goes with status OPTIMAL only (status {status!r})")
         if Lambda is None:
             z = np.zeros(n)
             return cls(
-                U, False, solver, status, iterations, float("inf"), z, z, z, z, (), np.zeros(3), np.zeros((n, 3))
+                U, status, reason, solver, iterations, float("inf"), z, z, z, z, (), np.zeros(3), np.zeros((n, 3))
             )
         L = np.asarray(Lambda, dtype=float).reshape(n, 3)
         thrust = np.linalg.norm(L, axis=1)
@@ -175,9 +256,9 @@ class AllocationResult:
                 active.append(f"{q.name}:joint")
         return cls(
             U=np.asarray(U, dtype=float),
-            feasible=True,
-            solver=solver,
             status=status,
+            reason=reason,
+            solver=solver,
             iterations=iterations,
             cost=0.5 * float(np.sum(L * L)),
             thrust=thrust,
@@ -194,6 +275,7 @@ def fill_row(
     r: AllocationResult,
     i: int,
     feasible: NDArray[np.bool_],
+    undecided: NDArray[np.bool_],
     Lambda: FloatArray,
     cost: FloatArray,
     tilt: FloatArray,
@@ -201,9 +283,10 @@ def fill_row(
 ) -> None:
     """Write one result into row i of stacked batch arrays (zeros / +inf cost when infeasible).
 
-    Shapes: feasible (m,), Lambda (m, n, 3) [N], cost (m,) [N^2], tilt (m, n) [rad], thrust_use (m, n).
+    Shapes: feasible, undecided (m,), Lambda (m, n, 3) [N], cost (m,) [N^2], tilt (m, n) [rad], thrust_use (m, n).
     """
     feasible[i] = r.feasible
+    undecided[i] = r.status is AllocationStatus.UNDECIDED
     if r.feasible:
         Lambda[i] = r._Lambda
         cost[i] = r.cost

@@ -1,43 +1,234 @@
 """Shared pieces of the command-line layer: the typer app, the error boundary, output helpers.
 
 The ``smqtool.cli`` package is the only code that prints or exits, and
-``_SmqGroup.invoke`` is its single error boundary: ``SmqError`` (bad input,
-impossible option values) becomes one line on stderr and exit code 2; a failed
-verdict (``--require`` not met, trajectory not certified) exits 1.
+``_SmqGroup.main`` is its single error boundary. Exit codes (also in ``smqtool --help``):
+
+=====  =================================================================================
+0      success (also when the reader of stdout went away: ``smqtool ... | head -1``)
+1      a failed verdict: ``--require`` not met, task not certified, simulation diverged
+2      bad input: a malformed file, an impossible option, a usage error, an unusable ``--out``
+3      could not decide: a solver failed on a well-formed input (:class:`UndecidedError`)
+130    interrupted (Ctrl-C); no partial output is kept
+=====  =================================================================================
+
+Every error is ONE line on stderr, ``error: <command>: <problem>``, with control
+characters in echoed names escaped (:func:`one_line`).
 """
 
 from __future__ import annotations
 
-import json
+import os
+import signal
 import sys
+import threading
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
+from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer's own copy of click
 from typer.core import TyperGroup
 
-from smqtool.errors import SmqError
+from smqtool.errors import ArgumentError, SmqError, SolverError
+from smqtool.report.serialize import dumps
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_OK", "EXIT_VERDICT", "app", "bad_option", "console", "err_console", "print_json"]
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "EXIT_INTERRUPTED",
+    "EXIT_OK",
+    "EXIT_UNDECIDED",
+    "EXIT_VERDICT",
+    "app",
+    "SOLVER_CHOICES",
+    "bad_option",
+    "check_output_file",
+    "check_output_folder",
+    "console",
+    "err_console",
+    "one_line",
+    "print_json",
+    "check_solver",
+    "safe",
+]
 
-EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT, EXIT_UNDECIDED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+def one_line(text: str) -> str:
+    """``text`` with every non-printable character (newline, tab, ESC, ...) escaped, so it stays one line."""
+    return "".join(ch if ch.isprintable() or ch == " " else ch.encode("unicode_escape").decode("ascii") for ch in text)
+
+
+def safe(text: str) -> str:
+    """``text`` for a rich console: one line (:func:`one_line`) and no markup (``[bold]`` printed as is)."""
+    return escape(one_line(text))
+
+
+def _command_name(group: TyperGroup, args: Sequence[str]) -> str:
+    """The (sub)command named by ``args``, e.g. ``"feasible-set plot"``; ``"smqtool"`` when there is none."""
+    names: list[str] = []
+    commands: Mapping[str, Any] | None = group.commands
+    for a in args:
+        if a.startswith("-") or commands is None or a not in commands:
+            break
+        names.append(a)
+        commands = getattr(commands[a], "commands", None)
+    return " ".join(names) or "smqtool"
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null after its reader went away, so the interpreter's final flush is silent."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        return  # not a real file (a test runner's buffer)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
+def _fail(command: str, problem: str, code: int) -> int:
+    try:
+        sys.stderr.write(f"error: {one_line(command)}: {one_line(problem)}\n")
+        sys.stderr.flush()
+    except (BrokenPipeError, ValueError):
+        pass
+    return code
+
+
+class _Interrupt:
+    """Ctrl-C at the boundary: the first SIGINT raises KeyboardInterrupt (partial output is cleaned up).
+
+    Whatever exception the interrupted code then ends with (a library may turn the
+    KeyboardInterrupt into its own error while cleaning up), the run exits 130. A
+    second Ctrl-C ends the process at once (exit 130), like most command-line tools.
+    """
+
+    hit = False
+    reported = False
+
+    @classmethod
+    def handler(cls, signum: int, frame: object) -> None:
+        if cls.hit:
+            _interrupted()
+            os._exit(EXIT_INTERRUPTED)
+        cls.hit = True
+        raise KeyboardInterrupt
+
+    @classmethod
+    def install(cls) -> Any:
+        """Install the handler (main thread only); returns the previous one, or None when not installed."""
+        cls.hit = cls.reported = False
+        if threading.current_thread() is not threading.main_thread():
+            return None
+        return signal.signal(signal.SIGINT, cls.handler)
+
+
+def _run_guarded(call: Any, command: str) -> int:
+    """Run ``call()`` (the click main, non-standalone) and map every outcome to an exit code."""
+    previous = _Interrupt.install()
+    try:
+        return _outcome(call, command)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _outcome(call: Any, command: str) -> int:
+    try:
+        rv = call()
+        sys.stdout.flush()
+        if _Interrupt.hit:  # typer's main turned the KeyboardInterrupt into a silent exit
+            return _interrupted()
+        return rv if isinstance(rv, int) else EXIT_OK
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_OK
+    except KeyboardInterrupt:
+        return _interrupted()
+    except BaseException as exc:
+        if _Interrupt.hit:  # an error raised while the interrupted code cleaned up
+            return _interrupted()
+        return _error_code(exc, command)
+
+
+def _error_code(exc: BaseException, command: str) -> int:
+    """Exit code (and the one stderr line) of an exception that reached the boundary; re-raises bugs."""
+    try:
+        raise exc
+    except typer.Exit as e:
+        return e.exit_code
+    except NoArgsIsHelpError as e:  # a bare command group: its help, as click shows it
+        e.show()
+        return EXIT_BAD_INPUT
+    except UsageError as e:  # from the parser: no such option, missing argument, bad value
+        return _fail(command, f"{e.format_message()} (see --help)", EXIT_BAD_INPUT)
+    except typer.TyperException as e:
+        return _fail(command, e.format_message(), EXIT_BAD_INPUT)
+    except typer.Abort:
+        return _fail(command, "aborted", EXIT_VERDICT)
+    except SolverError as e:  # includes UndecidedError: the input was fine, the numerics could not decide
+        return _fail(command, f"could not decide: {e}", EXIT_UNDECIDED)
+    except SmqError as e:
+        return _fail(command, str(e), EXIT_BAD_INPUT)
+    except MemoryError:
+        return _fail(
+            command, "out of memory: reduce the duration, rate, samples or directions asked for", EXIT_BAD_INPUT
+        )
+    except OSError as e:  # the file system refused an output (checked up front where possible)
+        where = f"{e.filename}: " if e.filename else ""
+        return _fail(command, f"{where}{e.strerror or e}", EXIT_BAD_INPUT)
+
+
+def _interrupted() -> int:
+    """Say (once) that the run was interrupted; returns 130."""
+    _Interrupt.hit = True
+    if _Interrupt.reported:
+        return EXIT_INTERRUPTED
+    _Interrupt.reported = True
+    try:
+        sys.stderr.write("interrupted: no partial output was kept\n")
+        sys.stderr.flush()
+    except (BrokenPipeError, ValueError):
+        pass
+    return EXIT_INTERRUPTED
 
 
 class _SmqGroup(TyperGroup):
-    """Click group that turns library errors into one clean line and exit code 2."""
+    """Click group whose ``main`` is the single error boundary (see the module docstring)."""
+
+    def main(  # type: ignore[override]
+        self,
+        args: Sequence[str] | None = None,
+        prog_name: str | None = None,
+        complete_var: str | None = None,
+        standalone_mode: bool = True,
+        **extra: Any,
+    ) -> Any:
+        argv = list(sys.argv[1:] if args is None else args)
+        command = _command_name(self, argv)
+
+        def call() -> Any:
+            return super(_SmqGroup, self).main(
+                args=argv, prog_name=prog_name, complete_var=complete_var, standalone_mode=False, **extra
+            )
+
+        code = _run_guarded(call, command)
+        if standalone_mode:
+            sys.exit(code)
+        return code
 
     def invoke(self, ctx: Any) -> Any:
         try:
             return super().invoke(ctx)
-        except SmqError as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(EXIT_BAD_INPUT) from None
-        except MemoryError:
-            typer.echo("error: out of memory: reduce the duration, rate, samples or directions asked for", err=True)
-            raise typer.Exit(EXIT_BAD_INPUT) from None
-        except KeyboardInterrupt:
-            typer.echo("interrupted: no partial output was kept", err=True)
-            raise typer.Exit(130) from None
+        except KeyboardInterrupt:  # typer's main would turn it into a silent exit 130
+            raise typer.Exit(_interrupted()) from None
+        except BaseException:
+            if _Interrupt.hit:  # typer's main must not see an error raised while cleaning up
+                raise typer.Exit(_interrupted()) from None
+            raise
 
 
 app = typer.Typer(
@@ -47,20 +238,90 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
+    epilog="Exit codes: 0 success, 1 failed verdict (requirement not met, not certified, diverged), "
+    "2 bad input or usage, 3 could not decide (a solver failed on a well-formed input), 130 interrupted.",
 )
 
-console = Console()
-err_console = Console(stderr=True)
+
+class _Console(Console):
+    """A rich console that reports a closed pipe as :class:`BrokenPipeError` (rich alone exits 1)."""
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        raise BrokenPipeError
+
+
+console = _Console()
+err_console = _Console(stderr=True)
 
 
 def print_json(data: Any) -> None:
-    """Write ``data`` as indented JSON to stdout (keys in insertion order)."""
-    sys.stdout.write(json.dumps(data, indent=2) + "\n")
+    """Write ``data`` as indented JSON to stdout (keys in insertion order; never NaN or Infinity)."""
+    sys.stdout.write(dumps(data) + "\n")
 
 
-def bad_option(name: str, problem: str) -> SmqError:
+def bad_option(name: str, problem: str) -> ArgumentError:
     """An error for an impossible option value (exit 2 through the boundary)."""
-    return SmqError(f"option {name}: {problem}")
+    return ArgumentError(name, problem)
+
+
+#: Values of every command's ``--solver`` option.
+SOLVER_CHOICES = ("auto", "socp", "barrier", "dual", "closed-form")
+
+
+def check_solver(solver: str) -> None:
+    """Refuse an unknown ``--solver`` value before any work, naming the option."""
+    if solver not in SOLVER_CHOICES:
+        raise bad_option("--solver", f"unknown solver {solver!r} (one of: {', '.join(SOLVER_CHOICES)})")
+
+
+def _creatable(path: Path, option: str, what: str) -> None:
+    """Raise unless the missing ``path`` can be created: its nearest existing ancestor is a writable folder."""
+    anc = path.absolute().parent
+    while not anc.exists() and anc != anc.parent:
+        anc = anc.parent
+    if not anc.is_dir():
+        raise ArgumentError(option, f"cannot create {what} {one_line(str(path))}: {one_line(str(anc))} is not a folder")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise ArgumentError(option, f"cannot create {what} {one_line(str(path))}: {one_line(str(anc))} is not writable")
+
+
+def check_output_folder(path: Path, option: str = "--out") -> None:
+    """Check, before any work, that ``path`` is (or can be created as) a writable folder; creates nothing.
+
+    Raises
+    ------
+    ArgumentError
+        ``path`` is a file, or a parent is, or the folder (or its nearest existing parent) is not writable.
+    """
+    if path.exists():
+        if not path.is_dir():
+            raise ArgumentError(option, f"{one_line(str(path))} exists and is not a folder")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise ArgumentError(option, f"folder {one_line(str(path))} is not writable")
+        return
+    _creatable(path, option, "folder")
+
+
+def check_output_file(path: Path, option: str = "--out") -> None:
+    """Check, before any work, that the file ``path`` can be written (missing parents are created later).
+
+    Raises
+    ------
+    ArgumentError
+        ``path`` is a folder, is not writable, or its parent cannot be created or written.
+    """
+    if path.is_dir():
+        raise ArgumentError(option, f"{one_line(str(path))} is a folder, not a file")
+    if path.exists():
+        if not os.access(path, os.W_OK) or not os.access(path.parent, os.W_OK | os.X_OK):
+            raise ArgumentError(option, f"{one_line(str(path))} is not writable")
+        return
+    if path.parent.exists() and path.parent.is_dir():
+        if not os.access(path.parent, os.W_OK | os.X_OK):
+            raise ArgumentError(option, f"folder {one_line(str(path.parent))} is not writable")
+        return
+    _creatable(path, option, "file")
 
 
 def _version(value: bool) -> None:

@@ -6,14 +6,21 @@ from typing import Annotated
 
 import numpy as np
 import typer
-from rich.markup import escape
 from rich.table import Table
 
-from smqtool.cli._common import EXIT_VERDICT, app, bad_option, console, err_console, print_json
+from smqtool.cli._common import (
+    EXIT_VERDICT,
+    app,
+    bad_option,
+    check_solver,
+    console,
+    err_console,
+    print_json,
+    safe,
+)
 from smqtool.design.loader import load_design
 
 #: Accepted --solver values (kept here so that --help needs no solver import; checked against the library).
-SOLVER_CHOICES = ("auto", "socp", "barrier", "dual", "closed-form")
 
 
 @app.command("allocate")
@@ -36,8 +43,7 @@ def allocate_cmd(
     """Allocate a wrench to thrust vectors (min 1/2|Lambda|^2, joint cones and thrust bounds). Exit 1 if infeasible."""
     if (wrench is None) == (not hover):
         raise bad_option("--wrench/--hover", "give exactly one of --wrench FX FY FZ TX TY TZ or --hover")
-    if solver not in SOLVER_CHOICES:
-        raise bad_option("--solver", f"unknown solver {solver!r} (one of: {', '.join(SOLVER_CHOICES)})")
+    check_solver(solver)
     if wrench is not None and not np.all(np.isfinite(wrench)):
         raise bad_option("--wrench", "components must be finite numbers")
     platform = load_design(design).platform
@@ -67,20 +73,20 @@ def _render(design: str, names: list[str], res: object, hover: bool) -> None:
     U = res.U
     what = "hover wrench G" if hover else "wrench"
     console.print(
-        f"[bold]{escape(design)}[/bold]: {what} u_f = {np.round(U[:3], 4).tolist()} N, "
+        f"[bold]{safe(design)}[/bold]: {what} u_f = {np.round(U[:3], 4).tolist()} N, "
         f"u_tau = {np.round(U[3:], 4).tolist()} N m (F_O at x_c)"
     )
     verdict = "FEASIBLE" if res.feasible else "INFEASIBLE"
-    console.print(f"{verdict} — solver {escape(res.solver)}: {escape(res.status)}, {res.iterations} iterations")
+    console.print(f"{verdict} — solver {safe(res.solver)}: {safe(res.status_text)}, {res.iterations} iterations")
     if not res.feasible:
         return
     t = Table(title_justify="left")
     for col in ("quadrotor", "Lambda_i, F_O [N]", "thrust [N]", "% max", "tilt [deg]", "% range"):
-        t.add_column(escape(col), justify="right")
+        t.add_column(safe(col), justify="right")
     L = res.Lambda
     for i, q in enumerate(names):
         t.add_row(
-            escape(q),
+            safe(q),
             " ".join(f"{v:+.3f}" for v in L[i]),
             f"{res.thrust[i]:.4f}",
             f"{100 * res.thrust_use[i]:.1f}",
@@ -89,4 +95,4 @@ def _render(design: str, names: list[str], res: object, hover: bool) -> None:
         )
     console.print(t)
     console.print(f"cost 1/2|Lambda|^2 = {res.cost:.6g} N^2; active limits: {', '.join(res.active) or 'none'}")
-    console.print(f"constraint violations [N]: {escape(str([float(f'{v:.2e}') for v in res.violation]))}")
+    console.print(f"constraint violations [N]: {safe(str([float(f'{v:.2e}') for v in res.violation]))}")

@@ -10,21 +10,27 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from smqtool.cli._common import EXIT_OK, EXIT_VERDICT, app, bad_option, console, print_json
+from smqtool.cli._common import (
+    EXIT_OK,
+    EXIT_VERDICT,
+    app,
+    bad_option,
+    check_output_folder,
+    check_solver,
+    console,
+    print_json,
+)
+from smqtool.report.serialize import num
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
-    from smqtool.trajectory.certify import Certification, TimeScaling
+    from smqtool.trajectory.certify import Certification
+    from smqtool.trajectory.task import Task
+    from smqtool.trajectory.time_optimal import TimeOptimalRun
+    from smqtool.trajectory.time_scaling import TimeScaling
 
 #: Sample rate used when neither --samples nor --rate is given [Hz].
 DEFAULT_RATE = 100.0
-
-
-def _num(x: float | None) -> float | str | None:
-    """JSON-safe number: inf -> "inf" (JSON has no infinity)."""
-    if x is None:
-        return None
-    return "inf" if math.isinf(x) else x
 
 
 def _cert_dict(c: Certification, platform: Platform) -> dict[str, Any]:
@@ -47,7 +53,7 @@ def _cert_dict(c: Certification, platform: Platform) -> dict[str, Any]:
             "quadrotor": w.quadrotor,
             "limit": w.limit,
             "measure": w.measure,
-            "value": _num(w.value),
+            "value": num(w.value),
         },
         "quadrotors": [
             {
@@ -65,14 +71,15 @@ def _cert_dict(c: Certification, platform: Platform) -> dict[str, Any]:
 
 
 def _ts_dict(ts: TimeScaling) -> dict[str, Any]:
-    from smqtool.trajectory.certify import BELOW_FACTOR
+    from smqtool.trajectory.status import ScaleStatus
+    from smqtool.trajectory.time_scaling import BELOW_FACTOR
 
     return {
         "status": ts.status,
-        "alpha": _num(ts.alpha),
-        "speedup": _num(ts.speedup),
+        "alpha": num(ts.alpha),
+        "speedup": num(ts.speedup),
         "reason": ts.reason,
-        "limiting_time_s": ts.limiting_time if ts.status != "static" else None,
+        "limiting_time_s": ts.limiting_time if ts.status is not ScaleStatus.STATIC else None,
         "retimed_certified": ts.check.certified if ts.check is not None else None,
         "below_factor": BELOW_FACTOR,
         "below_certified": ts.below_certified,
@@ -80,6 +87,8 @@ def _ts_dict(ts: TimeScaling) -> dict[str, Any]:
 
 
 def _render(c: Certification, ts: TimeScaling | None, outputs: dict[str, str]) -> None:
+    from smqtool.trajectory.status import Limit, Measure
+
     verdict = "[green]CERTIFIED[/green]" if c.certified else "[red]NOT CERTIFIED[/red]"
     console.print(
         f"[bold]{escape(c.task)}[/bold] on [bold]{escape(c.design)}[/bold]: {verdict} "
@@ -91,10 +100,10 @@ def _render(c: Certification, ts: TimeScaling | None, outputs: dict[str, str]) -
             f"[red]between the samples[/red]: {c.dense_infeasible} of {c.dense_samples} points of the dense check "
             f"are infeasible (first at t = {c.dense_first_infeasible_time:.3f} s): sample more densely to see them"
         )
-    if w.measure == "utilisation":
+    if w.measure is Measure.UTILISATION:
         use = f"{100 * w.value:.1f}% of its limit"
         console.print(f"worst sample: t = {w.time:.3f} s, {escape(w.quadrotor)} {w.limit} limit at {use}")
-    elif w.limit == "unactuated":
+    elif w.limit is Limit.UNACTUATED:
         console.print(
             f"worst sample: t = {w.time:.3f} s needs a wrench along an unactuated direction "
             "(e.g. torque about the bar, Eq. (16)): infeasible at any speed"
@@ -137,6 +146,57 @@ def _render(c: Certification, ts: TimeScaling | None, outputs: dict[str, str]) -
         console.print(f"wrote {what}: {escape(path)}")
 
 
+def _check_options(samples: int | None, rate: float | None, out: Path | None) -> None:
+    """Reject impossible --samples/--rate/--out values (exit 2)."""
+    if samples is not None and rate is not None:
+        raise bad_option("--samples/--rate", "give one of them, not both")
+    if samples is not None and samples < 2:
+        raise bad_option("--samples", f"must be >= 2, got {samples}")
+    if rate is not None and not (rate > 0 and math.isfinite(rate)):
+        raise bad_option("--rate", f"must be a finite number > 0, got {rate}")
+    if out is not None:
+        check_output_folder(out)
+
+
+def _write_time_scaled(platform: Platform, tk: Task, ts: TimeScaling, folder: Path) -> str:
+    """Write ``<task>-retimed.yaml`` (the task retimed by alpha) into ``folder``; returns its path."""
+    from smqtool.trajectory.task_writer import write_task
+
+    assert ts.retimed is not None
+    header = (
+        f"Task {tk.name} ({tk.spec.source}) retimed by smqtool certify-trajectory --time-scale\n"
+        f"for design {platform.name}: alpha = {ts.alpha:.9g} (x_d(t / alpha)); {ts.reason}"
+    )
+    return str(write_task(ts.retimed.spec, folder / f"{tk.name}-retimed.yaml", header)[-1])
+
+
+def _report(
+    json_out: bool,
+    platform: Platform,
+    tk: Task,
+    cert: Certification,
+    ts: TimeScaling | None,
+    run: TimeOptimalRun | None,
+    outputs: dict[str, str],
+) -> None:
+    """Print the JSON document or the tables."""
+    from smqtool.cli import _time_optimal as topt
+
+    if json_out:
+        doc: dict[str, Any] = {"design": platform.name, "task": tk.name, "task_file": tk.spec.source}
+        doc |= _cert_dict(cert, platform)
+        if ts is not None:
+            doc["time_scale"] = _ts_dict(ts)
+        if run is not None:
+            doc["time_optimal"] = topt.run_dict(run)
+        doc["outputs"] = outputs
+        print_json(doc)
+    else:
+        _render(cert, ts, outputs)
+        if run is not None:
+            topt.render(run)
+
+
 @app.command("certify-trajectory")
 def certify_trajectory(
     design: Annotated[str, typer.Argument(help="Design file or bundled design name.")],
@@ -172,14 +232,8 @@ def certify_trajectory(
 
     With --time-optimal the verdict is that of the retimed task.
     """
-    if samples is not None and rate is not None:
-        raise bad_option("--samples/--rate", "give one of them, not both")
-    if samples is not None and samples < 2:
-        raise bad_option("--samples", f"must be >= 2, got {samples}")
-    if rate is not None and not (rate > 0 and math.isfinite(rate)):
-        raise bad_option("--rate", f"must be a finite number > 0, got {rate}")
-    if out is not None and out.exists() and not out.is_dir():
-        raise bad_option("--out", f"{out} exists and is not a folder")
+    _check_options(samples, rate, out)
+    check_solver(solver)
     if time_optimal:
         from smqtool.cli import _time_optimal as topt
 
@@ -187,22 +241,26 @@ def certify_trajectory(
     if samples is None and rate is None:
         rate = DEFAULT_RATE
 
-    from smqtool._atomic import write_text_atomic
     from smqtool.design.loader import load_design
-    from smqtool.design.task_writer import dump_task
+    from smqtool.errors import ArgumentError
     from smqtool.trajectory.certify import certify
-    from smqtool.trajectory.certify import time_scale as find_time_scale
     from smqtool.trajectory.task import load_task
+    from smqtool.trajectory.time_scaling import time_scale as find_time_scale
 
     platform = load_design(design).platform
     tk = load_task(task)
+    try:
+        tk.times(samples, rate)  # the sample budget, named by the option that set it
+    except ArgumentError as exc:
+        raise bad_option("--samples" if samples is not None else "--rate", exc.problem) from None
     cert = certify(platform, tk, samples=samples, rate=rate, solver=solver)
     want_ts = time_scale or time_optimal
     ts = find_time_scale(platform, tk, samples=samples, rate=rate, solver=solver) if want_ts else None
     run = None
+    run_outputs: dict[str, str] = {}
     if time_optimal:
         assert ts is not None
-        run = topt.run_time_optimal(platform, tk, out or Path.cwd(), grid, safety, max_speed, max_accel, ts)
+        run, run_outputs = topt.run(platform, tk, out or Path.cwd(), grid, safety, max_speed, max_accel, ts)
 
     outputs: dict[str, str] = {}
     if out is not None:
@@ -211,30 +269,10 @@ def certify_trajectory(
 
         written = write_certification_outputs(out, platform, cert, feasible_sets(platform))
         outputs |= {k: str(v) for k, v in written.items()}
-    if run is not None:
-        outputs |= run.outputs
+    outputs |= run_outputs
     if time_scale and ts is not None and ts.retimed is not None:
-        folder = out if out is not None else Path.cwd()
-        target = folder / f"{tk.name}-retimed.yaml"
-        header = (
-            f"Task {tk.name} ({tk.spec.source}) retimed by smqtool certify-trajectory --time-scale\n"
-            f"for design {platform.name}: alpha = {ts.alpha:.9g} (x_d(t / alpha)); {ts.reason}"
-        )
-        write_text_atomic(target, dump_task(ts.retimed.spec, header=header))
-        outputs["retimed_task"] = str(target)
+        outputs["retimed_task"] = _write_time_scaled(platform, tk, ts, out if out is not None else Path.cwd())
 
-    if json_out:
-        doc: dict[str, Any] = {"design": platform.name, "task": tk.name, "task_file": tk.spec.source}
-        doc |= _cert_dict(cert, platform)
-        if ts is not None:
-            doc["time_scale"] = _ts_dict(ts)
-        if run is not None:
-            doc["time_optimal"] = topt.run_dict(run)
-        doc["outputs"] = outputs
-        print_json(doc)
-    else:
-        _render(cert, ts, outputs)
-        if run is not None:
-            topt.render(run)
-    verdict = topt.certified(run) if run is not None else cert.certified
+    _report(json_out, platform, tk, cert, ts, run, outputs)
+    verdict = run.certified if run is not None else cert.certified
     raise typer.Exit(EXIT_OK if verdict else EXIT_VERDICT)

@@ -8,11 +8,21 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from smqtool.cli._common import app, bad_option, console, err_console, print_json
+from smqtool.cli._common import (
+    app,
+    bad_option,
+    check_output_file,
+    check_output_folder,
+    console,
+    err_console,
+    one_line,
+    print_json,
+    safe,
+)
+from smqtool.errors import BudgetError
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
@@ -33,6 +43,9 @@ METHODS = ("closed-form", "socp")
 MESH_FORMATS = ("stl", "ply", "obj", "glb")
 TABLE_FORMATS = ("csv", "json")
 FIG_SUFFIXES = (".png", ".pdf", ".svg")
+#: Raster resolutions accepted [dpi]: below 10 the fonts cannot be rasterised, above 1200 the 11 x 9.5 inch
+#: figure alone is over 150 megapixels.
+DPI_RANGE = (10, 1200)
 
 DesignArg = Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")]
 # Integers are parsed here (not by typer) so that a bad value is one "error:" line, exit 2.
@@ -68,6 +81,14 @@ def _resolution(directions: str, refine: str) -> tuple[int, int]:
         raise bad_option("--directions", f"must be a positive integer (got {n})")
     if n < 8:
         raise bad_option("--directions", f"must be at least 8 (got {n})")
+    from smqtool.wrenchset.feasible_sets import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
+
+    if n > MAX_DIRECTIONS:
+        raise BudgetError(
+            "--directions",
+            f"{n:,} support directions exceed the limit of {MAX_DIRECTIONS:,}:"
+            f" use fewer (default {DEFAULT_DIRECTIONS:,})",
+        )
     if r < 0:
         raise bad_option("--refine", f"must be >= 0 (got {r})")
     return n, r
@@ -86,6 +107,7 @@ def _progress(active: bool, total: int) -> Iterator[Callable[[str, int], None] |
         TimeElapsedColumn(),
         console=err_console,
         transient=True,
+        disable=not err_console.is_terminal,  # a non-terminal would get a stray empty line
     ) as bar:
         tasks: dict[str, Any] = {}
 
@@ -122,6 +144,7 @@ def summary(platform: Platform, sets: FeasibleSets, source: str, refine: int) ->
         "G_in_interior": rep.G_in_interior,
         "full_dimensional": rep.full_dimensional,
         "hover_margin_N": rep.hover_margin.value,
+        "hover_margin_lower_bound_N": rep.hover_margin.lower if rep.hover_margin.lower > float("-inf") else None,
         "characteristic_length_m": rep.hover_margin.length,
         "sets": {},
     }
@@ -136,8 +159,8 @@ def summary(platform: Platform, sets: FeasibleSets, source: str, refine: int) ->
 
 def _render(doc: dict[str, Any]) -> None:
     console.print(
-        f"[bold]{escape(doc['design'])}[/bold] feasible sets ({escape(doc['slice'])} slice, "
-        f"{escape(doc['method'])} support, {doc['directions']} directions)"
+        f"[bold]{safe(doc['design'])}[/bold] feasible sets ({safe(doc['slice'])} slice, "
+        f"{safe(doc['method'])} support, {doc['directions']} directions)"
     )
     t = Table(title_justify="left")
     for h in ("quantity", "force set", "moment set"):
@@ -146,7 +169,7 @@ def _render(doc: dict[str, Any]) -> None:
     pw = {"volume": "^3", "area": "^2", "length": "", "point": ""}
 
     def row(label: str, fmt: Callable[[dict[str, Any]], str]) -> None:
-        t.add_row(escape(label), *(escape(fmt(s)) for s in sets))
+        t.add_row(safe(label), *(safe(fmt(s)) for s in sets))
 
     row("set", lambda s: s["set"])
     row("dimension", lambda s: f"{s['dimension']}" + (f" (planar, normal {_vec(s['normal'])})" if s["normal"] else ""))
@@ -168,7 +191,7 @@ def _render(doc: dict[str, Any]) -> None:
         f"L = {doc['characteristic_length_m']:.4g} m)"
     )
     for f in doc.get("files", []):
-        console.print(f"wrote {escape(f)}", soft_wrap=True)
+        console.print(f"wrote {safe(f)}", soft_wrap=True)
 
 
 def _vec(v: list[float]) -> str:
@@ -195,6 +218,8 @@ def compute_cmd(
     _choice("--format", mesh_format, MESH_FORMATS)
     _choice("--tables", table_format, TABLE_FORMATS)
     n_dir, n_ref = _resolution(directions, refine)
+    if out is not None:
+        check_output_folder(out)
     from smqtool.design.loader import load_design
 
     d = load_design(design)
@@ -230,11 +255,14 @@ def plot_cmd(
     if out.suffix.lower() not in FIG_SUFFIXES:
         raise bad_option("--out", f"figure must end in {', '.join(FIG_SUFFIXES)} (got {str(out)!r})")
     n_dpi = _int("--dpi", dpi)
-    if n_dpi <= 0:
-        raise bad_option("--dpi", f"must be a positive integer (got {n_dpi})")
+    if not DPI_RANGE[0] <= n_dpi <= DPI_RANGE[1]:
+        raise bad_option("--dpi", f"must be an integer in [{DPI_RANGE[0]}, {DPI_RANGE[1]}] (got {n_dpi})")
+    check_output_file(out)
     from smqtool.design.loader import load_design
     from smqtool.wrenchset.wrench_file import load_wrench_csv
 
+    if wrenches is not None and wrenches.is_dir():
+        raise bad_option("--wrenches", f"{one_line(str(wrenches)) or repr(str(wrenches))} is a folder, not a CSV file")
     samples = load_wrench_csv(wrenches) if wrenches is not None else None
     d = load_design(design)
     sets = _build(d.platform, n_dir, n_ref, slice_, method)
@@ -248,13 +276,15 @@ def plot_cmd(
             MofNCompleteColumn(),
             console=err_console,
             transient=True,
+            disable=not err_console.is_terminal,
         ) as bar:
             task = bar.add_task("", total=len(samples.U))
             inside = classify(d.platform, samples.U, progress=lambda k: bar.update(task, completed=k))
     from smqtool.report.feasible_plot import plot_feasible_sets
+    from smqtool.report.figure_io import save_figure
 
-    path = plot_feasible_sets(sets, out, samples, inside, dpi=n_dpi)
+    path = save_figure(plot_feasible_sets(sets, samples, inside), out, dpi=n_dpi)
     msg = f"wrote {path}"
     if samples is not None and inside is not None:
         msg += f" ({int(inside.sum())} of {len(inside)} wrench samples feasible)"
-    console.print(escape(msg), soft_wrap=True)
+    console.print(safe(msg), soft_wrap=True)

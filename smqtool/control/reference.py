@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.control.signals import ReferenceSample
 from smqtool.model.platform import Platform
 from smqtool.trajectory.inverse_dynamics import attitude_kinematics, bar_alignment, check_task_for_platform
 from smqtool.trajectory.task import Task
@@ -43,6 +44,10 @@ class Reference:
     w: FloatArray
     w_dot: FloatArray
     d_e: FloatArray
+
+    def sample(self, k: int, F_e: FloatArray | None = None) -> ReferenceSample:
+        """Row k as a :class:`ReferenceSample`, with the expected external wrench F_e (6,), F_O [N, N m]."""
+        return ReferenceSample(self.x[k], self.v[k], self.a[k], self.R[k], self.w[k], self.w_dot[k], F_e)
 
 
 def sample_reference(platform: Platform, task: Task, t: FloatArray) -> Reference:

@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.control.se3 import ControlOutput, Gains, desired_twist
+from smqtool.control.signals import FrameState, ReferenceSample
 from smqtool.errors import DesignError
 from smqtool.geometry.so3 import cross3, hat
 from smqtool.model.decomposition import PassiveDecomposition
@@ -86,6 +87,13 @@ class S2QController:
         e_x = x_c + R @ self.d_e - xd
         r_d = Rd @ self.pd.r_e
         return np.asarray(np.concatenate([self.gains.k_x * (R.T @ e_x), self.gains.k_r * (R.T @ r_d)]) @ self._SbDa)
+
+    def control(self, state: FrameState, ref: ReferenceSample) -> tuple[FloatArray, float, float]:
+        """(U, V, dissipation) of Eq. (37) for a (measured) state and a reference sample; as
+        :meth:`SE3Controller.control`."""
+        out = self(state.x, state.R, np.concatenate([state.v, state.w]), ref.x, ref.v, ref.a, ref.R, ref.w,
+                   ref.w_dot, ref.F_e)  # fmt: skip
+        return out.U, out.V, out.dissipation
 
     def fast(self, *args: Any, **kwargs: Any) -> tuple[FloatArray, float, float]:
         """(U, V, dissipation) of :meth:`__call__`; the interface of :meth:`SE3Controller.fast` (numpy here)."""

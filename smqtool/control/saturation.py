@@ -15,7 +15,7 @@ import cvxpy as cp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.allocation.socp import cone_constraints
+from smqtool.allocation.socp_cvxpy import cone_constraints
 from smqtool.errors import SolverError
 from smqtool.model.platform import Platform
 

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.control._se3_kernel import se3_control
+from smqtool.control.signals import FrameState, ReferenceSample
 from smqtool.geometry.so3 import cross3, hat, vee3
 from smqtool.model.platform import Platform
 
@@ -162,6 +163,19 @@ class SE3Controller:
         E = Rd.T @ R
         fr = 0.5 * g.k_r * vee3(self._eta @ E - E.T @ self._eta)
         return np.concatenate([fx, self._Sde @ fx + fr])
+
+    def control(self, state: FrameState, ref: ReferenceSample) -> tuple[FloatArray, float, float]:
+        """(U, V, dissipation) of Eq. (20) for a (measured) state and a reference sample (compiled kernel).
+
+        U is shape (6,), F_O at x_c [N, N m]; V [J]; dissipation ``k_v |e_xi|^2`` [W].
+        """
+        p, g = self.platform, self.gains
+        U, V, diss = se3_control(
+            state.x, state.R, np.concatenate([state.v, state.w]), ref.x, ref.v, ref.a, ref.R, ref.w, ref.w_dot,
+            self.d_e, p.mbar, p.Jbar, p.gravity, g.k_x, g.k_r, g.k_v, self._eta_diag,
+            _ZERO6 if ref.F_e is None else ref.F_e,
+        )  # fmt: skip
+        return U, float(V), float(diss)
 
     def fast(
         self,

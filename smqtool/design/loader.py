@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from smqtool.design.schema import Reader, join
+from smqtool.design.locate import bundled_names, designs_dir, resolve_named_file
+from smqtool.design.schema import Reader, join, printable
 from smqtool.errors import DesignError
 from smqtool.model.platform import Frame, Platform, Quadrotor
 
@@ -47,6 +48,8 @@ REFERENCE_FIGURES = (
 )
 
 _QUAD_KEYS = ("mass", "inertia", "joint_axis", "joint_range_deg", "max_thrust")
+#: Smallest joint range phi_i accepted [deg] (below it the joint is a rigid mount in all but name).
+MIN_JOINT_RANGE_DEG = 1.0
 
 
 @dataclass(frozen=True)
@@ -88,36 +91,20 @@ class Design:
     path: Path
 
 
-def designs_dir() -> Path:
-    """Folder holding the bundled designs (source checkout or installed wheel)."""
-    here = Path(__file__).resolve().parent.parent
-    for cand in (here / "_designs", here.parent / "designs"):
-        if cand.is_dir():
-            return cand
-    return here.parent / "designs"
-
-
 def bundled_designs() -> list[str]:
     """Names of the bundled platform designs (file stems in ``designs/``)."""
-    return sorted(p.stem for p in designs_dir().glob("*.yaml"))
+    return bundled_names(designs_dir())
 
 
 def resolve_design_path(spec: str | Path) -> Path:
-    """A design given by path, or by the name of a bundled design.
+    """A design given by path, or by name (``./designs/<name>.yaml`` first, then bundled).
 
     Raises
     ------
     DesignError
-        When neither a file nor a bundled design of that name exists.
+        When neither a file nor a design of that name exists, or the file cannot be accessed.
     """
-    p = Path(spec)
-    if p.is_file():
-        return p
-    cand = designs_dir() / f"{spec}.yaml"
-    if cand.is_file():
-        return cand
-    names = ", ".join(bundled_designs())
-    raise DesignError(str(spec), "", f"no such design file or bundled design (bundled: {names})")
+    return resolve_named_file(spec, designs_dir(), "design", DesignError)
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -135,31 +122,115 @@ def _mapping_no_duplicates(loader: _StrictLoader, node: yaml.MappingNode, deep: 
     seen: set[Any] = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
+        try:
+            hash(key)
+        except TypeError:
+            raise yaml.constructor.ConstructorError(
+                None, None, "mapping keys must be strings (got a list or mapping as a key)", key_node.start_mark
+            ) from None
         if key in seen:
-            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+            shown = printable(repr(key))[:80]
+            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {shown}", key_node.start_mark)
         seen.add(key)
     return loader.construct_mapping(node, deep=deep)
 
 
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates)
 
+#: Largest YAML input file [bytes] (design, task, scenario and gains files are a few kB).
+MAX_YAML_BYTES = 1_000_000
+#: Deepest nesting of lists and mappings in a YAML file, and most values in one (aliases counted each time).
+MAX_YAML_DEPTH = 32
+MAX_YAML_NODES = 200_000
+
+
+#: Path components shown when naming a too-deeply nested field (the rest is elided).
+_SHOWN_DEPTH = 6
+
+
+def _size_problem(doc: Any) -> tuple[str, str]:
+    """``(field, why)`` when ``doc`` is too deep or too big (``("", "")`` when it is not).
+
+    Iterative, stops at the first excess; ``field`` is the dotted path of the
+    too-deeply nested value (its first ``_SHOWN_DEPTH`` components), "" for the size.
+    """
+    stack: list[tuple[Any, tuple[str | int, ...]]] = [(doc, ())]
+    count = 0
+    while stack:
+        node, keys = stack.pop()
+        count += 1
+        if count > MAX_YAML_NODES:
+            return "", f"holds more than {MAX_YAML_NODES:,} values (counting each use of an alias)"
+        if isinstance(node, dict | list):
+            if len(keys) + 1 > MAX_YAML_DEPTH:
+                return _shown_path(keys), f"nested more than {MAX_YAML_DEPTH} levels deep"
+            items = node.items() if isinstance(node, dict) else enumerate(node)
+            stack.extend((v, (*keys, k)) for k, v in items)
+    return "", ""
+
+
+def _shown_path(keys: tuple[Any, ...]) -> str:
+    """Dotted path of ``keys`` (non-string keys shown by ``repr``), elided after ``_SHOWN_DEPTH`` components."""
+    path = ""
+    for k in keys[:_SHOWN_DEPTH]:
+        path = join(path, k if isinstance(k, str | int) and not isinstance(k, bool) else repr(k)[:40])
+    return path + ("..." if len(keys) > _SHOWN_DEPTH else "")
+
+
+_OPENS = (
+    yaml.BlockMappingStartToken,
+    yaml.BlockSequenceStartToken,
+    yaml.FlowMappingStartToken,
+    yaml.FlowSequenceStartToken,
+)
+_CLOSES = (yaml.BlockEndToken, yaml.FlowMappingEndToken, yaml.FlowSequenceEndToken)
+
+
+def _too_deep_at(text: str) -> str:
+    """`` at line L, column C`` where ``text`` first opens more than MAX_YAML_DEPTH collections ("" if unknown).
+
+    Uses the (iterative) token scanner, for files too deep for the recursive composer.
+    """
+    depth = 0
+    try:
+        for tok in yaml.scan(text, Loader=_StrictLoader):
+            if isinstance(tok, _OPENS):
+                depth += 1
+                if depth > MAX_YAML_DEPTH:
+                    return f" at line {tok.start_mark.line + 1}, column {tok.start_mark.column + 1}"
+            elif isinstance(tok, _CLOSES):
+                depth -= 1
+    except (yaml.YAMLError, RecursionError):
+        pass
+    return ""
+
 
 def load_yaml(path: Path, error: type[DesignError] = DesignError) -> Any:
     """Parse a YAML file strictly (duplicate keys are errors; ``1e-3`` is a number).
 
-    I/O and syntax problems become ``error`` with the line and column.
+    At most MAX_YAML_BYTES bytes and MAX_YAML_DEPTH levels of nesting. I/O and
+    syntax problems become ``error`` with the line and column.
     """
     try:
+        size = path.stat().st_size
+        if size > MAX_YAML_BYTES:
+            raise error(str(path), "", f"file is {size:,} bytes, at most {MAX_YAML_BYTES:,} allowed")
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise error(str(path), "", f"cannot read file ({exc.__class__.__name__}: {exc})") from None
     try:
-        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+        doc = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise error(str(path), "", f"malformed YAML{where}: {problem}") from None
+        raise error(str(path), "", f"malformed YAML{where}: {printable(problem)}") from None
+    except RecursionError:
+        raise error(str(path), "", f"nested more than {MAX_YAML_DEPTH} levels deep{_too_deep_at(text)}") from None
+    field, problem = _size_problem(doc)
+    if problem:
+        raise error(str(path), field, problem)
+    return doc
 
 
 def load_design(spec: str | Path) -> Design:
@@ -198,7 +269,7 @@ def _quad_fields(r: Reader, node: Any, path: str, base: dict[str, Any]) -> dict[
         elif key == "joint_axis":
             out[key] = r.unit_vector(v, sub)
         elif key == "joint_range_deg":
-            out[key] = math.radians(r.number(v, sub, gt=0.0, lt=90.0))
+            out[key] = math.radians(r.number(v, sub, ge=MIN_JOINT_RANGE_DEG, lt=90.0))
         elif key == "max_thrust":
             out[key] = r.number(v, sub, gt=0.0)
     return out
@@ -213,7 +284,7 @@ def parse_design(doc: Any, source: str, path: Path | None = None) -> Design:
         required=("name", "frame", "quadrotors"),
         optional=("description", "gravity", "defaults", "tool_tip", "reference"),
     )
-    name = r.string(top["name"], "name")
+    name = r.name(top["name"], "name")
     description = r.string(top.get("description", ""), "description")
     gravity = r.number(top.get("gravity", 9.81), "gravity", gt=0.0)
 
@@ -236,7 +307,7 @@ def parse_design(doc: Any, source: str, path: Path | None = None) -> Design:
         for key in _QUAD_KEYS:
             if key not in fields:
                 raise r.fail(join(qp, key), "required (not given here nor in defaults)")
-        qname = r.string(q.get("name", f"q{k + 1}"), join(qp, "name"))
+        qname = r.name(q.get("name", f"q{k + 1}"), join(qp, "name"))
         pos = r.vector(q["position"], join(qp, "position")) - com
         quads.append(
             Quadrotor(

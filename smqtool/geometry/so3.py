@@ -2,7 +2,7 @@
 
 Notation follows the paper's nomenclature: ``S(w) v = w x v`` (``hat``) and
 ``vee`` is its inverse. Angles are radians here; degrees only live in files
-and on the command line (../shared/NOTES.md, Section 1).
+and on the command line (docs/conventions.md, Section 1).
 """
 
 from __future__ import annotations

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.model.platform import Platform
+if TYPE_CHECKING:  # platform.py caches the analysis, so it imports this module
+    from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
 
@@ -96,6 +98,10 @@ def analyse_actuation(platform: Platform) -> ActuationAnalysis:
     Returns
     -------
     ActuationAnalysis
+
+    Notes
+    -----
+    ``Platform.actuation`` caches this for a platform; call sites use that.
     """
     B = platform.B
     U, s, Vt = np.linalg.svd(B, full_matrices=True)

@@ -1,7 +1,7 @@
 """Frozen dataclasses for an SmQ platform and its reduced dynamics (Section II-B).
 
 All vectors are in the frame body frame F_O, whose origin is the frame's own
-centre of mass (paper, Eq. (1)); NED axes (../shared/NOTES.md, Section 1).
+centre of mass (paper, Eq. (1)); NED axes (docs/conventions.md, Section 1).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from smqtool.geometry.so3 import hat
+from smqtool.model.actuation import ActuationAnalysis, analyse_actuation
 
 FloatArray = NDArray[np.float64]
 
@@ -157,7 +158,7 @@ class Platform:
 
         ``Jbar = J_o - sum_i m_i S(x_i^o) S(x_i^o - x_c^o)``: the frame plus the
         quadrotors as point masses; the quadrotors' own inertias do not enter
-        because they turn freely on their joints (../shared/NOTES.md, Section 2).
+        because they turn freely on their joints (docs/conventions.md, Section 2).
         """
         S = hat(self.x)
         Sd = hat(self.d)
@@ -209,6 +210,11 @@ class Platform:
             Bm[:3, 3 * i : 3 * i + 3] = np.eye(3)
             Bm[3:, 3 * i : 3 * i + 3] = Sd[i]
         return Bm
+
+    @cached_property
+    def actuation(self) -> ActuationAnalysis:
+        """Actuation analysis of B(d): rank, Proposition 1, null spaces (computed once per platform)."""
+        return analyse_actuation(self)
 
     @cached_property
     def characteristic_length(self) -> float:

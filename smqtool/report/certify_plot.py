@@ -1,22 +1,25 @@
 """Files written by ``certify-trajectory --out``: the per-sample CSV, the utilisation plot, the wrench orbit.
 
-The plot uses matplotlib's object API (``Figure`` with the Agg canvas), never
-pyplot, so it works headless and leaves no global state. Both are written atomically (temporary file, then rename; see
-:mod:`smqtool._atomic`): an error or interrupt leaves no partial file.
+The plots are functions of the data that return a matplotlib ``Figure`` (object
+API with the Agg canvas, never pyplot: headless, no global state);
+:func:`write_certification_outputs` saves them with the CSV, atomically (temporary
+files, then rename; see :mod:`smqtool._atomic`): an error or interrupt leaves no partial file.
 """
 
 from __future__ import annotations
 
-import csv
 import math
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from smqtool._atomic import atomic_path
+from smqtool.design.tables import rows_csv_text
 from smqtool.model.platform import Platform
 from smqtool.report.feasible_plot import plot_feasible_sets
+from smqtool.report.figure_io import save_figure
 from smqtool.trajectory.certify import Certification
 from smqtool.wrenchset.feasible_sets import FeasibleSets
 from smqtool.wrenchset.wrench_file import WrenchSamples
@@ -38,28 +41,29 @@ def _fmt(x: float) -> str:
     return "inf" if math.isinf(x) else f"{x:.9g}"
 
 
-def _write_csv(path: Path, platform: Platform, cert: Certification) -> None:
+def _rows(platform: Platform, cert: Certification) -> Iterator[list[str]]:
     a = cert.allocation
     U = cert.wrench.U
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(csv_header(platform))
-        for k in range(U.shape[0]):
-            feas = bool(cert.feasible[k])
-            row = [_fmt(float(cert.t[k])), *(_fmt(float(v)) for v in U[k])]
-            row += [str(int(feas)), str(int(cert.static_feasible[k])), _fmt(float(cert.utilisation[k]))]
-            row += [_fmt(float(cert.slowdown[k]))]
-            for i in range(platform.n):
-                if feas:
-                    row += [
-                        _fmt(float(a.thrust_use[k, i])),
-                        _fmt(float(a.tilt_use[k, i])),
-                        _fmt(float(a.thrust_use[k, i] * platform.max_thrust[i])),
-                        _fmt(math.degrees(float(a.tilt[k, i]))),
-                    ]
-                else:
-                    row += ["", "", "", ""]  # no allocation exists at an infeasible sample
-            w.writerow(row)
+    for k in range(U.shape[0]):
+        feas = bool(cert.feasible[k])
+        row = [_fmt(float(cert.t[k])), *(_fmt(float(v)) for v in U[k])]
+        row += [str(int(feas)), str(int(cert.static_feasible[k])), _fmt(float(cert.utilisation[k]))]
+        row += [_fmt(float(cert.slowdown[k]))]
+        for i in range(platform.n):
+            if feas:
+                row += [
+                    _fmt(float(a.thrust_use[k, i])),
+                    _fmt(float(a.tilt_use[k, i])),
+                    _fmt(float(a.thrust_use[k, i] * platform.max_thrust[i])),
+                    _fmt(math.degrees(float(a.tilt[k, i]))),
+                ]
+            else:
+                row += ["", "", "", ""]  # no allocation exists at an infeasible sample
+        yield row
+
+
+def _write_csv(path: Path, platform: Platform, cert: Certification) -> None:
+    path.write_text(rows_csv_text(csv_header(platform), _rows(platform, cert)), encoding="utf-8", newline="")
 
 
 def write_certification_csv(path: Path, platform: Platform, cert: Certification) -> Path:
@@ -69,7 +73,19 @@ def write_certification_csv(path: Path, platform: Platform, cert: Certification)
     return path
 
 
-def _plot(path: Path, platform: Platform, cert: Certification) -> None:
+def plot_utilisation(platform: Platform, cert: Certification) -> Figure:
+    """Per-quadrotor thrust and tilt use over time, infeasible samples shaded (9 x 5.5 inches).
+
+    Parameters
+    ----------
+    platform : Platform
+    cert : Certification
+        Its allocation's ``thrust_use``/``tilt_use``, shape (m, n) [-], over ``cert.t`` [s].
+
+    Returns
+    -------
+    Figure
+    """
     a = cert.allocation
     t = cert.t
     fig = Figure(figsize=(9, 5.5), layout="constrained")  # no pyplot: no global backend state
@@ -91,14 +107,7 @@ def _plot(path: Path, platform: Platform, cert: Certification) -> None:
     axes[1].set_xlabel("t [s]")
     verdict = "certified" if cert.certified else f"NOT certified ({cert.n_infeasible} infeasible samples)"
     axes[0].set_title(f"{cert.task} on {cert.design}: {verdict}", fontsize=10)
-    fig.savefig(path, dpi=110, format="png")
-
-
-def plot_utilisation(path: Path, platform: Platform, cert: Certification) -> Path:
-    """Plot per-quadrotor thrust and tilt use over time (infeasible samples shaded), atomically (PNG)."""
-    with atomic_path(path) as tmp:
-        _plot(tmp, platform, cert)
-    return path
+    return fig
 
 
 def write_certification_outputs(
@@ -122,9 +131,9 @@ def write_certification_outputs(
         paths["orbit"] = out_dir / f"{cert.task}-orbit.png"
     with atomic_path(paths["csv"]) as tmp_csv, atomic_path(paths["plot"]) as tmp_png:
         _write_csv(tmp_csv, platform, cert)
-        _plot(tmp_png, platform, cert)
+        save_figure(plot_utilisation(platform, cert), tmp_png, dpi=110)
         if sets is not None:
             with atomic_path(paths["orbit"]) as tmp_orbit:
                 orbit = WrenchSamples(t=cert.t, U=cert.wrench.U, source=cert.task)
-                plot_feasible_sets(sets, tmp_orbit, orbit, inside=cert.feasible)
+                save_figure(plot_feasible_sets(sets, orbit, inside=cert.feasible), tmp_orbit, dpi=100)
     return paths

@@ -1,137 +1,125 @@
-"""The ``check-design`` report: mass properties, B(d), hover, capability (Sections II, III-A).
+"""Presentation of a design assessment: the rich tables of ``smqtool check-design``.
 
-:func:`check_design` assembles a :class:`DesignReport`; :meth:`DesignReport.to_dict`
-gives the stable JSON document of ``smqtool check-design --json`` (keys in the README).
+The figures are computed by :func:`smqtool.wrenchset.assessment.assess_design`;
+this module only lays them out (:func:`design_tables` returns renderables, the
+CLI prints them).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
+from rich.markup import escape
+from rich.table import Table
 
-from smqtool.allocation.result import AllocationResult
-from smqtool.allocation.socp import SocpAllocator
-from smqtool.design.loader import Design, ReferenceFigure
-from smqtool.model.actuation import RANK_RTOL, ActuationAnalysis, analyse_actuation
-from smqtool.wrenchset.capability import Capability, capability
+from smqtool.model.actuation import RANK_RTOL
+from smqtool.wrenchset.assessment import REQUIREMENTS, DesignAssessment
 
-__all__ = ["DesignReport", "check_design", "REQUIREMENTS"]
+__all__ = ["REQUIREMENTS", "PlainTable", "design_tables", "fmt_vector"]
 
-#: Requirements :meth:`DesignReport.failed_requirements` understands.
-REQUIREMENTS = ("full-actuation", "hover")
-
-
-@dataclass(frozen=True)
-class DesignReport:
-    """Everything ``check-design`` reports about one design.
-
-    Attributes
-    ----------
-    design : Design
-    actuation : ActuationAnalysis
-    hover : AllocationResult
-        Minimum-norm allocation (9)-(12) of G at level attitude (SOCP).
-    capability : Capability
-    """
-
-    design: Design
-    actuation: ActuationAnalysis
-    hover: AllocationResult
-    capability: Capability
-
-    def figures(self) -> dict[str, float | None]:
-        """Flat figure table, keyed like :data:`smqtool.design.loader.REFERENCE_FIGURES`."""
-        c = self.capability
-        return {
-            "mass_kg": self.design.platform.mbar,
-            "max_payload_kg": c.max_payload_kg,
-            "max_lateral_force_N.north": c.lateral_north_N,
-            "max_lateral_force_N.east": c.lateral_east_N,
-            "max_lateral_force_N.min_over_directions": c.lateral_min_N,
-            "max_horizontal_force_N": c.horizontal_N,
-            "max_torque_Nm.roll": c.torque("roll"),
-            "max_torque_Nm.pitch": c.torque("pitch"),
-            "max_torque_Nm.yaw": c.torque("yaw"),
-            "hover_margin": c.margin.radius,
-        }
-
-    def failed_requirements(self, required: list[str]) -> list[str]:
-        """The subset of ``required`` (names in :data:`REQUIREMENTS`) this design fails."""
-        failed = []
-        for req in required:
-            if req == "full-actuation" and not self.actuation.fully_actuated:
-                failed.append(req)
-            if req == "hover" and not self.hover.feasible:
-                failed.append(req)
-        return failed
-
-    def reference_rows(self) -> list[tuple[ReferenceFigure, float | None]]:
-        """Each literature figure of the design with the computed value beside it."""
-        figs = self.figures()
-        return [(r, figs[r.figure]) for r in self.design.reference]
-
-    def to_dict(self) -> dict[str, Any]:
-        """The stable JSON document (README, "check-design --json")."""
-        p = self.design.platform
-        a = self.actuation
-        c = self.capability
-        h = self.hover
-        return {
-            "name": p.name,
-            "source": str(self.design.path),
-            "n_quadrotors": p.n,
-            "mass_kg": p.mbar,
-            "com_m": p.x_c.tolist(),
-            "inertia_kgm2": p.Jbar.tolist(),
-            "rank": a.rank,
-            "rank_rtol": RANK_RTOL,
-            "singular_values": np.maximum(a.singular_values, 0.0).tolist(),
-            "condition_number": a.condition_number,
-            "fully_actuated": a.fully_actuated,
-            "actuation_class": a.actuation_class,
-            "unactuated_axis": None if a.unactuated_axis is None else a.unactuated_axis.tolist(),
-            "noncollinear_triple": None
-            if a.noncollinear_triple is None
-            else [p.quadrotors[i].name for i in a.noncollinear_triple],
-            "internal_force_dim": int(a.internal_forces.shape[1]),
-            "hover": {
-                "feasible": h.feasible,
-                "thrust_N": h.thrust.tolist(),
-                "thrust_pct": (100 * h.thrust_use).tolist(),
-                "tilt_deg": np.degrees(h.tilt).tolist(),
-                "joint_range_deg": np.degrees(p.joint_range).tolist(),
-                "solver_status": h.status,
-            },
-            "max_payload_kg": c.max_payload_kg,
-            "max_lateral_force_N": {
-                "north": c.lateral_north_N,
-                "east": c.lateral_east_N,
-                "min_over_directions": c.lateral_min_N,
-                "min_heading_deg": c.lateral_min_heading_deg,
-            },
-            "max_horizontal_force_N": c.horizontal_N,
-            "max_torque_Nm": {ax: c.torque(ax) for ax in ("roll", "pitch", "yaw")},
-            "max_torque_signed_Nm": None
-            if c.torque_Nm is None
-            else {ax: {"negative": v[0], "positive": v[1]} for ax, v in c.torque_Nm.items()},
-            "hover_margin": c.margin.radius,
-            "hover_margin_length_m": c.margin.length,
-            "hover_margin_ray_check": None if not np.isfinite(c.margin.ray_check) else c.margin.ray_check,
-            "reference": [
-                {"figure": r.figure, "label": r.label, "value": r.value, "computed": v, "note": r.note}
-                for r, v in self.reference_rows()
-            ],
-        }
+#: Row labels of the capability table, by figure key.
+LABELS = {
+    "mass_kg": "total mass [kg]",
+    "max_payload_kg": "max payload at CoM [kg]",
+    "max_lateral_force_N.north": "max lateral force, North [N]",
+    "max_lateral_force_N.east": "max lateral force, East [N]",
+    "max_lateral_force_N.min_over_directions": "max lateral force, min over directions [N]",
+    "max_horizontal_force_N": "max horizontal force, any vertical force [N]",
+    "max_torque_Nm.roll": "max pure torque, roll (N axis) [N m]",
+    "max_torque_Nm.pitch": "max pure torque, pitch (E axis) [N m]",
+    "max_torque_Nm.yaw": "max pure torque, yaw (D axis) [N m]",
+}
 
 
-def check_design(design: Design) -> DesignReport:
-    """Analyse a loaded design (actuation, level hover, capability figures)."""
-    p = design.platform
-    return DesignReport(
-        design=design,
-        actuation=analyse_actuation(p),
-        hover=SocpAllocator(p).solve(p.G()),
-        capability=capability(p),
+def fmt_vector(v: Sequence[float] | np.ndarray, nd: int = 3) -> str:
+    """``[a, b, c]`` with ``nd`` decimals and no ``-0.000``."""
+    arr = np.asarray(v, dtype=float) + 0.0
+    return "[" + ", ".join(f"{x:.{nd}f}".replace("-0." + "0" * nd, "0." + "0" * nd) for x in arr) + "]"
+
+
+class PlainTable(Table):
+    """A rich table whose cells are plain text (unit brackets like [kg] are not markup)."""
+
+    def add_row(self, *cells: object, **kw: object) -> None:
+        super().add_row(*(escape(str(c)) for c in cells), **kw)  # type: ignore[arg-type]
+
+    def add_column(self, header: str = "", *a: object, **kw: object) -> None:  # type: ignore[override]
+        super().add_column(escape(header), *a, **kw)  # type: ignore[arg-type]
+
+
+def _mass_table(rep: DesignAssessment) -> Table:
+    p, a = rep.platform, rep.actuation
+    t = PlainTable(title="Mass properties and B(d)", show_header=False, title_justify="left")
+    t.add_column("quantity")
+    t.add_column("value")
+    t.add_row("quadrotors n", str(p.n))
+    t.add_row("total mass mbar [kg]", f"{p.mbar:.4f}")
+    t.add_row("system CoM x_c, F_O [m]", fmt_vector(p.x_c, 4))
+    t.add_row("Jbar diagonal, about x_c [kg m²]", fmt_vector(np.diag(p.Jbar), 4))
+    t.add_row("rank B(d)", f"{a.rank}  (singular values > {RANK_RTOL:g}·σ_max)")
+    t.add_row("singular values", fmt_vector(np.maximum(a.singular_values, 0.0), 4))
+    t.add_row("condition number", f"{a.condition_number:.4g}")
+    t.add_row("actuation class", a.actuation_class)
+    if a.noncollinear_triple is not None:
+        t.add_row("non-collinear triple (Prop. 1)", ", ".join(p.quadrotors[i].name for i in a.noncollinear_triple))
+    elif a.line_direction is not None and a.line_point is not None:
+        t.add_row("all points on the line", f"{fmt_vector(a.line_point, 3)} + s·{fmt_vector(a.line_direction, 3)}")
+    t.add_row("internal-force dimension dim null(B)", str(a.internal_forces.shape[1]))
+    return t
+
+
+def _hover_table(rep: DesignAssessment) -> Table:
+    p, h = rep.platform, rep.hover
+    ht = PlainTable(
+        title=f"Hover at level attitude: {'FEASIBLE' if h.feasible else 'INFEASIBLE'} "
+        + (
+            f"(min-norm SOCP (9)-(12), {h.status})"
+            if h.solver == "socp"
+            else f"(min-norm (9)-(12), {h.solver}: {h.status})"
+        ),
+        title_justify="left",
     )
+    for col in ("quadrotor", "thrust [N]", "% of max", "tilt [deg]", "joint range [deg]"):
+        ht.add_column(col, justify="right")
+    for i, q in enumerate(p.quadrotors):
+        if h.feasible:
+            ht.add_row(
+                q.name,
+                f"{h.thrust[i]:.3f}",
+                f"{100 * h.thrust_use[i]:.1f}",
+                f"{np.degrees(h.tilt[i]):.2f}",
+                f"{np.degrees(q.joint_range):.1f}",
+            )
+        else:
+            ht.add_row(q.name, "—", "—", "—", f"{np.degrees(q.joint_range):.1f}")
+    return ht
+
+
+def _capability_table(rep: DesignAssessment) -> Table:
+    m = rep.capability.margin
+    ct = PlainTable(title="Capability (level hover; definitions in the README)", title_justify="left")
+    ct.add_column("figure")
+    ct.add_column("computed", justify="right")
+    refs = {r.figure: r for r, _ in rep.reference_rows()}
+    if refs:
+        ct.add_column("reference", justify="right")
+        ct.add_column("source")
+    labels = dict(LABELS, hover_margin=f"hover margin, L = {m.length:.3f} m [N]")
+    for key, val in rep.reference_figures().items():
+        shown = "n/a (cannot hover)" if val is None else f"{val:.3f}"
+        if key == "hover_margin" and np.isfinite(m.lower) and val is not None:
+            shown += f"  (certified >= {m.lower:.3f})"
+        row = [labels[key], shown]
+        if refs:
+            r = refs.get(key)
+            row += ["", ""] if r is None else [f"{r.value:g}", r.label + (f" ({r.note})" if r.note else "")]
+        ct.add_row(*row)
+    return ct
+
+
+def design_tables(rep: DesignAssessment) -> list[object]:
+    """The renderables of ``check-design`` (heading line, then the three tables), in print order."""
+    p = rep.platform
+    head = f"[bold]{escape(p.name)}[/bold] — {escape(p.description)}  ({escape(str(rep.source))})"
+    return [head, _mass_table(rep), _hover_table(rep), _capability_table(rep)]

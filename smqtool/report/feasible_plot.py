@@ -13,13 +13,13 @@ A wrench sample is "feasible" when the whole 6-D wrench is in U (allocation
 exists); a sample whose force lies inside U_f can still be infeasible because
 of its moment, and is drawn as infeasible in both panels. The plot uses
 matplotlib's object API (``Figure``), never pyplot, so importing this module
-does not touch the global backend.
+does not touch the global backend; the caller saves the figure
+(:func:`smqtool.report.figure_io.save_figure`).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any, cast
+from typing import cast
 
 import numpy as np
 import trimesh
@@ -29,7 +29,6 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from mpl_toolkits.mplot3d.axes3d import Axes3D
 from numpy.typing import NDArray
 
-from smqtool._atomic import atomic_path
 from smqtool.wrenchset.feasible_sets import FeasibleSets
 from smqtool.wrenchset.polytope import Polytope, SetApproximation
 from smqtool.wrenchset.wrench_file import WrenchSamples
@@ -165,29 +164,23 @@ def _draw_2d(ax: Axes, s: SetApproximation, block: str, g: FloatArray) -> None:
 
 def plot_feasible_sets(
     sets: FeasibleSets,
-    out: str | Path,
     wrenches: WrenchSamples | None = None,
     inside: NDArray[np.bool_] | None = None,
-    dpi: int = 100,
-) -> Path:
-    """Draw the Fig.-4 style figure and write it atomically to ``out`` (format from the suffix).
+) -> Figure:
+    """The Fig.-4 style figure of ``sets`` (computed by :func:`smqtool.wrenchset.feasible_sets`).
 
     Parameters
     ----------
     sets : FeasibleSets
-    out : path
-        ``.png``, ``.pdf`` or ``.svg``.
     wrenches : WrenchSamples, optional
         Wrench samples to overlay (their force and moment parts).
     inside : ndarray of bool, shape (m,), optional
         Membership of each sample in the feasible set (required with ``wrenches``).
-    dpi : int
-        Resolution for raster formats.
 
     Returns
     -------
-    Path
-        ``out``.
+    Figure
+        11 x 9.5 inches; save it with :func:`smqtool.report.figure_io.save_figure`.
     """
     fig = Figure(figsize=(11, 9.5))
     which = "hover slices" if sets.slice == "hover" else "projections"
@@ -200,8 +193,4 @@ def plot_feasible_sets(
         _draw_3d(ax3, s, block, g, pts, inside)
         _draw_2d(fig.add_subplot(2, 2, 3 + col), s, block, g)
     fig.tight_layout()
-    with atomic_path(out) as tmp:
-        fmt = Path(out).suffix.lstrip(".").lower() or "png"
-        extra: dict[str, Any] = {"pil_kwargs": {"optimize": True}} if fmt == "png" else {}
-        fig.savefig(tmp, dpi=dpi, format=fmt, **extra)
-    return Path(out)
+    return fig

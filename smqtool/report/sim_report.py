@@ -1,44 +1,54 @@
 """Outputs of ``smqtool simulate``: a self-contained HTML report, metrics.json, timeseries.csv.
 
 The HTML embeds every figure as a base64 PNG, so it reads offline and can be
-mailed as one file. Every file is written atomically (temporary file, then
-rename), so an interrupted run leaves no partial output.
+mailed as one file. This module only presents: the figures are functions of the
+data returning a matplotlib ``Figure`` (object API with the Agg canvas, no
+pyplot, no global backend), the wrench-orbit figure takes feasible sets the
+caller computed (:func:`smqtool.wrenchset.feasible_sets.feasible_sets`), and
+:func:`simulation_files` returns the files' contents; the caller writes them
+(atomically: :func:`smqtool._atomic.write_folder_atomic`).
 """
 
 from __future__ import annotations
 
 import base64
 import html
-import io
-import json
-import os
-from pathlib import Path
 
-os.environ.setdefault("MPLBACKEND", "Agg")
+import numpy as np
+from matplotlib.figure import Figure
 
-import matplotlib
+from smqtool.design.tables import matrix_csv_text
+from smqtool.model.platform import Platform
+from smqtool.report.feasible_plot import plot_feasible_sets
+from smqtool.report.figure_io import figure_png
+from smqtool.report.serialize import dumps, nonfinite_as_json
+from smqtool.simulation.result import Metrics, SimulationResult, TimeSeries
+from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.wrench_file import WrenchSamples
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+__all__ = [
+    "FILES",
+    "actuator_figure",
+    "lyapunov_figure",
+    "metrics_json",
+    "simulation_files",
+    "timeseries_header",
+    "tracking_figure",
+    "wrench_orbit_figure",
+]
 
-from smqtool._atomic import write_text_atomic  # noqa: E402
-from smqtool.model.platform import Platform  # noqa: E402
-from smqtool.simulation.result import SimulationResult, TimeSeries  # noqa: E402
-
-__all__ = ["timeseries_header", "write_simulation_outputs"]
-
-
-def _png(fig: Figure) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
+#: The files :func:`simulation_files` returns, by role.
+FILES = {"metrics": "metrics.json", "timeseries": "timeseries.csv", "report": "report.html"}
 
 
-def _fig_tracking(s: TimeSeries) -> Figure:
-    fig, axs = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+def _png(fig: Figure, dpi: int = 90) -> str:
+    return base64.b64encode(figure_png(fig, dpi=dpi)).decode("ascii")
+
+
+def tracking_figure(s: TimeSeries) -> Figure:
+    """Tracked point and attitude vs desired, position and attitude errors over time (11 x 6 inches)."""
+    fig = Figure(figsize=(11, 6))
+    axs = fig.subplots(2, 2, sharex=True)
     for k, lab in enumerate("NED"):
         axs[0, 0].plot(s.t, s.x[:, k], label=f"{lab}")
         axs[0, 0].plot(s.t, s.x_d[:, k], "k--", lw=0.8)
@@ -64,8 +74,10 @@ def _fig_tracking(s: TimeSeries) -> Figure:
     return fig
 
 
-def _fig_actuators(s: TimeSeries, platform: Platform, names: tuple[str, ...]) -> Figure:
-    fig, axs = plt.subplots(1, 2, figsize=(11, 3.6), sharex=True)
+def actuator_figure(s: TimeSeries, platform: Platform, names: tuple[str, ...]) -> Figure:
+    """Per-quadrotor thrust |Lambda_i| [N] vs limit and tilt [deg] vs joint range (11 x 3.6 inches)."""
+    fig = Figure(figsize=(11, 3.6))
+    axs = fig.subplots(1, 2, sharex=True)
     for i, nm in enumerate(names):
         axs[0].plot(s.t, s.thrust_use[:, i] * platform.max_thrust[i], label=nm)
         axs[1].plot(s.t, np.degrees(s.tilt[:, i]), label=nm)
@@ -81,8 +93,10 @@ def _fig_actuators(s: TimeSeries, platform: Platform, names: tuple[str, ...]) ->
     return fig
 
 
-def _fig_lyapunov(s: TimeSeries) -> Figure:
-    fig, ax = plt.subplots(figsize=(11, 3.2))
+def lyapunov_figure(s: TimeSeries) -> Figure:
+    """Lyapunov function V [J] and the theorem's dissipation k_v |e|^2 [W], log scale (11 x 3.2 inches)."""
+    fig = Figure(figsize=(11, 3.2))
+    ax = fig.subplots()
     ax.semilogy(s.t, np.maximum(s.V, 1e-16), label="V (measured state)")
     ax.semilogy(s.t, np.maximum(s.dissipation, 1e-16), label="k_v |e|^2 = -dV/dt (theory)", alpha=0.7)
     ax.set_xlabel("t [s]")
@@ -93,34 +107,20 @@ def _fig_lyapunov(s: TimeSeries) -> Figure:
     return fig
 
 
-def _fig_wrench_sets(result: SimulationResult, platform: Platform) -> str | None:
-    """The commanded wrench orbit over the feasible sets (Fig. 4 style), as base64 PNG."""
-    from smqtool.report.feasible_plot import plot_feasible_sets
-    from smqtool.wrenchset.feasible_sets import feasible_sets
-    from smqtool.wrenchset.wrench_file import WrenchSamples
+def wrench_orbit_figure(result: SimulationResult, sets: FeasibleSets) -> Figure:
+    """The commanded wrench orbit over the feasible sets (Fig. 4 style), at most ~400 samples.
 
+    Parameters
+    ----------
+    result : SimulationResult
+        Its ``series.U_cmd``, shape (m, 6), F_O at x_c [N, N m], and ``series.infeasible``.
+    sets : FeasibleSets
+        The design's feasible sets, computed by the caller.
+    """
     s = result.series
-    sets = feasible_sets(platform)
     stride = max(1, s.t.size // 400)
     samples = WrenchSamples(t=s.t[::stride], U=s.U_cmd[::stride], source="simulation")
-    with _TmpPng() as tmp:
-        plot_feasible_sets(sets, tmp, wrenches=samples, inside=~s.infeasible[::stride], dpi=70)
-        return base64.b64encode(tmp.read_bytes()).decode("ascii")
-
-
-class _TmpPng:
-    """A temporary PNG path, removed on exit."""
-
-    def __enter__(self) -> Path:
-        import tempfile
-
-        fd, name = tempfile.mkstemp(suffix=".png")
-        os.close(fd)
-        self.path = Path(name)
-        return self.path
-
-    def __exit__(self, *exc: object) -> None:
-        self.path.unlink(missing_ok=True)
+    return plot_feasible_sets(sets, wrenches=samples, inside=~s.infeasible[::stride])
 
 
 def timeseries_header(names: tuple[str, ...]) -> list[str]:
@@ -145,11 +145,7 @@ def _timeseries_csv(s: TimeSeries, names: tuple[str, ...]) -> str:
     for i in range(len(names)):
         cols += [s.Lambda[:, i, :], s.thrust_use[:, i : i + 1], np.degrees(s.tilt[:, i : i + 1])]
     cols += [s.infeasible[:, None].astype(float), s.saturated[:, None].astype(float)]
-    data = np.hstack(cols)
-    buf = io.StringIO()
-    buf.write(",".join(timeseries_header(names)) + "\n")
-    np.savetxt(buf, data, delimiter=",", fmt="%.9g")
-    return buf.getvalue()
+    return matrix_csv_text(",".join(timeseries_header(names)), np.hstack(cols), fmt="%.9g")
 
 
 _CSS = (
@@ -159,17 +155,22 @@ _CSS = (
 )
 
 
+def metrics_json(m: Metrics) -> str:
+    """The text of ``metrics.json`` (and of ``simulate --json``): undefined figures as null, never NaN."""
+    return dumps(nonfinite_as_json(m.to_dict())) + "\n"
+
+
 def _html(result: SimulationResult, figs: list[tuple[str, str]]) -> str:
     m = result.metrics
-    d = m.to_dict()
+    d = nonfinite_as_json(m.to_dict())
     rows = "".join(
-        f"<tr><td>{html.escape(k)}</td><td>{html.escape(json.dumps(v) if not isinstance(v, str) else v)}</td></tr>"
+        f"<tr><td>{html.escape(k)}</td><td>{html.escape(v if isinstance(v, str) else dumps(v, indent=None))}</td></tr>"
         for k, v in d.items()
         if k != "settings"
     )
-    settings = html.escape(json.dumps(d["settings"], indent=2))
-    ok = m.status == "completed"
-    banner = f'<p class="{"ok" if ok else "bad"}">Status: {html.escape(m.status)}</p>'
+    settings = html.escape(dumps(d["settings"], indent=2))
+    status = m.reason or d["status"]
+    banner = f'<p class="{"ok" if m.completed else "bad"}">Status: {html.escape(status)}</p>'
     body = "".join(
         f'<h2>{html.escape(t)}</h2><img alt="{html.escape(t)}" src="data:image/png;base64,{b}"/>' for t, b in figs
     )
@@ -192,43 +193,42 @@ V is evaluated on the controller's measured state.</p>
 """
 
 
-def write_simulation_outputs(
-    result: SimulationResult, platform: Platform, out_dir: str | Path, wrench_sets: bool = True
-) -> dict[str, Path]:
-    """Write ``report.html``, ``metrics.json`` and ``timeseries.csv`` into ``out_dir``.
+def simulation_files(result: SimulationResult, platform: Platform, sets: FeasibleSets | None = None) -> dict[str, str]:
+    """The contents of ``metrics.json``, ``timeseries.csv`` and ``report.html`` (keys: :data:`FILES` values).
 
     Parameters
     ----------
     result : SimulationResult
     platform : Platform
-        The design (for limits and the feasible sets).
-    out_dir : path
-    wrench_sets : bool
-        Include the wrench orbit over the feasible sets (costs ~1 s).
+        The design (thrust limits and joint ranges for the actuator figure).
+    sets : FeasibleSets, optional
+        The design's feasible sets; when given, the report includes the commanded
+        wrench orbit over them (:func:`wrench_orbit_figure`).
 
     Returns
     -------
-    dict of str to Path
-        ``{"report": ..., "metrics": ..., "timeseries": ...}``.
+    dict of str to str
+        File name -> text, in the order they should be written.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's last samples may be huge or non-finite
+        return _files(result, platform, sets)
+
+
+def _files(result: SimulationResult, platform: Platform, sets: FeasibleSets | None) -> dict[str, str]:
     s = result.series
     figs = [
-        ("Pose tracking and errors", _png(_fig_tracking(s))),
+        ("Pose tracking and errors", _png(tracking_figure(s))),
         (
             "Per-quadrotor thrust vs limit and tilt vs joint range",
-            _png(_fig_actuators(s, platform, result.quadrotor_names)),
+            _png(actuator_figure(s, platform, result.quadrotor_names)),
         ),
-        ("Lyapunov function", _png(_fig_lyapunov(s))),
+        ("Lyapunov function", _png(lyapunov_figure(s))),
     ]
-    if wrench_sets:
-        sets_png = _fig_wrench_sets(result, platform)
-        if sets_png is not None:
-            figs.append(("Commanded wrench over the feasible sets (x: infeasible, policy applied)", sets_png))
-    paths = {
-        "metrics": write_text_atomic(out / "metrics.json", json.dumps(result.metrics.to_dict(), indent=2) + "\n"),
-        "timeseries": write_text_atomic(out / "timeseries.csv", _timeseries_csv(s, result.quadrotor_names)),
-        "report": write_text_atomic(out / "report.html", _html(result, figs)),
+    if sets is not None:
+        title = "Commanded wrench over the feasible sets (x: infeasible, policy applied)"
+        figs.append((title, _png(wrench_orbit_figure(result, sets), dpi=70)))
+    return {
+        FILES["metrics"]: metrics_json(result.metrics),
+        FILES["timeseries"]: _timeseries_csv(s, result.quadrotor_names),
+        FILES["report"]: _html(result, figs),
     }
-    return paths

@@ -1,18 +1,15 @@
 """Speed-profile figure of ``certify-trajectory --time-optimal``: s_dot vs s with the maximum velocity curve.
 
-matplotlib object API (``Figure`` with the Agg canvas, never pyplot), written
-atomically (:mod:`smqtool._atomic`).
+matplotlib object API (``Figure`` with the Agg canvas, never pyplot); the caller
+saves it (:func:`smqtool.report.figure_io.save_figure`, 110 dpi in the CLI).
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from smqtool._atomic import atomic_path
 from smqtool.trajectory.topp import X_CAP, ToppResult
 
 __all__ = ["plot_speed_profile"]
@@ -20,10 +17,8 @@ __all__ = ["plot_speed_profile"]
 FloatArray = NDArray[np.float64]
 
 
-def plot_speed_profile(
-    result: ToppResult, target: Path, title: str, uniform: tuple[FloatArray, FloatArray] | None = None
-) -> Path:
-    """Write the speed profile figure (PNG) to ``target``.
+def plot_speed_profile(result: ToppResult, title: str, uniform: tuple[FloatArray, FloatArray] | None = None) -> Figure:
+    """The speed profile figure (8 x 6.5 inches).
 
     Top: s_dot(s) of the time-optimal profile [1/s], the maximum velocity curve
     (capped values, where the path does not bound the speed, drawn at the top
@@ -33,10 +28,13 @@ def plot_speed_profile(
     Parameters
     ----------
     result : ToppResult
-    target : Path
     title : str
     uniform : (s, s_dot), optional
         The uniformly time-scaled task's s_dot(s) [1/s], shapes (k,), for reference.
+
+    Returns
+    -------
+    Figure
     """
     fig = Figure(figsize=(8.0, 6.5))
     ax, ax2 = fig.subplots(2, 1)
@@ -70,6 +68,4 @@ def plot_speed_profile(
     ax2.set_ylabel("tracked point speed [m/s]")
     ax2.grid(alpha=0.3)
     fig.tight_layout()
-    with atomic_path(target) as tmp:
-        fig.savefig(tmp, dpi=110)
-    return target
+    return fig

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import copy
+import enum
+import re
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -11,7 +14,32 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-__all__ = ["Metrics", "SimulationResult", "TimeSeries"]
+__all__ = ["Metrics", "SimStatus", "SimulationResult", "TimeSeries"]
+
+
+class SimStatus(enum.StrEnum):
+    """How a closed-loop run ended (str-valued: the JSON ``status`` is the value)."""
+
+    COMPLETED = "completed"
+    """The whole duration was simulated."""
+    DIVERGED = "diverged"
+    """The tracking error left the divergence bounds or the state became non-finite."""
+    STOPPED = "stopped"
+    """The ``stop`` infeasible policy ended the run at an infeasible command."""
+
+
+_AT_TIME = re.compile(r"at t = ([-+0-9.eE]+) s")
+
+
+def _parse_status(text: str) -> tuple[SimStatus, str, float | None]:
+    """Split a status sentence such as ``"diverged at t = 1.250 s"`` into (status, reason, time)."""
+    for st in SimStatus:
+        if text == st.value:
+            return st, "", None
+        if text.startswith(st.value):
+            found = _AT_TIME.search(text)
+            return st, text, float(found.group(1)) if found else None
+    raise ValueError(f"unknown simulation status {text!r} (one of: {', '.join(s.value for s in SimStatus)})")
 
 
 @dataclass(frozen=True)
@@ -44,6 +72,9 @@ class TimeSeries:
         |Lambda_i| / lambda_bar_i [-] and the angle to p_i [rad].
     infeasible, saturated : ndarray of bool, shape (m,)
         Commanded wrench infeasible (policy applied) / allocation on a constraint.
+    on_stop, stop_torque : ndarray, shape (m, n), optional
+        Joint i on its stop (bool) / magnitude of the stop's torque [N m]; None for
+        plants without stop torques (``rigid``, ``quadrotors``).
     """
 
     t: FloatArray
@@ -63,18 +94,26 @@ class TimeSeries:
     tilt: FloatArray
     infeasible: BoolArray
     saturated: BoolArray
+    on_stop: BoolArray | None = None
+    stop_torque: FloatArray | None = None
 
 
 @dataclass(frozen=True)
 class Metrics:
-    """Summary figures of a run (``metrics.json``); angles in degrees, lengths in metres."""
+    """Summary figures of a run (``metrics.json``); angles in degrees, lengths in metres.
+
+    ``status`` says how the run ended; ``reason`` (free text, empty for a completed
+    run) and ``stopped_at_s`` (simulated time of the divergence or stop [s], None for a
+    completed run) say why and when. A status sentence given as ``status`` (``"diverged
+    at t = 1.250 s"``) is split into the three (the runner may pass either form).
+    """
 
     design: str
     task: str
     scenario: str
     plant: str
     controller: str
-    status: str
+    status: SimStatus | str
     simulated_s: float
     position_rms_m: float
     position_max_m: float
@@ -95,10 +134,42 @@ class Metrics:
     wall_time_s: float
     real_time_factor: float
     settings: dict[str, Any]
+    reason: str = ""
+    stopped_at_s: float | None = None
+    joint_time_on_stop_s: list[float] | None = None
+    joint_peak_stop_torque_Nm: list[float] | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.status, SimStatus):
+            st, reason, at = _parse_status(str(self.status))
+            object.__setattr__(self, "status", st)
+            if reason and not self.reason:
+                object.__setattr__(self, "reason", reason)
+            if at is not None and self.stopped_at_s is None:
+                object.__setattr__(self, "stopped_at_s", at)
+
+    @property
+    def completed(self) -> bool:
+        """Whether the whole duration was simulated."""
+        return self.status == SimStatus.COMPLETED
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict with stable keys (README, "simulate")."""
-        return asdict(self)
+        """Plain dict with stable keys (README, "simulate"); the JSON document is made from it in report/.
+
+        ``status`` is the :class:`SimStatus` value; ``reason`` and ``stopped_at_s`` are
+        present only for a run that did not complete. Floats are passed as they are
+        (an undefined figure of a diverged run may be NaN; the JSON writer makes it null).
+        """
+        doc = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("reason", "stopped_at_s")}
+        for key in ("joint_time_on_stop_s", "joint_peak_stop_torque_Nm"):  # absent for plants without stop torques
+            if doc[key] is None:
+                del doc[key]
+        doc["status"] = SimStatus(self.status).value
+        doc["settings"] = copy.deepcopy(self.settings)
+        if not self.completed:
+            doc["reason"] = self.reason
+            doc["stopped_at_s"] = self.stopped_at_s
+        return doc
 
 
 @dataclass(frozen=True)

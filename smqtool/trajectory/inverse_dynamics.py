@@ -15,7 +15,7 @@ body rate is omega = [r' - y' sp, p' cr + y' cp sr, -p' sr + y' cp cr]
 
 The wrench splits into the timing-free part U_static = G(R_d) - F_e and the
 dynamic part U_dyn = M xi_d_dot + C xi_d, which scales as 1/alpha^2 under
-uniform time scaling x_d(t / alpha) (NOTES.md §7).
+uniform time scaling x_d(t / alpha) (docs/conventions.md §7).
 
 Rank-5 (S2Q-like) designs: roll about the bar is not controllable (Eq. (16));
 the task's attitude is the bar's pointing direction r_d^w = R_d r_e^o (Eqs.
@@ -34,7 +34,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from smqtool.errors import TaskError
 from smqtool.geometry.so3 import exp_so3, hat
-from smqtool.model.actuation import analyse_actuation
 from smqtool.model.platform import Platform
 from smqtool.trajectory.task import Task
 
@@ -156,7 +155,7 @@ def check_task_for_platform(platform: Platform, task: Task) -> None:
     ew = spec.external_wrench
     if ew is not None and ew.point == "tool-tip" and platform.tool_tip is None:
         raise TaskError(src, "external_wrench.point", f"tool-tip, but design {platform.name} has no tool_tip")
-    rank = analyse_actuation(platform).rank
+    rank = platform.actuation.rank
     if rank < 5:
         raise TaskError(
             src, "", f"design {platform.name} has rank {rank} < 5: it cannot track a trajectory in R^3 x S^2"

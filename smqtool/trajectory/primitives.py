@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.design.task_loader import (
+from smqtool.trajectory.spec import (
     CircleSpec,
     HoverSpec,
     LineSpec,

@@ -12,25 +12,25 @@ feasible between its grid points stays so in the task.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.design.task_loader import ProfileSpec
+from smqtool.design.tables import columns_csv_text, read_csv_rows
 from smqtool.errors import TaskError
+from smqtool.trajectory.path import PathCurve
 from smqtool.trajectory.primitives import Kinematics
-
-if TYPE_CHECKING:
-    from smqtool.trajectory.path_dynamics import GeometricPath
+from smqtool.trajectory.spec import ProfileSpec
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["ProfileTrajectory", "build_profile", "profile_csv_text", "read_profile_csv"]
+__all__ = ["MAX_SDOT", "ProfileTrajectory", "build_profile", "profile_csv_text", "read_profile_csv"]
+
+#: Largest path speed in a profile [1/s] (the whole path in a millisecond).
+MAX_SDOT = 1.0e3
 
 
 def read_profile_csv(path: Path) -> tuple[FloatArray, FloatArray]:
@@ -47,11 +47,7 @@ def read_profile_csv(path: Path) -> tuple[FloatArray, FloatArray]:
         ``FILE: line N: problem`` for malformed input.
     """
     src = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TaskError(src, "", f"cannot read profile CSV ({exc.__class__.__name__}: {exc})") from None
-    rows = [(k + 1, r) for k, r in enumerate(csv.reader(text.splitlines())) if r and not r[0].lstrip().startswith("#")]
+    rows = read_csv_rows(path, TaskError, "profile CSV")
     if not rows or [h.strip() for h in rows[0][1]] != ["s", "sdot"]:
         raise TaskError(src, "header", "must be exactly: s,sdot")
     vals = []
@@ -64,6 +60,8 @@ def read_profile_csv(path: Path) -> tuple[FloatArray, FloatArray]:
             raise TaskError(src, f"line {line}", f"not a number: {','.join(r)!r}") from None
         if not (math.isfinite(a) and math.isfinite(b)):
             raise TaskError(src, f"line {line}", "must be finite")
+        if b > MAX_SDOT:
+            raise TaskError(src, f"line {line}, sdot", f"must be <= {MAX_SDOT:g} [1/s], got {b:g}")
         if b < 0:
             raise TaskError(src, f"line {line}, sdot", f"must be >= 0, got {b:g}")
         vals.append((a, b))
@@ -72,16 +70,27 @@ def read_profile_csv(path: Path) -> tuple[FloatArray, FloatArray]:
     s, sd = np.array(vals).T
     if abs(s[0]) > 1e-12 or abs(s[-1] - 1.0) > 1e-12 or np.any(np.diff(s) <= 0):
         raise TaskError(src, "s", "must increase strictly from 0 to 1")
-    if np.any(sd[1:-1] <= 0):
-        raise TaskError(src, "sdot", "must be > 0 inside the path (the motion would stop there)")
+    both = np.flatnonzero((sd[:-1] <= 0) & (sd[1:] <= 0))
+    if both.size:
+        k = int(both[0])
+        raise TaskError(
+            src,
+            "sdot",
+            f"is 0 at both ends of the interval [{s[k]:.6g}, {s[k + 1]:.6g}] (the motion would never cross it)",
+        )
     return np.asarray(s, dtype=float), np.asarray(sd, dtype=float)
 
 
 def profile_csv_text(s: FloatArray, sdot: FloatArray, header: str = "") -> str:
-    """The CSV text of a profile (full precision)."""
-    lines = [f"# {ln}" for ln in header.splitlines()] + ["s,sdot"]
-    lines += [f"{a:.17g},{b:.17g}" for a, b in zip(s, sdot, strict=True)]
-    return "\n".join(lines) + "\n"
+    """The CSV text of a profile (full precision), ``header`` lines first as ``#`` comments.
+
+    Parameters
+    ----------
+    s, sdot : ndarray, shape (N+1,)
+        Grid in [0, 1] and speeds [1/s].
+    header : str
+    """
+    return columns_csv_text(("s", "sdot"), (s, sdot), header)
 
 
 @dataclass(frozen=True)
@@ -91,7 +100,7 @@ class ProfileTrajectory:
     Attributes
     ----------
     spec : ProfileSpec
-    path : GeometricPath
+    path : PathCurve
         The base task's path.
     s, sdot : ndarray, shape (N+1,)
         Grid and speed [1/s] (as stored).
@@ -102,7 +111,7 @@ class ProfileTrajectory:
     """
 
     spec: ProfileSpec
-    path: GeometricPath
+    path: PathCurve
     s: FloatArray
     sdot: FloatArray
     sddot: FloatArray
@@ -146,15 +155,18 @@ class ProfileTrajectory:
         return Kinematics(tt, P.position, v, acc, np.zeros_like(acc), P.ypr, rate, racc)
 
 
-def build_profile(spec: ProfileSpec) -> ProfileTrajectory:
-    """Read the profile CSV and build the base task's geometric path."""
-    from smqtool.trajectory.path_dynamics import geometric_path
-    from smqtool.trajectory.task import build_task
+def build_profile(spec: ProfileSpec, path: PathCurve) -> ProfileTrajectory:
+    """Read the profile CSV; the motion runs along ``path``, the base task's geometric path.
 
+    Parameters
+    ----------
+    spec : ProfileSpec
+    path : PathCurve
+        The path of ``spec.base`` (:func:`~smqtool.trajectory.path.path_curve`).
+    """
     s, sd = read_profile_csv(spec.profile_csv)
     ds = np.diff(s)
     sddot = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
     dt = 2.0 * ds / (sd[:-1] + sd[1:])
     t = np.concatenate([[0.0], np.cumsum(dt)])
-    path = geometric_path(build_task(spec.base))
     return ProfileTrajectory(spec, path, s, sd, sddot, t)

@@ -25,7 +25,6 @@ A quintic spline is C^4, so acceleration and jerk are continuous.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,9 +33,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import UnivariateSpline
 
-from smqtool.design.task_loader import SampledSpec
+from smqtool.design.schema import MAX_MAGNITUDE
+from smqtool.design.tables import read_csv_rows
 from smqtool.errors import TaskError
 from smqtool.trajectory.primitives import Kinematics
+from smqtool.trajectory.spec import SampledSpec
 
 FloatArray = NDArray[np.float64]
 
@@ -65,11 +66,7 @@ def read_trajectory_csv(path: Path) -> tuple[FloatArray, FloatArray, FloatArray 
         ``FILE: row N, column: problem`` for every malformed input.
     """
     src = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TaskError(src, "", f"cannot read CSV file ({exc.__class__.__name__}: {exc})") from None
-    rows = [(k + 1, r) for k, r in enumerate(csv.reader(text.splitlines())) if r and not r[0].lstrip().startswith("#")]
+    rows = read_csv_rows(path, TaskError, "CSV file")
     if not rows:
         raise TaskError(src, "", "empty CSV (needs a header line and samples)")
     hline, header = rows[0]
@@ -97,6 +94,9 @@ def read_trajectory_csv(path: Path) -> tuple[FloatArray, FloatArray, FloatArray 
                 raise TaskError(src, f"line {line}, {names[c]}", f"not a number: {cell.strip()!r}") from None
             if not math.isfinite(x):
                 raise TaskError(src, f"line {line}, {names[c]}", f"must be finite, got {cell.strip()}")
+            if abs(x) > MAX_MAGNITUDE:
+                bound = f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}]"
+                raise TaskError(src, f"line {line}, {names[c]}", f"must be within {bound}, got {x:g}")
             data[j, c] = x
     if data.shape[0] < _MIN_ROWS:
         raise TaskError(src, "", f"needs at least {_MIN_ROWS} samples (quintic spline), got {data.shape[0]}")

@@ -1,8 +1,9 @@
 """A task: a desired trajectory of the tracked point and attitude, ready to sample.
 
-:func:`load_task` reads a task file (via :mod:`smqtool.design.task_loader`) and
-builds the evaluable trajectory (:mod:`~smqtool.trajectory.primitives` or
-:mod:`~smqtool.trajectory.sampled`). Time scaling (NOTES.md §7) is
+:func:`load_task` reads a task file (via :mod:`smqtool.trajectory.task_file`) and
+builds the evaluable trajectory (:mod:`~smqtool.trajectory.primitives`,
+:mod:`~smqtool.trajectory.sampled` or, along the base task's path,
+:mod:`~smqtool.trajectory.profile`). Time scaling (docs/conventions.md §7) is
 :meth:`Task.retimed`: the same path flown as x_d(t / alpha).
 """
 
@@ -11,25 +12,24 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.design.task_loader import ProfileSpec, SampledSpec, TaskSpec, WaypointsSpec, load_task_spec
-from smqtool.errors import SmqError
+from smqtool.errors import ArgumentError, BudgetError
+from smqtool.trajectory.path import path_curve
 from smqtool.trajectory.primitives import Kinematics, Primitive, build_primitive
+from smqtool.trajectory.profile import ProfileTrajectory, build_profile
 from smqtool.trajectory.sampled import SampledTrajectory, build_sampled
-
-if TYPE_CHECKING:
-    from smqtool.trajectory.profile import ProfileTrajectory
+from smqtool.trajectory.spec import ProfileSpec, SampledSpec, TaskSpec, WaypointsSpec
+from smqtool.trajectory.task_file import load_task_spec
 
 FloatArray = NDArray[np.float64]
 
 __all__ = ["Task", "build_task", "load_task", "MAX_SAMPLES"]
 
-#: Upper bound on the number of certification samples (memory guard).
-MAX_SAMPLES = 5_000_000
+#: Upper bound on the number of certification samples (memory guard: about 1 kB of arrays per sample).
+MAX_SAMPLES = 200_000
 
 
 @dataclass(frozen=True)
@@ -106,20 +106,36 @@ class Task:
         -------
         ndarray, shape (N,)
             [s].
+
+        Raises
+        ------
+        ArgumentError
+            Not exactly one of ``samples``/``rate``, a rate that is not a finite number > 0, N < 2.
+        BudgetError
+            N > MAX_SAMPLES.
         """
         if (samples is None) == (rate is None):
-            raise SmqError("give exactly one of samples and rate")
+            raise ArgumentError("samples/rate", "give exactly one of samples and rate")
         if samples is None:
             assert rate is not None
             if not (rate > 0 and math.isfinite(rate)):
-                raise SmqError(f"sample rate must be a finite number > 0, got {rate}")
+                raise ArgumentError("rate", f"sample rate must be a finite number > 0, got {rate}")
+            if not self.duration * rate < 1e15:  # before ceil(): duration * rate may be infinite
+                raise BudgetError(
+                    "rate",
+                    f"more than {MAX_SAMPLES:,} samples ({self.duration:g} s at {rate:g} Hz) exceed the limit:"
+                    " use fewer samples or a lower rate",
+                )
             n = int(math.ceil(self.duration * rate - 1e-9)) + 1
         else:
             n = int(samples)
         if n < 2:
-            raise SmqError(f"need at least 2 samples, got {n}")
+            raise ArgumentError("samples", f"need at least 2 samples, got {n}")
         if n > MAX_SAMPLES:
-            raise SmqError(f"{n} samples exceed the limit of {MAX_SAMPLES}")
+            name, how = ("samples", "") if rate is None else ("rate", f" ({self.duration:g} s at {rate:g} Hz)")
+            raise BudgetError(
+                name, f"{n} samples{how} exceed the limit of {MAX_SAMPLES:,}: use fewer samples or a lower rate"
+            )
         return np.linspace(self.start, self.start + self.duration, n)
 
     def kinematics(self, t: ArrayLike) -> Kinematics:
@@ -127,7 +143,7 @@ class Task:
         return self.trajectory.evaluate(t)
 
     def retimed(self, alpha: float) -> Task:
-        """The same path flown as x_d(t / alpha) (NOTES.md §7)."""
+        """The same path flown as x_d(t / alpha) (docs/conventions.md §7)."""
         return build_task(self.spec.retimed(alpha))
 
 
@@ -139,18 +155,18 @@ def build_task(spec: TaskSpec) -> Task:
     TaskError
         Malformed CSV, or attitude given both in the task and in the CSV.
     """
+    return Task(spec, _trajectory(spec))
+
+
+def _trajectory(spec: TaskSpec) -> Primitive | SampledTrajectory | ProfileTrajectory:
+    """The evaluable motion of a spec; a profile runs along its base task's path (built here first)."""
     tr = spec.trajectory
     if isinstance(tr, SampledSpec):
-        traj: Primitive | SampledTrajectory | ProfileTrajectory = build_sampled(
-            tr, spec.attitude.ypr, spec.attitude.given, spec.source
-        )
-    elif isinstance(tr, ProfileSpec):
-        from smqtool.trajectory.profile import build_profile
-
-        traj = build_profile(tr)
-    else:
-        traj = build_primitive(tr, spec.attitude.ypr)
-    return Task(spec, traj)
+        return build_sampled(tr, spec.attitude.ypr, spec.attitude.given, spec.source)
+    if isinstance(tr, ProfileSpec):
+        base = _trajectory(tr.base)
+        return build_profile(tr, path_curve(tr.base, base, base.start, base.duration))
+    return build_primitive(tr, spec.attitude.ypr)
 
 
 def load_task(name_or_path: str | Path) -> Task:

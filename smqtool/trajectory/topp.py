@@ -49,62 +49,25 @@ which represents 𝒰 exactly.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.errors import InfeasibleError, SmqError, SolverError
+from smqtool.errors import ArgumentError, BudgetError, InfeasibleError, SolverError
 from smqtool.model.platform import Platform
 from smqtool.trajectory.path_dynamics import GeometricPath, PathDynamics, path_dynamics
+from smqtool.trajectory.status import StageStatus
+from smqtool.trajectory.topp_stage import U_CAP, X_CAP, StageSolver, ToppLimits
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["ToppLimits", "ToppResult", "X_CAP", "U_CAP", "time_optimal", "StageSolver"]
+__all__ = ["MAX_GRID", "ToppLimits", "ToppResult", "X_CAP", "U_CAP", "time_optimal", "StageSolver"]
 
-#: Cap on x = s_dot^2 [1/s^2] (s in [0, 1]: the whole path in 10 ms) and on |s_ddot| [1/s^2].
-X_CAP = 1.0e4
-U_CAP = 1.0e6
+#: Most grid intervals (two SOCPs per interval and point, plus the maximum velocity curve).
+MAX_GRID = 20_000
+#: Relative shrink of the controllable sets, so that round-off does not push the forward pass out of them.
 _SHRINK = 1e-7
-_OK = (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
-_INFEASIBLE = (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE)
-_CLARABEL = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9}
-
-
-@dataclass(frozen=True)
-class ToppLimits:
-    """Extra limits on the retiming.
-
-    Attributes
-    ----------
-    safety : float
-        S in [0, 1): the sets are shrunk to (1 - S) lambda_bar_i and (1 - S) phi_i.
-    max_speed : float or None
-        Tracked point speed limit |x_dot| [m/s], F_W.
-    max_accel : float or None
-        Tracked point acceleration limit |x_ddot| [m/s^2], F_W (kinematic; gravity not included).
-    sdot_start, sdot_end : float
-        Boundary path speeds s_dot [1/s] (0, 0: rest to rest).
-    """
-
-    safety: float = 0.0
-    max_speed: float | None = None
-    max_accel: float | None = None
-    sdot_start: float = 0.0
-    sdot_end: float = 0.0
-
-    def validate(self) -> None:
-        """Raise SmqError for impossible values."""
-        if not (0.0 <= self.safety < 1.0):
-            raise SmqError(f"safety must be in [0, 1), got {self.safety}")
-        for name, v in (("max_speed", self.max_speed), ("max_accel", self.max_accel)):
-            if v is not None and not (v > 0 and math.isfinite(v)):
-                raise SmqError(f"{name} must be a finite number > 0, got {v}")
-        for name, v in (("sdot_start", self.sdot_start), ("sdot_end", self.sdot_end)):
-            if not (v >= 0 and v * v <= X_CAP):
-                raise SmqError(f"{name} must be in [0, {math.sqrt(X_CAP):g}], got {v}")
 
 
 @dataclass(frozen=True)
@@ -128,7 +91,7 @@ class ToppResult:
     mvc : ndarray, shape (N+1,)
         Maximum velocity curve sqrt(max admissible x) at each grid point [1/s]
         (capped at sqrt(X_CAP); ``nan`` when not computed).
-    status : tuple of str
+    status : tuple of StageStatus
         Per-stage solver status of the forward pass (``optimal`` or
         ``optimal_inaccurate``; the last stage is ``end``).
     limits : ToppLimits
@@ -136,6 +99,8 @@ class ToppResult:
         a, b, c at the grid points.
     solves : int
         Number of SOCPs solved.
+    reason : str
+        One sentence for people (duration, grid, inaccurate stages).
     """
 
     s: FloatArray
@@ -149,6 +114,7 @@ class ToppResult:
     limits: ToppLimits
     dynamics: PathDynamics
     solves: int
+    reason: str = ""
 
     def at_times(self, times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """s(t), s_dot(t), s_ddot(t) at times (m,) [s] in [0, duration] (constant s_ddot per interval)."""
@@ -161,167 +127,17 @@ class ToppResult:
         return np.clip(s, 0.0, 1.0), np.maximum(sd, 0.0), u
 
 
-class StageSolver:
-    """The per-stage SOCPs with Lambda as auxiliary variables, built once (DPP) and re-solved.
-
-    Stage i constrains (u, x) at both ends of its interval (first-order
-    interpolation scheme of TOPP-RA): at s_i with (u, x) and at s_{i+1} with
-    (u, x + 2 Delta_i u), each with its own thrust vectors. The region in
-    (u, x) is convex, so where a, b, c vary little over an interval the
-    constraints hold in between too (pure collocation, s_i only, lets x grow
-    unchecked inside the interval). Without a successor (the last grid point,
-    the maximum velocity curve) both ends are the same point.
-
-    Parameters
-    ----------
-    platform : Platform
-    limits : ToppLimits
-    """
-
-    def __init__(self, platform: Platform, limits: ToppLimits) -> None:
-        n = platform.n
-        S = limits.safety
-        self.limits = limits
-        lam_bar = platform.max_thrust * (1.0 - S)
-        phi = platform.joint_range * (1.0 - S)
-        self.solves = 0
-        B = platform.B
-
-        def admissible(au: cp.Expression, rest: cp.Expression) -> list[cp.Constraint]:
-            """-B Lambda = au + rest with Lambda_i in the (shrunk) sectors K_i."""
-            lam = cp.Variable(3 * n)
-            out: list[cp.Constraint] = [B @ lam == -(au + rest)]
-            for i in range(n):
-                li = lam[3 * i : 3 * i + 3]
-                out.append(cp.SOC(cp.Constant(float(lam_bar[i])), li))
-                out.append(cp.SOC((platform.p[i] / math.cos(float(phi[i]))) @ li, li))
-            return out
-
-        def par(k: int | None = None, nonneg: bool = False) -> cp.Parameter:
-            return cp.Parameter(k, nonneg=nonneg) if k else cp.Parameter(nonneg=nonneg)
-
-        # Per end e in (0: s_i, 1: s_{i+1}): U_e = A_e u + Bx_e x + C_e, speed^2 = Vu_e u + Vx_e x,
-        # tracked-point acceleration = Pu_e u + Px_e x.
-        self.A, self.Bx, self.C = [par(6) for _ in range(2)], [par(6) for _ in range(2)], [par(6) for _ in range(2)]
-        self.Vu, self.Vx = [par() for _ in range(2)], [par() for _ in range(2)]
-        self.Pu, self.Px = [par(3) for _ in range(2)], [par(3) for _ in range(2)]
-        self.d2 = par(nonneg=True)
-        self.lo, self.hi, self.w = par(), par(), par()
-        u, x = cp.Variable(), cp.Variable()
-        cons: list[cp.Constraint] = [x >= 0, x <= X_CAP, cp.abs(u) <= U_CAP]
-        cons += [x + self.d2 * u >= self.lo, x + self.d2 * u <= self.hi]
-        for e in range(2):
-            cons += admissible(self.A[e] * u, self.Bx[e] * x + self.C[e])
-            if limits.max_speed is not None:
-                cons.append(self.Vu[e] * u + self.Vx[e] * x <= limits.max_speed**2)
-            if limits.max_accel is not None:
-                cons.append(cp.norm(self.Pu[e] * u + self.Px[e] * x) <= limits.max_accel)
-        self._u1, self._x1 = u, x
-        self._p1 = cp.Problem(cp.Minimize(self.w * x), cons)
-        # Forward step: x fixed, so x-terms are parameters (DPP forbids parameter products).
-        self.fA, self.fC = [par(6) for _ in range(2)], [par(6) for _ in range(2)]
-        self.fVu, self.fVr = [par() for _ in range(2)], [par() for _ in range(2)]
-        self.fPu, self.fPc = [par(3) for _ in range(2)], [par(3) for _ in range(2)]
-        self.fd2, self.flo, self.fhi = par(nonneg=True), par(), par()
-        u2 = cp.Variable()
-        cons2: list[cp.Constraint] = [cp.abs(u2) <= U_CAP, self.fd2 * u2 >= self.flo, self.fd2 * u2 <= self.fhi]
-        for e in range(2):
-            cons2 += admissible(self.fA[e] * u2, self.fC[e])
-            if limits.max_speed is not None:
-                cons2.append(self.fVu[e] * u2 <= self.fVr[e])
-            if limits.max_accel is not None:
-                cons2.append(cp.norm(self.fPu[e] * u2 + self.fPc[e]) <= limits.max_accel)
-        self._u2 = u2
-        self._p2 = cp.Problem(cp.Maximize(u2), cons2)
-
-    def _solve(self, prob: cp.Problem) -> str:
-        self.solves += 1
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", UserWarning)  # "solution may be inaccurate": status kept per stage
-                prob.solve(solver=cp.CLARABEL, **_CLARABEL)
-        except cp.error.SolverError:
-            return "solver_error"
-        return str(prob.status)
-
-    @staticmethod
-    def _ends(D: PathDynamics, Dn: PathDynamics, i: int, d2: float) -> list[tuple[FloatArray, ...]]:
-        """Per end: (A, Bx, C, Vu, Vx, Pu, Px) of U = A u + Bx x + C etc., for u and x at s_i.
-
-        ``Dn`` holds the coefficients at the grid points seen from the left (the
-        end of an interval; differs from ``D`` at waypoint corners).
-        """
-        j = min(i + 1, D.s.size - 1) if d2 > 0 else i
-        out: list[tuple[FloatArray, ...]] = []
-        for E, k, shift in ((D, i, 0.0), (Dn if d2 > 0 else D, j, d2)):
-            P = E.points
-            v2 = float(P.d1[k] @ P.d1[k])
-            out.append(
-                (
-                    E.a[k] + E.b[k] * shift,
-                    E.b[k],
-                    E.c[k],
-                    np.array(v2 * shift),
-                    np.array(v2),
-                    P.d1[k] + P.d2[k] * shift,
-                    P.d2[k],
-                )
-            )
-        return out
-
-    def x_range(
-        self, D: PathDynamics, Dn: PathDynamics, i: int, d2: float, lo: float, hi: float
-    ) -> tuple[float, float] | None:
-        """[min x, max x] admissible on interval i with x + d2 u in [lo, hi]; None when empty.
-
-        Raises
-        ------
-        SolverError
-            Any status other than optimal / infeasible.
-        """
-        for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(self._ends(D, Dn, i, d2)):
-            self.A[e].value, self.Bx[e].value, self.C[e].value = A, Bx, C
-            self.Vu[e].value, self.Vx[e].value = float(Vu), float(Vx)
-            self.Pu[e].value, self.Px[e].value = Pu, Px
-        self.d2.value, self.lo.value, self.hi.value = d2, lo, hi
-        out = []
-        for w in (1.0, -1.0):
-            self.w.value = w
-            st = self._solve(self._p1)
-            if st in _INFEASIBLE:
-                return None
-            if st not in _OK or self._x1.value is None:
-                raise SolverError(f"stage {i} (s = {D.s[i]:.6g}): controllable-set SOCP returned {st}")
-            out.append(float(self._x1.value))
-        return max(out[0], 0.0), max(out[1], 0.0)
-
-    def max_u(
-        self, D: PathDynamics, Dn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float
-    ) -> tuple[float, str] | None:
-        """Largest u admissible on interval i with x fixed and x + d2 u in [lo, hi]; None when none."""
-        for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(self._ends(D, Dn, i, d2)):
-            self.fA[e].value, self.fC[e].value = A, Bx * x + C
-            vmax2 = self.limits.max_speed**2 if self.limits.max_speed is not None else 0.0
-            self.fVu[e].value, self.fVr[e].value = float(Vu), vmax2 - float(Vx) * x
-            self.fPu[e].value, self.fPc[e].value = Pu, Px * x
-        self.fd2.value, self.flo.value, self.fhi.value = d2, lo - x, hi - x
-        st = self._solve(self._p2)
-        if st in _INFEASIBLE:
-            return None
-        if st not in _OK or self._u2.value is None:
-            raise SolverError(f"stage {i} (s = {D.s[i]:.6g}): forward-step SOCP returned {st}")
-        return float(self._u2.value), st
-
-
 def _grid(n: int, breaks: FloatArray) -> FloatArray:
     """Uniform grid of n intervals on [0, 1] with the stops and knots as grid points.
 
     A uniform point closer than a quarter interval to a stop/knot is replaced
-    by it, so the grid has n + 1 points plus at most one per stop/knot.
+    by it (the ends 0 and 1 are never replaced), so the grid has n + 1 points plus
+    at most one per stop/knot.
     """
     s = np.linspace(0.0, 1.0, n + 1)
     if breaks.size:
         near = np.min(np.abs(s[:, None] - breaks[None, :]), axis=1) < 0.25 / n
+        near[[0, -1]] = False  # the ends 0 and 1 always stay (a coarse grid used to lose them)
         s = np.union1d(s[~near], breaks)
     return np.asarray(s, dtype=float)
 
@@ -330,6 +146,92 @@ def _where(D: PathDynamics, i: int) -> str:
     N = D.s.size - 1
     what = "the start of the path" if i == 0 else "the end of the path" if i == N else "grid point"
     return f"{what} (s = {D.s[i]:.4g}, stage {i} of {N})"
+
+
+def _grid_of(path: GeometricPath, grid: int | FloatArray) -> FloatArray:
+    """The grid points s: ``grid`` uniform intervals plus the path's stops and knots, or the explicit grid."""
+    if isinstance(grid, int | np.integer):
+        if grid < 2:
+            raise ArgumentError("grid", f"must have at least 2 intervals, got {grid}")
+        if grid > MAX_GRID:
+            raise BudgetError("grid", f"{grid} intervals exceed the limit of {MAX_GRID:,}: use a coarser grid")
+        return _grid(int(grid), np.union1d(path.breaks, path.knots))
+    s = np.asarray(grid, dtype=float)
+    if s.ndim != 1 or s.size < 3 or s[0] != 0.0 or s[-1] != 1.0 or np.any(np.diff(s) <= 0):
+        raise ArgumentError("grid", "an explicit grid must be strictly increasing from 0 to 1 with at least 3 points")
+    if not np.all(np.isin(path.breaks, s)):
+        raise ArgumentError("grid", "an explicit grid must contain the path's stops (path.breaks)")
+    return s
+
+
+def _controllable(
+    solver: StageSolver, D: PathDynamics, Dn: PathDynamics, stops: NDArray[np.bool_], lim: ToppLimits
+) -> FloatArray:
+    """Backward pass: the controllable sets [lo_i, hi_i] in x = s_dot^2, shape (N+1, 2)."""
+    s = D.s
+    N = s.size - 1
+    delta = np.diff(s)
+    xs, xe = lim.sdot_start**2, lim.sdot_end**2
+    K = np.zeros((N + 1, 2))
+    # Rest at an end means staying there: the static wrench c = G - F_e must be feasible (u = 0, x = 0).
+    for i, sd0 in ((0, lim.sdot_start), (N, lim.sdot_end)):
+        if sd0 == 0 and solver.max_u(D.at(i), D.at(i), 0, 0.0, 1.0, 0.0, 0.0) is None:
+            raise InfeasibleError(
+                f"no retiming exists: {_where(D, i)} cannot be held at rest "
+                "(its static wrench G(R) - F_e is outside the feasible set, even with the safety margin)"
+            )
+    # The end stage: x_end admissible with some u (no successor constraint: d2 = 0).
+    if solver.x_range(D, Dn, N, 0.0, xe, xe) is None:
+        raise InfeasibleError(
+            f"no retiming exists: {_where(D, N)} is not feasible at s_dot = {lim.sdot_end:g}"
+            + (" (infeasible even at rest)" if xe == 0 else "")
+        )
+    K[N] = (xe, xe)
+    for i in range(N - 1, -1, -1):
+        r = solver.x_range(D, Dn, i, 2 * delta[i], K[i + 1, 0], K[i + 1, 1])
+        if r is None:
+            raise InfeasibleError(
+                f"no retiming exists: from {_where(D, i)} the rest of the path cannot be flown "
+                "within the feasible set (empty controllable set)"
+            )
+        lo, hi = r
+        if stops[i]:
+            if lo > 1e-9:
+                raise InfeasibleError(f"no retiming exists: the path cannot stop at {_where(D, i)} (a waypoint)")
+            K[i] = (0.0, 0.0)
+            continue
+        K[i] = (lo * (1 + _SHRINK), max(hi * (1 - _SHRINK), lo * (1 + _SHRINK))) if hi > lo else (lo, hi)
+    if not (K[0, 0] - 1e-9 * (1 + xs) <= xs <= K[0, 1] + 1e-9 * (1 + xs)):
+        first = solver.x_range(D, Dn, 0, 0.0, xs, xs)
+        why = "is not feasible at" if first is None else "cannot be left at"
+        raise InfeasibleError(
+            f"no retiming exists: {_where(D, 0)} {why} s_dot = {lim.sdot_start:g}"
+            + (" (infeasible even at rest)" if xs == 0 and first is None else "")
+        )
+    return K
+
+
+def _forward(
+    solver: StageSolver, D: PathDynamics, Dn: PathDynamics, K: FloatArray, lim: ToppLimits
+) -> tuple[FloatArray, FloatArray, list[StageStatus]]:
+    """Forward pass: x = s_dot^2 at the grid points (N+1,), u = s_ddot per interval (N,), stage statuses."""
+    N = D.s.size - 1
+    delta = np.diff(D.s)
+    x = np.zeros(N + 1)
+    u = np.zeros(N)
+    status: list[StageStatus] = []
+    x[0] = lim.sdot_start**2
+    for i in range(N):
+        r2 = solver.max_u(D, Dn, i, x[i], 2 * delta[i], K[i + 1, 0], K[i + 1, 1])
+        if r2 is None:
+            raise SolverError(f"forward pass left the controllable sets at {_where(D, i)} (x = {x[i]:.6g})")
+        x[i + 1] = float(np.clip(x[i] + 2 * delta[i] * r2[0], K[i + 1, 0], K[i + 1, 1]))
+        u[i] = (x[i + 1] - x[i]) / (2 * delta[i])
+        status.append(r2[1])
+    x[N] = lim.sdot_end**2
+    u[N - 1] = (x[N] - x[N - 1]) / (2 * delta[N - 1])
+    status.append(StageStatus.END)
+    return x, u, status
 
 
 def time_optimal(
@@ -362,7 +264,7 @@ def time_optimal(
 
     Raises
     ------
-    SmqError
+    ArgumentError
         grid < 2, or impossible limits.
     InfeasibleError
         No retiming exists: the boundary speed is not admissible at the start or
@@ -372,84 +274,24 @@ def time_optimal(
     """
     lim = limits or ToppLimits()
     lim.validate()
-    if isinstance(grid, int | np.integer):
-        if grid < 2:
-            raise SmqError(f"grid must have at least 2 intervals, got {grid}")
-        s = _grid(int(grid), np.union1d(path.breaks, path.knots))
-    else:
-        s = np.asarray(grid, dtype=float)
-        if s.ndim != 1 or s.size < 3 or s[0] != 0.0 or s[-1] != 1.0 or np.any(np.diff(s) <= 0):
-            raise SmqError("an explicit grid must be strictly increasing from 0 to 1 with at least 3 points")
-        if not np.all(np.isin(path.breaks, s)):
-            raise SmqError("an explicit grid must contain the path's stops (path.breaks)")
+    s = _grid_of(path, grid)
     N = s.size - 1
-    stops = np.isin(s, path.breaks)
     D = path_dynamics(platform, path, s)
     Dn = path_dynamics(platform, path, s, side="left")
     solver = StageSolver(platform, lim)
-    delta = np.diff(s)
-    xs, xe = lim.sdot_start**2, lim.sdot_end**2
-    K = np.zeros((N + 1, 2))
-    # Rest at an end means staying there: the static wrench c = G - F_e must be feasible (u = 0, x = 0).
-    for i, sd0 in ((0, lim.sdot_start), (N, lim.sdot_end)):
-        if sd0 == 0 and solver.max_u(D.at(i), D.at(i), 0, 0.0, 1.0, 0.0, 0.0) is None:
-            raise InfeasibleError(
-                f"no retiming exists: {_where(D, i)} cannot be held at rest "
-                "(its static wrench G(R) - F_e is outside the feasible set, even with the safety margin)"
-            )
-    # The end stage: x_end admissible with some u (no successor constraint: d2 = 0).
-    end = solver.x_range(D, Dn, N, 0.0, xe, xe)
-    if end is None:
-        raise InfeasibleError(
-            f"no retiming exists: {_where(D, N)} is not feasible at s_dot = {lim.sdot_end:g}"
-            + (" (infeasible even at rest)" if xe == 0 else "")
-        )
-    K[N] = (xe, xe)
-    for i in range(N - 1, -1, -1):
-        r = solver.x_range(D, Dn, i, 2 * delta[i], K[i + 1, 0], K[i + 1, 1])
-        if r is None:
-            raise InfeasibleError(
-                f"no retiming exists: from {_where(D, i)} the rest of the path cannot be flown "
-                "within the feasible set (empty controllable set)"
-            )
-        lo, hi = r
-        if stops[i]:
-            if lo > 1e-9:
-                raise InfeasibleError(f"no retiming exists: the path cannot stop at {_where(D, i)} (a waypoint)")
-            K[i] = (0.0, 0.0)
-            continue
-        K[i] = (lo * (1 + _SHRINK), max(hi * (1 - _SHRINK), lo * (1 + _SHRINK))) if hi > lo else (lo, hi)
-    if not (K[0, 0] - 1e-9 * (1 + xs) <= xs <= K[0, 1] + 1e-9 * (1 + xs)):
-        first = solver.x_range(D, Dn, 0, 0.0, xs, xs)
-        why = "is not feasible at" if first is None else "cannot be left at"
-        raise InfeasibleError(
-            f"no retiming exists: {_where(D, 0)} {why} s_dot = {lim.sdot_start:g}"
-            + (" (infeasible even at rest)" if xs == 0 and first is None else "")
-        )
-    x = np.zeros(N + 1)
-    u = np.zeros(N)
-    status: list[str] = []
-    x[0] = xs
-    for i in range(N):
-        r2 = solver.max_u(D, Dn, i, x[i], 2 * delta[i], K[i + 1, 0], K[i + 1, 1])
-        if r2 is None:
-            raise SolverError(f"forward pass left the controllable sets at {_where(D, i)} (x = {x[i]:.6g})")
-        x[i + 1] = float(np.clip(x[i] + 2 * delta[i] * r2[0], K[i + 1, 0], K[i + 1, 1]))
-        u[i] = (x[i + 1] - x[i]) / (2 * delta[i])
-        status.append(r2[1])
-    x[N] = xe
-    u[N - 1] = (x[N] - x[N - 1]) / (2 * delta[N - 1])
-    status.append("end")
+    K = _controllable(solver, D, Dn, np.isin(s, path.breaks), lim)
+    x, u, status = _forward(solver, D, Dn, K, lim)
     sd = np.sqrt(np.maximum(x, 0.0))
     den = sd[:-1] + sd[1:]
     if np.any(den <= 0):
         k = int(np.flatnonzero(den <= 0)[0])
         raise InfeasibleError(f"no retiming exists: the profile stops between s = {s[k]:.4g} and {s[k + 1]:.4g}")
-    dt = 2 * delta / den
-    t = np.concatenate([[0.0], np.cumsum(dt)])
+    t = np.concatenate([[0.0], np.cumsum(2 * np.diff(s) / den)])
     curve = np.full(N + 1, np.nan)
     if mvc:
         for i in range(N + 1):
             r = solver.x_range(D, Dn, i, 0.0, 0.0, X_CAP)
             curve[i] = math.sqrt(r[1]) if r is not None else 0.0
-    return ToppResult(s, sd, u, t, float(t[-1]), K, curve, tuple(status), lim, D, solver.solves)
+    inacc = sum(1 for st in status if st is StageStatus.OPTIMAL_INACCURATE)
+    reason = f"{float(t[-1]):.6g} s on a {N}-interval grid; {inacc} of {N} stages solved at reduced accuracy"
+    return ToppResult(s, sd, u, t, float(t[-1]), K, curve, tuple(status), lim, D, solver.solves, reason)

@@ -8,7 +8,7 @@ sound in both directions, using m unit directions w_k in wrench space
 platform's characteristic length, mapped back and normalised):
 
 * **outer** ``P_out = {U : w_k.U <= h_𝒰(w_k)}`` with the exact closed-form
-  support function (NOTES.md §3): every half-space contains 𝒰, so
+  support function (docs/conventions.md §3): every half-space contains 𝒰, so
   𝒰 ⊂ P_out;
 * **inner** ``P_in = conv{x_𝒰(w_k)}``, the hull of the exact support points
   (each is -B Lambda* with Lambda*_i in K_i, a point of 𝒰), turned into
@@ -66,10 +66,8 @@ def wrench_polytopes(platform: Platform, directions: int = 400, seed: int = 0) -
 
     Raises
     ------
-    SmqError
-        A rank-deficient design (𝒰 is flat in 6-D).
     SolverError
-        Qhull fails.
+        Qhull fails (e.g. a rank-deficient design: 𝒰 is flat in 6-D).
     """
     rng = np.random.default_rng(seed)
     Z = rng.standard_normal((directions, 6))
@@ -81,7 +79,7 @@ def wrench_polytopes(platform: Platform, directions: int = 400, seed: int = 0) -
     try:
         hull = ConvexHull(X)
     except QhullError as exc:
-        raise SmqError(f"design {platform.name}: 6-D hull of 𝒰 failed (rank-deficient design?): {exc}") from None
+        raise SolverError(f"design {platform.name}: 6-D hull of 𝒰 failed (rank-deficient design?): {exc}") from None
     if hull.volume <= 0:
         raise SolverError("degenerate 6-D hull")
     inner = np.column_stack([hull.equations[:, :6], -hull.equations[:, 6]])
@@ -114,7 +112,9 @@ def run_toppra(platform: Platform, path: GeometricPath, grid: FloatArray, H: Flo
     Raises
     ------
     SmqError
-        toppra is not installed (``pip install smqtool[bench]``), or it finds no profile.
+        toppra is not installed (``pip install smqtool[bench]``).
+    SolverError
+        toppra finds no profile.
     """
     try:
         import toppra as ta
@@ -138,7 +138,7 @@ def run_toppra(platform: Platform, path: GeometricPath, grid: FloatArray, H: Flo
     _, sd, _ = inst.compute_parameterization(0.0, 0.0, return_data=False)
     runtime = time.perf_counter() - t0
     if sd is None:
-        raise SmqError("toppra found no parameterisation")
+        raise SolverError("toppra found no parameterisation")
     sd = np.asarray(sd, dtype=float)
     den = sd[:-1] + sd[1:]
     return ToppraRun(float(np.sum(2 * np.diff(grid) / den)), runtime, sd)

@@ -20,13 +20,15 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool._atomic import atomic_path, write_text_atomic
-from smqtool.design.task_loader import ProfileSpec
-from smqtool.design.task_writer import dump_task
+from smqtool._atomic import write_text_atomic
+from smqtool.allocation.batch import allocate_batch
 from smqtool.model.platform import Platform
-from smqtool.trajectory.path_dynamics import GeometricPath
+from smqtool.trajectory.path_dynamics import GeometricPath, path_dynamics
+from smqtool.trajectory.primitives import Timing, smoothstep
 from smqtool.trajectory.profile import profile_csv_text
-from smqtool.trajectory.task import Task, build_task
+from smqtool.trajectory.spec import ProfileSpec, WaypointsSpec
+from smqtool.trajectory.task import Task, load_task
+from smqtool.trajectory.task_writer import write_task
 from smqtool.trajectory.topp import ToppResult
 
 FloatArray = NDArray[np.float64]
@@ -46,13 +48,17 @@ def write_retimed_task(
     folder: Path,
     header: str = "",
 ) -> tuple[Path, Path, Task]:
-    """Write ``<task>-time-optimal.csv`` (profile) and ``<task>-time-optimal.yaml`` into ``folder``; both or none.
+    """Write ``<task>-time-optimal.csv`` (profile) and ``<task>-time-optimal.yaml`` into ``folder``; all or none.
+
+    The YAML refers to the profile and to a copy of the base task (``<task>-time-optimal-base.yaml``,
+    written beside it with what it needs) by relative paths, so the folder can be moved
+    (:func:`~smqtool.trajectory.task_writer.write_task`).
 
     Returns
     -------
     yaml_path, csv_path : Path
     task : Task
-        The written task, loaded back (built from the spec written).
+        The written task, loaded back from the file.
     """
     task = path.task
     spec = task.spec
@@ -69,13 +75,13 @@ def write_retimed_task(
         source=str(yaml_path),
     )
     write_text_atomic(csv_path, profile_csv_text(result.s, result.sdot, header))
+    written: list[Path] = [csv_path]
     try:
-        with atomic_path(yaml_path) as tmp:
-            tmp.write_text(dump_task(new, header=header), encoding="utf-8")
-        retimed = build_task(new)
+        written += write_task(new, yaml_path, header)
+        retimed = load_task(yaml_path)  # what was written, read back as any command would
     except BaseException:
-        csv_path.unlink(missing_ok=True)
-        yaml_path.unlink(missing_ok=True)
+        for f in written + [yaml_path]:
+            f.unlink(missing_ok=True)
         raise
     return yaml_path, csv_path, retimed
 
@@ -105,9 +111,6 @@ class ProfileCheck:
 
 def check_profile(platform: Platform, result: ToppResult, path: GeometricPath, samples: int) -> ProfileCheck:
     """Allocate the exact profile's wrench at ``samples`` uniform times (batch allocator, unshrunk sets)."""
-    from smqtool.allocation.batch import allocate_batch
-    from smqtool.trajectory.path_dynamics import path_dynamics
-
     t = np.linspace(0.0, result.duration, samples)
     s, sd, sdd = result.at_times(t)
     U = path_dynamics(platform, path, s).wrench(sd, sdd)
@@ -128,9 +131,6 @@ def uniform_profile(path: GeometricPath, alpha: float, samples: int = 400) -> tu
     minimum-jerk sigma per segment for waypoints, t/T otherwise); scaled by
     alpha, s_dot(s) is divided by alpha. Holds (no motion) are left out.
     """
-    from smqtool.design.task_loader import WaypointsSpec
-    from smqtool.trajectory.primitives import Timing, smoothstep
-
     task = path.task
     tr = task.spec.trajectory
     t = np.linspace(0.0, task.duration, samples)

@@ -1,30 +1,64 @@
-"""The feasible control set U: support functions, capability figures."""
+"""The feasible control set U: support functions, ray shooting, capability figures, margins.
 
-from smqtool.wrenchset.capability import Capability, RayShooter, capability, hover_margin
-from smqtool.wrenchset.feasible_sets import FeasibleSets, feasible_sets
-from smqtool.wrenchset.polytope import Polytope, SetApproximation, approximate_set
-from smqtool.wrenchset.queries import block_margin, classify, contains, summarise, wrench_margin
-from smqtool.wrenchset.socp_support import SocpSupport
+Modules that need cvxpy (the SOCP references ``capability``, ``socp_support``,
+``queries``) are imported lazily, so that the check-design hot path
+(``assessment``, ``figures``, ``rays``, ``margin``, ``support``) does not pay for cvxpy.
+"""
+
+from importlib import import_module
+from typing import Any
+
+from smqtool.wrenchset.figures import Capability, fast_capability
+from smqtool.wrenchset.margin import Margin, wrench_margin_bracket
+from smqtool.wrenchset.rays import FastRayShooter, RayBracket
 from smqtool.wrenchset.support import projection_support, sector_support, support, support_point
 
 __all__ = [
     "Capability",
-    "RayShooter",
-    "capability",
-    "hover_margin",
-    "sector_support",
-    "support",
+    "FastRayShooter",
     "FeasibleSets",
+    "Margin",
     "Polytope",
+    "RayBracket",
+    "RayShooter",
     "SetApproximation",
     "SocpSupport",
     "approximate_set",
     "block_margin",
+    "capability",
     "classify",
     "contains",
+    "fast_capability",
     "feasible_sets",
+    "hover_margin",
     "projection_support",
+    "sector_support",
     "summarise",
+    "support",
     "support_point",
     "wrench_margin",
+    "wrench_margin_bracket",
 ]
+
+_LAZY = {
+    "RayShooter": "capability",
+    "capability": "capability",
+    "hover_margin": "capability",
+    "SocpSupport": "socp_support",
+    "FeasibleSets": "feasible_sets",
+    "feasible_sets": "feasible_sets",
+    "Polytope": "polytope",
+    "SetApproximation": "polytope",
+    "approximate_set": "polytope",
+    "block_margin": "queries",
+    "classify": "queries",
+    "contains": "queries",
+    "summarise": "queries",
+    "wrench_margin": "queries",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(import_module(f"smqtool.wrenchset.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,4 +1,8 @@
-"""Capability figures of a design at level hover: payload, lateral force, torque, margin.
+"""Reference (cvxpy SOCP) capability figures of a design at level hover: payload, lateral force, torque, margin.
+
+This is the **reference** the fast path is tested against: ``check-design`` and the
+studio use :func:`smqtool.wrenchset.figures.fast_capability` (no SOCP solver) through
+:func:`smqtool.wrenchset.assessment.assess_design`. The figures' definitions are the same:
 
 Definitions (also in the README, "check-design figures"); all at level
 attitude R_o = I, wrenches in F_O at the system CoM x_c:
@@ -27,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize, minimize_scalar
 
-from smqtool.allocation.socp import SocpAllocator, cone_constraints
+from smqtool.allocation.socp_cvxpy import SocpAllocator, cone_constraints
 from smqtool.errors import SolverError
 from smqtool.model.actuation import RANK_RTOL
 from smqtool.model.platform import Platform

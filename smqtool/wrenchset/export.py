@@ -17,17 +17,15 @@ Files, for ``PREFIX = <design>[-hover]-<force|moment>-<inner|outer>``:
 
 from __future__ import annotations
 
-import io
-import json
 from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import trimesh
 
 from smqtool._atomic import atomic_path
-from smqtool.errors import SmqError
+from smqtool.design.tables import json_table_text, matrix_csv_text
+from smqtool.errors import ArgumentError, SmqError
 from smqtool.wrenchset.feasible_sets import FeasibleSets
 from smqtool.wrenchset.polytope import Polytope, SetApproximation
 
@@ -35,12 +33,6 @@ __all__ = ["MESH_FORMATS", "TABLE_FORMATS", "export_sets", "set_to_dict"]
 
 MESH_FORMATS = ("stl", "ply", "obj", "glb")
 TABLE_FORMATS = ("csv", "json")
-
-
-def _csv(header: str, rows: np.ndarray) -> str:
-    buf = io.StringIO()
-    np.savetxt(buf, rows, delimiter=",", header=header, comments="", fmt="%.12g")
-    return buf.getvalue()
 
 
 def _poly_dict(p: Polytope) -> dict[str, Any]:
@@ -93,16 +85,18 @@ def export_sets(
 
     Raises
     ------
+    ArgumentError
+        Unknown format, or ``out_dir`` exists and is not a directory.
     SmqError
-        Unknown format, or the directory cannot be written.
+        The directory cannot be written.
     """
     if mesh_format not in MESH_FORMATS:
-        raise SmqError(f"mesh format must be one of {', '.join(MESH_FORMATS)}, not {mesh_format!r}")
+        raise ArgumentError("mesh_format", f"must be one of {', '.join(MESH_FORMATS)}, not {mesh_format!r}")
     if table_format not in TABLE_FORMATS:
-        raise SmqError(f"table format must be one of {', '.join(TABLE_FORMATS)}, not {table_format!r}")
+        raise ArgumentError("table_format", f"must be one of {', '.join(TABLE_FORMATS)}, not {table_format!r}")
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise SmqError(f"{out}: not a directory")
+        raise ArgumentError("out_dir", f"{out} is not a directory")
     stem = sets.design + ("-hover" if sets.slice == "hover" else "")
     written: list[Path] = []
     try:
@@ -125,12 +119,12 @@ def export_sets(
                         ):
                             target = out / f"{prefix}-{suffix}.csv"
                             tmp = stack.enter_context(atomic_path(target))
-                            tmp.write_text(_csv(header, rows), encoding="utf-8")
+                            tmp.write_text(matrix_csv_text(header, rows), encoding="utf-8")
                             written.append(target)
                 if table_format == "json":
                     target = out / f"{stem}-{block}.json"
                     tmp = stack.enter_context(atomic_path(target))
-                    tmp.write_text(json.dumps(set_to_dict(s), indent=1) + "\n", encoding="utf-8")
+                    tmp.write_text(json_table_text(set_to_dict(s)), encoding="utf-8")
                     written.append(target)
     except OSError as exc:
         raise SmqError(f"{out}: cannot write ({exc.strerror or exc})") from None

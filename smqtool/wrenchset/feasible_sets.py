@@ -2,7 +2,7 @@
 
 * ``U_f = {u_f : [u_f; u_tau] in U} = -sum_i K_i`` and
   ``U_tau = -sum_i S(d_i) K_i`` are the projections of the feasible control set
-  ``U = {-B Lambda : Lambda_i in K_i}`` (NOTES.md, Section 3); their support
+  ``U = {-B Lambda : Lambda_i in K_i}`` (docs/conventions.md, Section 3); their support
   functions have the closed form of :mod:`smqtool.wrenchset.support`, or come
   from the SOCP of :mod:`smqtool.wrenchset.socp_support` (``method="socp"``).
 * The **hover slices** hold the other block at the hover wrench
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.errors import SmqError
+from smqtool.errors import BudgetError, SmqError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.polytope import Oracle, SetApproximation, approximate_set
 from smqtool.wrenchset.socp_support import SocpSupport
@@ -41,6 +41,7 @@ Progress = Callable[[int], None]
 __all__ = [
     "DEFAULT_DIRECTIONS",
     "DEFAULT_REFINE",
+    "MAX_DIRECTIONS",
     "METHODS",
     "SLICES",
     "FeasibleSets",
@@ -51,6 +52,8 @@ __all__ = [
 
 #: Default number of support directions per set and of refinement rounds (README, "feasible-set").
 DEFAULT_DIRECTIONS = 1000
+#: Most support directions per set one call may ask for (memory and qhull time grow with it).
+MAX_DIRECTIONS = 50_000
 DEFAULT_REFINE = 4
 METHODS = ("closed-form", "socp")
 SLICES = ("none", "hover")
@@ -171,11 +174,19 @@ def feasible_sets(
     ------
     SmqError
         Bad ``directions``, ``refine``, ``slice`` or ``method``.
+    BudgetError
+        ``directions`` above :data:`MAX_DIRECTIONS`.
     InfeasibleError
         A hover slice is empty (the design cannot hold G's force and moment together).
     """
     if directions < 8:
         raise SmqError(f"directions must be at least 8, not {directions}")
+    if directions > MAX_DIRECTIONS:
+        raise BudgetError(
+            "directions",
+            f"{directions:,} support directions exceed the limit of {MAX_DIRECTIONS:,}: use fewer"
+            f" (default {DEFAULT_DIRECTIONS:,})",
+        )
     if refine < 0:
         raise SmqError(f"refine must be >= 0, not {refine}")
     if slice not in SLICES:

@@ -4,7 +4,7 @@
   the cones, decided exactly by the SOCP allocator (cvxpy + Clarabel, built
   once and re-solved per wrench).
 * **Wrench margin**: the signed distance from U to the boundary of the
-  feasible set, with wrenches measured as ``z = (u_f, u_tau / L)`` [N]
+  feasible set (a bracket: :mod:`smqtool.wrenchset.margin`), with wrenches measured as ``z = (u_f, u_tau / L)`` [N]
   (L the characteristic length, as for the hover margin of ``check-design``):
   ``m(U) = min_{|w|=1} h_Z(w) - w.z``, which is the distance to the boundary
   when U is inside and minus the distance to the set when it is outside
@@ -27,10 +27,11 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
 from scipy.spatial import ConvexHull
 
-from smqtool.allocation.socp import SocpAllocator
-from smqtool.model.actuation import RANK_RTOL, analyse_actuation
+from smqtool.allocation import allocate
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.polytope import SetApproximation, distance_to_hull, distance_to_polygon
 from smqtool.wrenchset.support import support
 
@@ -82,7 +83,8 @@ class WrenchMargin:
     Attributes
     ----------
     value : float
-        Distance to the boundary [N, scaled metric] when inside, minus the
+        Distance to the boundary [N, scaled metric] when inside (the smallest certified upper
+        bound found, a converged local minimum: :mod:`smqtool.wrenchset.margin`), minus the
         distance to the set when outside.
     direction : ndarray, shape (6,)
         Unit direction (scaled coordinates, in the actuated subspace) of the
@@ -92,20 +94,24 @@ class WrenchMargin:
     off_subspace : float
         Component of the scaled wrench outside the actuated subspace [N] (0
         for a fully actuated design).
+    lower : float
+        Certified lower bound of the margin [N] (``-inf`` when the wrench is not inside).
     """
 
     value: float
     direction: FloatArray
     length: float
     off_subspace: float
+    lower: float = float("-inf")
 
 
-def wrench_margin(platform: Platform, U: ArrayLike, samples: int = 20000, seed: int = 0) -> WrenchMargin:
+def wrench_margin(platform: Platform, U: ArrayLike, samples: int = MARGIN_SAMPLES, seed: int = 0) -> WrenchMargin:
     """Signed margin of U in the feasible set, scaled metric (module docstring).
 
-    Minimises ``h_U(D^-1 w) - (D^-1 w).U`` over unit w of the scaled actuated
-    subspace with the closed-form support function: seeded samples, then
-    Nelder-Mead from the best 6 and an L-BFGS-B polish (the objective has kinks).
+    Inside: :func:`smqtool.wrenchset.margin.wrench_margin_bracket` (seeded samples of the
+    closed-form support gap, then exact rays alternated with their hit points' normals to a
+    stationary point, and a certified lower bound from the allocation of U). Outside: the
+    best separating hyperplane among the samples, refined by Nelder-Mead.
 
     Parameters
     ----------
@@ -117,35 +123,26 @@ def wrench_margin(platform: Platform, U: ArrayLike, samples: int = 20000, seed: 
     seed : int
     """
     U0 = np.asarray(U, dtype=float).reshape(6)
-    L = platform.characteristic_length
-    D = np.diag([1.0, 1.0, 1.0, L, L, L])
+    D, Q = scaled_basis(platform)
     Dinv = np.linalg.inv(D)
-    Ub, s, _ = np.linalg.svd(platform.B)
-    r = int(np.sum(s > RANK_RTOL * s[0]))
-    Q, _ = np.linalg.qr(Dinv @ Ub[:, :r])
     z = Dinv @ U0
     off = float(np.linalg.norm(z - Q @ (Q.T @ z)))
+    Uin = D @ (Q @ (Q.T @ z))  # the part of U in the actuated subspace
+    alloc = allocate(platform, Uin)
+    m = wrench_margin_bracket(platform, Uin, alloc.Lambda if alloc.feasible else None, samples=samples, seed=seed)
+    best_f, w, lower = m.value, m.direction, m.lower
+    if best_f <= 0:  # outside: refine the separating hyperplane (the kinks call for Nelder-Mead)
 
-    def f_many(Y: FloatArray) -> FloatArray:
-        Wu = ((Y / np.linalg.norm(Y, axis=1, keepdims=True)) @ Q.T) @ Dinv
-        return np.asarray(support(platform, Wu) - Wu @ U0, dtype=float)
+        def f_one(y: FloatArray) -> float:
+            wu = (Q @ (y / np.linalg.norm(y))) @ Dinv
+            return float(support(platform, wu) - wu @ Uin)
 
-    def f_one(y: FloatArray) -> float:
-        return float(f_many(y[None])[0])
-
-    Y = np.random.default_rng(seed).standard_normal((samples, r))
-    vals = f_many(Y)
-    best_y, best_f = Y[int(np.argmin(vals))], float(vals.min())
-    for k in np.argsort(vals)[:6]:
-        res = minimize(f_one, Y[k], method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000})
+        res = minimize(f_one, Q.T @ w, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000})
         if res.fun < best_f:
-            best_y, best_f = res.x, float(res.fun)
-    res = minimize(f_one, best_y, method="L-BFGS-B")
-    if res.fun < best_f:
-        best_y, best_f = res.x, float(res.fun)
-    w = Q @ (best_y / np.linalg.norm(best_y))
-    value = best_f if off <= 1e-9 * max(1.0, float(np.linalg.norm(z))) else -float(np.hypot(off, min(best_f, 0.0)))
-    return WrenchMargin(value=value, direction=w, length=L, off_subspace=off)
+            best_f, w = float(res.fun), Q @ (res.x / np.linalg.norm(res.x))
+    if off <= 1e-9 * max(1.0, float(np.linalg.norm(z))):
+        return WrenchMargin(value=best_f, direction=w, length=m.length, off_subspace=off, lower=lower)
+    return WrenchMargin(value=-float(np.hypot(off, min(best_f, 0.0))), direction=w, length=m.length, off_subspace=off)
 
 
 @dataclass(frozen=True)
@@ -270,7 +267,7 @@ def summarise(platform: Platform, sets: FeasibleSets) -> FeasibleSetSummary:
         sets=sets,
         G_feasible=feasible,
         G_in_interior=bool(feasible and margin.value > 0),
-        full_dimensional=analyse_actuation(platform).rank == 6,
+        full_dimensional=platform.actuation.rank == 6,
         hover_margin=margin,
         force_margin=block_margin(sets.force, sets.G_block("force")),
         moment_margin=block_margin(sets.moment, sets.G_block("moment")),

@@ -4,13 +4,13 @@
 
 where ``U_b`` is the block being looked at (the whole wrench, the force
 ``u_f`` or the moment ``u_tau``) and, for a *slice*, the other block ``U_o`` is
-held at a given value ``c`` (NOTES.md, Section 3: slices have no closed form).
+held at a given value ``c`` (docs/conventions.md, Section 3: slices have no closed form).
 The problem is built once with cvxpy parameters (DPP) for ``w`` and ``c`` and
 re-solved per direction with Clarabel. Without a fixed block it must agree
 with the closed form of :mod:`smqtool.wrenchset.support` (tested on 1,000
 random directions per bundled design).
 
-The cone is the second-order-cone form (2) (:func:`smqtool.allocation.socp.cone_constraints`),
+The cone is the second-order-cone form (2) (:func:`smqtool.allocation.socp_cvxpy.cone_constraints`),
 never the double cone (11).
 """
 
@@ -24,7 +24,7 @@ import cvxpy as cp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.allocation.socp import cone_constraints
+from smqtool.allocation.socp_cvxpy import cone_constraints
 from smqtool.errors import InfeasibleError, SmqError, SolverError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.support import BLOCKS

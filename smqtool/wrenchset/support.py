@@ -1,4 +1,4 @@
-"""Closed-form support functions of the sectors K_i and of the feasible set (NOTES.md, Section 3).
+"""Closed-form support functions of the sectors K_i and of the feasible set (docs/conventions.md, Section 3).
 
 The feasible control set is the Minkowski sum ``U = sum_i (-B_i K_i)`` with
 ``K_i = {x : p_i.x >= |x| cos phi_i, |x| <= lambda_bar_i}``, so its support
@@ -123,7 +123,7 @@ def _sector_directions(platform: Platform, W2: FloatArray) -> FloatArray:
 
 
 def support_point(platform: Platform, W: ArrayLike) -> FloatArray:
-    """A maximiser of ``w.U`` over the feasible set: ``U* = -B Lambda*`` (NOTES.md, Section 3).
+    """A maximiser of ``w.U`` over the feasible set: ``U* = -B Lambda*`` (docs/conventions.md, Section 3).
 
     Because U is the Minkowski sum of the images ``-B_i K_i``, a maximiser is
     ``-sum_i B_i x_i*`` with ``x_i*`` a maximiser of ``(-B_i^T w).x`` over K_i
@@ -167,7 +167,7 @@ def _embed(w: ArrayLike, block: str) -> FloatArray:
 def projection_support(platform: Platform, w: ArrayLike, block: str) -> FloatArray:
     """Support function of the force set U_f or the moment set U_tau (projections of U).
 
-    ``U_f = -sum_i K_i`` and ``U_tau = -sum_i S(d_i) K_i`` (NOTES.md, Section 3), so
+    ``U_f = -sum_i K_i`` and ``U_tau = -sum_i S(d_i) K_i`` (docs/conventions.md, Section 3), so
     ``h_{U_f}(w) = h_U([w; 0])`` and ``h_{U_tau}(w) = h_U([0; w])``.
 
     Parameters

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.errors import TaskError
+from smqtool.design.tables import read_number_rows
 
 FloatArray = NDArray[np.float64]
 
@@ -43,16 +43,8 @@ class WrenchSamples:
     source: str
 
 
-def _number(text: str) -> float | None:
-    try:
-        v = float(text)
-    except ValueError:
-        return None
-    return v
-
-
 def load_wrench_csv(path: str | Path) -> WrenchSamples:
-    """Read a wrench CSV file (module docstring).
+    """Read a wrench CSV file (module docstring; the table is read by :mod:`smqtool.design.tables`).
 
     Raises
     ------
@@ -60,34 +52,5 @@ def load_wrench_csv(path: str | Path) -> WrenchSamples:
         Unreadable file, wrong column count, non-numeric or non-finite value,
         or no data rows; the message is one ``FILE: line N, column C: problem`` line.
     """
-    src = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TaskError(src, "", f"cannot read file ({exc.__class__.__name__})") from None
-    rows: list[list[float]] = []
-    header_allowed = True
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        fields = [f.strip() for f in line.split(",")]
-        values = [_number(f) for f in fields]
-        if header_allowed and all(v is None for v in values):
-            header_allowed = False
-            continue
-        header_allowed = False
-        if len(fields) != len(COLUMNS):
-            raise TaskError(
-                src, f"line {lineno}", f"expected {len(COLUMNS)} columns ({', '.join(COLUMNS)}), found {len(fields)}"
-            )
-        for col, (f, v) in enumerate(zip(fields, values, strict=True)):
-            if v is None:
-                raise TaskError(src, f"line {lineno}, column {COLUMNS[col]}", f"not a number: {f!r}")
-            if not np.isfinite(v):
-                raise TaskError(src, f"line {lineno}, column {COLUMNS[col]}", f"not finite: {f!r}")
-        rows.append([float(v) for v in values if v is not None])
-    if not rows:
-        raise TaskError(src, "", "no wrench samples (expected rows t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3)")
-    data = np.asarray(rows, dtype=float)
-    return WrenchSamples(t=data[:, 0], U=data[:, 1:], source=src)
+    data = read_number_rows(Path(path), COLUMNS, f"wrench samples (expected rows {','.join(COLUMNS)})")
+    return WrenchSamples(t=data[:, 0], U=data[:, 1:], source=str(path))

@@ -11,9 +11,9 @@ import pytest
 
 from smqtool.allocation import allocate, allocate_batch, make_allocator
 from smqtool.allocation.barrier import BarrierAllocator
-from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.design import load_design
-from smqtool.errors import SmqError
+from smqtool.errors import ArgumentError
 from smqtool.wrenchset.support import support
 from tests.allocation.conftest import (
     assert_all_infeasible,
@@ -78,7 +78,7 @@ def test_agrees_on_certainly_infeasible_wrenches(name, rng):
     feas, _, _ = _socp_arrays(p, W[:100])
     assert not feas.any()
     r = BarrierAllocator(p).solve(W[0])
-    assert not r.feasible and r.status.startswith("infeasible (Phase I")
+    assert not r.feasible and r.status_text.startswith("infeasible (Phase I")
 
 
 @pytest.mark.parametrize("name", RANK6)
@@ -105,7 +105,7 @@ def test_single_calls_equal_batch_and_warm_starts_do_not_change_the_answer(name,
 def test_hover_is_the_unconstrained_minimum_norm_solution():
     p = load_design("s3q-prototype").platform
     r = allocate(p, p.G(), solver="barrier")
-    assert r.iterations == 0 and "unconstrained" in r.status
+    assert r.iterations == 0 and "unconstrained" in r.reason
     np.testing.assert_allclose(r.Lambda, np.tile([0, 0, p.mbar * p.gravity / 3], (3, 1)), atol=1e-12)
 
 
@@ -128,32 +128,34 @@ def test_wrenches_on_the_boundary_agree_with_the_socp_and_say_how_they_were_solv
     rng = np.random.default_rng(3)
     W = support_point(p, rng.normal(size=(60, 6)))
     alloc, ref = BarrierAllocator(p), ClarabelAllocator(p)
-    handed = 0
+    handed = undecided = 0
     for U in W:
         r, s = alloc.solve(U), ref.solve(U)
-        assert r.feasible == s.feasible
+        undecided += r.status == "undecided"
+        assert r.feasible == s.feasible or r.status == "undecided"
         if r.solver == "socp":
             handed += 1
-            assert "boundary" in r.status or "stalled" in r.status
+            assert "boundary" in r.reason or "failed" in r.reason or "missed" in r.reason
         if r.feasible:
             assert np.linalg.norm(r.Lambda - s.Lambda) <= 1e-5 * np.linalg.norm(s.Lambda)
-            assert r.violation.max() <= 1e-7  # hand-overs carry Clarabel's accuracy
-    assert handed > 0
+            # hand-overs count only when polished or within the documented tolerances
+            assert_allocation_valid(p, U, r.Lambda, eq=1e-9 * max(1, np.abs(U).max()), cone=1e-9)
+    assert handed > 0 and undecided <= len(W) // 2, (handed, undecided)
     b = allocate_batch(p, W, solver="barrier")
-    assert b.solver == "barrier+socp" and b.feasible.all()
+    assert b.solver == "barrier+socp" and (b.feasible | b.undecided).all() and b.undecided.sum() == undecided
 
 
 def test_rank5_design_is_refused():
     p = load_design("collinear-3q").platform
-    with pytest.raises(SmqError, match="rank"):
+    with pytest.raises(ArgumentError, match="rank"):
         BarrierAllocator(p)
-    with pytest.raises(SmqError, match="rank"):
+    with pytest.raises(ArgumentError, match="rank"):
         allocate(p, p.G(), solver="barrier")
 
 
 def test_nan_wrench_is_refused():
     p = load_design("s3q-prototype").platform
-    with pytest.raises(SmqError, match="NaN"):
+    with pytest.raises(ArgumentError, match="NaN"):
         BarrierAllocator(p).solve([0, 0, np.nan, 0, 0, 0])
 
 
@@ -171,7 +173,7 @@ def test_the_papers_barrier_alone_matches_the_socp(name, rng):
     assert (np.abs(np.array([r.cost for r in R]) - cost) / cost).max() < 1e-6
     assert max(r.violation.max() for r in R) <= 1e-9
     assert sum(r.iterations > 0 for r in R) >= 50  # the barrier really ran
-    assert not any("active-set" in r.status or "polish" in r.status for r in R)
+    assert not any("active-set" in r.reason or "polish" in r.reason for r in R)
 
 
 @pytest.mark.parametrize("name", RANK6)

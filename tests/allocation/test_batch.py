@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from smqtool.allocation import SOLVERS, BatchAllocation, allocate, allocate_batch, choose_solver, make_allocator
-from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import bundled_designs, load_design
-from smqtool.errors import SmqError
+from smqtool.errors import ArgumentError
 from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
 
 AUTO = {
@@ -81,17 +81,17 @@ def test_every_solver_agrees_on_hover_of_the_s3q():
     [(np.zeros((3, 5)), "shape"), (np.full((2, 6), np.nan), "NaN"), (np.zeros((2, 3, 6)), "shape")],
 )
 def test_bad_wrench_arrays_are_refused(U, match):
-    with pytest.raises(SmqError, match=match):
+    with pytest.raises(ArgumentError, match=match):
         allocate_batch(load_design("s3q-prototype").platform, U)
 
 
 def test_unknown_and_inapplicable_solvers_are_refused():
     p = load_design("s3q-prototype").platform
-    with pytest.raises(SmqError, match="unknown solver"):
+    with pytest.raises(ArgumentError, match="unknown solver"):
         allocate_batch(p, p.G()[None], solver="magic")
-    with pytest.raises(SmqError, match="closed-form"):
+    with pytest.raises(ArgumentError, match="closed-form"):
         allocate_batch(p, p.G()[None], solver="closed-form")
-    with pytest.raises(SmqError, match="rank"):
+    with pytest.raises(ArgumentError, match="rank"):
         make_allocator(load_design("collinear-3q").platform, "barrier")
 
 
@@ -104,7 +104,7 @@ def test_a_single_wrench_is_accepted_as_a_batch_of_one():
 @pytest.mark.parametrize("name", bundled_designs())
 def test_auto_and_socp_agree_on_feasibility_just_inside_and_just_outside_the_set(name):
     """Points 1e-4 of the way inside / outside the boundary along rays from hover (G is inside)."""
-    from smqtool.allocation.socp_direct import ClarabelAllocator
+    from smqtool.allocation.socp_clarabel import ClarabelAllocator
     from smqtool.model.actuation import analyse_actuation
     from smqtool.wrenchset.support import support_point
 

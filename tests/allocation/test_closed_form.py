@@ -5,9 +5,9 @@ import pytest
 
 from smqtool.allocation import allocate, allocate_batch, choose_solver
 from smqtool.allocation.closed_form import RANGE_ATOL, ClosedFormAllocator, closed_form_eligible
-from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.design import load_design
-from smqtool.errors import SmqError
+from smqtool.errors import ArgumentError
 from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
 from tests.helpers import make_platform
 
@@ -68,7 +68,7 @@ def test_unactuated_component_tolerance():
     U = p.G().copy()
     U[3] = 10 * RANGE_ATOL  # roll about the bar (the N^o axis): unactuated, Eq. (16)
     r = allocate(p, U, solver="closed-form")
-    assert not r.feasible and "unactuated" in r.status
+    assert not r.feasible and "unactuated" in r.reason
     U[3] = 0.1 * RANGE_ATOL
     assert allocate(p, U, solver="closed-form").feasible
 
@@ -103,7 +103,7 @@ def test_matches_the_papers_case_formula():
 def test_ineligible_designs_are_refused():
     s3q = load_design("s3q-prototype").platform
     assert "two quadrotors" in closed_form_eligible(s3q)
-    with pytest.raises(SmqError, match="closed-form"):
+    with pytest.raises(ArgumentError, match="closed-form"):
         ClosedFormAllocator(s3q)
     leaning = make_platform(np.array([[-0.5, 0, 0], [0.5, 0, 0]]), joint_axes=np.array([[0.1, 0, 1.0], [0, 0, 1.0]]))
     assert "perpendicular" in closed_form_eligible(leaning)

@@ -5,19 +5,21 @@ Tolerances (acceptance of issue 4, as for the barrier solver): Lambda within
 tolerances), constraint violations <= 1e-9, the same feasibility verdicts.
 The sector projection, its Jacobian and the infeasibility certificate are each
 checked against an independent computation (cvxpy projection, central finite
-differences, the closed-form support function of NOTES.md Section 3).
+differences, the closed-form support function of docs/conventions.md Section 3).
 """
 
 import cvxpy as cp
 import numpy as np
 import pytest
 
-from smqtool.allocation import _dual_kernel as DK
 from smqtool.allocation import allocate, allocate_batch
 from smqtool.allocation.dual import DUAL_CERT_TOL, DualAllocator
-from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.allocation.kernels import core
+from smqtool.allocation.kernels import dual as DK
+from smqtool.allocation.kernels import dual_newton as DN
+from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.design import load_design
-from smqtool.errors import SmqError
+from smqtool.errors import ArgumentError
 from smqtool.wrenchset.support import sector_support, support, support_point
 from tests.allocation.conftest import (
     assert_all_infeasible,
@@ -67,7 +69,7 @@ def test_projection_onto_a_sector_is_the_euclidean_projection(phi_deg):
     x, J = np.empty(3), np.empty((3, 3))
     seen = {"interior": 0, "sphere": 0, "cone": 0, "rim": 0, "apex": 0}
     for v in rng.normal(size=(150, 3)) * 1.5:
-        rho = DK.project(*v, p, np.cos(phi), np.sin(phi), lb, x, J)
+        rho = DN.project(*v, p, np.cos(phi), np.sin(phi), lb, x, J)
         nx = np.linalg.norm(x)
         assert nx <= lb * (1 + 1e-15) and p @ x >= np.cos(phi) * nx - 1e-15
         assert np.max((Y - x) @ (v - x)) <= 1e-12
@@ -97,13 +99,13 @@ def test_projection_jacobian_matches_finite_differences(phi_deg):
     x, J, xp, xm, Jd = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, 3))
     h = 1e-6
     for v in rng.normal(size=(300, 3)) * 1.5:
-        DK.project(*v, p, c, s, lb, x, J)
+        DN.project(*v, p, c, s, lb, x, J)
         Jfd = np.empty((3, 3))
         for k in range(3):
             e = np.zeros(3)
             e[k] = h
-            DK.project(*(v + e), p, c, s, lb, xp, Jd)
-            DK.project(*(v - e), p, c, s, lb, xm, Jd)
+            DN.project(*(v + e), p, c, s, lb, xp, Jd)
+            DN.project(*(v - e), p, c, s, lb, xm, Jd)
             Jfd[:, k] = (xp - xm) / (2 * h)
         np.testing.assert_allclose(J, Jfd, atol=1e-6)  # random points are a.s. away from the kinks
         np.testing.assert_allclose(J, J.T, atol=1e-14)
@@ -171,15 +173,14 @@ def test_infeasible_wrenches_come_with_a_separating_hyperplane(name, rng):
     assert b.solver == "dual"
     alloc = DualAllocator(p)
     out = np.empty(DK.dual_out_width(p.n))
-    N = 3 * p.n
     for U in W[:60]:
         st = DK.dual_one(U, alloc.D, p.n, alloc.tol, DUAL_CERT_TOL, False, out)
-        assert st == DK.INFEASIBLE
-        wu, gap = alloc.separation(U, out[N : N + 6], out[N + 6 + 4 * p.n + 5])
+        assert st == core.INFEASIBLE
+        wu, gap = alloc.separation(U, *alloc.z_and_margin(out))
         # the dual's hyperplane, checked with the closed-form support function of the feasible set
         assert gap > 0 and wu @ U - support(p, wu[None])[0] == pytest.approx(gap, rel=1e-6, abs=1e-9)
     r = alloc.solve(W[0])
-    assert not r.feasible and r.status.startswith("infeasible (dual certificate")
+    assert not r.feasible and r.status_text.startswith("infeasible (dual certificate")
     feas, _, _ = _socp_arrays(p, W[:100])
     assert not feas.any()
 
@@ -191,21 +192,24 @@ def test_wrenches_on_the_boundary_agree_with_the_socp(name):
     rng = np.random.default_rng(3)
     W = support_point(p, rng.normal(size=(60, 6)))
     alloc, ref = DualAllocator(p), ClarabelAllocator(p)
+    undecided = 0
     for U in W:
         r, s = alloc.solve(U), ref.solve(U)
-        assert r.feasible == s.feasible
+        undecided += r.status == "undecided"
+        assert r.feasible == s.feasible or r.status == "undecided"
         if r.solver == "socp":
-            assert "boundary" in r.status or "failed" in r.status
+            assert "boundary" in r.reason or "failed" in r.reason or "missed" in r.reason
         if r.feasible:
             # relative 1e-5, absolute 1e-9 N where the support point is U = 0 (Lambda = 0)
             assert np.linalg.norm(r.Lambda - s.Lambda) <= 1e-5 * np.linalg.norm(s.Lambda) + 1e-9
-            assert r.violation.max() <= 1e-7  # hand-overs carry Clarabel's accuracy
+            assert_allocation_valid(p, U, r.Lambda, eq=1e-9 * max(1, np.abs(U).max()), cone=1e-9)
+    assert undecided <= len(W) // 2, undecided
 
 
 def test_hover_and_an_extreme_point():
     p = load_design("s3q-prototype").platform
     r = allocate(p, p.G(), solver="dual")
-    assert r.iterations == 0 and "unconstrained" in r.status
+    assert r.iterations == 0 and "unconstrained" in r.reason
     np.testing.assert_allclose(r.Lambda, np.tile([0, 0, p.mbar * p.gravity / 3], (3, 1)), atol=1e-12)
     L0 = p.max_thrust[:, None] * p.p  # full thrust along every axis: the extreme point in -e3 force
     r = DualAllocator(p).solve(-(p.B @ L0.ravel()))
@@ -225,7 +229,7 @@ def test_newton_converges_in_few_steps(rng):
 
 
 def test_nan_is_refused():
-    with pytest.raises(SmqError, match="NaN"):
+    with pytest.raises(ArgumentError, match="NaN"):
         DualAllocator(load_design("s3q-prototype").platform).solve([0, 0, np.nan, 0, 0, 0])
 
 
@@ -259,13 +263,13 @@ def test_rank5_torque_about_the_bar_is_infeasible_with_its_certificate():
     alloc = DualAllocator(p)
     for eps, expect in ((1e-6, False), (1e-11, True)):
         r = alloc.solve(p.G() + eps * Nv)
-        assert r.feasible == expect, r.status
+        assert r.feasible == expect, r.status_text
         if not expect:
-            assert r.status.startswith("infeasible (dual certificate") and f"{eps:.3g}" in r.status
+            assert r.status_text.startswith("infeasible (dual certificate") and f"{eps:.3g}" in r.reason
     out = np.empty(DK.dual_out_width(p.n))
     U = p.G() + 1e-6 * Nv
-    assert DK.dual_one(U, alloc.D, p.n, alloc.tol, DUAL_CERT_TOL, False, out) == DK.INFEASIBLE
-    wu, gap = alloc.separation(U, out[3 * p.n : 3 * p.n + 6], out[3 * p.n + 6 + 4 * p.n + 5])
+    assert DK.dual_one(U, alloc.D, p.n, alloc.tol, DUAL_CERT_TOL, False, out) == core.INFEASIBLE
+    wu, gap = alloc.separation(U, *alloc.z_and_margin(out))
     assert gap == pytest.approx(1e-6, rel=1e-6)
     assert wu @ U - support(p, wu[None])[0] == pytest.approx(gap, rel=1e-6, abs=1e-12)
 
@@ -284,7 +288,7 @@ def test_dual_gradient_and_hessian_match_finite_differences(name):
     rp, rm, Hd = np.empty(6), np.empty(6), np.empty((6, 6))
 
     def ev(z, r_out, H_out):
-        return DK._evaluate(z, Ut, Bt, Hi, pp, c, sn, lb, L, r_out, H_out, True, x, q, b)[0]
+        return DN.evaluate(z, Ut, Bt, Hi, pp, c, sn, lb, L, r_out, H_out, True, x, q, b)[0]
 
     h = 1e-6
     for _ in range(40):
@@ -327,8 +331,8 @@ def test_random_platforms_with_unequal_limits_match_socp_and_certificates_hold()
         Wi, _ = infeasible_wrenches(p, rng, 60)
         out = np.empty(DK.dual_out_width(n))
         for U in Wi:
-            assert DK.dual_one(U, alloc.D, n, alloc.tol, DUAL_CERT_TOL, False, out) == DK.INFEASIBLE
-            wu, gap = alloc.separation(U, out[3 * n : 3 * n + 6], out[3 * n + 6 + 4 * n + 5])
+            assert DK.dual_one(U, alloc.D, n, alloc.tol, DUAL_CERT_TOL, False, out) == core.INFEASIBLE
+            wu, gap = alloc.separation(U, *alloc.z_and_margin(out))
             assert gap > 0 and wu @ U - support(p, wu[None])[0] == pytest.approx(gap, rel=1e-6, abs=1e-9)
 
 
@@ -357,30 +361,29 @@ def test_verdicts_just_inside_and_outside_the_boundary(name):
 
 
 def test_warm_start_from_the_socp_multipliers_polishes_and_clarabel_failures_are_conservative(monkeypatch):
-    from smqtool.allocation import dual as dual_mod
     from smqtool.errors import SolverError
 
     p = load_design("s3q-prototype").platform
     alloc = DualAllocator(p)
     U = feasible_wrenches(p, np.random.default_rng(2), 40)
-    n, N = p.n, 3 * p.n
+    n, e = p.n, alloc._lay.extra
     for Uk in U:  # Clarabel's multipliers y map to the kernel's z = pinv(T^T) y / sc: a warm start at the optimum
         ref = alloc._socp().solve(Uk)
         out = np.empty(DK.dual_out_width(n))
-        out[N : N + 6] = alloc._zmap @ alloc._socp().last_multipliers / alloc.sc
-        assert DK.dual_one(Uk, alloc.D, n, alloc.tol, DUAL_CERT_TOL, True, out) == DK.OPTIMAL
-        assert out[N + 6 + 4 * n + 3] <= 4  # a few Newton steps from Clarabel's point
-        assert np.linalg.norm(out[:N] - ref.Lambda.ravel()) <= 1e-5 * np.linalg.norm(ref.Lambda)
-    # an undecided wrench whose SOCP fails: infeasible, says so, and the batch does not raise
-    r = alloc._hand_over(U[0], DK.BOUNDARY)
-    assert r.feasible and "polished by dual Newton" in r.status and r.violation.max() <= 1e-9
+        out[e : e + 6] = alloc._zmap @ alloc._socp().last_multipliers / alloc.sc
+        assert DK.dual_one(Uk, alloc.D, n, alloc.tol, DUAL_CERT_TOL, True, out) == core.OPTIMAL
+        assert out[e + 6] <= 4  # a few Newton steps from Clarabel's point
+        assert np.linalg.norm(out[: 3 * n] - ref.Lambda.ravel()) <= 1e-5 * np.linalg.norm(ref.Lambda)
+    # an undecided wrench whose SOCP fails: undecided, says so, and the batch does not raise
+    r = alloc._hand_over(U[0], core.BOUNDARY)
+    assert r.feasible and "polished by dual Newton" in r.reason and r.violation.max() <= 1e-9
 
     def boom(self, Uv):
         raise SolverError("Clarabel returned status 'NumericalError'")
 
-    monkeypatch.setattr(dual_mod.ClarabelAllocator, "solve", boom)
-    r = alloc._hand_over(U[0], DK.BOUNDARY)
-    assert not r.feasible and "counted infeasible (conservative)" in r.status
+    monkeypatch.setattr(ClarabelAllocator, "solve", boom)
+    r = alloc._hand_over(U[0], core.BOUNDARY)
+    assert not r.feasible and r.status == "undecided" and "socp failed" in r.reason
 
 
 def test_nearly_collinear_and_ill_conditioned_designs():
@@ -397,7 +400,7 @@ def test_nearly_collinear_and_ill_conditioned_designs():
         alloc = DualAllocator(p)
         for U in W[:50]:
             r = alloc.solve(U)
-            assert r.feasible and r.violation.max() <= 1e-9 * max(1.0, np.abs(U).max()), (delta, r.status)
+            assert r.feasible and r.violation.max() <= 1e-9 * max(1.0, np.abs(U).max()), (delta, r.status_text)
 
 
 def test_huge_wrenches_are_infeasible_with_a_finite_certificate():
@@ -406,5 +409,6 @@ def test_huge_wrenches_are_infeasible_with_a_finite_certificate():
     for scale in (1e3, 1e155, 1e300):
         U = p.G() * scale
         r = alloc.solve(U)
-        assert not r.feasible and r.status.startswith("infeasible (dual certificate") and "inf" not in r.status[40:]
+        assert not r.feasible and r.status_text.startswith("infeasible (dual certificate")
+        assert "inf" not in r.reason[30:]
         assert not allocate_batch(p, U[None], solver="dual").feasible[0]

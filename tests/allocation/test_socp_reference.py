@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import bundled_designs, load_design
 from smqtool.errors import InfeasibleError
 

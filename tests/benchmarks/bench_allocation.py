@@ -25,8 +25,8 @@ import numpy as np
 
 from smqtool.allocation import allocate_batch, make_allocator
 from smqtool.allocation.barrier import BarrierAllocator
-from smqtool.allocation.socp import SocpAllocator
-from smqtool.allocation.socp_direct import ClarabelAllocator
+from smqtool.allocation.socp_clarabel import ClarabelAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import load_design
 from smqtool.model.actuation import analyse_actuation
 from tests.allocation.conftest import feasible_wrenches

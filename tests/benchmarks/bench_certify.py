@@ -1,9 +1,10 @@
-"""Benchmark: certification of a 10,000-sample task (target < 1 s) vs a per-sample cvxpy loop.
+"""Benchmarks: certification of a 10,000-sample task (target < 1 s) vs a per-sample cvxpy loop; time scaling.
 
 Run with ``pytest tests/benchmarks/bench_certify.py -o addopts="" -s``. The
 baseline (the reference SOCP, cvxpy + Clarabel with a parametrised problem,
 one solve per sample) is timed in the same run on a subset of the samples and
-extrapolated per sample; the ratio is per wrench.
+extrapolated per sample; the ratio is per wrench. ``time_scale`` (100 Hz) is
+timed with the ray-based search against the reference bisection in the same run.
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ import time
 import numpy as np
 import pytest
 
-from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import load_design
 from smqtool.trajectory.certify import certify
 from smqtool.trajectory.inverse_dynamics import required_wrench
 from smqtool.trajectory.task import load_task
+from smqtool.trajectory.time_scaling import METHODS, _time_scale
 
 M = 10_000
 BASELINE_SUBSET = 300
@@ -53,3 +55,40 @@ def test_certify_10000_samples_under_one_second(design, task):
         f"(est. {per_ref * M:.1f} s for all {M}) -> ratio {per_ref / per_cert:.0f}x"
     )
     assert best < TARGET_S, f"certification of {M} samples took {best:.3f} s (target {TARGET_S} s)"
+
+
+TS_TARGET_S = 0.15  # CPU per time_scale call, s3q-rectangle at 100 Hz (warm)
+TS_RATIO = 5.0
+
+
+@pytest.mark.parametrize(
+    ("design", "task"),
+    [("s3q-prototype", "s3q-rectangle"), ("s3q-prototype", "s3q-figure-eight"), ("s2q-prototype", "s2q-circle")],
+)
+def test_time_scale_by_rays_vs_bisection(design, task):
+    """time_scale at 100 Hz: ray-based min beta_max vs the reference global bisection, same run, CPU time."""
+    p = load_design(design).platform
+    tk = load_task(task)
+    cpu = {}
+    res = {}
+    for method in METHODS:
+        _time_scale(p, tk, None, 100.0, "auto", method)  # warm-up (numba compilation, caches)
+        best = np.inf
+        for _ in range(3):
+            t0 = time.process_time()
+            res[method] = _time_scale(p, tk, None, 100.0, "auto", method)
+            best = min(best, time.process_time() - t0)
+        cpu[method] = best
+    new, old = res["rays"], res["bisection"]
+    assert new.status == old.status == "scaled" and new.check.certified and new.below_certified is False
+    rel = abs(new.alpha / old.alpha - 1.0)
+    ratio = cpu["bisection"] / cpu["rays"]
+    print(
+        f"\n[bench_time_scale] {task} on {design} at 100 Hz: rays {cpu['rays'] * 1e3:.1f} ms CPU, "
+        f"bisection {cpu['bisection'] * 1e3:.1f} ms CPU -> ratio {ratio:.1f}x; alpha {new.alpha:.9g} vs "
+        f"{old.alpha:.9g} (rel. diff {rel:.1e})"
+    )
+    assert rel <= 5e-7 + 1e-9
+    if task == "s3q-rectangle":
+        assert cpu["rays"] <= TS_TARGET_S, f"time_scale took {cpu['rays']:.3f} s CPU (target {TS_TARGET_S} s)"
+        assert ratio >= TS_RATIO, f"speed-up {ratio:.1f}x (target {TS_RATIO}x)"

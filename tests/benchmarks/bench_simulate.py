@@ -13,8 +13,8 @@ import time
 import numpy as np
 
 from smqtool.design import load_design
-from smqtool.design.scenario import ScenarioSpec
 from smqtool.simulation import simulate
+from smqtool.simulation.spec import ScenarioSpec
 from smqtool.trajectory.task import load_task
 
 

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from smqtool.design.loader import load_design
-from smqtool.trajectory.certify import time_scale
 from smqtool.trajectory.path_dynamics import geometric_path
 from smqtool.trajectory.task import load_task
+from smqtool.trajectory.time_scaling import time_scale
 from smqtool.trajectory.topp import time_optimal
 from smqtool.trajectory.topp_compare import run_toppra, wrench_polytopes
 

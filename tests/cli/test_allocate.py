@@ -95,6 +95,6 @@ def test_real_subprocess():
 
 def test_solver_choices_match_the_library():
     from smqtool.allocation import SOLVERS
-    from smqtool.cli.allocate import SOLVER_CHOICES
+    from smqtool.cli._common import SOLVER_CHOICES
 
     assert tuple(SOLVER_CHOICES) == tuple(SOLVERS)

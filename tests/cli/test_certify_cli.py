@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 from smqtool.cli import app
 
 runner = CliRunner()
-BAD = Path(__file__).parents[1] / "design" / "bad_tasks"
+BAD = Path(__file__).parents[1] / "trajectory" / "bad_tasks"
 N = "60"  # samples: keeps the SOCP-backed runs quick
 
 
@@ -96,6 +96,12 @@ def test_hover_time_scale_is_static_and_writes_nothing(tmp_path, monkeypatch):
         (["--samples", "10", "--rate", "5"], "not both"),
         (["--samples", "1"], "must be >= 2"),
         (["--rate", "0"], "must be a finite number > 0"),
+        (["--solver", "bogus"], "option --solver: unknown solver 'bogus'"),  # was "solver:" (issue 14)
+        (["--rate", "1e308"], "option --rate: more than 200,000 samples"),  # was an OverflowError
+        (["--time-optimal", "--max-speed", "1e308"], "option --max-speed: must be in [0.01, 1e+06] m/s"),
+        (["--time-optimal", "--max-accel", "1e-300"], "option --max-accel: must be in [0.01, 1e+06] m/s^2"),
+        (["--samples", "4000000"], "option --samples: 4000000 samples exceed the limit of 200,000: use fewer"),
+        (["--rate", "1e9"], "option --rate: 30000000001 samples (30 s at 1e+09 Hz) exceed the limit of 200,000: use"),
     ],
 )
 def test_impossible_options_exit_2(args, words):

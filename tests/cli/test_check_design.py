@@ -109,3 +109,31 @@ def test_unknown_bundled_name_exits_2_one_line():
         [sys.executable, "-m", "smqtool", "check-design", "s9q"], capture_output=True, text=True, timeout=60
     )
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "s9q" in r.stderr
+
+
+def test_requirement_names_match_the_library():
+    from smqtool.cli.check_design import REQUIREMENTS as CLI_REQS
+    from smqtool.wrenchset.assessment import REQUIREMENTS
+
+    assert CLI_REQS == REQUIREMENTS
+
+
+def test_json_has_the_margin_bracket(s3q_json):
+    d = s3q_json
+    assert 0 < d["hover_margin_lower_bound"] <= d["hover_margin"]
+    assert d["hover_margin_ray_check"] == pytest.approx(d["hover_margin"], rel=1e-8)
+    assert 0 <= d["hover_margin_stationarity"] <= 1e-7 * d["hover_margin"]
+
+
+def test_check_design_does_not_import_cvxpy_before_it_needs_the_hover_socp():
+    """--help and the design loader stay light (no cvxpy, matplotlib or trimesh at start-up)."""
+    code = (
+        "import sys\n"
+        "from typer.testing import CliRunner\n"
+        "from smqtool.cli import app\n"
+        "r = CliRunner().invoke(app, ['check-design', '--help'])\n"
+        "assert r.exit_code == 0\n"
+        "print(sorted(m for m in ('cvxpy', 'matplotlib', 'trimesh') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

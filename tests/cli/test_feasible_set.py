@@ -94,6 +94,8 @@ def test_compute_out_writes_meshes_and_tables(tmp_path):
         (["plot", "s3q-prototype", "--out", "x.png", "--directions", "0"], "option --directions"),
         (["plot", "s3q-prototype", "--out", "x.gif"], "option --out"),
         (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "0"], "option --dpi"),
+        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "2"], "option --dpi"),  # fonts cannot rasterise
+        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "100000"], "option --dpi"),  # out of memory
     ],
 )
 def test_bad_options_exit_2_with_one_line(args, needle, tmp_path):
@@ -110,7 +112,7 @@ def test_non_numeric_wrench_file_exits_2_and_writes_nothing(tmp_path):
     fig = tmp_path / "fig.png"
     r = runner.invoke(app, ["feasible-set", "plot", "s3q-prototype", "--out", str(fig), "--wrenches", str(w)])
     assert r.exit_code == 2
-    assert r.stderr.strip() == f"error: {w}: line 2, column u_f3: not a number: 'oops'"
+    assert r.stderr.strip() == f"error: feasible-set plot: {w}: line 2, column u_f3: not a number: 'oops'"
     assert not fig.exists()
 
 
@@ -192,3 +194,11 @@ def test_interrupted_export_leaves_no_files(tmp_path, monkeypatch):
     r = runner.invoke(app, ["feasible-set", "compute", "s3q-prototype", "--directions", "60", "--out", str(out)])
     assert r.exit_code == 130 and "no partial output" in r.stderr
     assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_wrenches_naming_a_folder_is_refused_naming_the_option(tmp_path):
+    """``--wrenches ''`` used to read '.' and fail naming no option (issue 14)."""
+    out = str(tmp_path / "o" / "f.png")
+    r = runner.invoke(app, ["feasible-set", "plot", "s3q-prototype", "--out", out, "--wrenches", ""])
+    assert r.exit_code == 2 and "option --wrenches: . is a folder" in r.stderr
+    assert not list(tmp_path.iterdir())

@@ -57,9 +57,11 @@ def test_divergence_is_a_status_and_exit_1_not_a_traceback(tmp_path):
     )  # fmt: skip
     assert r.returncode == 1, r.stderr
     assert "Traceback" not in r.stderr
-    m = json.loads(r.stdout)
-    assert m["status"].startswith("diverged") or m["status"].startswith("stopped")
-    assert m["status"] in (out / "report.html").read_text()
+    m = json.loads(r.stdout, parse_constant=lambda c: pytest.fail(f"non-standard JSON constant {c}"))
+    assert m["status"] in ("diverged", "stopped")
+    assert m["reason"].startswith(m["status"]) and 0 < m["stopped_at_s"] <= 8
+    assert m["reason"] in (out / "report.html").read_text()
+    assert json.loads((out / "metrics.json").read_text()) == m
 
 
 @pytest.mark.parametrize(
@@ -67,6 +69,9 @@ def test_divergence_is_a_status_and_exit_1_not_a_traceback(tmp_path):
     [
         (["--plant", "spring"], "--plant"),
         (["--duration", "-1"], "--duration"),
+        (["--duration", "1e308"], "option --duration: must be in (0, 1e+06] s"),  # was an OverflowError (issue 14)
+        (["--duration", "nan"], "option --duration: must be in (0, 1e+06] s"),
+        (["--solver", "bogus"], "option --solver: unknown solver 'bogus'"),  # was "solver:" (issue 14)
         (["--scenario", "no-such-scenario"], "no such scenario"),
     ],
 )

@@ -6,7 +6,7 @@ Checked by hand and against the closed-form support function.
 import numpy as np
 import pytest
 
-from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.control.saturation import NearestFeasible
 from smqtool.design import load_design
 from smqtool.wrenchset.support import support

@@ -5,10 +5,10 @@ import pytest
 
 from smqtool.control.se3 import Gains
 from smqtool.design import load_design
-from smqtool.design.scenario import EventSpec, ScenarioSpec
 from smqtool.geometry.so3 import log_so3, vee
 from smqtool.simulation import simulate
 from smqtool.simulation.rigid import rigid_step
+from smqtool.simulation.spec import EventSpec, ScenarioSpec
 from smqtool.trajectory.task import load_task
 
 

@@ -7,13 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import load_design
-from smqtool.design.task_loader import AttitudeSpec, ExternalWrenchSpec, HoverSpec, TaskSpec, bundled_tasks
 from smqtool.model.decomposition import PassiveDecomposition
-from smqtool.trajectory.certify import ALPHA_MARGIN, BELOW_FACTOR, _dense_times, _wrench, certify, time_scale
+from smqtool.trajectory.certify import certify
+from smqtool.trajectory.feasibility import actuated_wrench, dense_times
 from smqtool.trajectory.inverse_dynamics import required_wrench
+from smqtool.trajectory.spec import AttitudeSpec, ExternalWrenchSpec, HoverSpec, TaskSpec
 from smqtool.trajectory.task import build_task, load_task
+from smqtool.trajectory.task_file import bundled_tasks
+from smqtool.trajectory.time_scaling import ALPHA_MARGIN, BELOW_FACTOR, time_scale
 from smqtool.wrenchset.capability import RayShooter
 
 DESIGN = {"s3q": "s3q-prototype", "s2q": "s2q-prototype"}
@@ -63,8 +66,8 @@ def test_time_scale_alpha_certifies_below_does_not_and_matches_ray_shooting(name
     assert ts.retimed is not None and ts.retimed.duration == pytest.approx(ts.alpha * tk.duration)
     # independent: beta_max per sample by SOCP ray shooting along U_dyn from U_static, on the
     # between-sample grid the time scale is computed on (DENSE_FACTOR x the samples, >= 200 Hz)
-    grid = _dense_times(tk, tk.times(samples=N))
-    W = _wrench(p, tk, grid)
+    grid = dense_times(tk, tk.times(samples=N))
+    W = actuated_wrench(p, tk, grid)
     ray = RayShooter(p)
     moving = np.flatnonzero(np.abs(W.U_dyn).max(axis=1) > 1e-9)
     beta = np.array([ray(W.U_static[k], W.U_dyn[k]) for k in moving])
@@ -105,7 +108,7 @@ def test_every_bundled_task_certifies_unless_it_is_an_aggressive_version(name):
 def test_rank5_task_turning_yaw_and_pitch_together_leaves_roll_torque_to_internal_dynamics():
     """With roll held at 0 in R_d, combined yaw and pitch rates ask for torque about the bar; the
     certificate keeps only the actuated part (passive decomposition (31)), as the control law (37) does."""
-    from smqtool.design.task_loader import WaypointSpec, WaypointsSpec
+    from smqtool.trajectory.spec import WaypointSpec, WaypointsSpec
 
     pts = (
         WaypointSpec(np.zeros(3), np.radians([0, 0, 0]), 0.0),
@@ -136,7 +139,7 @@ def test_rank5_task_turning_yaw_and_pitch_together_leaves_roll_torque_to_interna
 
 def test_solver_failures_in_bisection_probes_are_conservative(monkeypatch):
     """A probe whose solver fails counts as infeasible; alpha is still found and re-certified."""
-    import smqtool.trajectory.certify as cert_mod
+    import smqtool.trajectory.feasibility as cert_mod
     from smqtool.errors import SolverError
 
     p = _platform("s3q")

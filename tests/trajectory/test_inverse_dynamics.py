@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 from smqtool.design import load_design
-from smqtool.design.task_loader import (
+from smqtool.errors import TaskError
+from smqtool.geometry.so3 import rot_from_ypr, vee
+from smqtool.trajectory.inverse_dynamics import attitude_kinematics, required_wrench
+from smqtool.trajectory.spec import (
     AttitudeSpec,
     CircleSpec,
     ExternalWrenchSpec,
@@ -19,9 +22,6 @@ from smqtool.design.task_loader import (
     WaypointSpec,
     WaypointsSpec,
 )
-from smqtool.errors import TaskError
-from smqtool.geometry.so3 import rot_from_ypr, vee
-from smqtool.trajectory.inverse_dynamics import attitude_kinematics, required_wrench
 from smqtool.trajectory.task import build_task, load_task
 
 E3 = np.array([0.0, 0.0, 1.0])

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
-from smqtool.design.task_loader import (
+from smqtool.trajectory.primitives import Timing, _rect_length, _rectangle_segs, build_primitive, smoothstep
+from smqtool.trajectory.spec import (
     CircleSpec,
     HoverSpec,
     LineSpec,
@@ -16,7 +18,7 @@ from smqtool.design.task_loader import (
     WaypointSpec,
     WaypointsSpec,
 )
-from smqtool.trajectory.primitives import Timing, _rect_length, _rectangle_segs, build_primitive, smoothstep
+from smqtool.trajectory.task_file import load_task_spec
 
 H = 1e-5  # FD step [s]; central-difference error ~ H^2 |f'''| / 6, far below the tolerances
 RTOL, ATOL = 1e-6, 1e-6  # relative to the derivative's scale; absolute [SI]
@@ -143,3 +145,26 @@ def test_rectangle_path_closes_stays_on_outline_and_has_right_length(direction):
     assert acc.max() == pytest.approx((seg / 10.0) ** 2 / rc, rel=1e-5)
     # first move: clockwise seen from above heads east, counter-clockwise heads west
     assert np.sign(k.velocity[1, 1]) == direction
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "{primitive: circle, center: [0, 0, -1], radius: 1.0e6, laps: 1000, duration_s: 1.0e-3, timing: minimum-jerk}",
+        "{primitive: circle, center: [0, 0, -1], radius: 1.0e-6, duration_s: 2.0e-3, timing: ramp, ramp_s: 1.0e-3}",
+        "{primitive: rectangle, center: [0, 0, -1], size: [1.0e6, 1.0e6], corner_radius: 1.0e-6, laps: 1000,"
+        " duration_s: 2.0e-3, timing: ramp, ramp_s: 1.0e-3}",
+    ],
+)
+def test_extremes_the_task_reader_accepts_evaluate_finite_without_warnings(text, tmp_path):
+    """The task-file floors (schema.MIN_DURATION / MIN_LENGTH) keep every derivative finite (issue 14)."""
+    f = tmp_path / "t.yaml"
+    f.write_text(f"name: t\ntrajectory: {text}\n", encoding="utf-8")
+    spec = load_task_spec(f).trajectory
+    prim = build_primitive(spec, np.zeros(3))
+    t = np.linspace(prim.start, prim.start + prim.duration, 2001)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        k = prim.evaluate(t)
+    for name in ("position", "velocity", "acceleration", "jerk"):
+        assert np.all(np.isfinite(getattr(k, name))), name

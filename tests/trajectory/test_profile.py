@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from smqtool.design.task_loader import designs_dir
+from smqtool.design.loader import designs_dir
 from smqtool.errors import TaskError
 from smqtool.trajectory.profile import profile_csv_text
 from smqtool.trajectory.task import load_task
@@ -56,7 +56,8 @@ def test_profile_time_scale(tmp_path):
         ("s,v\n0,1\n1,1\n", "header"),
         ("s,sdot\n0,1\n0.5,-1\n1,1\n", "must be >= 0"),
         ("s,sdot\n0,1\n0.7,1\n0.5,1\n1,1\n", "increase strictly"),
-        ("s,sdot\n0,0\n0.5,0\n1,0\n", "> 0 inside"),
+        ("s,sdot\n0,0\n0.5,0\n1,0\n", "0 at both ends"),
+        ("s,sdot\n0,1\n0.4,0\n0.5,0\n1,0\n", "interval \\[0.4, 0.5\\]"),
         ("s,sdot\n0,1\n0.5,x\n1,1\n", "not a number"),
     ],
 )

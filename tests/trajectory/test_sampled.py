@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from smqtool.design.task_loader import AttitudeSpec, SampledSpec, TaskSpec
 from smqtool.errors import TaskError
 from smqtool.trajectory.sampled import read_trajectory_csv
+from smqtool.trajectory.spec import AttitudeSpec, SampledSpec, TaskSpec
 from smqtool.trajectory.task import build_task
 
 W = 1.3  # [rad/s] test signal frequency

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from smqtool.design.loader import load_design
-from smqtool.design.task_loader import parse_task
 from smqtool.errors import InfeasibleError, SmqError
 from smqtool.trajectory.path_dynamics import geometric_path, path_dynamics
 from smqtool.trajectory.task import build_task, load_task
-from smqtool.trajectory.topp import ToppLimits, time_optimal
+from smqtool.trajectory.task_file import parse_task
+from smqtool.trajectory.topp import ToppLimits, _grid, time_optimal
 
 CLIMB = 2.0  # [m]
 
@@ -72,7 +72,7 @@ def test_safety_margin_and_speed_limit(s3q) -> None:
 
 def test_profile_is_feasible_at_the_grid_and_reaches_the_mvc(s3q) -> None:
     """Independent check of every stage: allocate U = a s_ddot + b s_dot^2 + c with the reference SOCP."""
-    from smqtool.allocation.socp import SocpAllocator
+    from smqtool.allocation.socp_cvxpy import SocpAllocator
 
     path = geometric_path(load_task("s3q-rectangle-aggressive"))
     res = time_optimal(s3q, path, grid=40, limits=ToppLimits(safety=0.02))
@@ -88,7 +88,7 @@ def test_profile_is_feasible_at_the_grid_and_reaches_the_mvc(s3q) -> None:
 
 
 def test_time_optimal_beats_uniform_scaling_on_aggressive_tasks() -> None:
-    from smqtool.trajectory.certify import time_scale
+    from smqtool.trajectory.time_scaling import time_scale
 
     for design, name in [("s3q-prototype", "s3q-rectangle-aggressive"), ("s3q-prototype", "s3q-hover-aggressive")]:
         pl = load_design(design).platform
@@ -161,3 +161,11 @@ def test_straight_lines_in_random_directions_match_ray_shooting(design: str) -> 
         v = math.sqrt(2 * L * a1 * a2 / (a1 + a2))
         res = time_optimal(pl, path, grid=40, mvc=False)
         assert res.duration == pytest.approx(v / a1 + v / a2, rel=1e-4)
+
+
+def test_coarse_grid_keeps_both_ends() -> None:
+    """A stop/knot within a quarter interval of 0 or 1 used to replace the end point (issue 14: --grid 2)."""
+    for n in (2, 3, 5):
+        s = _grid(n, np.array([0.1, 0.5, 0.95]))
+        assert s[0] == 0.0 and s[-1] == 1.0 and np.all(np.diff(s) > 0)
+        assert np.all(np.isin([0.1, 0.5, 0.95], s))

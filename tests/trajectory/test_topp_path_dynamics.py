@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from smqtool.design.loader import load_design
-from smqtool.design.task_loader import parse_task
 from smqtool.errors import TaskError
 from smqtool.trajectory.inverse_dynamics import required_wrench
 from smqtool.trajectory.path_dynamics import geometric_path, path_dynamics
 from smqtool.trajectory.primitives import Timing, smoothstep
 from smqtool.trajectory.task import build_task, load_task
+from smqtool.trajectory.task_file import parse_task
 
 TOL = 1e-9  # relative to 1 + max|U|: both sides are closed form
 

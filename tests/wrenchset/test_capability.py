@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import load_design
 from smqtool.wrenchset.capability import RayShooter, capability, hover_margin
 

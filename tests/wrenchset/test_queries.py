@@ -4,7 +4,7 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from smqtool.allocation.socp import cone_constraints
+from smqtool.allocation.socp_cvxpy import cone_constraints
 from smqtool.design import load_design
 from smqtool.wrenchset.capability import RayShooter, hover_margin
 from smqtool.wrenchset.feasible_sets import feasible_sets

@@ -1,11 +1,11 @@
-"""Closed-form support function of U against the generic SOCP support function (NOTES.md, Section 3)."""
+"""Closed-form support function of U against the generic SOCP support function (docs/conventions.md, Section 3)."""
 
 import zlib
 
 import numpy as np
 import pytest
 
-from smqtool.allocation.socp import SocpAllocator
+from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import load_design
 from smqtool.design.loader import bundled_designs
 from smqtool.errors import InfeasibleError, SmqError

@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from smqtool.design import load_design
-from smqtool.errors import SmqError, TaskError
+from smqtool.errors import ArgumentError, TaskError
 from smqtool.wrenchset import export as export_mod
 from smqtool.wrenchset.export import export_sets
 from smqtool.wrenchset.feasible_sets import feasible_sets
@@ -91,7 +91,7 @@ def test_failure_midway_leaves_no_files(tmp_path, s2q_sets, monkeypatch):
 
 
 def test_bad_formats_are_rejected(tmp_path, s2q_sets):
-    with pytest.raises(SmqError, match="mesh format"):
+    with pytest.raises(ArgumentError, match="mesh_format"):
         export_sets(s2q_sets, tmp_path, mesh_format="fbx")
-    with pytest.raises(SmqError, match="table format"):
+    with pytest.raises(ArgumentError, match="table_format"):
         export_sets(s2q_sets, tmp_path, table_format="xml")

@@ -1,0 +1,184 @@
+"""``smqtool compare``: several designs side by side (capability figures, feasible sets, tasks)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from smqtool.cli._common import app, bad_option, check_output_folder, console, print_json
+from smqtool.cli.certify import DEFAULT_RATE
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from smqtool.model.platform import Platform
+    from smqtool.report.compare import Comparison, Row
+    from smqtool.trajectory.task import Task
+
+#: Support directions per set for the feasible-set volumes, and refinement rounds.
+DEFAULT_DIRECTIONS = 400
+_REFINE = 2
+#: Boundary points per outline in the set figure.
+_OUTLINE_POINTS = 180
+
+
+def _volumes(p: Platform, directions: int) -> dict[str, tuple[float | None, str]]:
+    """Inner-polytope volumes of U_f and U_tau [N^3, (N m)^3] (None + note for a flat set)."""
+    from smqtool.wrenchset.feasible_sets import feasible_sets
+
+    sets = feasible_sets(p, directions=directions, refine=_REFINE)
+    out: dict[str, tuple[float | None, str]] = {}
+    for key, approx in (("force_set_volume_N3", sets.force), ("moment_set_volume_Nm3", sets.moment)):
+        if approx.dimension == 3:
+            out[key] = (float(approx.inner.measure), "")
+        else:
+            out[key] = (None, f"flat set ({approx.measure_name} {approx.inner.measure:.4g})")
+    return out
+
+
+def _outlines(p: Platform) -> dict[str, np.ndarray]:
+    """Boundary points of the N-E and N-D projections of U_f and U_tau (closed-form support points)."""
+    import numpy as np
+
+    from smqtool.wrenchset.support import projection_support_point
+
+    th = np.linspace(0.0, 2 * np.pi, _OUTLINE_POINTS, endpoint=False)
+    out = {}
+    for block in ("force", "moment"):
+        for plane, (a, b) in (("xy", (0, 1)), ("xz", (0, 2))):
+            W = np.zeros((th.size, 3))
+            W[:, a], W[:, b] = np.cos(th), np.sin(th)
+            pts = projection_support_point(p, W, block)
+            out[f"{block}:{plane}"] = pts[:, [a, b]]
+    return out
+
+
+def _task_figures(p: Platform, tk: Task, grid: int) -> dict[str, tuple[float | bool | None, str]]:
+    """Certified?, uniform time scale alpha and time-optimal duration of one task on one design.
+
+    As ``certify-trajectory`` with its defaults: samples at DEFAULT_RATE Hz; the time-optimal
+    retiming on ``grid`` intervals with the default safety margin (lambda_bar and phi shrunk by 10 %).
+    """
+    from smqtool.errors import InfeasibleError, TaskError
+    from smqtool.trajectory.certify import certify
+    from smqtool.trajectory.path_dynamics import geometric_path
+    from smqtool.trajectory.time_optimal import DEFAULT_SAFETY
+    from smqtool.trajectory.time_scaling import time_scale
+    from smqtool.trajectory.topp import ToppLimits, time_optimal
+
+    cert = certify(p, tk, rate=DEFAULT_RATE)
+    ts = time_scale(p, tk, rate=DEFAULT_RATE)
+    try:
+        dur: float | None = float(time_optimal(p, geometric_path(tk), grid, ToppLimits(safety=DEFAULT_SAFETY)).duration)
+        note = ""
+    except TaskError:
+        dur, note = None, "n/a (no path to retime)"
+    except InfeasibleError:
+        dur, note = None, "n/a (no retiming exists)"
+    return {
+        "certified": (bool(cert.certified), ""),
+        "alpha": (float(ts.alpha), ts.status.value if ts.alpha in (0.0, float("inf")) else ""),
+        "time_optimal_duration_s": (dur, note),
+    }
+
+
+def build_comparison(designs: list[str], tasks: list[str], directions: int, grid: int) -> tuple[Comparison, list[Any]]:
+    """Compute every row of the comparison; also returns the platforms (for the set figure)."""
+    from smqtool.design.loader import load_design
+    from smqtool.report.compare import FIGURE_ROWS, TASK_ROWS, Comparison, Row
+    from smqtool.trajectory.task import load_task
+    from smqtool.wrenchset.assessment import assess_design
+
+    loaded = [load_design(d) for d in designs]
+    tks = [load_task(t) for t in tasks]
+    per: list[dict[str, tuple[Any, str]]] = []
+    for d in loaded:
+        a = assess_design(d, hover="fast")
+        figs = a.figures()
+        vals: dict[str, tuple[Any, str]] = {
+            k: (figs.get(k), "" if k in figs else "n/a (cannot hover)") for k, _, _ in FIGURE_ROWS
+        }
+        vals.update(_volumes(d.platform, directions))
+        for tk in tks:
+            for k, v in _task_figures(d.platform, tk, grid).items():
+                vals[f"task.{tk.name}.{k}"] = v
+        per.append(vals)
+    rows: list[Row] = []
+    keys = [(k, lab, b) for k, lab, b in FIGURE_ROWS]
+    keys += [(f"task.{tk.name}.{k}", f"{tk.name}: {lab}", b) for tk in tks for k, lab, b in TASK_ROWS]
+    for key, label, better in keys:
+        rows.append(Row(key, label, better, tuple(v[key][0] for v in per), tuple(v[key][1] for v in per)))
+    names = tuple(d.platform.name for d in loaded)
+    cmp = Comparison(names, tuple(str(d.path) for d in loaded), tuple(tk.name for tk in tks), tuple(rows))
+    return cmp, [d.platform for d in loaded]
+
+
+def write_report(cmp: Comparison, platforms: list[Any], out: Path) -> dict[str, str]:
+    """Write ``compare.html``, ``compare.json``, one bar chart per figure and ``sets.png`` into ``out``."""
+    from smqtool._atomic import write_text_atomic
+    from smqtool.report.compare import compare_doc, compare_html, plot_bars, plot_set_outlines
+    from smqtool.report.figure_io import save_figure
+    from smqtool.report.serialize import dumps
+
+    out.mkdir(parents=True, exist_ok=True)
+    bars: dict[str, str] = {}
+    for row in cmp.rows:
+        if any(isinstance(v, int | float) and not isinstance(v, bool) for v in row.values):
+            name = "bar-" + row.key.replace(".", "-").replace("/", "-") + ".png"
+            save_figure(plot_bars(cmp, row), out / name, dpi=90)
+            bars[row.key] = name
+    save_figure(plot_set_outlines(cmp.designs, [_outlines(p) for p in platforms]), out / "sets.png", dpi=90)
+    write_text_atomic(out / "compare.json", dumps(compare_doc(cmp)) + "\n")
+    html_path = write_text_atomic(out / "compare.html", compare_html(cmp, bars, "sets.png"))
+    return {"html": str(html_path), "json": str(out / "compare.json"), "sets": str(out / "sets.png")}
+
+
+@app.command("compare")
+def compare_cmd(
+    designs: Annotated[
+        list[str], typer.Argument(help="Two or more design files or bundled design names (e.g. s3q-prototype).")
+    ],
+    task: Annotated[
+        list[str] | None,
+        typer.Option("--task", help="Task file or bundled task name to certify on every design. Repeatable."),
+    ] = None,
+    json_out: Annotated[
+        bool, typer.Option("--json", help="Print the comparison as JSON (stable keys, see README).")
+    ] = False,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="Write compare.html (table, bar charts, force/moment sets) and compare.json here."),
+    ] = None,
+    directions: Annotated[
+        int, typer.Option("--directions", help="Support directions per set for the feasible-set volumes (8 to 50000).")
+    ] = DEFAULT_DIRECTIONS,
+    grid: Annotated[int, typer.Option("--grid", help="Time-optimal retiming: grid intervals N (2 to 20000).")] = 200,
+) -> None:
+    """Compare designs: every check-design figure, feasible-set volumes, hover margins and task results."""
+    if len(designs) < 2:
+        raise bad_option("DESIGNS", f"give at least two designs to compare, got {len(designs)}")
+    if len(set(designs)) != len(designs):
+        raise bad_option("DESIGNS", "a design is given twice")
+    from smqtool.trajectory.topp import MAX_GRID
+    from smqtool.wrenchset.feasible_sets import MAX_DIRECTIONS
+
+    if not 8 <= directions <= MAX_DIRECTIONS:
+        raise bad_option("--directions", f"must be in [8, {MAX_DIRECTIONS}], got {directions}")
+    if not 2 <= grid <= MAX_GRID:
+        raise bad_option("--grid", f"must be in [2, {MAX_GRID}], got {grid}")
+    if out is not None:
+        check_output_folder(out)
+    cmp, platforms = build_comparison(list(designs), list(task or []), directions, grid)
+    from smqtool.report.compare import compare_doc, compare_table
+
+    files = write_report(cmp, platforms, out) if out is not None else {}
+    if json_out:
+        doc = compare_doc(cmp)
+        doc["outputs"] = files
+        print_json(doc)
+    else:
+        console.print(compare_table(cmp))
+        for k, f in files.items():
+            console.print(f"wrote {k}: {f}")

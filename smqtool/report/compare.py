@@ -1,0 +1,247 @@
+"""Presentation of ``smqtool compare``: one table of figures across designs, bar charts, set outlines, HTML.
+
+The CLI computes the figures (:func:`smqtool.wrenchset.assessment.assess_design`,
+feasible-set volumes, task certification) and passes them here as a
+:class:`Comparison`; this module only lays them out. Plot functions return
+matplotlib Figures (the caller saves them).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+from rich.table import Table
+
+from smqtool.report.design import PlainTable
+from smqtool.report.serialize import num
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["FIGURE_ROWS", "Comparison", "Row", "best_index", "compare_doc", "compare_html", "compare_table",
+           "plot_bars", "plot_set_outlines"]  # fmt: skip
+
+#: Design rows: (key, label, better) with better "larger" or "smaller" (the direction that wins).
+FIGURE_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("mass_kg", "total mass [kg]", "smaller"),
+    ("rank", "rank B(d)", "larger"),
+    ("condition_number", "condition number of B(d)", "smaller"),
+    ("max_payload_kg", "max payload at CoM [kg]", "larger"),
+    ("max_lateral_force_N.north", "max lateral force, North [N]", "larger"),
+    ("max_lateral_force_N.east", "max lateral force, East [N]", "larger"),
+    ("max_lateral_force_N.min_over_directions", "max lateral force, min over directions [N]", "larger"),
+    ("max_horizontal_force_N", "max horizontal force, any vertical force [N]", "larger"),
+    ("max_torque_Nm.roll", "max pure torque, roll [N m]", "larger"),
+    ("max_torque_Nm.pitch", "max pure torque, pitch [N m]", "larger"),
+    ("max_torque_Nm.yaw", "max pure torque, yaw [N m]", "larger"),
+    ("hover_margin", "hover margin (converged minimum) [N]", "larger"),
+    ("hover_margin_lower_bound", "hover margin, certified lower bound [N]", "larger"),
+    ("force_set_volume_N3", "force set U_f volume, inner polytope [N^3]", "larger"),
+    ("moment_set_volume_Nm3", "moment set U_tau volume, inner polytope [(N m)^3]", "larger"),
+)
+#: Task rows per task: (suffix, label, better).
+TASK_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("certified", "certified", "larger"),
+    ("alpha", "uniform time scale alpha (smaller = faster)", "smaller"),
+    ("time_optimal_duration_s", "time-optimal duration [s]", "smaller"),
+)
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of the comparison.
+
+    Attributes
+    ----------
+    key : str
+        Stable key (a ``check-design --json`` figure name, or ``task.<name>.<figure>``).
+    label : str
+    better : str
+        ``"larger"`` or ``"smaller"``.
+    values : tuple
+        One value per design (float, bool, or None when it does not exist for that design).
+    notes : tuple of str
+        One note per design ("" or why the value is missing).
+    """
+
+    key: str
+    label: str
+    better: str
+    values: tuple[float | bool | None, ...]
+    notes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The comparison of several designs (rows in print order).
+
+    Attributes
+    ----------
+    designs : tuple of str
+        Design names (column headers).
+    sources : tuple of str
+        Their files.
+    tasks : tuple of str
+    rows : tuple of Row
+    """
+
+    designs: tuple[str, ...]
+    sources: tuple[str, ...]
+    tasks: tuple[str, ...]
+    rows: tuple[Row, ...]
+
+
+def best_index(row: Row) -> list[int]:
+    """Indices of the designs with the best value of a row (ties included; none if no value)."""
+    vals = [(i, float(v)) for i, v in enumerate(row.values) if v is not None and not isinstance(v, str)]
+    vals = [(i, v) for i, v in vals if not math.isnan(v)]
+    if not vals:
+        return []
+    best = max(v for _, v in vals) if row.better == "larger" else min(v for _, v in vals)
+    tol = 1e-9 * max(1.0, abs(best)) if math.isfinite(best) else 0.0
+    return [i for i, v in vals if abs(v - best) <= tol or v == best]
+
+
+def _cell(v: float | bool | None, note: str) -> str:
+    if v is None:
+        return note or "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if math.isinf(v):
+        return "inf"
+    return f"{v:.4g}" if abs(v) >= 1e4 or (v != 0 and abs(v) < 1e-3) else f"{v:.3f}"
+
+
+def compare_table(cmp: Comparison) -> Table:
+    """Rich table: one row per figure, one column per design; the best value of each row marked ``*``."""
+    t = PlainTable(title="Design comparison (* = best in the row)", title_justify="left")
+    t.add_column("figure")
+    t.add_column("better")
+    for d in cmp.designs:
+        t.add_column(d, justify="right")
+    for row in cmp.rows:
+        best = set(best_index(row)) if len(cmp.designs) > 1 else set()
+        cells = [
+            _cell(v, n) + (" *" if i in best else "")
+            for i, (v, n) in enumerate(zip(row.values, row.notes, strict=True))
+        ]
+        t.add_row(row.label, row.better, *cells)
+    return t
+
+
+def _json_value(v: float | bool | None) -> float | bool | str | None:
+    return v if v is None or isinstance(v, bool | int) else num(v)
+
+
+def compare_doc(cmp: Comparison) -> dict[str, Any]:
+    """The stable JSON document of ``compare --json`` (README, "smqtool compare")."""
+    rows = []
+    for row in cmp.rows:
+        rows.append(
+            {
+                "key": row.key,
+                "label": row.label,
+                "better": row.better,
+                "values": {d: _json_value(v) for d, v in zip(cmp.designs, row.values, strict=True)},
+                "notes": {d: n for d, n in zip(cmp.designs, row.notes, strict=True) if n},
+                "best": [cmp.designs[i] for i in best_index(row)],
+            }
+        )
+    return {
+        "designs": list(cmp.designs),
+        "sources": dict(zip(cmp.designs, cmp.sources, strict=True)),
+        "tasks": list(cmp.tasks),
+        "rows": rows,
+    }
+
+
+def plot_bars(cmp: Comparison, row: Row) -> Figure:
+    """Bar chart of one numeric row across designs (best bar highlighted)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(max(4.0, 1.2 * len(cmp.designs) + 2), 3.2))
+    ax = fig.add_subplot(1, 1, 1)
+    vals = [float(v) if isinstance(v, int | float) and math.isfinite(float(v)) else 0.0 for v in row.values]
+    best = set(best_index(row))
+    colors = ["tab:green" if i in best else "tab:blue" for i in range(len(vals))]
+    ax.bar(range(len(vals)), vals, color=colors)
+    for i, v in enumerate(row.values):
+        if v is None:
+            ax.text(i, 0, "n/a", ha="center", va="bottom")
+    ax.set_xticks(range(len(vals)), list(cmp.designs), rotation=20, ha="right")
+    ax.set_title(f"{row.label} ({row.better} is better)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_set_outlines(names: Sequence[str], outlines: Sequence[dict[str, FloatArray]]) -> Figure:
+    """The force and moment sets of every design on shared axes, as outlines of planar projections.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Design names.
+    outlines : sequence of dict
+        Per design, ``{"force:xy": P, "force:xz": P, "moment:xy": P, "moment:xz": P}`` with P of
+        shape (m, 2): boundary points (closed-form support points) of the projection of U_f
+        [N] or U_tau [N m] onto the N-E (xy) or N-D (xz) plane of F_O, in angular order.
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 9))
+    panels = [
+        ("force:xy", "force set U_f, N-E projection", "u_f,N [N]", "u_f,E [N]"),
+        ("force:xz", "force set U_f, N-D projection", "u_f,N [N]", "u_f,D [N]"),
+        ("moment:xy", "moment set U_tau, N-E projection", "u_tau,N [N m]", "u_tau,E [N m]"),
+        ("moment:xz", "moment set U_tau, N-D projection", "u_tau,N [N m]", "u_tau,D [N m]"),
+    ]
+    for k, (key, title, xl, yl) in enumerate(panels):
+        ax = fig.add_subplot(2, 2, k + 1)
+        for name, o in zip(names, outlines, strict=True):
+            P = np.vstack([o[key], o[key][:1]])
+            ax.plot(P[:, 0], P[:, 1], label=name)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+    fig.axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def compare_html(cmp: Comparison, bar_files: dict[str, str], sets_file: str | None) -> str:
+    """A self-contained HTML page (images referenced by relative file name): the table, bars, sets."""
+    esc = html.escape
+    head = "".join(f"<th>{esc(d)}</th>" for d in cmp.designs)
+    body = []
+    for row in cmp.rows:
+        best = set(best_index(row)) if len(cmp.designs) > 1 else set()
+        cells = "".join(
+            f"<td class='{'best' if i in best else ''}'>{esc(_cell(v, n))}</td>"
+            for i, (v, n) in enumerate(zip(row.values, row.notes, strict=True))
+        )
+        body.append(f"<tr><td>{esc(row.label)}</td><td>{esc(row.better)}</td>{cells}</tr>")
+    imgs = "".join(f"<figure><img src='{esc(f)}' alt='{esc(k)}'></figure>" for k, f in bar_files.items())
+    sets = f"<h2>Force and moment sets</h2><img src='{esc(sets_file)}' alt='sets'>" if sets_file else ""
+    srcs = "".join(f"<li>{esc(d)}: {esc(s)}</li>" for d, s in zip(cmp.designs, cmp.sources, strict=True))
+    return (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>smqtool compare</title><style>"
+        "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+        "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}td:first-child{text-align:left}"
+        "td.best{background:#cfc;font-weight:bold}figure{display:inline-block;margin:4px}"
+        "</style></head><body><h1>Design comparison</h1>"
+        f"<ul>{srcs}</ul><p>Best value per row highlighted; the 'better' column says which direction wins.</p>"
+        f"<table><tr><th>figure</th><th>better</th>{head}</tr>{''.join(body)}</table>"
+        f"<h2>Figures</h2>{imgs}{sets}</body></html>"
+    )

@@ -1,0 +1,228 @@
+"""Figures and the HTML report of ``smqtool design sweep`` / ``optimize``.
+
+Plot functions take arrays and return a matplotlib Figure (the caller saves
+it); :func:`sweep_html` builds one self-contained HTML page (figures embedded
+as base64 PNG). Missing metric values are NaN here (not drawn).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import os
+from collections.abc import Mapping, Sequence
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+__all__ = ["figure_png", "plot_convergence", "plot_metrics_vs_parameters", "plot_pareto", "sweep_html"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+def figure_png(fig: Figure, dpi: int = 90) -> bytes:
+    """PNG bytes of a figure."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+def _scatter(ax: object, x: FloatArray, y: FloatArray, feasible: BoolArray, front: BoolArray) -> None:
+    a = ax  # matplotlib Axes
+    other = ~feasible
+    a.scatter(x[other], y[other], s=10, c="0.75", label="infeasible / failed")  # type: ignore[attr-defined]
+    a.scatter(x[feasible & ~front], y[feasible & ~front], s=14, c="tab:blue", label="feasible")  # type: ignore[attr-defined]
+    a.scatter(x[front], y[front], s=36, c="tab:red", marker="*", label="Pareto front")  # type: ignore[attr-defined]
+    a.grid(alpha=0.3)  # type: ignore[attr-defined]
+
+
+def plot_pareto(labels: Sequence[str], F: FloatArray, feasible: BoolArray, front: BoolArray, title: str) -> Figure:
+    """Objectives of every candidate, the feasible ones and the Pareto front.
+
+    Parameters
+    ----------
+    labels : sequence of str, length k
+        Objective names (with "min"/"max").
+    F : ndarray, shape (m, k)
+        Objective values in their own units (NaN: missing).
+    feasible, front : ndarray of bool, shape (m,)
+    title : str
+    """
+    k = F.shape[1]
+    pairs = [(0, 1)] if k == 2 else [(i, j) for i in range(k) for j in range(i + 1, k)][:3]
+    fig = Figure(figsize=(5.2 * max(1, len(pairs)), 4.4))
+    fig.suptitle(title, fontsize=10)
+    if k == 1:
+        ax = fig.add_subplot(1, 1, 1)
+        _scatter(ax, np.arange(F.shape[0], dtype=float), F[:, 0], feasible, front)
+        ax.set_xlabel("candidate")
+        ax.set_ylabel(labels[0])
+        ax.legend(fontsize=7)
+    for n, (i, j) in enumerate(pairs if k > 1 else []):
+        ax = fig.add_subplot(1, len(pairs), n + 1)
+        _scatter(ax, F[:, i], F[:, j], feasible, front)
+        ax.set_xlabel(labels[i])
+        ax.set_ylabel(labels[j])
+        if n == 0:
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_metrics_vs_parameters(
+    param_names: Sequence[str], P: FloatArray, metric_names: Sequence[str], M: FloatArray, feasible: BoolArray
+) -> Figure:
+    """Each metric against each swept parameter (one panel each; feasible candidates in blue).
+
+    Parameters
+    ----------
+    param_names : sequence of str, length p
+    P : ndarray, shape (m, p)
+        Parameter values.
+    metric_names : sequence of str, length q
+    M : ndarray, shape (m, q)
+        Metric values (NaN: missing).
+    feasible : ndarray of bool, shape (m,)
+    """
+    p, q = len(param_names), len(metric_names)
+    fig = Figure(figsize=(3.2 * p + 0.5, 2.4 * q + 0.6))
+    for r in range(q):
+        for c in range(p):
+            ax = fig.add_subplot(q, p, r * p + c + 1)
+            ax.scatter(P[~feasible, c], M[~feasible, r], s=8, c="0.7")
+            ax.scatter(P[feasible, c], M[feasible, r], s=10, c="tab:blue")
+            ax.grid(alpha=0.3)
+            ax.tick_params(labelsize=7)
+            if r == q - 1:
+                ax.set_xlabel(param_names[c], fontsize=8)
+            if c == 0:
+                ax.set_ylabel(metric_names[r], fontsize=8)
+    fig.suptitle("metrics against swept parameters (blue: feasible, grey: infeasible or failed)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def plot_convergence(evaluations: FloatArray, best: FloatArray, feasible: BoolArray, label: str) -> Figure:
+    """Best score per generation of the optimiser.
+
+    Parameters
+    ----------
+    evaluations : ndarray, shape (g,)
+        Objective evaluations so far at each generation.
+    best : ndarray, shape (g,)
+        Best objective value (own sign and unit; NaN while no candidate is feasible).
+    feasible : ndarray of bool, shape (g,)
+    label : str
+    """
+    fig = Figure(figsize=(6.4, 4.0))
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot(evaluations[feasible], best[feasible], "o-", ms=3, c="tab:blue", label="best feasible")
+    if np.any(~feasible):
+        for e in evaluations[~feasible]:
+            ax.axvline(e, c="0.85", lw=0.8)
+    ax.set_xlabel("objective evaluations")
+    ax.set_ylabel(label)
+    ax.set_title("differential evolution: convergence (grey: no feasible candidate yet)", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def _img(png: bytes, caption: str) -> str:
+    data = base64.b64encode(png).decode("ascii")
+    return f'<figure><img src="data:image/png;base64,{data}"/><figcaption>{html.escape(caption)}</figcaption></figure>'
+
+
+def sweep_html(
+    title: str,
+    summary: Sequence[tuple[str, str]],
+    table_head: Sequence[str],
+    table_rows: Sequence[Sequence[str]],
+    figures: Sequence[tuple[str, bytes]],
+) -> str:
+    """One self-contained HTML page: a summary, the best candidates' table, the figures.
+
+    Parameters
+    ----------
+    title : str
+    summary : sequence of (label, value)
+    table_head, table_rows : the best candidates (text cells)
+    figures : sequence of (caption, PNG bytes)
+    """
+    parts = [
+        "<!DOCTYPE html><html><head><meta charset='utf-8'>",
+        f"<title>{html.escape(title)}</title>",
+        "<style>body{font-family:sans-serif;margin:2em;max-width:1400px} td,th{padding:2px 8px;font-size:13px}"
+        " table{border-collapse:collapse} tr:nth-child(even){background:#f3f3f3} img{max-width:100%}"
+        " figcaption{font-size:13px;color:#444}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1><table>",
+    ]
+    parts += [f"<tr><th align=left>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in summary]
+    parts.append("</table><h2>Best candidates</h2><table><tr>")
+    parts += [f"<th>{html.escape(h)}</th>" for h in table_head]
+    parts.append("</tr>")
+    for row in table_rows:
+        parts.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>")
+    parts.append("</table><h2>Figures</h2>")
+    parts += [_img(png, cap) for cap, png in figures]
+    parts.append("</body></html>\n")
+    return "\n".join(parts)
+
+
+def _floats(values: Sequence[object]) -> FloatArray:
+    return np.array([np.nan if v is None else float(v) for v in values], dtype=float)  # type: ignore[arg-type]
+
+
+def sweep_figures(
+    param_names: Sequence[str],
+    params: Sequence[dict[str, float]],
+    metric_names: Sequence[str],
+    metrics: Sequence[Mapping[str, object]],
+    objectives: Sequence[tuple[str, str]],
+    feasible: BoolArray,
+    front: BoolArray,
+    title: str,
+) -> list[tuple[str, Figure]]:
+    """The figures of a sweep report: the Pareto scatter and each metric against each parameter.
+
+    Parameters
+    ----------
+    param_names : the swept parameters
+    params : one dict per candidate (parameter -> value)
+    metric_names : the metrics to plot against the parameters
+    metrics : one dict per candidate (metric -> value or None)
+    objectives : (sense, metric) pairs
+    feasible, front : ndarray of bool, shape (m,)
+    title : str
+    """
+    figs: list[tuple[str, Figure]] = []
+    if objectives:
+        F = np.column_stack([_floats([m.get(o) for m in metrics]) for _, o in objectives])
+        labels = [f"{o} ({'min' if s == 'minimize' else 'max'})" for s, o in objectives]
+        figs.append(
+            (
+                "Objectives of every candidate; the Pareto front of the feasible ones",
+                plot_pareto(labels, F, feasible, front, title),
+            )
+        )
+    numeric = [
+        n
+        for n in metric_names
+        if any(isinstance(m.get(n), float | int) and not isinstance(m.get(n), bool) for m in metrics)
+    ]
+    if numeric and param_names:
+        P = np.column_stack([_floats([p[n] for p in params]) for n in param_names])
+        M = np.column_stack([_floats([m.get(n) for m in metrics]) for n in numeric])
+        figs.append(
+            (
+                "Each metric against each swept parameter",
+                plot_metrics_vs_parameters(param_names, P, numeric, M, feasible),
+            )
+        )
+    return figs

@@ -1,0 +1,34 @@
+"""Design studio: design families from a sweep file, evaluated in sweeps or optimised (docs/studio.md).
+
+Layer between simulation and report: builds candidate designs from a base
+design and parameters (:mod:`~smqtool.studio.family`), evaluates them
+(:mod:`~smqtool.studio.evaluate`) serially or on Dask
+(:mod:`~smqtool.studio.backend`), keeps the results table and its Pareto front
+(:mod:`~smqtool.studio.sweep`) or runs differential evolution
+(:mod:`~smqtool.studio.optimize`).
+"""
+
+from smqtool.studio.backend import Backend, open_backend
+from smqtool.studio.evaluate import Candidate, CandidateResult, CandidateStatus, evaluate
+from smqtool.studio.optimize import OptimizeOutcome, optimize
+from smqtool.studio.pareto import pareto_mask
+from smqtool.studio.spec import SweepSpec, build_spec, read_spec
+from smqtool.studio.sweep import SweepOutcome, plan, run_sweep
+
+__all__ = [
+    "Backend",
+    "Candidate",
+    "CandidateResult",
+    "CandidateStatus",
+    "OptimizeOutcome",
+    "SweepOutcome",
+    "SweepSpec",
+    "build_spec",
+    "evaluate",
+    "open_backend",
+    "optimize",
+    "pareto_mask",
+    "plan",
+    "read_spec",
+    "run_sweep",
+]

@@ -1,0 +1,147 @@
+"""Evaluate one candidate design: load it, its ``check-design`` figures, set volumes and per-task metrics.
+
+A candidate that cannot be built or fails a requirement is a result with a
+status and a reason, never an exception: :func:`evaluate` catches every
+library error of the candidate (and numerical failures) and reports it.
+Evaluation is deterministic (no random numbers), so a candidate gives the
+same row on any worker.
+"""
+
+from __future__ import annotations
+
+import enum
+import functools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from smqtool.design.loader import Design, parse_design
+from smqtool.errors import DesignError, InfeasibleError, SmqError
+from smqtool.studio.assess import design_figures
+from smqtool.studio.metrics import SET_METRICS, task_metric
+from smqtool.studio.spec import TaskOptions
+from smqtool.trajectory import Task, load_task
+from smqtool.trajectory.certify import certify
+from smqtool.trajectory.time_scaling import time_scale
+
+__all__ = ["Candidate", "CandidateResult", "CandidateStatus", "EvalSettings", "evaluate", "evaluate_many"]
+
+Value = float | bool | None
+
+
+class CandidateStatus(enum.StrEnum):
+    """Outcome of one candidate (``reason`` beside it says more)."""
+
+    OK = "ok"
+    BAD_GEOMETRY = "bad-geometry"  # the candidate is not a valid design (loader error)
+    CANNOT_HOVER = "cannot-hover"  # 'hover' required: no level-hover allocation
+    UNDERACTUATED = "underactuated"  # 'full-actuation' required: rank B(d) < 6
+    FAILED = "failed"  # a solver or numerical failure while computing a metric
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One candidate: its index in the sweep, parameter values and design document."""
+
+    index: int
+    params: dict[str, float]
+    doc: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class EvalSettings:
+    """What to compute for every candidate."""
+
+    metrics: tuple[str, ...]
+    require: tuple[str, ...]
+    tasks: dict[str, str]
+    task_options: TaskOptions
+
+
+@dataclass(frozen=True)
+class CandidateResult:
+    """The metrics of one candidate (None: not computed or not defined, e.g. payload of a design that cannot hover)."""
+
+    index: int
+    status: CandidateStatus
+    reason: str
+    metrics: dict[str, Value]
+
+
+#: What a candidate's evaluation may fail with (a bug elsewhere still propagates).
+_FAILURES = (SmqError, ArithmeticError, ValueError, np.linalg.LinAlgError)
+
+
+@functools.lru_cache(maxsize=32)
+def _task(path: str) -> Task:
+    return load_task(path)
+
+
+def _task_value(design: Design, task: Task, quantity: str, opt: TaskOptions) -> Value:
+    p = design.platform
+    if quantity == "certified":
+        return bool(certify(p, task, rate=opt.rate_hz).certified)
+    if quantity == "alpha":
+        return float(time_scale(p, task, rate=opt.rate_hz).alpha)
+    # cvxpy (through the time-optimal solver) is a heavy import: only when a time_optimal_s metric is asked for
+    from smqtool.trajectory.path_dynamics import geometric_path
+    from smqtool.trajectory.topp import ToppLimits, time_optimal
+
+    try:
+        return float(time_optimal(p, geometric_path(task), opt.grid, ToppLimits(safety=opt.safety), mvc=False).duration)
+    except InfeasibleError:
+        return math.inf
+
+
+def _requirements(figs: dict[str, Value], require: tuple[str, ...]) -> tuple[CandidateStatus, str]:
+    if "full-actuation" in require and not figs.get("fully_actuated"):
+        return CandidateStatus.UNDERACTUATED, f"rank {figs.get('rank')} when 6 was required (full-actuation)"
+    if "hover" in require and not figs.get("hover.feasible"):
+        return CandidateStatus.CANNOT_HOVER, "cannot hover: no level-hover allocation within the thrust, joint limits"
+    return CandidateStatus.OK, ""
+
+
+def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
+    out: dict[str, Value] = {}
+    if any(m in SET_METRICS for m in settings.metrics):
+        # the set builder imports cvxpy (heavy): only when a set volume is asked for
+        from smqtool.wrenchset.feasible_sets import feasible_sets
+
+        fs = feasible_sets(design.platform)
+        for block in ("force", "moment"):
+            s = fs.set(block)
+            solid = s.dimension == 3  # a flat (or lower-dimensional) set has zero volume
+            out[f"sets.{block}.volume"] = float(s.inner.measure) if solid else 0.0
+            out[f"sets.{block}.volume_outer"] = float(s.outer.measure) if solid else 0.0
+    for m in settings.metrics:
+        tm = task_metric(m)
+        if tm is not None:
+            out[m] = _task_value(design, _task(settings.tasks[tm[0]]), tm[1], settings.task_options)
+    return out
+
+
+def evaluate(candidate: Candidate, settings: EvalSettings) -> CandidateResult:
+    """Evaluate one candidate (never raises for a bad candidate: see :class:`CandidateStatus`)."""
+    none: dict[str, Value] = {m: None for m in settings.metrics}
+    try:
+        design = parse_design(candidate.doc, f"candidate {candidate.index}")
+    except DesignError as exc:
+        where = f"{exc.field}: " if exc.field else ""
+        return CandidateResult(candidate.index, CandidateStatus.BAD_GEOMETRY, where + exc.problem, none)
+    values = dict(none)
+    try:
+        figs = design_figures(design)
+        status, reason = _requirements(figs, settings.require)
+        values |= {m: figs[m] for m in settings.metrics if m in figs}
+        if status is CandidateStatus.OK:
+            values |= _extra_metrics(design, settings)
+    except _FAILURES as exc:  # the figures computed so far stay in the row
+        return CandidateResult(candidate.index, CandidateStatus.FAILED, f"{type(exc).__name__}: {exc}", values)
+    return CandidateResult(candidate.index, status, reason, values)
+
+
+def evaluate_many(candidates: list[Candidate], settings: EvalSettings) -> list[CandidateResult]:
+    """:func:`evaluate` each of a chunk of candidates (the unit of work sent to a worker)."""
+    return [evaluate(c, settings) for c in candidates]

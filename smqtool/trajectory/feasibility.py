@@ -1,0 +1,173 @@
+"""Feasibility of required wrenches at many samples: the building blocks of certification and time scaling.
+
+The wrench certified is U_d from :mod:`~smqtool.trajectory.inverse_dynamics`;
+for rank-5 designs only its actuated part (see
+:mod:`smqtool.trajectory.certify`). A sample is feasible when the allocation
+(9)-(12) exists (:func:`~smqtool.allocation.batch.allocate_batch`) and U_d
+has no component along an unactuated wrench direction (Eq. (16)).
+
+Between samples: besides the samples asked for, every certification also
+checks a denser grid (DENSE_FACTOR times the samples, and at least
+DENSE_MIN_RATE Hz); a violation found only there makes the task NOT certified
+and is reported as such (``dense_infeasible``, ``dense_first_infeasible_time``).
+
+Differences to the paper: none (these are the paper's feasibility test applied sample by sample).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.allocation.batch import BatchAllocation, allocate_batch
+from smqtool.errors import SolverError
+from smqtool.model.decomposition import PassiveDecomposition
+from smqtool.model.platform import Platform
+from smqtool.trajectory.inverse_dynamics import RequiredWrench, required_wrench
+from smqtool.trajectory.task import MAX_SAMPLES, Task
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+__all__ = [
+    "DENSE_FACTOR",
+    "DENSE_MIN_RATE",
+    "UNACTUATED_TOL",
+    "actuated_wrench",
+    "allocate_robust",
+    "dense_times",
+    "feasible_flags",
+    "local_beta",
+    "probe",
+    "unactuated_flags",
+]
+
+#: A wrench component along an unactuated direction above this, relative to 1 + max|U|, is infeasible.
+UNACTUATED_TOL = 1e-9
+#: The between-sample check uses this many times the samples asked for ...
+DENSE_FACTOR = 4
+#: ... and at least this rate [Hz].
+DENSE_MIN_RATE = 200.0
+_BETA_FLOOR = 1e-12  # beta below this (alpha > 1e6) counts as "only at rest"
+_LOCAL_ITERS = 14
+
+
+def actuated_wrench(platform: Platform, task: Task, times: FloatArray) -> RequiredWrench:
+    """U_d at the times; for rank-5 designs only its actuated part (module docstring)."""
+    W = required_wrench(platform, task, times)
+    act = platform.actuation
+    if act.rank != 5 or act.unactuated_axis is None:
+        return W
+    pd = PassiveDecomposition(platform)
+    Us, Ud = pd.actuated_part(W.U_static), pd.actuated_part(W.U_dyn)
+    return replace(W, U=Us + Ud, U_static=Us, U_dyn=Ud)
+
+
+def dense_times(task: Task, times: FloatArray) -> FloatArray | None:
+    """The between-sample grid for ``times``, or None when ``times`` is already as dense."""
+    t0, t1 = float(times[0]), float(times[-1])
+    m = max(DENSE_FACTOR * (times.size - 1) + 1, int(math.ceil((t1 - t0) * DENSE_MIN_RATE)) + 1)
+    m = min(m, MAX_SAMPLES)
+    if m <= times.size or t1 <= t0:
+        return None
+    return np.linspace(t0, t1, m)
+
+
+def feasible_flags(platform: Platform, W: RequiredWrench, solver: str) -> BoolArray:
+    """Verdict per sample (allocation exists and nothing along unactuated directions)."""
+    un_static, un_dyn = unactuated_flags(platform, W)
+    return np.asarray(probe(platform, W.U, solver) & ~un_static & ~un_dyn, dtype=bool)
+
+
+def unactuated_flags(platform: Platform, W: RequiredWrench) -> tuple[BoolArray, BoolArray]:
+    """Whether U_static and U_dyn have a component in null(B^T) (unactuated directions, Eq. (16)).
+
+    No allocation produces such a component exactly, but allocators solve
+    B Lambda = -U only to a tolerance, so a small one (e.g. a torque about the
+    bar of an S2Q from combined yaw and pitch rates) could pass as feasible
+    once scaled down by a slow time scale. It is therefore checked here
+    exactly: a component above UNACTUATED_TOL (1 + max|U|) is infeasible at
+    any time scale. Always False for rank-6 designs.
+    """
+    N = platform.actuation.unactuated
+    if N.shape[1] == 0:
+        z = np.zeros(W.U.shape[0], dtype=bool)
+        return z, z.copy()
+    tol = UNACTUATED_TOL * (1.0 + np.abs(W.U).max(axis=1))
+    return np.abs(W.U_static @ N).max(axis=1) > tol, np.abs(W.U_dyn @ N).max(axis=1) > tol
+
+
+def probe(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
+    """Feasibility of probe wrenches (m, 6) for the bisections; a solver failure counts as infeasible.
+
+    Bisection probes converge on the boundary of 𝒰, where the feasible set of
+    (9)-(12) shrinks to a point and interior-point solvers may stop with a
+    numerical error. Counting such a probe as infeasible is conservative (it
+    can only make alpha larger), and the final alpha is verified by a full
+    certification of the retimed task.
+    """
+    try:
+        return allocate_batch(platform, U, solver).feasible
+    except SolverError:
+        out = np.zeros(U.shape[0], dtype=bool)
+        for k in range(U.shape[0]):
+            try:
+                out[k] = bool(allocate_batch(platform, U[k : k + 1], solver).feasible[0])
+            except SolverError:
+                out[k] = False
+        return out
+
+
+def local_beta(
+    platform: Platform, Us: FloatArray, Ud: FloatArray, solver: str
+) -> tuple[FloatArray, BoolArray, BatchAllocation]:
+    """Per-sample beta_max in (floor, 1) for samples infeasible at beta = 1 with U_static feasible.
+
+    Bisection on beta in [floor, 1], vectorised over the samples (_LOCAL_ITERS
+    halvings: beta to 2^-14 ~ 6e-5 absolute). Returns (beta_lo, ok, alloc at
+    beta_lo) where ok is False when even beta = floor is infeasible.
+    """
+    lo = np.full(Us.shape[0], _BETA_FLOOR)
+    hi = np.ones(Us.shape[0])
+    ok = probe(platform, Us + lo[:, None] * Ud, solver)
+    idx = np.flatnonzero(ok)
+    for _ in range(_LOCAL_ITERS):
+        if idx.size == 0:
+            break
+        mid = 0.5 * (lo[idx] + hi[idx])
+        f = probe(platform, Us[idx] + mid[:, None] * Ud[idx], solver)
+        lo[idx] = np.where(f, mid, lo[idx])
+        hi[idx] = np.where(f, hi[idx], mid)
+    return lo, ok, allocate_robust(platform, Us + lo[:, None] * Ud, solver)
+
+
+def allocate_robust(platform: Platform, U: FloatArray, solver: str) -> BatchAllocation:
+    """allocate_batch, falling back to one sample at a time; a sample whose solver fails is infeasible."""
+    try:
+        return allocate_batch(platform, U, solver)
+    except SolverError:
+        parts = []
+        for k in range(U.shape[0]):
+            try:
+                parts.append(allocate_batch(platform, U[k : k + 1], solver))
+            except SolverError:
+                n = platform.n
+                z = np.zeros((1, n))
+                parts.append(
+                    BatchAllocation(
+                        U[k : k + 1], np.zeros(1, bool), np.zeros((1, n, 3)), np.full(1, np.inf), z, z, z, solver
+                    )
+                )
+        return BatchAllocation(
+            U=U,
+            feasible=np.concatenate([b.feasible for b in parts]),
+            Lambda=np.concatenate([b.Lambda for b in parts]),
+            cost=np.concatenate([b.cost for b in parts]),
+            thrust_use=np.concatenate([b.thrust_use for b in parts]),
+            tilt_use=np.concatenate([b.tilt_use for b in parts]),
+            tilt=np.concatenate([b.tilt for b in parts]),
+            solver=parts[0].solver,
+        )

@@ -1,0 +1,162 @@
+"""Capability figures of a design at level hover, computed without an SOCP solver (the hot path).
+
+Definitions (README, "check-design figures"); all at level attitude R_o = I,
+wrenches in F_O at the system CoM x_c:
+
+* maximum payload at the CoM [kg]: ``max t/g - mbar`` over ``[-t e3; 0] in U``;
+* maximum lateral force along a horizontal unit h [N]: ``max t`` with
+  ``G + [t h; 0] in U`` (hovering level, zero moment); the minimum over
+  headings is sampled on 72 headings and refined by golden-section search;
+* maximum horizontal force along +N, any vertical force [N]: ``max t`` with
+  ``[t e1 + z e3; 0] in U`` for some z (gravity not subtracted);
+* maximum pure torque about body axis e_k [N m]: ``max t`` with
+  ``G + [0; t e_k] in U``; ``min(t(+e_k), t(-e_k))`` is reported;
+* hover margin [N]: distance from G to the boundary of U in the metric
+  ``(u_f, u_tau / L)`` (:mod:`smqtool.wrenchset.margin`, a certified bracket).
+
+Every ray length is the certified lower bound of a bracket closed to 1e-10
+relative (:mod:`smqtool.wrenchset.rays`); the cvxpy reference
+:func:`smqtool.wrenchset.capability.capability` computes the same figures by SOCP.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.model.platform import Platform
+from smqtool.wrenchset.margin import Margin, wrench_margin_bracket
+from smqtool.wrenchset.rays import FastRayShooter
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["AXES", "LATERAL_SAMPLES", "Capability", "fast_capability", "min_lateral"]
+
+#: Body axes of the torque figures.
+AXES = ("roll", "pitch", "yaw")
+#: Headings sampled for the minimum lateral force.
+LATERAL_SAMPLES = 72
+_E3 = np.array([[0.0], [0.0], [1.0], [0.0], [0.0], [0.0]])
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@dataclass(frozen=True)
+class Capability:
+    """Capability figures of a design (module docstring gives the definitions).
+
+    Attributes
+    ----------
+    max_payload_kg : float
+        Largest extra mass at the CoM that can hover level [kg] (negative: cannot hover).
+    lateral_north_N, lateral_east_N : float or None
+        Lateral force along +N / +E while hovering level with zero moment [N].
+        These hovering figures (and the torques) are None when the design cannot hover.
+    lateral_min_N : float or None
+        Minimum over horizontal directions [N]; ``lateral_min_heading_deg`` where.
+    lateral_min_heading_deg : float or None
+    horizontal_N : float
+        Maximum horizontal force along +N with any vertical force, zero moment [N].
+    torque_Nm : dict of str to tuple of float, or None
+        ``{'roll': (t(-e1), t(+e1)), 'pitch': ..., 'yaw': ...}`` [N m].
+    margin : Margin
+        Hover margin bracket (:class:`smqtool.wrenchset.margin.Margin`).
+    """
+
+    max_payload_kg: float
+    lateral_north_N: float | None
+    lateral_east_N: float | None
+    lateral_min_N: float | None
+    lateral_min_heading_deg: float | None
+    horizontal_N: float
+    torque_Nm: dict[str, tuple[float, float]] | None
+    margin: Margin
+
+    def torque(self, axis: str) -> float | None:
+        """Guaranteed pure torque about a body axis: min of both signs [N m]; None without hover."""
+        return None if self.torque_Nm is None else min(self.torque_Nm[axis])
+
+
+def _heading(a: float) -> FloatArray:
+    return np.array([math.cos(a), math.sin(a), 0.0, 0.0, 0.0, 0.0])
+
+
+def min_lateral(platform: Platform, shoot: FastRayShooter, samples: int = LATERAL_SAMPLES) -> tuple[float, float]:
+    """Minimum over horizontal headings of the hovering lateral force: (value [N], heading [rad]).
+
+    Samples ``samples`` headings (each ray warm-started from its neighbour's normal), then a
+    golden-section search to 1e-7 rad in the bracket of the best sample.
+    """
+    G = platform.G()
+    hs = np.linspace(0.0, 2 * np.pi, samples, endpoint=False)
+    vals = np.empty(samples)
+    normals = np.empty((samples, 6))
+    w = None
+    for k, a in enumerate(hs):
+        br = shoot.bracket(G, _heading(a), start=w)
+        vals[k], w = max(br.value, 0.0), br.normal
+        normals[k] = w
+    k = int(np.argmin(vals))
+    step = float(hs[1] - hs[0])
+
+    def f(a: float) -> float:
+        return max(shoot.bracket(G, _heading(a), start=normals[k]).value, 0.0)
+
+    lo, hi = hs[k] - step, hs[k] + step
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1, f2 = f(x1), f(x2)
+    while hi - lo > 1e-7:
+        if f1 <= f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - _GOLDEN * (hi - lo)
+            f1 = f(x1)
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + _GOLDEN * (hi - lo)
+            f2 = f(x2)
+    best = min((vals[k], float(hs[k])), (f1, x1), (f2, x2))
+    return float(best[0]), float(best[1] % (2 * np.pi))
+
+
+def fast_capability(platform: Platform, hover_Lambda: FloatArray | None) -> Capability:
+    """Every capability figure of a design (module docstring), without an SOCP solver.
+
+    Parameters
+    ----------
+    platform : Platform
+    hover_Lambda : ndarray, shape (n, 3), or None
+        A feasible allocation of G at level attitude [N] (for the certified lower bound of
+        the hover margin), or None when the design cannot hover (no hovering figures then).
+
+    Returns
+    -------
+    Capability
+    """
+    shoot = FastRayShooter(platform)
+    G = platform.G()
+    t_up = shoot(np.zeros(6), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]))
+    payload = t_up / platform.gravity - platform.mbar
+    horizontal = max(FastRayShooter(platform, free=_E3)(np.zeros(6), _heading(0.0)), 0.0)
+    margin = wrench_margin_bracket(platform, G, hover_Lambda, shooter=shoot)
+    if hover_Lambda is None:
+        return Capability(float(payload), None, None, None, None, horizontal, None, margin)
+    north = max(shoot(G, _heading(0.0)), 0.0)
+    east = max(shoot(G, _heading(np.pi / 2)), 0.0)
+    lmin, lhead = min_lateral(platform, shoot)
+    torque: dict[str, tuple[float, float]] = {}
+    for k, ax in enumerate(AXES):
+        e = np.zeros(6)
+        e[3 + k] = 1.0
+        torque[ax] = (max(shoot(G, -e), 0.0), max(shoot(G, e), 0.0))
+    return Capability(
+        max_payload_kg=float(payload),
+        lateral_north_N=north,
+        lateral_east_N=east,
+        lateral_min_N=lmin,
+        lateral_min_heading_deg=float(np.degrees(lhead)),
+        horizontal_N=horizontal,
+        torque_Nm=torque,
+        margin=margin,
+    )

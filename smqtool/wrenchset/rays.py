@@ -1,0 +1,134 @@
+"""Fast ray shooting in the feasible set U: ``max t  s.t.  U0 + t u (+ F s) in U``, without an SOCP solver.
+
+The ray length is bracketed by a certified lower bound (thrusts inside every
+sector that produce a wrench on the ray) and a certified upper bound (a
+supporting hyperplane of U, evaluated with the closed-form support function
+of :mod:`smqtool.wrenchset.support`), closed to ``GAP_TOL`` relative by the
+compiled smoothed-dual Newton continuation of :mod:`smqtool.wrenchset._ray_kernel`.
+The cvxpy SOCP :class:`smqtool.wrenchset.capability.RayShooter` is the
+reference it is tested against.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from smqtool.errors import SolverError
+from smqtool.model.platform import Platform
+from smqtool.wrenchset._ray_kernel import bracket as _bracket
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["GAP_TOL", "FastRayShooter", "RayBracket"]
+
+#: Relative width ``(hi - lo) / max(1, |hi|)`` (normalised units) at which a bracket is closed.
+GAP_TOL = 1e-9
+#: Brackets still wider than this (relative) after every stage are an error.
+_GAP_FAIL = 1e-7
+#: A stage's point counts as on the ray (lower bound) when |grad|_inf <= this (normalised): the
+#: 1e-9 N level of the allocators' tolerance on (10).
+_LO_TOL = 1e-10
+#: First smoothing parameter of a warm start (a cold start begins at 1).
+_MU_WARM = 1e-3
+#: Smoothing stages, mu = 1, 0.1, ..., 1e-13.
+_MAX_STAGES = 14
+#: A ray direction (or start) leaves range(B) when its component off it exceeds this (relative).
+_RANGE_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class RayBracket:
+    """Certified bracket of a ray length t* (units of U over units of the direction).
+
+    Attributes
+    ----------
+    lo, hi : float
+        ``lo <= t* <= hi``; ``-inf`` for both when no ``t >= 0`` is feasible.
+    normal : ndarray, shape (6,)
+        The supporting-hyperplane normal w (``w.u = 1``) behind ``hi``.
+    steps : int
+        Newton steps used.
+    """
+
+    lo: float
+    hi: float
+    normal: FloatArray
+    steps: int
+
+    @property
+    def value(self) -> float:
+        """The reported ray length: the certified lower bound, clipped at 0."""
+        return max(self.lo, 0.0) if np.isfinite(self.lo) else float("-inf")
+
+
+class FastRayShooter:
+    """Ray shooter for one platform (static data packed once), see the module docstring.
+
+    Parameters
+    ----------
+    platform : Platform
+    free : ndarray, shape (6, j), optional
+        Wrench directions left free (e.g. the vertical force for the horizontal-force figure).
+    """
+
+    def __init__(self, platform: Platform, free: ArrayLike | None = None) -> None:
+        self.platform = platform
+        self.sc = float(np.max(platform.max_thrust))
+        self._B = np.ascontiguousarray(platform.B, dtype=float)
+        self._P = np.ascontiguousarray(platform.p, dtype=float)
+        self._c = np.cos(platform.joint_range)
+        self._sn = np.sin(platform.joint_range)
+        self._lb = np.ascontiguousarray(platform.max_thrust / self.sc)
+        W = np.linalg.svd(self._B)[0]
+        r = int(platform.actuation.rank)
+        self._R = np.ascontiguousarray(W[:, :r])
+        F = np.zeros((6, 0)) if free is None else np.asarray(free, dtype=float).reshape(6, -1)
+        self._F = np.ascontiguousarray(F)
+
+    def bracket(self, U0: ArrayLike, direction: ArrayLike, start: ArrayLike | None = None) -> RayBracket:
+        """Certified bracket of ``max t >= 0`` with ``U0 + t direction (+ F s)`` in U.
+
+        Parameters
+        ----------
+        U0 : array_like, shape (6,)
+            Start wrench, F_O at x_c [N, N m].
+        direction : array_like, shape (6,)
+            Ray direction (any scale), F_O.
+        start : array_like, shape (6,), optional
+            A normal w to start from (e.g. ``normal`` of a nearby ray): a warm start.
+
+        Returns
+        -------
+        RayBracket
+
+        Raises
+        ------
+        SolverError
+            When the continuation does not close the bracket to ``_GAP_FAIL``.
+        """
+        U0v = np.asarray(U0, dtype=float).reshape(6)
+        u = np.asarray(direction, dtype=float).reshape(6)
+        R = self._R
+        if np.linalg.norm(U0v - R @ (R.T @ U0v)) > _RANGE_TOL * max(1.0, float(np.linalg.norm(U0v))):
+            return RayBracket(float("-inf"), float("-inf"), np.zeros(6), 0)
+        w = np.zeros(6)
+        ws = np.zeros(6) if start is None else np.asarray(start, dtype=float).reshape(6)
+        lo, hi, steps = _bracket(
+            R, self._F, self._B, self._P, self._c, self._sn, self._lb, U0v / self.sc, u, ws,
+            GAP_TOL, _LO_TOL, _MAX_STAGES, 1.0 if start is None else _MU_WARM, w,
+        )  # fmt: skip
+        if hi == float("-inf"):
+            return RayBracket(hi, hi, w, steps)
+        if not hi - lo <= _GAP_FAIL * max(1.0, abs(hi)):
+            raise SolverError(
+                f"ray shooting did not close its bracket [{lo * self.sc:.9g}, {hi * self.sc:.9g}] "
+                f"for {self.platform.name} (direction {np.round(u, 4).tolist()})"
+            )
+        return RayBracket(lo * self.sc, hi * self.sc, w, steps)
+
+    def __call__(self, U0: ArrayLike, direction: ArrayLike) -> float:
+        """Largest t >= 0 with ``U0 + t direction`` feasible (the certified lower bound); -inf if none."""
+        return self.bracket(U0, direction).value

@@ -1,0 +1,127 @@
+"""Benchmark: MuJoCo plant speed with the compiled attitude loops. Run with
+
+    python -m pytest tests/benchmarks/bench_mujoco.py -o addopts="" -s
+
+For each design, in the same run: MuJoCo's bare ``mj_step`` (constant controls,
+no Python work between steps) as the baseline, and :meth:`MujocoPlant.advance`
+(``mj_step1`` -> compiled attitude loops -> ``mj_step2`` per step). Reported:
+steps per second and microseconds per step (wall, best of 5 repeats), the ratio
+plant / bare, and process CPU time (``time.process_time``) of the timed loops.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from smqtool.design.loader import load_design
+
+mujoco = pytest.importorskip("mujoco")
+
+from smqtool.simulation import simulate  # noqa: E402
+from smqtool.simulation._mujoco_kernel import attitude_controls  # noqa: E402
+from smqtool.simulation.mujoco_loop import MujocoLoopPlant  # noqa: E402
+from smqtool.simulation.mujoco_plant import MujocoPlant  # noqa: E402
+from smqtool.simulation.spec import ScenarioSpec  # noqa: E402
+from smqtool.trajectory.task import load_task  # noqa: E402
+
+STEPS = 20_000
+REPEATS = 5
+
+
+def _best(fn) -> tuple[float, float]:
+    """(best wall time, total CPU time) over REPEATS calls of fn()."""
+    walls = []
+    c0 = time.process_time()
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        fn()
+        walls.append(time.perf_counter() - t0)
+    return min(walls), time.process_time() - c0
+
+
+@pytest.mark.parametrize("name", ["s2q-prototype", "s3q-prototype", "s6q-hexagon"])
+def test_mujoco_plant_steps_per_second(name):
+    p = load_design(name).platform
+    plant = MujocoPlant(p, thrust_lag=0.02)
+    m, d = plant.model, plant.data
+    plant.advance(10)  # JIT warm-up
+
+    def bare() -> None:
+        plant.reset()
+        for _ in range(STEPS):
+            mujoco.mj_step(m, d)
+
+    def ours() -> None:
+        plant.reset()
+        plant.advance(STEPS)
+
+    def kernel_only() -> None:
+        args = (d.xmat, d.cvel, d.ctrl, d.xfrc_applied, plant._ids, plant._frame, plant._L, plant._lam_bar,
+                plant._J, plant._gains, plant._wrench, plant._x_c)  # fmt: skip
+        for _ in range(STEPS):
+            attitude_controls(*args)
+
+    wb, cb = _best(bare)
+    wo, co = _best(ours)
+    wk, ck = _best(kernel_only)
+    s = plant.state()
+    print(
+        f"\n{name} ({p.n} quadrotors, nv={m.nv}), {STEPS} steps x {REPEATS}:"
+        f"\n  bare mj_step:            {STEPS / wb:10.0f} steps/s  {1e6 * wb / STEPS:6.2f} us/step  CPU {cb:.3f} s"
+        f"\n  plant (step1+loop+step2): {STEPS / wo:9.0f} steps/s  {1e6 * wo / STEPS:6.2f} us/step  CPU {co:.3f} s"
+        f"\n  attitude-loop call alone: {1e6 * wk / STEPS:6.2f} us/call  CPU {ck:.3f} s"
+        f"\n  ratio plant / bare = {wo / wb:.2f}x;  real-time factor at 1 kHz = {STEPS * plant.timestep / wo:.0f}"
+    )
+    assert np.all(np.isfinite(s.frame.x)) and np.linalg.norm(s.frame.x) < 1e-6  # still hovering at the origin
+    assert wo / wb < 4.0
+
+
+def test_mujoco_closed_loop_vs_rigid():
+    """Closed loop (issue 11): 20 s S3Q rectangle at 1 kHz sim / 500 Hz control, rigid vs mujoco plant, same run.
+
+    Reported: closed-loop wall (best of 3) and real-time factor of each plant, their ratio, the time
+    spent inside the mujoco plant's ``step`` alone, wall and CPU (its CPU real-time factor is the >= 50x
+    target), and process CPU time.
+    """
+    p = load_design("s3q-prototype").platform
+    task = load_task("s3q-rectangle")
+    sc = ScenarioSpec(duration=20.0, sim_rate_hz=1000.0, control_rate_hz=500.0)
+    simulate(p, task, ScenarioSpec(duration=0.5), plant="mujoco")  # warm-up (numba, MuJoCo)
+    inner = [0.0, 0.0]  # wall, CPU inside MujocoLoopPlant.step [s]
+    step = MujocoLoopPlant.step
+
+    def timed(self, *a, **k):  # type: ignore[no-untyped-def]
+        t0, c0 = time.perf_counter(), time.process_time()
+        step(self, *a, **k)
+        inner[0] += time.perf_counter() - t0
+        inner[1] += time.process_time() - c0
+
+    out = {}
+    for plant in ("rigid", "mujoco"):
+        walls = []
+        c0 = time.process_time()
+        for _ in range(3):
+            inner[0] = inner[1] = 0.0
+            MujocoLoopPlant.step = timed  # type: ignore[method-assign]
+            try:
+                t0 = time.perf_counter()
+                r = simulate(p, task, sc, plant=plant)
+                walls.append((time.perf_counter() - t0, inner[0], inner[1]))
+            finally:
+                MujocoLoopPlant.step = step  # type: ignore[method-assign]
+            assert r.metrics.completed
+        out[plant] = (min(walls), time.process_time() - c0)
+    (wr, _, _), cr = out["rigid"]
+    (wm, wstep, cstep), cm = out["mujoco"]
+    print(
+        f"\n20 s S3Q rectangle, closed loop, 1 kHz sim / 500 Hz control (best of 3):"
+        f"\n  rigid plant:  {wr:.3f} s wall, real-time factor {20 / wr:.1f}  (CPU {cr:.2f} s for 3 runs)"
+        f"\n  mujoco plant: {wm:.3f} s wall, real-time factor {20 / wm:.1f}  (CPU {cm:.2f} s for 3 runs)"
+        f"\n  ratio mujoco / rigid closed-loop wall = {wm / wr:.2f}x"
+        f"\n  inside MujocoLoopPlant.step: {wstep:.3f} s wall (plant real-time factor {20 / wstep:.0f}), "
+        f"{cstep:.3f} s CPU (real-time factor {20 / cstep:.0f})"
+    )
+    assert 20 / cstep >= 50.0  # CPU time: the machine is shared, wall time is not the plant's alone

@@ -1,0 +1,216 @@
+"""The package's shape: layers import only downward, no import loops, small modules and functions.
+
+These checks read the source with :mod:`ast` (nothing is imported), so they hold for
+every module, including ones no other test imports. The layer order is the one drawn in
+``docs/architecture.md``.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = ROOT / "smqtool"
+
+#: Subpackages from the bottom layer to the top one; a module may import only from its own layer or below.
+LAYERS = [
+    "geometry",
+    "model",
+    "design",
+    "allocation",
+    "wrenchset",
+    "trajectory",
+    "control",
+    "simulation",
+    "studio",
+    "report",
+    "cli",
+]
+#: Top-level modules below every layer (imported from anywhere).
+BASE = {"errors", "_atomic", "_version"}
+MAX_MODULE_LINES = 450
+MAX_FUNCTION_LINES = 80
+
+
+def _modules() -> list[Path]:
+    return sorted(p for p in PKG.rglob("*.py") if "_designs" not in p.parts)
+
+
+def _dotted(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def _is_type_checking(node: ast.If) -> bool:
+    t = node.test
+    return (isinstance(t, ast.Name) and t.id == "TYPE_CHECKING") or (
+        isinstance(t, ast.Attribute) and t.attr == "TYPE_CHECKING"
+    )
+
+
+def _imports(path: Path) -> list[tuple[str, int]]:
+    """(imported smqtool module, line) for every runtime import in ``path`` (TYPE_CHECKING blocks excluded)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    skip: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and _is_type_checking(node):
+            for sub in node.body:
+                skip.update(id(n) for n in ast.walk(sub))
+    here = _dotted(path)
+    package = here if path.name == "__init__.py" else here.rsplit(".", 1)[0]
+    found: list[tuple[str, int]] = []
+    for node in ast.walk(tree):
+        if id(node) in skip:
+            continue
+        if isinstance(node, ast.Import):
+            found += [(a.name, node.lineno) for a in node.names if a.name.startswith("smqtool")]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.startswith("smqtool"):
+                found.append((mod, node.lineno))
+                found += [(f"{mod}.{a.name}", node.lineno) for a in node.names if _exists(f"{mod}.{a.name}")]
+    return found
+
+
+def _exists(dotted: str) -> bool:
+    p = ROOT / Path(*dotted.split("."))
+    return p.with_suffix(".py").exists() or (p / "__init__.py").exists()
+
+
+def _layer(dotted: str) -> int | None:
+    parts = dotted.split(".")
+    if len(parts) < 2:
+        return None
+    if parts[1] in LAYERS:
+        return LAYERS.index(parts[1])
+    if parts[1] in BASE:
+        return -1
+    return None
+
+
+def test_every_subpackage_has_a_layer() -> None:
+    subs = {p.name for p in PKG.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    assert subs <= set(LAYERS), f"subpackages without a layer: {sorted(subs - set(LAYERS))}"
+
+
+def test_imports_only_go_downward() -> None:
+    bad = []
+    for path in _modules():
+        me = _layer(_dotted(path))
+        if me is None:
+            continue
+        for mod, line in _imports(path):
+            other = _layer(mod)
+            if other is not None and other > me:
+                bad.append(f"{path.relative_to(ROOT)}:{line} imports {mod}")
+    assert not bad, "upward imports:\n" + "\n".join(bad)
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(u: str) -> list[str] | None:
+        state[u] = 1
+        stack.append(u)
+        for v in sorted(graph.get(u, ())):
+            if state.get(v) == 1:
+                return stack[stack.index(v) :] + [v]
+            if v not in state and (c := visit(v)):
+                return c
+        stack.pop()
+        state[u] = 2
+        return None
+
+    for node in sorted(graph):
+        if node not in state and (c := visit(node)):
+            return c
+    return None
+
+
+def test_no_import_loops_between_modules() -> None:
+    graph: dict[str, set[str]] = {}
+    for path in _modules():
+        me = _dotted(path)
+        deps = {m for m, _ in _imports(path) if _exists(m) and m != me}
+        # A package's __init__ re-exporting its children is not a loop through the children.
+        graph[me] = {d for d in deps if not (path.name == "__init__.py" and d.startswith(me + "."))}
+        graph[me] = {d for d in graph[me] if not me.startswith(d + ".") or d.count(".") == 0}
+    cycle = _cycle(graph)
+    assert cycle is None, "import loop: " + " -> ".join(cycle or [])
+
+
+_CSV = re.compile(r"\b(loadtxt|savetxt|genfromtxt|read_csv|to_csv)\b|^\s*import csv\b|^\s*from csv\b", re.M)
+
+
+def test_only_design_touches_yaml_and_csv() -> None:
+    bad = []
+    for path in _modules():
+        if path.relative_to(PKG).parts[0] == "design":
+            continue
+        text = path.read_text(encoding="utf-8")
+        if re.search(r"^\s*(import yaml|from yaml)\b", text, re.M) or _CSV.search(text):
+            bad.append(str(path.relative_to(ROOT)))
+    assert not bad, "YAML/CSV outside design/: " + ", ".join(bad)
+
+
+def test_module_sizes() -> None:
+    big = [
+        f"{p.relative_to(ROOT)} ({n})"
+        for p in _modules()
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES
+    ]
+    assert not big, "modules over 450 lines: " + ", ".join(big)
+
+
+def _compiled(fn: ast.FunctionDef) -> bool:
+    names = []
+    for d in fn.decorator_list:
+        target = d.func if isinstance(d, ast.Call) else d
+        names.append(ast.unparse(target))
+    return any("jit" in n or "vectorize" in n for n in names)
+
+
+def test_function_sizes() -> None:
+    """Functions stay under 80 lines; a longer compiled kernel must say why in its docstring."""
+    bad = []
+    for path in _modules():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            n = (node.end_lineno or node.lineno) - node.lineno + 1
+            if n <= MAX_FUNCTION_LINES:
+                continue
+            doc = ast.get_docstring(node) or ""
+            if _compiled(node) and "long" in doc.lower():
+                continue
+            bad.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({n} lines)")
+    assert not bad, "functions over 80 lines:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize("where", ["smqtool", "tests", "README.md", "docs"])
+def test_no_reference_outside_the_repository(where: str) -> None:
+    """The product carries its own documentation: nothing cites files a clone does not have."""
+    pattern = re.compile(r"\.\./shared|NOTES\.md")
+    root = ROOT / where
+    files = [root] if root.is_file() else [p for p in root.rglob("*") if p.suffix in {".py", ".md", ".yaml"}]
+    hits = [
+        f"{p.relative_to(ROOT)}:{i}"
+        for p in files
+        if p != Path(__file__).resolve()
+        for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+        if pattern.search(line)
+    ]
+    assert not hits, "references outside the repository: " + ", ".join(hits[:20])
