@@ -265,7 +265,7 @@ def certify_trajectory(
     outputs: dict[str, str] = {}
     if out is not None:
         from smqtool.report.certify_plot import write_certification_outputs
-        from smqtool.wrenchset.feasible_sets import feasible_sets
+        from smqtool.wrenchset.force_moment_sets import feasible_sets
 
         written = write_certification_outputs(out, platform, cert, feasible_sets(platform))
         outputs |= {k: str(v) for k, v in written.items()}

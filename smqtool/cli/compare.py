@@ -26,7 +26,7 @@ _OUTLINE_POINTS = 180
 
 def _volumes(p: Platform, directions: int) -> dict[str, tuple[float | None, str]]:
     """Inner-polytope volumes of U_f and U_tau [N^3, (N m)^3] (None + note for a flat set)."""
-    from smqtool.wrenchset.feasible_sets import feasible_sets
+    from smqtool.wrenchset.force_moment_sets import feasible_sets
 
     sets = feasible_sets(p, directions=directions, refine=_REFINE)
     out: dict[str, tuple[float | None, str]] = {}
@@ -162,7 +162,7 @@ def compare_cmd(
     if len(set(designs)) != len(designs):
         raise bad_option("DESIGNS", "a design is given twice")
     from smqtool.trajectory.topp import MAX_GRID
-    from smqtool.wrenchset.feasible_sets import MAX_DIRECTIONS
+    from smqtool.wrenchset.force_moment_sets import MAX_DIRECTIONS
 
     if not 8 <= directions <= MAX_DIRECTIONS:
         raise bad_option("--directions", f"must be in [8, {MAX_DIRECTIONS}], got {directions}")

@@ -68,7 +68,7 @@ def _write_report(outcome: SweepOutcome, out: Path) -> Path:
     from smqtool.design.loader import load_design
     from smqtool.report.feasible_plot import plot_feasible_sets
     from smqtool.report.studio import figure_png, sweep_figures, sweep_html
-    from smqtool.wrenchset.feasible_sets import feasible_sets
+    from smqtool.wrenchset.force_moment_sets import feasible_sets
 
     spec = outcome.spec
     rows = outcome.rows

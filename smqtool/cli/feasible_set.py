@@ -26,7 +26,7 @@ from smqtool.errors import BudgetError
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
-    from smqtool.wrenchset.feasible_sets import FeasibleSets
+    from smqtool.wrenchset.force_moment_sets import FeasibleSets
 
 __all__ = ["feasible_app"]
 
@@ -81,7 +81,7 @@ def _resolution(directions: str, refine: str) -> tuple[int, int]:
         raise bad_option("--directions", f"must be a positive integer (got {n})")
     if n < 8:
         raise bad_option("--directions", f"must be at least 8 (got {n})")
-    from smqtool.wrenchset.feasible_sets import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
+    from smqtool.wrenchset.force_moment_sets import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
 
     if n > MAX_DIRECTIONS:
         raise BudgetError(
@@ -120,7 +120,7 @@ def _progress(active: bool, total: int) -> Iterator[Callable[[str, int], None] |
 
 
 def _build(platform: Platform, directions: int, refine: int, slice_: str, method: str) -> FeasibleSets:
-    from smqtool.wrenchset.feasible_sets import expected_solves, feasible_sets
+    from smqtool.wrenchset.force_moment_sets import expected_solves, feasible_sets
 
     with _progress(slice_ == "hover" or method == "socp", expected_solves(directions)) as cb:
         return feasible_sets(platform, directions=directions, refine=refine, slice=slice_, method=method, progress=cb)

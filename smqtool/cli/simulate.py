@@ -45,7 +45,7 @@ def write_outputs(res: SimulationResult, platform: Platform, out_dir: Path, with
     """
     from smqtool._atomic import write_folder_atomic
     from smqtool.report.sim_report import FILES, simulation_files
-    from smqtool.wrenchset.feasible_sets import feasible_sets
+    from smqtool.wrenchset.force_moment_sets import feasible_sets
 
     sets = feasible_sets(platform) if with_sets else None
     written = write_folder_atomic(out_dir, simulation_files(res, platform, sets))

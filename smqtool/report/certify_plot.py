@@ -21,7 +21,7 @@ from smqtool.model.platform import Platform
 from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import save_figure
 from smqtool.trajectory.certify import Certification
-from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
 __all__ = ["csv_header", "write_certification_csv", "plot_utilisation", "write_certification_outputs"]

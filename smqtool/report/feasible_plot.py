@@ -29,7 +29,7 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from mpl_toolkits.mplot3d.axes3d import Axes3D
 from numpy.typing import NDArray
 
-from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.polytope import Polytope, SetApproximation
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
@@ -167,7 +167,7 @@ def plot_feasible_sets(
     wrenches: WrenchSamples | None = None,
     inside: NDArray[np.bool_] | None = None,
 ) -> Figure:
-    """The Fig.-4 style figure of ``sets`` (computed by :func:`smqtool.wrenchset.feasible_sets`).
+    """The Fig.-4 style figure of ``sets`` (computed by :func:`smqtool.wrenchset.force_moment_sets`).
 
     Parameters
     ----------

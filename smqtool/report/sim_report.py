@@ -4,7 +4,7 @@ The HTML embeds every figure as a base64 PNG, so it reads offline and can be
 mailed as one file. This module only presents: the figures are functions of the
 data returning a matplotlib ``Figure`` (object API with the Agg canvas, no
 pyplot, no global backend), the wrench-orbit figure takes feasible sets the
-caller computed (:func:`smqtool.wrenchset.feasible_sets.feasible_sets`), and
+caller computed (:func:`smqtool.wrenchset.force_moment_sets.feasible_sets`), and
 :func:`simulation_files` returns the files' contents; the caller writes them
 (atomically: :func:`smqtool._atomic.write_folder_atomic`).
 """
@@ -23,7 +23,7 @@ from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import figure_png
 from smqtool.report.serialize import dumps, nonfinite_as_json
 from smqtool.simulation.result import Metrics, SimulationResult, TimeSeries
-from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
 __all__ = [

@@ -107,7 +107,7 @@ def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
     out: dict[str, Value] = {}
     if any(m in SET_METRICS for m in settings.metrics):
         # the set builder imports cvxpy (heavy): only when a set volume is asked for
-        from smqtool.wrenchset.feasible_sets import feasible_sets
+        from smqtool.wrenchset.force_moment_sets import feasible_sets
 
         fs = feasible_sets(design.platform)
         for block in ("force", "moment"):

@@ -1,6 +1,6 @@
 """The feasible control set U: support functions, ray shooting, capability figures, margins.
 
-Modules that need cvxpy (the SOCP references ``capability``, ``socp_support``,
+Modules that need cvxpy (the SOCP references ``capability_socp``, ``socp_support``,
 ``queries``) are imported lazily, so that the check-design hot path
 (``assessment``, ``figures``, ``rays``, ``margin``, ``support``) does not pay for cvxpy.
 """
@@ -41,12 +41,12 @@ __all__ = [
 ]
 
 _LAZY = {
-    "RayShooter": "capability",
-    "capability": "capability",
-    "hover_margin": "capability",
+    "RayShooter": "capability_socp",
+    "capability": "capability_socp",
+    "hover_margin": "capability_socp",
     "SocpSupport": "socp_support",
-    "FeasibleSets": "feasible_sets",
-    "feasible_sets": "feasible_sets",
+    "FeasibleSets": "force_moment_sets",
+    "feasible_sets": "force_moment_sets",
     "Polytope": "polytope",
     "SetApproximation": "polytope",
     "approximate_set": "polytope",

@@ -26,7 +26,7 @@ import trimesh
 from smqtool._atomic import atomic_path
 from smqtool.design.tables import json_table_text, matrix_csv_text
 from smqtool.errors import ArgumentError, SmqError
-from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.polytope import Polytope, SetApproximation
 
 __all__ = ["MESH_FORMATS", "TABLE_FORMATS", "export_sets", "set_to_dict"]

@@ -16,7 +16,7 @@ wrenches in F_O at the system CoM x_c:
 
 Every ray length is the certified lower bound of a bracket closed to 1e-10
 relative (:mod:`smqtool.wrenchset.rays`); the cvxpy reference
-:func:`smqtool.wrenchset.capability.capability` computes the same figures by SOCP.
+:func:`smqtool.wrenchset.capability_socp.capability` computes the same figures by SOCP.
 """
 
 from __future__ import annotations

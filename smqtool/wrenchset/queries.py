@@ -30,7 +30,7 @@ from scipy.spatial import ConvexHull
 from smqtool.allocation import allocate
 from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.model.platform import Platform
-from smqtool.wrenchset.feasible_sets import FeasibleSets
+from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.polytope import SetApproximation, distance_to_hull, distance_to_polygon
 from smqtool.wrenchset.support import support

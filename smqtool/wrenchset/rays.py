@@ -5,7 +5,7 @@ sector that produce a wrench on the ray) and a certified upper bound (a
 supporting hyperplane of U, evaluated with the closed-form support function
 of :mod:`smqtool.wrenchset.support`), closed to ``GAP_TOL`` relative by the
 compiled smoothed-dual Newton continuation of :mod:`smqtool.wrenchset._ray_kernel`.
-The cvxpy SOCP :class:`smqtool.wrenchset.capability.RayShooter` is the
+The cvxpy SOCP :class:`smqtool.wrenchset.capability_socp.RayShooter` is the
 reference it is tested against.
 """
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from smqtool.design import load_design
 from smqtool.design.loader import bundled_designs
-from smqtool.wrenchset.feasible_sets import DEFAULT_DIRECTIONS, DEFAULT_REFINE, feasible_sets, set_oracle
+from smqtool.wrenchset.force_moment_sets import DEFAULT_DIRECTIONS, DEFAULT_REFINE, feasible_sets, set_oracle
 from smqtool.wrenchset.polytope import approximate_set
 from smqtool.wrenchset.socp_support import SocpSupport
 from smqtool.wrenchset.support import support, support_point

@@ -254,7 +254,9 @@ def test_sigint_exits_130_without_traceback_or_output(tmp_path, delay_s):
 
     out = tmp_path / "deep" / "run"
     p = subprocess.Popen(
-        [*SMQ, "simulate", "s3q-prototype", "s3q-rectangle", "--plant", "quadrotors", "--out", str(out)],
+        # 120 s of flight take well over 6 s to simulate, so every delay lands mid-run
+        [*SMQ, "simulate", "s3q-prototype", "s3q-rectangle", "--plant", "quadrotors", "--duration", "120",
+         "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     time.sleep(delay_s)

@@ -53,63 +53,184 @@ class Command:
 SOLVERS = ("auto", "socp", "barrier", "dual", "closed-form")
 
 COMMANDS: tuple[Command, ...] = (
-    Command("check-design", ("check-design", "s2q-prototype"), (
-        Opt("<design>", "positional-design"), Opt("--json", "flag"),
-        Opt("--require", "choice", ("full-actuation", "hover")),
-    ), weight=3),  # fmt: skip
-    Command("feasible-set compute", ("feasible-set", "compute", "s3q-prototype", "--directions", "16",
-                                     "--refine", "0"), (
-        Opt("<design>", "positional-design"), Opt("--directions", "int"), Opt("--refine", "int"),
-        Opt("--slice", "choice", ("none", "hover")), Opt("--method", "choice", ("closed-form", "socp")),
-        Opt("--json", "flag"), Opt("--out", "out-dir"), Opt("--format", "choice", ("stl", "ply", "obj", "glb")),
-        Opt("--tables", "choice", ("csv", "json")),
-    ), weight=5),  # fmt: skip
-    Command("feasible-set plot", ("feasible-set", "plot", "s3q-prototype", "--out", "{tmp}/outdir/fig.png",
-                                  "--directions", "16", "--refine", "0", "--dpi", "20"), (
-        Opt("<design>", "positional-design"), Opt("--out", "out-file"), Opt("--directions", "int"),
-        Opt("--refine", "int"), Opt("--slice", "choice", ("none", "hover")),
-        Opt("--method", "choice", ("closed-form", "socp")), Opt("--wrenches", "in"), Opt("--dpi", "int"),
-    ), weight=4),  # fmt: skip
-    Command("allocate", ("allocate", "s3q-prototype", "--hover"), (
-        Opt("<design>", "positional-design"), Opt("--wrench", "wrench"), Opt("--hover", "flag"),
-        Opt("--solver", "choice", SOLVERS), Opt("--json", "flag"),
-    ), weight=8),  # fmt: skip
-    Command("certify-trajectory", ("certify-trajectory", "s3q-prototype", "s3q-rectangle"), (
-        Opt("<design>", "positional-design"), Opt("<task>", "positional-task"), Opt("--samples", "int"),
-        Opt("--rate", "float"), Opt("--json", "flag"), Opt("--out", "out-dir"), Opt("--time-scale", "flag", heavy=True),
-        Opt("--solver", "choice", SOLVERS), Opt("--time-optimal", "flag", heavy=True), Opt("--grid", "int"),
-        Opt("--safety", "float"), Opt("--max-speed", "float"), Opt("--max-accel", "float"),
-    ), weight=10),  # fmt: skip
-    Command("simulate", ("simulate", "s3q-prototype", "{tmp}/short-hover.yaml", "--duration", "0.1", "--no-sets",
-                         "--out", "{tmp}/outdir"), (
-        Opt("<design>", "positional-design"), Opt("<task>", "positional-task"), Opt("--scenario", "in"),
-        Opt("--gains", "in"), Opt("--plant", "choice", ("rigid", "quadrotors")), Opt("--out", "out-dir"),
-        Opt("--duration", "float"), Opt("--solver", "choice", SOLVERS), Opt("--json", "flag"),
-        Opt("--no-sets", "flag"),
-    ), weight=5),  # fmt: skip
-    Command("run", ("run", "s3q-prototype", "{tmp}/short-hover.yaml", "--out", "{tmp}/outdir"), (
-        Opt("<design>", "positional-design"), Opt("<task>", "positional-task"), Opt("--scenario", "in"),
-        Opt("--plant", "choice", ("rigid", "quadrotors")), Opt("--out", "out-dir"), Opt("--rate", "float"),
-    ), weight=1),  # fmt: skip
-    Command("compare", ("compare", "s3q-prototype", "s2q-prototype", "--directions", "16"), (
-        Opt("<designs>", "positional-design"), Opt("--task", "in"), Opt("--json", "flag"), Opt("--out", "out-dir"),
-        Opt("--directions", "int"), Opt("--grid", "int"),
-    ), weight=1),  # fmt: skip
-    Command("export mjcf", ("export", "mjcf", "s3q-prototype", "--out", "{tmp}/outdir/m.xml"), (
-        Opt("<design>", "positional-design"), Opt("--out", "out-file"), Opt("--joint-offset", "float"),
-        Opt("--joint-friction", "float"), Opt("--thrust-lag", "float"), Opt("--solref-stop", "float"),
-        Opt("--cone-sides", "int"), Opt("--cone-fit", "choice", ("inscribed", "circumscribed")),
-        Opt("--timestep", "float"), Opt("--fixed-frame", "flag"),
-    ), weight=2),  # fmt: skip
-    Command("design sweep", ("design", "sweep", "{tmp}/sweep.yaml", "--out", "{tmp}/outdir", "--workers", "0"), (
-        Opt("<sweep_file>", "positional-design"), Opt("--out", "out-dir"), Opt("--workers", "workers"),
-        Opt("--scheduler", "choice", ()), Opt("--budget", "int"),
-    ), weight=1),  # fmt: skip
-    Command("design optimize", ("design", "optimize", "{tmp}/optimize.yaml", "--out", "{tmp}/outdir", "--workers",
-                                "0", "--budget", "2"), (
-        Opt("<sweep_file>", "positional-design"), Opt("--out", "out-dir"), Opt("--workers", "workers"),
-        Opt("--scheduler", "choice", ()), Opt("--budget", "int"),
-    ), weight=1),  # fmt: skip
+    Command(
+        "check-design",
+        ("check-design", "s2q-prototype"),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("--json", "flag"),
+            Opt("--require", "choice", ("full-actuation", "hover")),
+        ),
+        weight=3,
+    ),  # fmt: skip
+    Command(
+        "feasible-set compute",
+        ("feasible-set", "compute", "s3q-prototype", "--directions", "16", "--refine", "0"),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("--directions", "int"),
+            Opt("--refine", "int"),
+            Opt("--slice", "choice", ("none", "hover")),
+            Opt("--method", "choice", ("closed-form", "socp")),
+            Opt("--json", "flag"),
+            Opt("--out", "out-dir"),
+            Opt("--format", "choice", ("stl", "ply", "obj", "glb")),
+            Opt("--tables", "choice", ("csv", "json")),
+        ),
+        weight=5,
+    ),  # fmt: skip
+    Command(
+        "feasible-set plot",
+        (
+            "feasible-set",
+            "plot",
+            "s3q-prototype",
+            "--out",
+            "{tmp}/outdir/fig.png",
+            "--directions",
+            "16",
+            "--refine",
+            "0",
+            "--dpi",
+            "20",
+        ),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("--out", "out-file"),
+            Opt("--directions", "int"),
+            Opt("--refine", "int"),
+            Opt("--slice", "choice", ("none", "hover")),
+            Opt("--method", "choice", ("closed-form", "socp")),
+            Opt("--wrenches", "in"),
+            Opt("--dpi", "int"),
+        ),
+        weight=4,
+    ),  # fmt: skip
+    Command(
+        "allocate",
+        ("allocate", "s3q-prototype", "--hover"),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("--wrench", "wrench"),
+            Opt("--hover", "flag"),
+            Opt("--solver", "choice", SOLVERS),
+            Opt("--json", "flag"),
+        ),
+        weight=8,
+    ),  # fmt: skip
+    Command(
+        "certify-trajectory",
+        ("certify-trajectory", "s3q-prototype", "s3q-rectangle"),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("<task>", "positional-task"),
+            Opt("--samples", "int"),
+            Opt("--rate", "float"),
+            Opt("--json", "flag"),
+            Opt("--out", "out-dir"),
+            Opt("--time-scale", "flag", heavy=True),
+            Opt("--solver", "choice", SOLVERS),
+            Opt("--time-optimal", "flag", heavy=True),
+            Opt("--grid", "int"),
+            Opt("--safety", "float"),
+            Opt("--max-speed", "float"),
+            Opt("--max-accel", "float"),
+        ),
+        weight=10,
+    ),  # fmt: skip
+    Command(
+        "simulate",
+        (
+            "simulate",
+            "s3q-prototype",
+            "{tmp}/short-hover.yaml",
+            "--duration",
+            "0.1",
+            "--no-sets",
+            "--out",
+            "{tmp}/outdir",
+        ),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("<task>", "positional-task"),
+            Opt("--scenario", "in"),
+            Opt("--gains", "in"),
+            Opt("--plant", "choice", ("rigid", "quadrotors")),
+            Opt("--out", "out-dir"),
+            Opt("--duration", "float"),
+            Opt("--solver", "choice", SOLVERS),
+            Opt("--json", "flag"),
+            Opt("--no-sets", "flag"),
+        ),
+        weight=5,
+    ),  # fmt: skip
+    Command(
+        "run",
+        ("run", "s3q-prototype", "{tmp}/short-hover.yaml", "--out", "{tmp}/outdir"),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("<task>", "positional-task"),
+            Opt("--scenario", "in"),
+            Opt("--plant", "choice", ("rigid", "quadrotors")),
+            Opt("--out", "out-dir"),
+            Opt("--rate", "float"),
+        ),
+        weight=1,
+    ),  # fmt: skip
+    Command(
+        "compare",
+        ("compare", "s3q-prototype", "s2q-prototype", "--directions", "16"),
+        (
+            Opt("<designs>", "positional-design"),
+            Opt("--task", "in"),
+            Opt("--json", "flag"),
+            Opt("--out", "out-dir"),
+            Opt("--directions", "int"),
+            Opt("--grid", "int"),
+        ),
+        weight=1,
+    ),  # fmt: skip
+    Command(
+        "export mjcf",
+        ("export", "mjcf", "s3q-prototype", "--out", "{tmp}/outdir/m.xml"),
+        (
+            Opt("<design>", "positional-design"),
+            Opt("--out", "out-file"),
+            Opt("--joint-offset", "float"),
+            Opt("--joint-friction", "float"),
+            Opt("--thrust-lag", "float"),
+            Opt("--solref-stop", "float"),
+            Opt("--cone-sides", "int"),
+            Opt("--cone-fit", "choice", ("inscribed", "circumscribed")),
+            Opt("--timestep", "float"),
+            Opt("--fixed-frame", "flag"),
+        ),
+        weight=2,
+    ),  # fmt: skip
+    Command(
+        "design sweep",
+        ("design", "sweep", "{tmp}/sweep.yaml", "--out", "{tmp}/outdir", "--workers", "0"),
+        (
+            Opt("<sweep_file>", "positional-design"),
+            Opt("--out", "out-dir"),
+            Opt("--workers", "workers"),
+            Opt("--scheduler", "choice", ()),
+            Opt("--budget", "int"),
+        ),
+        weight=1,
+    ),  # fmt: skip
+    Command(
+        "design optimize",
+        ("design", "optimize", "{tmp}/optimize.yaml", "--out", "{tmp}/outdir", "--workers", "0", "--budget", "2"),
+        (
+            Opt("<sweep_file>", "positional-design"),
+            Opt("--out", "out-dir"),
+            Opt("--workers", "workers"),
+            Opt("--scheduler", "choice", ()),
+            Opt("--budget", "int"),
+        ),
+        weight=1,
+    ),  # fmt: skip
 )
 
 # never a large worker count: the machine is shared (a fork bomb is not a finding worth causing)
@@ -258,7 +379,7 @@ def option_case(rnd: random.Random, command: Command) -> dict[str, Any]:
                 argv = _set_option(argv, o.name, values or [])
                 has_topt = any(x.name == "--time-optimal" for x in command.opts)
                 if o.name in _TIME_OPT_CHILDREN and has_topt and "--time-optimal" not in argv:
-                    if (rnd.random() < 0.5):
+                    if rnd.random() < 0.5:
                         argv.append("--time-optimal")
                         if "--grid" not in argv:
                             argv = _set_option(argv, "--grid", ["20"])

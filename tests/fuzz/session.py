@@ -145,10 +145,12 @@ class FuzzSession:
         })  # fmt: skip
 
     def summary(self) -> dict[str, Any]:
-        per_family: dict[str, Any] = defaultdict(lambda: Counter({"run": 0, "passed": 0, "failed": 0, "wall_s": 0.0,
-                                                                  "max_wall_s": 0.0}))
-        per_command: dict[str, Any] = defaultdict(lambda: Counter({"run": 0, "passed": 0, "failed": 0, "wall_s": 0.0,
-                                                                   "max_wall_s": 0.0}))
+        per_family: dict[str, Any] = defaultdict(
+            lambda: Counter({"run": 0, "passed": 0, "failed": 0, "wall_s": 0.0, "max_wall_s": 0.0})
+        )
+        per_command: dict[str, Any] = defaultdict(
+            lambda: Counter({"run": 0, "passed": 0, "failed": 0, "wall_s": 0.0, "max_wall_s": 0.0})
+        )
         per_cause: Counter[str] = Counter()
         per_symptom: Counter[str] = Counter()
         examples: dict[str, dict[str, Any]] = {}

@@ -50,38 +50,99 @@ def summarise(doc: dict[str, Any], examples: bool = True) -> str:
 # (group, test on "symptom | cause | detail | description"), first match wins; the groups first
 GROUPS: list[tuple[str, Callable[[str], bool]]] = [
     ("product does not import (code mid-change)", lambda k: k.startswith("product does not import")),
-    ("G1 integer too large for a float (OverflowError in design/schema.py:number)",
-     lambda k: "OverflowError at smqtool/design/schema.py" in k or ("10**400" in k and k.startswith(
-         ("traceback printed", "stdout of --json")))),
+    (
+        "G1 integer too large for a float (OverflowError in design/schema.py:number)",
+        lambda k: (
+            "OverflowError at smqtool/design/schema.py" in k
+            or ("10**400" in k and k.startswith(("traceback printed", "stdout of --json")))
+        ),
+    ),
     ("G6 deeply nested YAML (RecursionError)", lambda k: "RecursionError" in k),
-    ("G7 non-string / unhashable mapping key (TypeError)", lambda k: "_mapping_no_duplicates" in k or
-     "TypeError at smqtool/design" in k),
+    (
+        "G7 non-string / unhashable mapping key (TypeError)",
+        lambda k: "_mapping_no_duplicates" in k or "TypeError at smqtool/design" in k,
+    ),
     ("G13 Ctrl-C", lambda k: "Ctrl-C" in k),
     ("G9 NaN/Infinity in simulate JSON / metrics.json", lambda k: k.startswith("NaN/Infinity") and "simulate" in k),
     ("G10 NaN/Infinity in other JSON", lambda k: k.startswith("NaN/Infinity")),
-    ("G8 no resource bound (time/memory budget, slow or unnamed refusal)",
-     lambda k: k.startswith(("time budget", "memory budget", "refusal took")) or "exceed the limit" in k
-     or "out of memory" in k or "fibonacci_sphere" in k),
+    (
+        "G8 no resource bound (time/memory budget, slow or unnamed refusal)",
+        lambda k: (
+            k.startswith(("time budget", "memory budget", "refusal took"))
+            or "exceed the limit" in k
+            or "out of memory" in k
+            or "fibonacci_sphere" in k
+        ),
+    ),
     ("N4 tiny --dpi crashes the figure writer", lambda k: "--dpi" in k and "uncaught exception" in k),
     ("G12 newline of the input echoed (multi-line error)", lambda k: "newline of the input echoed" in k),
-    ("G11 click usage error (several lines / 'Error:' not 'error:'; also unreadable --gains/--wrenches)",
-     lambda k: "click usage error" in k or "does not start with 'error:'" in k),
-    ("G4 --out / output path problems", lambda k: any(w in k for w in (
-        "PermissionError at smqtool/_atomic", "FileExistsError", "NotADirectoryError", "OSError at smqtool/_atomic",
-        "sim_report.py:write_simulation_outputs", "OSError at smqtool/cli", "files left after", "empty folder left",
-        "temporary file left", "existing file overwritten", "save_figure", "IsADirectoryError"))),
-    ("G5 unreadable / unopenable input (PermissionError, name too long...)",
-     lambda k: any(w in k for w in ("PermissionError", "OSError at smqtool/design", "resolve_", "_resolve",
-                                    "cannot read"))),
-    ("G2 huge value reaches trajectory/simulation/TOPP unchecked",
-     lambda k: any(w in k for w in ("smqtool/trajectory/", "smqtool/simulation/", "topp", "NaN or infinite",
-                                    "smqtool/report/sim_report", "smqtool/control/"))),
-    ("G3 finite huge value: RuntimeWarnings in design/model/allocation/wrenchset",
-     lambda k: ("Warning" in k.split(" | ")[0] or "warning printed" in k) and any(
-         w in k for w in ("smqtool/design/", "smqtool/model/", "smqtool/allocation/", "smqtool/wrenchset/",
-                          "allocate", "check-design", "feasible-set")) or "Warning" in k.split(" | ")[0]),
-    ("N1 solver failure on well-formed extreme input reported as exit 2 without file/field",
-     lambda k: "Clarabel" in k or "projection ended" in k or "Solver" in k),
+    (
+        "G11 click usage error (several lines / 'Error:' not 'error:'; also unreadable --gains/--wrenches)",
+        lambda k: "click usage error" in k or "does not start with 'error:'" in k,
+    ),
+    (
+        "G4 --out / output path problems",
+        lambda k: any(
+            w in k
+            for w in (
+                "PermissionError at smqtool/_atomic",
+                "FileExistsError",
+                "NotADirectoryError",
+                "OSError at smqtool/_atomic",
+                "sim_report.py:write_simulation_outputs",
+                "OSError at smqtool/cli",
+                "files left after",
+                "empty folder left",
+                "temporary file left",
+                "existing file overwritten",
+                "save_figure",
+                "IsADirectoryError",
+            )
+        ),
+    ),
+    (
+        "G5 unreadable / unopenable input (PermissionError, name too long...)",
+        lambda k: any(
+            w in k for w in ("PermissionError", "OSError at smqtool/design", "resolve_", "_resolve", "cannot read")
+        ),
+    ),
+    (
+        "G2 huge value reaches trajectory/simulation/TOPP unchecked",
+        lambda k: any(
+            w in k
+            for w in (
+                "smqtool/trajectory/",
+                "smqtool/simulation/",
+                "topp",
+                "NaN or infinite",
+                "smqtool/report/sim_report",
+                "smqtool/control/",
+            )
+        ),
+    ),
+    (
+        "G3 finite huge value: RuntimeWarnings in design/model/allocation/wrenchset",
+        lambda k: (
+            ("Warning" in k.split(" | ")[0] or "warning printed" in k)
+            and any(
+                w in k
+                for w in (
+                    "smqtool/design/",
+                    "smqtool/model/",
+                    "smqtool/allocation/",
+                    "smqtool/wrenchset/",
+                    "allocate",
+                    "check-design",
+                    "feasible-set",
+                )
+            )
+            or "Warning" in k.split(" | ")[0]
+        ),
+    ),
+    (
+        "N1 solver failure on well-formed extreme input reported as exit 2 without file/field",
+        lambda k: "Clarabel" in k or "projection ended" in k or "Solver" in k,
+    ),
     ("N2 extra lines on stderr (progress bar / blank line) before the error", lambda k: "lines on stderr" in k),
     ("N3 error line does not name the file/option or field", lambda k: "does not name" in k),
 ]

@@ -32,8 +32,15 @@ def test_a_clean_refusal_passes() -> None:
 
 def test_each_broken_promise_is_flagged() -> None:
     assert "uncaught exception" in _symptoms(
-        _res(exit_code=1, stderr="", exception={"type": "OverflowError", "message": "x",
-             "frames": [["/r/smqtool/design/schema.py", "number", 3]]})  # fmt: skip
+        _res(
+            exit_code=1,
+            stderr="",
+            exception={
+                "type": "OverflowError",
+                "message": "x",
+                "frames": [["/r/smqtool/design/schema.py", "number", 3]],
+            },
+        )  # fmt: skip
     )
     assert "traceback printed" in _symptoms(_res(stderr="Traceback (most recent call last):\n  x\nValueError\n"))
     assert "exit 2 without one error line" in _symptoms(_res(stderr="Usage: smqtool x\nTry --help\n\nError: bad\n"))

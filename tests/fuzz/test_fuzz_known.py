@@ -17,6 +17,6 @@ def test_known_hostile_case_keeps_the_contract(fuzz: FuzzSession, case: dict[str
     viol = fuzz.run(case)
     fuzz.write_report()
     r = fuzz.results[-1]
-    assert not viol, "\n".join(f"{v.key()}: {v.detail}" for v in viol) + f"\nexit {r['exit_code']}, stderr: " + (
-        r["stderr"][:400]
+    assert not viol, (
+        "\n".join(f"{v.key()}: {v.detail}" for v in viol) + f"\nexit {r['exit_code']}, stderr: " + (r["stderr"][:400])
     )

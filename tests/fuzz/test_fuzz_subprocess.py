@@ -34,30 +34,96 @@ def _case(name: str, argv: list[str], files: dict[str, str] | None = None, names
 
 CASES = [
     _case("valid: certify the bundled rectangle", ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--json"]),
-    _case("design frame.mass := 10**400", ["allocate", "{tmp}/d.yaml", "--hover", "--json"],
-          {"d.yaml": S3Q.replace("mass: 0.51", "mass: 1" + "0" * 400)}, ["d.yaml"]),  # fmt: skip
-    _case("design q1 position 1e200 (finite, huge)", ["allocate", "{tmp}/d.yaml", "--hover"],
-          {"d.yaml": S3Q.replace("[0.577350269, 0.0, 0.0]", "[1.0e+200, 0.0, 0.0]")}, ["d.yaml"]),  # fmt: skip
-    _case("click usage error: --samples abc", ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--samples",
-                                               "abc"], names=["--samples"]),  # fmt: skip
-    _case("--out is a read-only folder", ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--out", "{tmp}/ro"],
-          dirs={"ro": 0o755}, chmod={"ro": 0o555}, names=["--out", "ro"]),  # fmt: skip
-    _case("unreadable design file", ["allocate", "{tmp}/d.yaml", "--hover"], {"d.yaml": S3Q}, ["d.yaml"],
-          chmod={"d.yaml": 0}),  # fmt: skip
-    _case("scenario disturbance.force_std := 1e300", ["simulate", "s3q-prototype", "s3q-hover", "--scenario",
-          "{tmp}/sc.yaml", "--duration", "0.1", "--no-sets", "--out", "{tmp}/out", "--json"],
-          {"sc.yaml": LAB.replace("force_std: 0.3", "force_std: 1.0e+300")}, ["sc.yaml"]),  # fmt: skip
-    _case("Ctrl-C during simulate", ["simulate", "s3q-prototype", "s3q-rectangle", "--scenario", "s3q-rectangle-lab",
-                                     "--plant", "quadrotors", "--out", "{tmp}/out"],
-          interrupt=True, sigint_after=3.5),  # fmt: skip
-    _case("task laps := 1e9", ["certify-trajectory", "s3q-prototype", "{tmp}/t.yaml", "--json"],
-          {"t.yaml": RECT.replace("laps: 1", "laps: 1000000000")}, ["t.yaml"]),  # fmt: skip
-    _case("deeply nested design value", ["allocate", "{tmp}/d.yaml", "--hover"],
-          {"d.yaml": S3Q.replace("gravity: 9.81", "gravity: " + "[" * 5000 + "]" * 5000)}, ["d.yaml"]),  # fmt: skip
-    _case("design key with a newline", ["check-design", "{tmp}/d.yaml"],
-          {"d.yaml": S3Q + '"bad\\nkey": 1\n'}, ["d.yaml"], newline_input=True),  # fmt: skip
-    _case("Ctrl-C during feasible-set compute --out", ["feasible-set", "compute", "s3q-prototype", "--directions",
-          "400000", "--out", "{tmp}/out"], interrupt=True, sigint_after=3.5),  # fmt: skip
+    _case(
+        "design frame.mass := 10**400",
+        ["allocate", "{tmp}/d.yaml", "--hover", "--json"],
+        {"d.yaml": S3Q.replace("mass: 0.51", "mass: 1" + "0" * 400)},
+        ["d.yaml"],
+    ),  # fmt: skip
+    _case(
+        "design q1 position 1e200 (finite, huge)",
+        ["allocate", "{tmp}/d.yaml", "--hover"],
+        {"d.yaml": S3Q.replace("[0.577350269, 0.0, 0.0]", "[1.0e+200, 0.0, 0.0]")},
+        ["d.yaml"],
+    ),  # fmt: skip
+    _case(
+        "click usage error: --samples abc",
+        ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--samples", "abc"],
+        names=["--samples"],
+    ),  # fmt: skip
+    _case(
+        "--out is a read-only folder",
+        ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--out", "{tmp}/ro"],
+        dirs={"ro": 0o755},
+        chmod={"ro": 0o555},
+        names=["--out", "ro"],
+    ),  # fmt: skip
+    _case(
+        "unreadable design file",
+        ["allocate", "{tmp}/d.yaml", "--hover"],
+        {"d.yaml": S3Q},
+        ["d.yaml"],
+        chmod={"d.yaml": 0},
+    ),  # fmt: skip
+    _case(
+        "scenario disturbance.force_std := 1e300",
+        [
+            "simulate",
+            "s3q-prototype",
+            "s3q-hover",
+            "--scenario",
+            "{tmp}/sc.yaml",
+            "--duration",
+            "0.1",
+            "--no-sets",
+            "--out",
+            "{tmp}/out",
+            "--json",
+        ],
+        {"sc.yaml": LAB.replace("force_std: 0.3", "force_std: 1.0e+300")},
+        ["sc.yaml"],
+    ),  # fmt: skip
+    _case(
+        "Ctrl-C during simulate",
+        [
+            "simulate",
+            "s3q-prototype",
+            "s3q-rectangle",
+            "--scenario",
+            "s3q-rectangle-lab",
+            "--plant",
+            "quadrotors",
+            "--out",
+            "{tmp}/out",
+        ],
+        interrupt=True,
+        sigint_after=3.5,
+    ),  # fmt: skip
+    _case(
+        "task laps := 1e9",
+        ["certify-trajectory", "s3q-prototype", "{tmp}/t.yaml", "--json"],
+        {"t.yaml": RECT.replace("laps: 1", "laps: 1000000000")},
+        ["t.yaml"],
+    ),  # fmt: skip
+    _case(
+        "deeply nested design value",
+        ["allocate", "{tmp}/d.yaml", "--hover"],
+        {"d.yaml": S3Q.replace("gravity: 9.81", "gravity: " + "[" * 5000 + "]" * 5000)},
+        ["d.yaml"],
+    ),  # fmt: skip
+    _case(
+        "design key with a newline",
+        ["check-design", "{tmp}/d.yaml"],
+        {"d.yaml": S3Q + '"bad\\nkey": 1\n'},
+        ["d.yaml"],
+        newline_input=True,
+    ),  # fmt: skip
+    _case(
+        "Ctrl-C during feasible-set compute --out",
+        ["feasible-set", "compute", "s3q-prototype", "--directions", "400000", "--out", "{tmp}/out"],
+        interrupt=True,
+        sigint_after=3.5,
+    ),  # fmt: skip
 ]
 CI_CASES = 8  # the first 8 in the ci profile, all in the long profile
 

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import figure_png, save_figure
 from smqtool.report.sim_report import actuator_figure, lyapunov_figure, tracking_figure, wrench_orbit_figure
-from smqtool.wrenchset.feasible_sets import feasible_sets
+from smqtool.wrenchset.force_moment_sets import feasible_sets
 
 
 def _png_size(data: bytes) -> tuple[int, int]:

@@ -10,7 +10,7 @@ import pytest
 
 from smqtool.report.serialize import dumps, nonfinite_as_json
 from smqtool.report.sim_report import FILES, metrics_json, simulation_files, timeseries_header
-from smqtool.wrenchset.feasible_sets import feasible_sets
+from smqtool.wrenchset.force_moment_sets import feasible_sets
 
 
 def _strict(text: str):

@@ -12,7 +12,7 @@ from smqtool.design.loader import load_design
 from smqtool.studio.evaluate import CandidateStatus, evaluate
 from smqtool.studio.spec import read_spec
 from smqtool.studio.sweep import plan, settings_of
-from smqtool.wrenchset.feasible_sets import feasible_sets
+from smqtool.wrenchset.force_moment_sets import feasible_sets
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ from smqtool.trajectory.spec import AttitudeSpec, ExternalWrenchSpec, HoverSpec,
 from smqtool.trajectory.task import build_task, load_task
 from smqtool.trajectory.task_file import bundled_tasks
 from smqtool.trajectory.time_scaling import ALPHA_MARGIN, BELOW_FACTOR, time_scale
-from smqtool.wrenchset.capability import RayShooter
+from smqtool.wrenchset.capability_socp import RayShooter
 
 DESIGN = {"s3q": "s3q-prototype", "s2q": "s2q-prototype"}
 PAPER = ["s3q-hover", "s3q-rectangle", "s2q-circle"]

@@ -135,7 +135,7 @@ def test_straight_lines_in_random_directions_match_ray_shooting(design: str) -> 
     A_1 = t_max(G, +[d; 0]) / mbar and A_2 = t_max(G, -[d; 0]) / mbar from the independent SOCP ray shooter,
     T = v/A_1 + v/A_2, v = sqrt(2 L A_1 A_2 / (A_1 + A_2)).
     """
-    from smqtool.wrenchset.capability import RayShooter
+    from smqtool.wrenchset.capability_socp import RayShooter
 
     pl = load_design(design).platform
     ray = RayShooter(pl)

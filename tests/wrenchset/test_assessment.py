@@ -8,7 +8,7 @@ import pytest
 from smqtool.allocation import allocate
 from smqtool.design import bundled_designs, load_design
 from smqtool.wrenchset.assessment import assess_design
-from smqtool.wrenchset.capability import RayShooter
+from smqtool.wrenchset.capability_socp import RayShooter
 from smqtool.wrenchset.margin import wrench_margin_bracket
 from smqtool.wrenchset.queries import wrench_margin
 from smqtool.wrenchset.support import support

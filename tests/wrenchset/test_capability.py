@@ -5,7 +5,7 @@ import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import load_design
-from smqtool.wrenchset.capability import RayShooter, capability, hover_margin
+from smqtool.wrenchset.capability_socp import RayShooter, capability, hover_margin
 
 
 def _bisect(feasible, lo, hi, tol):

@@ -7,7 +7,7 @@ from scipy.spatial import ConvexHull
 
 from smqtool.design import load_design
 from smqtool.design.loader import bundled_designs
-from smqtool.wrenchset.feasible_sets import DEFAULT_DIRECTIONS, feasible_sets, set_oracle
+from smqtool.wrenchset.force_moment_sets import DEFAULT_DIRECTIONS, feasible_sets, set_oracle
 from smqtool.wrenchset.polytope import (
     approximate_set,
     closest_point_triangles,

@@ -6,8 +6,8 @@ import pytest
 
 from smqtool.allocation.socp_cvxpy import cone_constraints
 from smqtool.design import load_design
-from smqtool.wrenchset.capability import RayShooter, hover_margin
-from smqtool.wrenchset.feasible_sets import feasible_sets
+from smqtool.wrenchset.capability_socp import RayShooter, hover_margin
+from smqtool.wrenchset.force_moment_sets import feasible_sets
 from smqtool.wrenchset.queries import block_margin, classify, contains, summarise, wrench_margin
 
 

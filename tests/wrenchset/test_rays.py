@@ -5,7 +5,7 @@ import pytest
 
 from smqtool.allocation import allocate
 from smqtool.design import bundled_designs, load_design
-from smqtool.wrenchset.capability import RayShooter
+from smqtool.wrenchset.capability_socp import RayShooter
 from smqtool.wrenchset.rays import FastRayShooter
 from smqtool.wrenchset.support import support
 from tests.helpers import make_platform

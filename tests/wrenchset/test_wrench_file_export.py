@@ -10,7 +10,7 @@ from smqtool.design import load_design
 from smqtool.errors import ArgumentError, TaskError
 from smqtool.wrenchset import export as export_mod
 from smqtool.wrenchset.export import export_sets
-from smqtool.wrenchset.feasible_sets import feasible_sets
+from smqtool.wrenchset.force_moment_sets import feasible_sets
 from smqtool.wrenchset.wrench_file import load_wrench_csv
 
 
