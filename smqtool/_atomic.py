@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "write_text_atomic", "write_bytes_atomic", "write_folder_atomic"]
+__all__ = ["atomic_path", "staged_folder", "write_text_atomic", "write_bytes_atomic", "write_folder_atomic"]
 
 
 def _usual_mode(path: Path, base: int) -> None:
@@ -136,3 +136,36 @@ def write_folder_atomic(folder: str | os.PathLike[str], files: Mapping[str, str 
         _remove_empty(created)
         raise
     return {name: folder / name for name in files}
+
+
+@contextmanager
+def staged_folder(folder: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary folder whose files move into ``folder`` on success: all of them or none.
+
+    For outputs that several steps write and that must appear together. The
+    temporary folder is hidden inside ``folder`` when it exists, else beside it
+    (then ``folder`` and its missing parents appear only at the end). Files keep
+    their names, so files that refer to each other by relative paths stay valid.
+    On any exception, including KeyboardInterrupt, the temporary folder and any
+    parents created for it are removed.
+    """
+    folder = Path(folder)
+    exists = folder.is_dir()
+    created = [] if exists else _make_parents(folder.parent)
+    tmp: Path | None = None
+    try:
+        where = folder if exists else folder.parent
+        tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name or 'out'}.", suffix=".part", dir=where))
+        yield tmp
+        if exists:
+            for name in sorted(q.name for q in tmp.iterdir()):
+                os.replace(tmp / name, folder / name)
+            tmp.rmdir()
+        else:
+            _usual_mode(tmp, 0o777)
+            os.rename(tmp, folder)
+    except BaseException:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        _remove_empty(created)
+        raise

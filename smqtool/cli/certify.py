@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -10,6 +11,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
+from smqtool._atomic import staged_folder
 from smqtool.cli._common import (
     EXIT_OK,
     EXIT_VERDICT,
@@ -158,6 +160,38 @@ def _check_options(samples: int | None, rate: float | None, out: Path | None) ->
         check_output_folder(out)
 
 
+def _write_outputs(
+    platform: Platform,
+    tk: Task,
+    cert: Certification,
+    ts: TimeScaling | None,
+    folder: Path,
+    with_report: bool,
+    time_scale: bool,
+    time_optimal: bool,
+    topt_args: tuple[int, float, float | None, float | None],
+) -> tuple[TimeOptimalRun | None, dict[str, str]]:
+    """Run the time-optimal retiming (when asked) and write every output file into ``folder``."""
+    run = None
+    outputs: dict[str, str] = {}
+    if time_optimal:
+        from smqtool.cli import _time_optimal as topt
+
+        assert ts is not None
+        run, run_outputs = topt.run(platform, tk, folder, *topt_args, ts)
+    if with_report:
+        from smqtool.report.certify_plot import write_certification_outputs
+        from smqtool.wrenchset.force_moment_sets import feasible_sets
+
+        written = write_certification_outputs(folder, platform, cert, feasible_sets(platform))
+        outputs |= {k: str(v) for k, v in written.items()}
+    if run is not None:
+        outputs |= run_outputs
+    if time_scale and ts is not None and ts.retimed is not None:
+        outputs["retimed_task"] = _write_time_scaled(platform, tk, ts, folder)
+    return run, outputs
+
+
 def _write_time_scaled(platform: Platform, tk: Task, ts: TimeScaling, folder: Path) -> str:
     """Write ``<task>-retimed.yaml`` (the task retimed by alpha) into ``folder``; returns its path."""
     from smqtool.trajectory.task_writer import write_task
@@ -234,10 +268,11 @@ def certify_trajectory(
     """
     _check_options(samples, rate, out)
     check_solver(solver)
+    topt_args = (grid, safety, max_speed, max_accel)
     if time_optimal:
         from smqtool.cli import _time_optimal as topt
 
-        topt.validate_options(grid, safety, max_speed, max_accel)
+        topt.validate_options(*topt_args)
     if samples is None and rate is None:
         rate = DEFAULT_RATE
 
@@ -256,22 +291,13 @@ def certify_trajectory(
     cert = certify(platform, tk, samples=samples, rate=rate, solver=solver)
     want_ts = time_scale or time_optimal
     ts = find_time_scale(platform, tk, samples=samples, rate=rate, solver=solver) if want_ts else None
-    run = None
-    run_outputs: dict[str, str] = {}
-    if time_optimal:
-        assert ts is not None
-        run, run_outputs = topt.run(platform, tk, out or Path.cwd(), grid, safety, max_speed, max_accel, ts)
-
-    outputs: dict[str, str] = {}
-    if out is not None:
-        from smqtool.report.certify_plot import write_certification_outputs
-        from smqtool.wrenchset.force_moment_sets import feasible_sets
-
-        written = write_certification_outputs(out, platform, cert, feasible_sets(platform))
-        outputs |= {k: str(v) for k, v in written.items()}
-    outputs |= run_outputs
-    if time_scale and ts is not None and ts.retimed is not None:
-        outputs["retimed_task"] = _write_time_scaled(platform, tk, ts, out if out is not None else Path.cwd())
+    dest = out if out is not None else Path.cwd()
+    writes = out is not None or (ts is not None and ts.retimed is not None) or time_optimal
+    with staged_folder(dest) if writes else nullcontext(dest) as stage:  # every file, or none on Ctrl-C
+        run, outputs = _write_outputs(
+            platform, tk, cert, ts, stage, out is not None, time_scale, time_optimal, topt_args
+        )
+    outputs = {k: str(dest / Path(v).name) for k, v in outputs.items()}
 
     _report(json_out, platform, tk, cert, ts, run, outputs)
     verdict = run.certified if run is not None else cert.certified

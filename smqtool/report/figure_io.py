@@ -17,6 +17,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from smqtool._atomic import atomic_path
+from smqtool.errors import ArgumentError
 
 __all__ = ["figure_png", "save_figure"]
 
@@ -43,7 +44,7 @@ def save_figure(fig: Figure, path: str | os.PathLike[str], dpi: int = 100) -> Pa
     target = Path(path)
     fmt = target.suffix.lstrip(".").lower() or "png"
     if fmt not in FORMATS:
-        raise ValueError(f"figure format {fmt!r} is not one of {', '.join(FORMATS)}")
+        raise ArgumentError("format", f"{fmt!r} is not one of {', '.join(FORMATS)}")
     FigureCanvasAgg(fig)  # a figure made with Figure() has no canvas of its own until it is given one
     extra: dict[str, Any] = {"pil_kwargs": {"optimize": True}} if fmt == "png" else {}
     with atomic_path(target) as tmp:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from smqtool.errors import ArgumentError
+
 __all__ = ["pareto_mask"]
 
 
@@ -28,7 +30,7 @@ def pareto_mask(F: ArrayLike, block: int = 256) -> NDArray[np.bool_]:
     """
     F = np.asarray(F, dtype=float)
     if F.ndim != 2:
-        raise ValueError(f"F must be 2-D (m, k), got shape {F.shape}")
+        raise ArgumentError("F", f"must be 2-D (m, k), got shape {F.shape}")
     m = F.shape[0]
     keep = np.ones(m, dtype=bool)
     for i0 in range(0, m, block):

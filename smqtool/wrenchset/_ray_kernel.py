@@ -328,12 +328,12 @@ def frame(R: np.ndarray, F: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.n
     At = np.zeros((m, r))  # rows: constraints on omega
     At[0] = ur
     for j in range(F.shape[1]):
-        At[1 + j] = R.T @ F[:, j]
+        At[1 + j] = R.T @ np.ascontiguousarray(F[:, j])
     rhs = np.zeros(m)
     rhs[0] = 1.0
     om = np.linalg.lstsq(At, rhs, 1e-12)[0]
     _, _, Vt = np.linalg.svd(At)  # full: Vt (r, r), rows m.. span the complement
-    return R @ om, (R @ Vt[m:].T).copy(), off
+    return R @ om, R @ np.ascontiguousarray(Vt[m:].T), off
 
 
 @njit(cache=True)
@@ -362,7 +362,7 @@ def bracket(
     upper bound is polished from its active structure (:func:`polish`).
     """
     w0, N, off = frame(R, F, u)
-    if off > 1e-9 * max(1.0, np.sqrt(u @ u)):
+    if off > 1e-9 * max(1.0, np.sqrt(np.sum(u * u))):
         w_out[:] = 0.0
         return 0.0, 0.0, 0
     z = N.T @ w_start

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.errors import BudgetError, SmqError
+from smqtool.errors import ArgumentError, BudgetError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.polytope import Oracle, SetApproximation, approximate_set
 from smqtool.wrenchset.socp_support import SocpSupport
@@ -82,9 +82,9 @@ def set_oracle(
         Called with the running number of SOCP solves (SOCP path only).
     """
     if block not in BLOCKS:
-        raise SmqError(f"block must be force or moment, not {block!r}")
+        raise ArgumentError("block", f"must be force or moment, not {block!r}")
     if method not in METHODS:
-        raise SmqError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
+        raise ArgumentError("method", f"must be one of {', '.join(METHODS)}, not {method!r}")
     if fixed is None and method == "closed-form":
 
         def closed(W: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -180,7 +180,7 @@ def feasible_sets(
         A hover slice is empty (the design cannot hold G's force and moment together).
     """
     if directions < 8:
-        raise SmqError(f"directions must be at least 8, not {directions}")
+        raise ArgumentError("directions", f"must be at least 8, not {directions}")
     if directions > MAX_DIRECTIONS:
         raise BudgetError(
             "directions",
@@ -188,9 +188,9 @@ def feasible_sets(
             f" (default {DEFAULT_DIRECTIONS:,})",
         )
     if refine < 0:
-        raise SmqError(f"refine must be >= 0, not {refine}")
+        raise ArgumentError("refine", f"must be >= 0, not {refine}")
     if slice not in SLICES:
-        raise SmqError(f"slice must be one of {', '.join(SLICES)}, not {slice!r}")
+        raise ArgumentError("slice", f"must be one of {', '.join(SLICES)}, not {slice!r}")
     G = platform.G()
     used = "socp" if slice == "hover" else method
     out: dict[str, SetApproximation] = {}

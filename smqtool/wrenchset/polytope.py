@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 from scipy.spatial.distance import pdist
 
-from smqtool.errors import SolverError
+from smqtool.errors import ArgumentError, SolverError
 from smqtool.wrenchset.distances import (
     closest_point_triangles,
     distance_to_hull,
@@ -82,7 +82,7 @@ _MEASURES = {3: "volume", 2: "area", 1: "length", 0: "point"}
 def fibonacci_sphere(n: int) -> FloatArray:
     """``n`` nearly uniform unit directions on the sphere (Fibonacci lattice), shape (n, 3)."""
     if n < 4:
-        raise ValueError("need at least 4 directions on the sphere")
+        raise ArgumentError("n", "need at least 4 directions on the sphere")
     k = np.arange(n) + 0.5
     z = 1.0 - 2.0 * k / n
     r = np.sqrt(np.maximum(1.0 - z * z, 0.0))
@@ -93,7 +93,7 @@ def fibonacci_sphere(n: int) -> FloatArray:
 def circle_directions(n: int) -> FloatArray:
     """``n`` equally spaced unit directions on the circle, shape (n, 2)."""
     if n < 3:
-        raise ValueError("need at least 3 directions on the circle")
+        raise ArgumentError("n", "need at least 3 directions on the circle")
     a = 2.0 * np.pi * np.arange(n) / n
     return np.column_stack([np.cos(a), np.sin(a)])
 
@@ -347,7 +347,7 @@ def approximate_set(oracle: Oracle, n_dir: int, name: str, unit: str, method: st
         Qhull fails on the samples (reported, never hidden).
     """
     if n_dir < 4:
-        raise ValueError("need at least 4 support directions")
+        raise ArgumentError("directions", "need at least 4 support directions")
     W = fibonacci_sphere(n_dir if refine == 0 else max(4, n_dir // 2))
     h, X = oracle(W)
     Xc = X - X.mean(axis=0)

@@ -109,13 +109,13 @@ class FastRayShooter:
         SolverError
             When the continuation does not close the bracket to ``_GAP_FAIL``.
         """
-        U0v = np.asarray(U0, dtype=float).reshape(6)
-        u = np.asarray(direction, dtype=float).reshape(6)
+        U0v = np.ascontiguousarray(U0, dtype=float).reshape(6)  # one layout: one compiled specialisation
+        u = np.ascontiguousarray(direction, dtype=float).reshape(6)
         R = self._R
         if np.linalg.norm(U0v - R @ (R.T @ U0v)) > _RANGE_TOL * max(1.0, float(np.linalg.norm(U0v))):
             return RayBracket(float("-inf"), float("-inf"), np.zeros(6), 0)
         w = np.zeros(6)
-        ws = np.zeros(6) if start is None else np.asarray(start, dtype=float).reshape(6)
+        ws = np.zeros(6) if start is None else np.ascontiguousarray(start, dtype=float).reshape(6)
         lo, hi, steps = _bracket(
             R, self._F, self._B, self._P, self._c, self._sn, self._lb, U0v / self.sc, u, ws,
             GAP_TOL, _LO_TOL, _MAX_STAGES, 1.0 if start is None else _MU_WARM, w,

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from smqtool.allocation.socp_cvxpy import cone_constraints
-from smqtool.errors import InfeasibleError, SmqError, SolverError
+from smqtool.errors import ArgumentError, InfeasibleError, SolverError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.support import BLOCKS
 
@@ -81,9 +81,9 @@ class SocpSupport:
 
     def __init__(self, platform: Platform, block: str = "wrench", fix: str | None = None) -> None:
         if block not in ("wrench", *BLOCKS):
-            raise SmqError(f"support block must be wrench, force or moment, not {block!r}")
+            raise ArgumentError("block", f"must be wrench, force or moment, not {block!r}")
         if fix is not None and (fix not in BLOCKS or block == "wrench" or fix == block):
-            raise SmqError(f"cannot fix {fix!r} while looking at {block!r}")
+            raise ArgumentError("fix", f"cannot fix {fix!r} while looking at {block!r}")
         self.platform = platform
         self.block = block
         self.fix = fix
@@ -130,7 +130,7 @@ class SocpSupport:
         self._w.value = np.asarray(w, dtype=float).reshape(self.dim)
         if self._c is not None:
             if fixed is None:
-                raise SmqError(f"the slice with {self.fix} fixed needs a value for it")
+                raise ArgumentError("value", f"the slice with {self.fix} fixed needs a value for it")
             self._c.value = np.asarray(fixed, dtype=float).reshape(3)
 
     def _solve_current(self) -> tuple[float, FloatArray]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from smqtool.errors import ArgumentError
 from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
@@ -157,7 +158,7 @@ def support_point(platform: Platform, W: ArrayLike) -> FloatArray:
 
 def _embed(w: ArrayLike, block: str) -> FloatArray:
     if block not in BLOCKS:
-        raise ValueError(f"block must be one of {sorted(BLOCKS)}, not {block!r}")
+        raise ArgumentError("block", f"must be one of {sorted(BLOCKS)}, not {block!r}")
     w3 = np.atleast_2d(np.asarray(w, dtype=float))
     W = np.zeros((w3.shape[0], 6))
     W[:, BLOCKS[block]] = w3

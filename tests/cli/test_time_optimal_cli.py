@@ -143,3 +143,24 @@ def test_time_scaled_sampled_task_carries_its_csv(tmp_path: Path) -> None:
     out.rename(moved)
     r2 = runner.invoke(app, ["certify-trajectory", "s3q-prototype", str(moved / "s3q-figure-eight-retimed.yaml")])
     assert r2.exit_code in (0, 1), r2.output
+
+
+def test_an_interrupt_after_the_retimed_task_was_written_leaves_nothing_behind(tmp_path: Path, monkeypatch) -> None:
+    """Ctrl-C while the certification files are written, after the time-optimal task and its plot: no file stays."""
+    import smqtool.report.certify_plot as certify_plot
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(certify_plot, "write_certification_outputs", interrupted)
+    out = tmp_path / "results"
+    argv = ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--samples", "161", "--grid", "60"]
+    r = runner.invoke(app, [*argv, "--time-optimal", "--time-scale", "--out", str(out)])
+    assert r.exit_code == 130, r.output
+    assert list(tmp_path.iterdir()) == []  # no folder, no retimed task, no plot, no temporary folder
+    monkeypatch.undo()
+    r = runner.invoke(app, [*argv, "--time-optimal", "--time-scale", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    names = {p.name for p in out.iterdir()}
+    assert {"s3q-rectangle-time-optimal.yaml", "s3q-rectangle-retimed.yaml", "s3q-rectangle-certify.csv"} <= names
+    assert not any(n.startswith(".") for n in names)
