@@ -21,6 +21,7 @@ they share:
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
@@ -49,7 +50,7 @@ _WHY = {
 }
 
 
-class CompiledAllocator:
+class CompiledAllocator(ABC):
     """Shared part of the compiled allocators (see the module docstring).
 
     Parameters
@@ -75,21 +76,21 @@ class CompiledAllocator:
         self._cos, self._sin = np.cos(platform.joint_range), np.sin(platform.joint_range)
 
     # ---- to be supplied by the subclasses ----------------------------------------------------
+    @abstractmethod
     def _run_one(self, Uv: FloatArray, out: FloatArray) -> int:
         """Run the kernel on one wrench, filling the row ``out``; return its status code."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _run_many(self, W: FloatArray, outs: FloatArray, status: NDArray[np.int64]) -> None:
         """Run the parallel kernel on the rows of W (m, 6), filling ``outs`` and ``status``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _optimal_reason(self, tail: Sequence[float]) -> tuple[str, int]:
         """Reason and iteration count of an OPTIMAL row from ``tail`` (Python floats), its solver block first."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _infeasible_reason(self, Uv: FloatArray, st: int, out: FloatArray) -> tuple[str, int]:
         """Reason (the evidence) and iteration count of an INFEASIBLE (or OUT_OF_RANGE) row."""
-        raise NotImplementedError
 
     def _polish(self, Uv: FloatArray, r: AllocationResult, why: str) -> AllocationResult | None:
         """Finish a feasible SOCP answer r exactly (a result), or None when it cannot (default)."""
