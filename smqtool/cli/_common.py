@@ -118,11 +118,22 @@ class _Interrupt:
         raise KeyboardInterrupt
 
     @classmethod
+    def unraisable(cls, info: Any) -> None:
+        """A KeyboardInterrupt raised inside a native callback (numba's compiler) is swallowed there:
+        deliver the signal again, so that it reaches ordinary Python code; print nothing."""
+        if info.exc_type is KeyboardInterrupt and cls.hit:
+            cls.hit = False
+            signal.raise_signal(signal.SIGINT)
+            return
+        sys.__unraisablehook__(info)
+
+    @classmethod
     def install(cls) -> Any:
         """Install the handler (main thread only); returns the previous one, or None when not installed."""
         cls.hit = cls.reported = False
         if threading.current_thread() is not threading.main_thread():
             return None
+        sys.unraisablehook = cls.unraisable
         return signal.signal(signal.SIGINT, cls.handler)
 
 
@@ -134,6 +145,7 @@ def _run_guarded(call: Any, command: str) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
+            sys.unraisablehook = sys.__unraisablehook__
 
 
 def _outcome(call: Any, command: str) -> int:
