@@ -21,8 +21,13 @@ from pathlib import Path
 
 DESIGNS = ["s2q-prototype", "s3q-prototype", "s3q-tilted", "s4q-square", "s6q-hexagon", "collinear-3q"]
 TASKS = {
-    "s3q-prototype": ["s3q-hover", "s3q-rectangle", "s3q-figure-eight", "s3q-hover-aggressive",
-                      "s3q-rectangle-aggressive"],
+    "s3q-prototype": [
+        "s3q-hover",
+        "s3q-rectangle",
+        "s3q-figure-eight",
+        "s3q-hover-aggressive",
+        "s3q-rectangle-aggressive",
+    ],
     "s2q-prototype": ["s2q-hover", "s2q-circle", "s2q-circle-aggressive"],
 }
 SCENARIOS = [
@@ -46,8 +51,12 @@ def cases() -> list[tuple[str, list[str]]]:
             out.append((f"certify.{d}.{t}", ["certify-trajectory", d, t, "--json", "--time-scale"]))
     for d, t, s, extra in SCENARIOS:
         for plant in ("rigid", "quadrotors"):
-            out.append((f"simulate.{s}.{plant}",
-                        ["simulate", d, t, "--scenario", s, "--plant", plant, "--json", "--no-sets", *extra]))
+            out.append(
+                (
+                    f"simulate.{s}.{plant}",
+                    ["simulate", d, t, "--scenario", s, "--plant", plant, "--json", "--no-sets", *extra],
+                )
+            )
     return out
 
 
@@ -74,14 +83,17 @@ def strip_paths(obj):
 
 #: Keys whose values are measured wall-clock figures: they differ from run to run.
 TIMING_KEYS = {"real_time_factor", "wall_time_s", "runtime_s", "solve_time_s"}
+#: Keys added to ``metrics.json`` after the baseline (issue 12): ``outcome`` and ``warnings`` are new, and
+#: ``provenance`` holds the run's time and command line (different every run): not reported as new, not compared.
+ADDED_KEYS = {"outcome", "warnings", "provenance"}
 
 
 def diff(a, b, rtol: float, where: str = "") -> list[str]:
     """Differences between two JSON values, floats within ``rtol`` (and 1e-12 absolute)."""
     if isinstance(a, dict) and isinstance(b, dict):
         out = [f"{where}.{k}: missing after" for k in a.keys() - b.keys()]
-        out += [f"{where}.{k}: new after" for k in b.keys() - a.keys()]
-        for k in a.keys() & b.keys() - TIMING_KEYS:
+        out += [f"{where}.{k}: new after" for k in b.keys() - a.keys() - ADDED_KEYS]
+        for k in a.keys() & b.keys() - TIMING_KEYS - ADDED_KEYS:
             out += diff(a[k], b[k], rtol, f"{where}.{k}")
         return out
     if isinstance(a, list) and isinstance(b, list):

@@ -31,7 +31,7 @@ LAYERS = [
     "cli",
 ]
 #: Top-level modules below every layer (imported from anywhere).
-BASE = {"errors", "_atomic", "_version"}
+BASE = {"errors", "_atomic", "_version", "_jit"}
 MAX_MODULE_LINES = 450
 MAX_FUNCTION_LINES = 80
 

@@ -43,6 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from smqtool.allocation.barrier import BarrierAllocator
 from smqtool.allocation.closed_form import ClosedFormAllocator, closed_form_eligible
 from smqtool.allocation.dual import DualAllocator
+from smqtool.allocation.kernels import core
 from smqtool.allocation.result import AllocationResult, AllocationStatus
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.errors import ArgumentError
@@ -56,12 +57,9 @@ __all__ = ["SOLVERS", "Allocator", "BatchAllocation", "allocate", "allocate_batc
 #: Solver names accepted by ``solver=`` (and ``smqtool allocate --solver``).
 SOLVERS = ("auto", "socp", "barrier", "dual", "closed-form")
 
-#: Batches with at least this many wrenches run on all numba threads; smaller ones on one.
-#: Measured on the 2-core development machine (10,000 near-hover wrenches, s3q): one thread
-#: 2.6-3.7 ms; two OpenMP threads 2.0 ms when the machine is idle but 12-16 ms when other
-#: processes load it (a preempted worker stalls the parallel region), so a few-millisecond
-#: batch gains little from threads and can lose a lot.
-PARALLEL_MIN = 50_000
+#: Batches with at least this many wrenches run on all numba threads (see
+#: :data:`smqtool.allocation.kernels.core.PARALLEL_MIN`, where the measurement is).
+PARALLEL_MIN = core.PARALLEL_MIN
 
 
 @contextmanager

@@ -159,7 +159,8 @@ class DualAllocator(CompiledAllocator):
         return K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, False, out)
 
     def _run_many(self, W: FloatArray, outs: FloatArray, status: NDArray[np.int64]) -> None:
-        K.dual_many(W, self.D, self.n, self.tol, DUAL_CERT_TOL, outs, status)
+        run = K.dual_many if W.shape[0] >= core.PARALLEL_MIN else K.dual_rows  # threads only where they pay
+        run(W, self.D, self.n, self.tol, DUAL_CERT_TOL, False, outs, status)
 
     def z_and_margin(self, out: FloatArray) -> tuple[FloatArray, float]:
         """The last dual iterate z (6,) and the certificate margin of a kernel output row."""

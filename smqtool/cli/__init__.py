@@ -1,7 +1,9 @@
 """Command-line interface (``smqtool``): thin typer commands over the library.
 
 Each command lives in its own module of this package and registers itself on
-the shared :data:`app`; see :mod:`smqtool.cli._common` for the error boundary.
+the shared :data:`app` when imported; see :mod:`smqtool.cli._common` for the error
+boundary. The modules are imported lazily, only the one of the command that runs
+(:mod:`smqtool.cli._lazy`: ``smqtool --help`` lists every command from a table).
 """
 
 from __future__ import annotations
@@ -9,18 +11,11 @@ from __future__ import annotations
 import os
 import sys
 
-from smqtool.cli import (
-    allocate,  # noqa: F401  (registers the command)
-    certify,  # noqa: F401  (registers certify-trajectory)
-    check_design,  # noqa: F401  (registers the command)
-    compare,  # noqa: F401  (registers the command)
-    design_cmd,  # noqa: F401  (registers the design group: sweep, optimize)
-    export,  # noqa: F401  (registers the export group)
-    feasible_set,  # noqa: F401  (registers the feasible-set group)
-    run,  # noqa: F401  (registers run: check, certify, simulate)
-    simulate,  # noqa: F401  (registers simulate)
-)
+from smqtool._jit import install_compile_notice
 from smqtool.cli._common import EXIT_INTERRUPTED, app
+from smqtool.cli._lazy import LazyGroup
+
+app.info.cls = LazyGroup  # the root group loads a command's module when that command is used
 
 __all__ = ["app", "main"]
 
@@ -32,7 +27,14 @@ def main() -> None:
     said so) the process ends at once, without the interpreter's finalisation: a
     native library that saw the SIGINT too could otherwise re-raise it there and the
     process would die by the signal instead of exiting 130.
+
+    A first run writes one line on stderr when numba starts compiling kernels, and on a
+    terminal an elapsed-time line while it lasts (:func:`smqtool._jit.install_compile_notice`).
+    ``SMQTOOL_COMPILE_NOTICE=0`` in the environment turns it off (scripts and test harnesses
+    that need stderr to carry nothing but errors; the test suite sets it).
     """
+    if os.environ.get("SMQTOOL_COMPILE_NOTICE", "1") != "0":
+        install_compile_notice()
     try:
         app()
     except SystemExit as exc:

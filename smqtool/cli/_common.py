@@ -4,9 +4,11 @@ The ``smqtool.cli`` package is the only code that prints or exits, and
 ``_SmqGroup.main`` is its single error boundary. Exit codes (also in ``smqtool --help``):
 
 =====  =================================================================================
-0      success (also when the reader of stdout went away: ``smqtool ... | head -1``)
+0      success (also when the reader of stdout went away: ``smqtool ... | head -1``); also ``smqtool``
+       or a command group (``smqtool design``) alone, which print their help on stdout
 1      a failed verdict: ``--require`` not met, task not certified, simulation diverged
-2      bad input: a malformed file, an impossible option, a usage error, an unusable ``--out``
+2      bad input: a malformed file, an impossible option, a usage error (one line: missing argument,
+       unknown option or command, bad choice, extra argument, option without its value), an unusable ``--out``
 3      could not decide: a solver failed on a well-formed input (:class:`UndecidedError`)
 130    interrupted (Ctrl-C); no partial output is kept
 =====  =================================================================================
@@ -21,15 +23,15 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.markup import escape
 from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer's own copy of click
-from typer.core import TyperGroup
+from typer.core import TyperArgument, TyperCommand, TyperGroup
 
 from smqtool.errors import ArgumentError, SmqError, SolverError
 from smqtool.report.serialize import dumps
@@ -40,6 +42,11 @@ __all__ = [
     "EXIT_OK",
     "EXIT_UNDECIDED",
     "EXIT_VERDICT",
+    "DPI_HELP",
+    "DPI_RANGE",
+    "DpiOpt",
+    "RequireOpt",
+    "SmqCommand",
     "app",
     "SOLVER_CHOICES",
     "bad_option",
@@ -48,6 +55,8 @@ __all__ = [
     "console",
     "err_console",
     "one_line",
+    "parse_dpi",
+    "print_inputs",
     "print_json",
     "check_solver",
     "safe",
@@ -172,9 +181,9 @@ def _error_code(exc: BaseException, command: str) -> int:
         raise exc
     except typer.Exit as e:
         return e.exit_code
-    except NoArgsIsHelpError as e:  # a bare command group: its help, as click shows it
-        e.show()
-        return EXIT_BAD_INPUT
+    except NoArgsIsHelpError as e:  # bare ``smqtool`` or ``smqtool design``: asking for help, not a usage error
+        sys.stdout.write(e.format_message() + "\n")
+        return EXIT_OK
     except UsageError as e:  # from the parser: no such option, missing argument, bad value
         return _fail(command, f"{e.format_message()} (see --help)", EXIT_BAD_INPUT)
     except typer.TyperException as e:
@@ -208,6 +217,23 @@ def _interrupted() -> int:
     return EXIT_INTERRUPTED
 
 
+def _late_interrupt(code: int) -> None:
+    """After the command finished (its output complete), a Ctrl-C during the interpreter's teardown ends the
+    process at once with the command's own exit code, instead of killing it by the signal."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+
+    signal.signal(signal.SIGINT, handler)
+
+
 class _SmqGroup(TyperGroup):
     """Click group whose ``main`` is the single error boundary (see the module docstring)."""
 
@@ -229,6 +255,8 @@ class _SmqGroup(TyperGroup):
 
         code = _run_guarded(call, command)
         if standalone_mode:
+            if args is None:  # the console script (not an in-process caller): see _late_interrupt
+                _late_interrupt(code)
             sys.exit(code)
         return code
 
@@ -241,6 +269,24 @@ class _SmqGroup(TyperGroup):
             if _Interrupt.hit:  # typer's main must not see an error raised while cleaning up
                 raise typer.Exit(_interrupted()) from None
             raise
+
+
+class SmqCommand(TyperCommand):
+    """A command whose usage line names its arguments the usual way: ``DESIGN TASK``, ``[TASK]``, ``DESIGNS...``.
+
+    (This typer writes required arguments as ``{design}``, which reads like a placeholder left unfilled.)
+    Every command registers with ``cls=SmqCommand``.
+    """
+
+    def collect_usage_pieces(self, ctx: Any) -> list[str]:
+        pieces = [self.options_metavar] if self.options_metavar else []
+        for param in self.get_params(ctx):
+            if isinstance(param, TyperArgument):
+                name = (param.metavar or param.name or "").upper() + ("..." if param.nargs != 1 else "")
+                pieces.append(name if param.required else f"[{name}]")
+            else:
+                pieces.extend(param.get_usage_pieces(ctx))
+        return pieces
 
 
 app = typer.Typer(
@@ -267,6 +313,19 @@ console = _Console()
 err_console = _Console(stderr=True)
 
 
+def print_inputs(files: Mapping[str, object] | Iterable[tuple[str, object]]) -> None:
+    """Say which file each input came from, one ``<role> file: <path>`` line each (human output, not ``--json``).
+
+    Parameters
+    ----------
+    files : Mapping or iterable of (str, path) pairs
+        Role (``design``, ``task``, ``scenario``, ``gains``, ``sweep`` ...) -> the file used (a name given on the
+        command line resolves to ``./designs/...`` or the bundled copy, :mod:`smqtool.design.locate`).
+    """
+    for role, path in files.items() if isinstance(files, Mapping) else files:
+        console.print(f"{safe(role)} file: {safe(str(path))}", highlight=False, soft_wrap=True)
+
+
 def print_json(data: Any) -> None:
     """Write ``data`` as indented JSON to stdout (keys in insertion order; never NaN or Infinity)."""
     sys.stdout.write(dumps(data) + "\n")
@@ -275,6 +334,39 @@ def print_json(data: Any) -> None:
 def bad_option(name: str, problem: str) -> ArgumentError:
     """An error for an impossible option value (exit 2 through the boundary)."""
     return ArgumentError(name, problem)
+
+
+#: Raster resolutions accepted by ``--dpi`` [dots per inch]: below 10 the fonts cannot be rasterised, above 1200
+#: an 11 x 9.5 inch figure alone is over 150 megapixels.
+DPI_RANGE = (10, 1200)
+#: Help text of every ``--dpi`` option but ``feasible-set plot``'s (whose default is 100).
+DPI_HELP = "Raster resolution of the figures written [dots per inch], 10 to 1200 (default: each figure's own, 70-110)."
+
+#: The ``--dpi`` option of every command that writes figures (parse it with :func:`parse_dpi`).
+DpiOpt = Annotated[str | None, typer.Option("--dpi", metavar="N", help=DPI_HELP)]
+#: The ``--require`` threshold option (check it with :func:`smqtool.cli._require.check_requirements`).
+RequireOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--require",
+        metavar="FIGURE<op>VALUE",
+        help="Exit 1 unless this threshold on a number of the --json output holds (op: >= <= > < ==; nested keys "
+        "joined by dots), e.g. 'position_rms_m<=0.05'. Repeatable.",
+    ),
+]
+
+
+def parse_dpi(text: str | None, option: str = "--dpi") -> int | None:
+    """The ``--dpi`` value: None when not given, else an integer in :data:`DPI_RANGE` (exit 2 otherwise)."""
+    if text is None:
+        return None
+    try:
+        n = int(text)
+    except ValueError:
+        raise bad_option(option, f"must be an integer (got {text!r})") from None
+    if not DPI_RANGE[0] <= n <= DPI_RANGE[1]:
+        raise bad_option(option, f"must be an integer in [{DPI_RANGE[0]}, {DPI_RANGE[1]}] (got {n})")
+    return n
 
 
 #: Values of every command's ``--solver`` option.

@@ -47,12 +47,13 @@ def run(
     max_speed: float | None,
     max_accel: float | None,
     uniform: TimeScaling,
+    dpi: int | None = None,
 ) -> tuple[TimeOptimalRun, dict[str, str]]:
     """Run the retiming and write ``<task>-speed-profile.png``; returns the run and the files written.
 
     The files are ``retimed_task`` and ``retimed_csv`` (the time-optimal task), ``time_optimal_task``
     (the same YAML, under a name that ``--time-scale``'s own ``retimed_task`` does not replace) and
-    ``speed_profile``.
+    ``speed_profile`` (at ``dpi``, default 110).
     """
     from smqtool.report.figure_io import save_figure
     from smqtool.report.topp_plot import plot_speed_profile
@@ -66,7 +67,7 @@ def run(
     try:
         plot = folder / f"{task.name}-speed-profile.png"
         title = f"{task.name} on {platform.name}: time-optimal speed profile"
-        save_figure(plot_speed_profile(r.result, title, r.uniform_profile), plot, dpi=110)
+        save_figure(plot_speed_profile(r.result, title, r.uniform_profile), plot, dpi=dpi or 110)
     except BaseException:
         for f in r.outputs.values():
             Path(f).unlink(missing_ok=True)

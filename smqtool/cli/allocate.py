@@ -10,11 +10,13 @@ from rich.table import Table
 
 from smqtool.cli._common import (
     EXIT_VERDICT,
+    SmqCommand,
     app,
     bad_option,
     check_solver,
     console,
     err_console,
+    print_inputs,
     print_json,
     safe,
 )
@@ -23,7 +25,7 @@ from smqtool.design.loader import load_design
 #: Accepted --solver values (kept here so that --help needs no solver import; checked against the library).
 
 
-@app.command("allocate")
+@app.command("allocate", cls=SmqCommand)
 def allocate_cmd(
     design: Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")],
     wrench: Annotated[
@@ -46,7 +48,8 @@ def allocate_cmd(
     check_solver(solver)
     if wrench is not None and not np.all(np.isfinite(wrench)):
         raise bad_option("--wrench", "components must be finite numbers")
-    platform = load_design(design).platform
+    loaded = load_design(design)
+    platform = loaded.platform
     from smqtool.allocation import allocate, choose_solver
 
     name = choose_solver(platform, solver)
@@ -57,6 +60,7 @@ def allocate_cmd(
         doc = {"design": platform.name, "requested_solver": solver, **res.to_dict(names)}
         print_json(doc)
     else:
+        print_inputs({"design": loaded.path})
         _render(platform.name, names, res, hover)
     if not res.feasible:
         if not json_out:

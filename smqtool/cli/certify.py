@@ -15,13 +15,21 @@ from smqtool._atomic import staged_folder
 from smqtool.cli._common import (
     EXIT_OK,
     EXIT_VERDICT,
+    DpiOpt,
+    RequireOpt,
+    SmqCommand,
     app,
     bad_option,
     check_output_folder,
     check_solver,
     console,
+    err_console,
+    parse_dpi,
+    print_inputs,
     print_json,
+    safe,
 )
+from smqtool.cli._require import check_requirements, parse_requirements
 from smqtool.report.serialize import num
 
 if TYPE_CHECKING:
@@ -170,6 +178,7 @@ def _write_outputs(
     time_scale: bool,
     time_optimal: bool,
     topt_args: tuple[int, float, float | None, float | None],
+    dpi: int | None = None,
 ) -> tuple[TimeOptimalRun | None, dict[str, str]]:
     """Run the time-optimal retiming (when asked) and write every output file into ``folder``."""
     run = None
@@ -178,12 +187,12 @@ def _write_outputs(
         from smqtool.cli import _time_optimal as topt
 
         assert ts is not None
-        run, run_outputs = topt.run(platform, tk, folder, *topt_args, ts)
+        run, run_outputs = topt.run(platform, tk, folder, *topt_args, ts, dpi=dpi)
     if with_report:
         from smqtool.report.certify_plot import write_certification_outputs
         from smqtool.wrenchset.force_moment_sets import feasible_sets
 
-        written = write_certification_outputs(folder, platform, cert, feasible_sets(platform))
+        written = write_certification_outputs(folder, platform, cert, feasible_sets(platform), dpi=dpi)
         outputs |= {k: str(v) for k, v in written.items()}
     if run is not None:
         outputs |= run_outputs
@@ -204,10 +213,30 @@ def _write_time_scaled(platform: Platform, tk: Task, ts: TimeScaling, folder: Pa
     return str(write_task(ts.retimed.spec, folder / f"{tk.name}-retimed.yaml", header)[-1])
 
 
-def _report(
-    json_out: bool,
+def _document(
     platform: Platform,
     tk: Task,
+    cert: Certification,
+    ts: TimeScaling | None,
+    run: TimeOptimalRun | None,
+    outputs: dict[str, str],
+) -> dict[str, Any]:
+    """The ``--json`` document (README); also the figures ``--require`` refers to."""
+    from smqtool.cli import _time_optimal as topt
+
+    doc: dict[str, Any] = {"design": platform.name, "task": tk.name, "task_file": tk.spec.source}
+    doc |= _cert_dict(cert, platform)
+    if ts is not None:
+        doc["time_scale"] = _ts_dict(ts)
+    if run is not None:
+        doc["time_optimal"] = topt.run_dict(run)
+    doc["outputs"] = outputs
+    return doc
+
+
+def _report(
+    json_out: bool,
+    doc: dict[str, Any],
     cert: Certification,
     ts: TimeScaling | None,
     run: TimeOptimalRun | None,
@@ -217,13 +246,6 @@ def _report(
     from smqtool.cli import _time_optimal as topt
 
     if json_out:
-        doc: dict[str, Any] = {"design": platform.name, "task": tk.name, "task_file": tk.spec.source}
-        doc |= _cert_dict(cert, platform)
-        if ts is not None:
-            doc["time_scale"] = _ts_dict(ts)
-        if run is not None:
-            doc["time_optimal"] = topt.run_dict(run)
-        doc["outputs"] = outputs
         print_json(doc)
     else:
         _render(cert, ts, outputs)
@@ -231,7 +253,17 @@ def _report(
             topt.render(run)
 
 
-@app.command("certify-trajectory")
+GridOpt = Annotated[int, typer.Option("--grid", help="Time-optimal: grid intervals N (>= 2).")]
+SafetyOpt = Annotated[float, typer.Option("--safety", help="Time-optimal: shrink lambda_bar and phi by this fraction.")]
+MaxSpeedOpt = Annotated[
+    float | None, typer.Option("--max-speed", help="Time-optimal: tracked-point speed limit [m/s].")
+]
+MaxAccelOpt = Annotated[
+    float | None, typer.Option("--max-accel", help="Time-optimal: tracked-point acceleration limit [m/s^2].")
+]
+
+
+@app.command("certify-trajectory", cls=SmqCommand)
 def certify_trajectory(
     design: Annotated[str, typer.Argument(help="Design file or bundled design name.")],
     task: Annotated[str, typer.Argument(help="Task file or bundled task name (designs/tasks).")],
@@ -251,16 +283,12 @@ def certify_trajectory(
             "--time-optimal", help="Retime along the path time-optimally; write and certify the retimed task."
         ),
     ] = False,
-    grid: Annotated[int, typer.Option("--grid", help="Time-optimal: grid intervals N (>= 2).")] = 200,
-    safety: Annotated[
-        float, typer.Option("--safety", help="Time-optimal: shrink lambda_bar and phi by this fraction.")
-    ] = 0.1,
-    max_speed: Annotated[
-        float | None, typer.Option("--max-speed", help="Time-optimal: tracked-point speed limit [m/s].")
-    ] = None,
-    max_accel: Annotated[
-        float | None, typer.Option("--max-accel", help="Time-optimal: tracked-point acceleration limit [m/s^2].")
-    ] = None,
+    grid: GridOpt = 200,
+    safety: SafetyOpt = 0.1,
+    max_speed: MaxSpeedOpt = None,
+    max_accel: MaxAccelOpt = None,
+    dpi: DpiOpt = None,
+    require: RequireOpt = None,
 ) -> None:
     """Certify a task sample by sample: exit 0 certified, 1 not certified, 2 bad input.
 
@@ -268,6 +296,8 @@ def certify_trajectory(
     """
     _check_options(samples, rate, out)
     check_solver(solver)
+    n_dpi = parse_dpi(dpi)
+    thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
     topt_args = (grid, safety, max_speed, max_accel)
     if time_optimal:
         from smqtool.cli import _time_optimal as topt
@@ -282,7 +312,8 @@ def certify_trajectory(
     from smqtool.trajectory.task import load_task
     from smqtool.trajectory.time_scaling import time_scale as find_time_scale
 
-    platform = load_design(design).platform
+    loaded = load_design(design)
+    platform = loaded.platform
     tk = load_task(task)
     try:
         tk.times(samples, rate)  # the sample budget, named by the option that set it
@@ -295,10 +326,16 @@ def certify_trajectory(
     writes = out is not None or (ts is not None and ts.retimed is not None) or time_optimal
     with staged_folder(dest) if writes else nullcontext(dest) as stage:  # every file, or none on Ctrl-C
         run, outputs = _write_outputs(
-            platform, tk, cert, ts, stage, out is not None, time_scale, time_optimal, topt_args
+            platform, tk, cert, ts, stage, out is not None, time_scale, time_optimal, topt_args, n_dpi
         )
     outputs = {k: str(dest / Path(v).name) for k, v in outputs.items()}
 
-    _report(json_out, platform, tk, cert, ts, run, outputs)
+    doc = _document(platform, tk, cert, ts, run, outputs)
+    failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed
+    if not json_out:
+        print_inputs({"design": loaded.path, "task": tk.spec.source})
+    _report(json_out, doc, cert, ts, run, outputs)
+    if failed:
+        err_console.print(f"requirement not met: {safe('; '.join(failed))}", highlight=False)
     verdict = run.certified if run is not None else cert.certified
-    raise typer.Exit(EXIT_OK if verdict else EXIT_VERDICT)
+    raise typer.Exit(EXIT_OK if verdict and not failed else EXIT_VERDICT)

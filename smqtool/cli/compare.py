@@ -7,7 +7,17 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from smqtool.cli._common import app, bad_option, check_output_folder, console, print_json
+from smqtool.cli._common import (
+    DpiOpt,
+    SmqCommand,
+    app,
+    bad_option,
+    check_output_folder,
+    console,
+    parse_dpi,
+    print_inputs,
+    print_json,
+)
 from smqtool.cli.certify import DEFAULT_RATE
 
 if TYPE_CHECKING:
@@ -115,8 +125,9 @@ def build_comparison(designs: list[str], tasks: list[str], directions: int, grid
     return cmp, [d.platform for d in loaded]
 
 
-def write_report(cmp: Comparison, platforms: list[Any], out: Path) -> dict[str, str]:
-    """Write ``compare.html``, ``compare.json``, one bar chart per figure and ``sets.png`` into ``out``."""
+def write_report(cmp: Comparison, platforms: list[Any], out: Path, dpi: int | None = None) -> dict[str, str]:
+    """Write ``compare.html``, ``compare.json``, one bar chart per figure and ``sets.png`` (at ``dpi``, default 90)
+    into ``out``."""
     from smqtool._atomic import write_text_atomic
     from smqtool.report.compare import compare_doc, compare_html, plot_bars, plot_set_outlines
     from smqtool.report.figure_io import save_figure
@@ -127,15 +138,15 @@ def write_report(cmp: Comparison, platforms: list[Any], out: Path) -> dict[str, 
     for row in cmp.rows:
         if any(isinstance(v, int | float) and not isinstance(v, bool) for v in row.values):
             name = "bar-" + row.key.replace(".", "-").replace("/", "-") + ".png"
-            save_figure(plot_bars(cmp, row), out / name, dpi=90)
+            save_figure(plot_bars(cmp, row), out / name, dpi=dpi or 90)
             bars[row.key] = name
-    save_figure(plot_set_outlines(cmp.designs, [_outlines(p) for p in platforms]), out / "sets.png", dpi=90)
+    save_figure(plot_set_outlines(cmp.designs, [_outlines(p) for p in platforms]), out / "sets.png", dpi=dpi or 90)
     write_text_atomic(out / "compare.json", dumps(compare_doc(cmp)) + "\n")
     html_path = write_text_atomic(out / "compare.html", compare_html(cmp, bars, "sets.png"))
     return {"html": str(html_path), "json": str(out / "compare.json"), "sets": str(out / "sets.png")}
 
 
-@app.command("compare")
+@app.command("compare", cls=SmqCommand)
 def compare_cmd(
     designs: Annotated[
         list[str], typer.Argument(help="Two or more design files or bundled design names (e.g. s3q-prototype).")
@@ -155,6 +166,7 @@ def compare_cmd(
         int, typer.Option("--directions", help="Support directions per set for the feasible-set volumes (8 to 50000).")
     ] = DEFAULT_DIRECTIONS,
     grid: Annotated[int, typer.Option("--grid", help="Time-optimal retiming: grid intervals N (2 to 20000).")] = 200,
+    dpi: DpiOpt = None,
 ) -> None:
     """Compare designs: every check-design figure, feasible-set volumes, hover margins and task results."""
     if len(designs) < 2:
@@ -168,17 +180,21 @@ def compare_cmd(
         raise bad_option("--directions", f"must be in [8, {MAX_DIRECTIONS}], got {directions}")
     if not 2 <= grid <= MAX_GRID:
         raise bad_option("--grid", f"must be in [2, {MAX_GRID}], got {grid}")
+    n_dpi = parse_dpi(dpi)
     if out is not None:
         check_output_folder(out)
     cmp, platforms = build_comparison(list(designs), list(task or []), directions, grid)
     from smqtool.report.compare import compare_doc, compare_table
 
-    files = write_report(cmp, platforms, out) if out is not None else {}
+    files = write_report(cmp, platforms, out, n_dpi) if out is not None else {}
     if json_out:
         doc = compare_doc(cmp)
         doc["outputs"] = files
         print_json(doc)
     else:
+        from smqtool.trajectory.task_file import resolve_task_path
+
+        print_inputs([("design", src) for src in cmp.sources] + [("task", resolve_task_path(t)) for t in task or []])
         console.print(compare_table(cmp))
         for k, f in files.items():
             console.print(f"wrote {k}: {f}")

@@ -16,11 +16,13 @@ from smqtool.cli._common import (
     EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_VERDICT,
+    SmqCommand,
     app,
     bad_option,
     check_output_folder,
     console,
     err_console,
+    print_inputs,
 )
 
 if TYPE_CHECKING:
@@ -48,6 +50,7 @@ SchedulerOpt = Annotated[
     str | None,
     typer.Option("--scheduler", envvar=SCHEDULER_ENV, help="Address of an existing Dask scheduler (tcp://host:port)."),
 ]
+DpiOpt = _common.DpiOpt
 BudgetOpt = Annotated[int | None, typer.Option("--budget", help="Largest number of candidates (overrides the file).")]
 
 
@@ -61,7 +64,7 @@ def _check_out(out: Path, workers: int | None, budget: int | None) -> int:
     return n
 
 
-def _write_report(outcome: SweepOutcome, out: Path) -> Path:
+def _write_report(outcome: SweepOutcome, out: Path, dpi: int | None = None) -> Path:
     import numpy as np
 
     from smqtool._atomic import write_text_atomic
@@ -86,10 +89,12 @@ def _write_report(outcome: SweepOutcome, out: Path) -> Path:
         front,
         spec.name,
     )
-    pngs = [(cap, figure_png(f)) for cap, f in figs]
+    pngs = [(cap, figure_png(f, dpi=dpi or 90)) for cap, f in figs]
     for idx, path in outcome.best:
         fig = plot_feasible_sets(feasible_sets(load_design(path).platform))
-        pngs.append((f"Feasible force and moment sets of candidate {idx} ({path.name})", figure_png(fig, dpi=70)))
+        pngs.append(
+            (f"Feasible force and moment sets of candidate {idx} ({path.name})", figure_png(fig, dpi=dpi or 70))
+        )
     by = {r.index: r for r in rows}
     head = ["candidate"] + spec.parameter_names() + shown
     table = [
@@ -154,13 +159,14 @@ def _render_sweep(outcome: SweepOutcome, report: Path) -> None:
     console.print(f"wrote report: {escape(str(report))}")
 
 
-@design_app.command("sweep")
+@design_app.command("sweep", cls=SmqCommand)
 def sweep_cmd(
     sweep_file: SweepArg,
     out: OutOpt,
     workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None,
     budget: BudgetOpt = None,
+    dpi: DpiOpt = None,
 ) -> None:
     """Evaluate every candidate of a sweep: results.csv, pareto.csv, best/*.yaml, report.html.
 
@@ -168,6 +174,7 @@ def sweep_cmd(
     (finished rows are kept; rerun the same command to resume).
     """
     n = _check_out(out, workers, budget)
+    n_dpi = _common.parse_dpi(dpi)
     from rich.progress import (
         BarColumn,
         MofNCompleteColumn,
@@ -201,12 +208,13 @@ def sweep_cmd(
             outcome = run_sweep(spec, out, backend, budget=budget, progress=progress)
     except KeyboardInterrupt:
         _interrupted(f"interrupted: finished rows are kept in {out / 'results.csv'}; rerun the same command to resume")
-    report = _write_report(outcome, out)
+    report = _write_report(outcome, out, n_dpi)
+    print_inputs({"sweep": spec.source, "base design": spec.base})
     _render_sweep(outcome, report)
     raise typer.Exit(EXIT_OK if any(r.feasible for r in outcome.rows) else EXIT_VERDICT)
 
 
-def _write_optimum(o: OptimizeOutcome, out: Path) -> dict[str, Path]:
+def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None = None) -> dict[str, Path]:
     import numpy as np
 
     from smqtool._atomic import write_bytes_atomic
@@ -236,7 +244,7 @@ def _write_optimum(o: OptimizeOutcome, out: Path) -> dict[str, Path]:
     ev = np.array([h.evaluations for h in o.history], dtype=float)
     best = np.array([obj.sign * h.best_score if h.best_score < PENALTY else np.nan for h in o.history])
     feas = np.array([h.best_score < PENALTY for h in o.history], dtype=bool)
-    png = figure_png(plot_convergence(ev, best, feas, f"{obj.metric} ({obj.sense})"))
+    png = figure_png(plot_convergence(ev, best, feas, f"{obj.metric} ({obj.sense})"), dpi=dpi or 90)
 
     def save(p: Path) -> None:
         p.write_bytes(png)
@@ -245,13 +253,14 @@ def _write_optimum(o: OptimizeOutcome, out: Path) -> dict[str, Path]:
     return files
 
 
-@design_app.command("optimize")
+@design_app.command("optimize", cls=SmqCommand)
 def optimize_cmd(
     sweep_file: SweepArg,
     out: OutOpt,
     workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None,
     budget: BudgetOpt = None,
+    dpi: DpiOpt = None,
 ) -> None:
     """Optimise the bounded parameters for the one objective under the constraints (differential evolution).
 
@@ -259,6 +268,7 @@ def optimize_cmd(
     1 when it does not, 2 on bad input.
     """
     n = _check_out(out, workers, budget)
+    n_dpi = _common.parse_dpi(dpi)
     from smqtool.studio.backend import open_backend
     from smqtool.studio.optimize import optimize
     from smqtool.studio.spec import read_spec
@@ -266,7 +276,8 @@ def optimize_cmd(
     spec = read_spec(sweep_file)
     with err_console.status("differential evolution ..."), open_backend(n, scheduler) as backend:
         o = optimize(spec, backend, budget if budget is not None else spec.budget or OPTIMIZE_BUDGET)
-    files = _write_optimum(o, out)
+    files = _write_optimum(o, out, n_dpi)
+    print_inputs({"sweep": spec.source, "base design": spec.base})
     obj = spec.objectives[0]
     verdict = "[green]meets every constraint[/green]" if o.feasible else "[red]does NOT meet the constraints[/red]"
     console.print(

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from smqtool.cli._common import app, bad_option, check_output_file, console
+from smqtool.cli._common import SmqCommand, app, bad_option, check_output_file, console, print_inputs
 from smqtool.design.loader import load_design
 from smqtool.errors import ArgumentError
 
@@ -36,7 +36,7 @@ def _number(name: str, text: str, *, lo: float | None = None, lo_open: bool = Fa
     return v
 
 
-@export_app.command("mjcf")
+@export_app.command("mjcf", cls=SmqCommand)
 def mjcf(
     design: Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Output MJCF file (.xml), written atomically.")],
@@ -46,12 +46,15 @@ def mjcf(
             "--joint-offset",
             metavar="M",
             help="Joint centre to quadrotor CoM along the thrust axis "
-            "[m]; + = joint above the CoM; 0 = ideal joint at the CoM.",
+            "[m]; + = joint above the CoM; 0 = ideal joint at the CoM. Default: the design file's (else 0).",
         ),
-    ] = "0",
+    ] = "",
     joint_friction: Annotated[
-        str, typer.Option("--joint-friction", metavar="NM", help="Dry friction of each joint hinge [N m].")
-    ] = "0",
+        str,
+        typer.Option(
+            "--joint-friction", metavar="NM", help="Dry friction of each joint hinge [N m]. Default: the design file's."
+        ),
+    ] = "",
     thrust_lag: Annotated[
         str, typer.Option("--thrust-lag", metavar="S", help="First-order thrust lag time constant [s]; 0 = none.")
     ] = "0",
@@ -80,19 +83,21 @@ def mjcf(
         raise bad_option("--out", f"{out} is a directory; give a file name")
     check_output_file(out)  # a parent that is a file, or a read-only folder: refused before any work
     opts = dict(
-        joint_offset=_number("--joint-offset", joint_offset),
-        joint_friction=_number("--joint-friction", joint_friction, lo=0.0),
+        joint_offset=_number("--joint-offset", joint_offset) if joint_offset else None,  # None: the design's
+        joint_friction=_number("--joint-friction", joint_friction, lo=0.0) if joint_friction else None,
         thrust_lag=_number("--thrust-lag", thrust_lag, lo=0.0),
         solref_stop=_number("--solref-stop", solref_stop, lo=0.0, lo_open=True),
         timestep=_number("--timestep", timestep, lo=0.0, lo_open=True),
     )
     from smqtool.simulation.mjcf import export_mjcf  # here: keeps --help free of the solver imports
 
-    platform = load_design(design).platform
+    loaded = load_design(design)
+    platform = loaded.platform
     try:
         path = export_mjcf(platform, out, cone_sides=sides, cone_fit=cone_fit, fixed_frame=fixed_frame, **opts)
     except ArgumentError as exc:  # library argument names -> the CLI's option names
         if exc.name not in _OPTION_NAMES:
             raise
         raise bad_option("--" + exc.name.replace("_", "-"), exc.problem) from None
+    print_inputs({"design": loaded.path})
     console.print(f"wrote {path} ({platform.n} quadrotors, {sides}-sided {cone_fit} joint cones)", highlight=False)

@@ -12,6 +12,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from smqtool.cli._common import (
+    SmqCommand,
     app,
     bad_option,
     check_output_file,
@@ -19,6 +20,8 @@ from smqtool.cli._common import (
     console,
     err_console,
     one_line,
+    parse_dpi,
+    print_inputs,
     print_json,
     safe,
 )
@@ -43,9 +46,9 @@ METHODS = ("closed-form", "socp")
 MESH_FORMATS = ("stl", "ply", "obj", "glb")
 TABLE_FORMATS = ("csv", "json")
 FIG_SUFFIXES = (".png", ".pdf", ".svg")
-#: Raster resolutions accepted [dpi]: below 10 the fonts cannot be rasterised, above 1200 the 11 x 9.5 inch
-#: figure alone is over 150 megapixels.
-DPI_RANGE = (10, 1200)
+FIG_FORMATS = tuple(x[1:] for x in FIG_SUFFIXES)
+#: File name of the figure in ``plot --out FOLDER`` (+ ``.<format>``).
+FIGURE_NAME = "feasible-sets"
 
 DesignArg = Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")]
 # Integers are parsed here (not by typer) so that a bad value is one "error:" line, exit 2.
@@ -59,6 +62,7 @@ RefineOpt = Annotated[
 SliceOpt = Annotated[
     str, typer.Option("--slice", help="none: projections U_f, U_tau; hover: the other block held at G (SOCP).")
 ]
+DpiOpt = Annotated[str, typer.Option("--dpi", metavar="N", help="Raster resolution [dots per inch], 10 to 1200.")]
 MethodOpt = Annotated[str, typer.Option("--method", help="Support function of the projections: closed-form or socp.")]
 
 
@@ -92,6 +96,23 @@ def _resolution(directions: str, refine: str) -> tuple[int, int]:
     if r < 0:
         raise bad_option("--refine", f"must be >= 0 (got {r})")
     return n, r
+
+
+def figure_path(out: Path, fig_format: str | None) -> Path:
+    """The figure file of ``plot --out OUT [--format F]``, checked writable (nothing is created yet).
+
+    ``OUT`` is a folder (the figure is ``feasible-sets.<F>`` in it), unless it ends in a figure suffix and is not
+    an existing folder: then it is the figure file itself (the option's former meaning), in the format of its suffix.
+    """
+    if fig_format is not None:
+        _choice("--format", fig_format, FIG_FORMATS)
+    if out.suffix.lower() in FIG_SUFFIXES and not out.is_dir():
+        if fig_format is not None and out.suffix.lower() != "." + fig_format:
+            raise bad_option("--format", f"{fig_format} contradicts the figure file name {one_line(str(out))}")
+        check_output_file(out)
+        return out
+    check_output_folder(out)
+    return out / f"{FIGURE_NAME}.{fig_format or 'png'}"
 
 
 @contextmanager
@@ -198,7 +219,7 @@ def _vec(v: list[float]) -> str:
     return "[" + ", ".join(f"{x + 0.0:.4g}" for x in v) + "]"
 
 
-@feasible_app.command("compute")
+@feasible_app.command("compute", cls=SmqCommand)
 def compute_cmd(
     design: DesignArg,
     directions: DirectionsOpt = "1000",
@@ -232,13 +253,21 @@ def compute_cmd(
     if json_out:
         print_json(doc)
     else:
+        print_inputs({"design": d.path})
         _render(doc)
 
 
-@feasible_app.command("plot")
+@feasible_app.command("plot", cls=SmqCommand)
 def plot_cmd(
     design: DesignArg,
-    out: Annotated[Path, typer.Option("--out", help="Figure file (.png, .pdf or .svg).")],
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out",
+            help=f"Output folder: the figure is {FIGURE_NAME}.<format> in it. (Also accepted, as before: a figure "
+            "file name ending in .png, .pdf or .svg that is not an existing folder.)",
+        ),
+    ],
     directions: DirectionsOpt = "1000",
     refine: RefineOpt = "4",
     slice_: SliceOpt = "none",
@@ -246,18 +275,18 @@ def plot_cmd(
     wrenches: Annotated[
         Path | None, typer.Option("--wrenches", help="CSV of t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3 to overlay.")
     ] = None,
-    dpi: Annotated[str, typer.Option("--dpi", metavar="N", help="Raster resolution [dots per inch].")] = "100",
+    dpi: DpiOpt = "100",
+    fig_format: Annotated[
+        str | None, typer.Option("--format", help="Figure format: png, pdf or svg (default png).")
+    ] = None,
 ) -> None:
     """Fig.-4 style figure: force and moment sets in 3-D and in sections, G marked, wrenches overlaid."""
     _choice("--slice", slice_, SLICES)
     _choice("--method", method, METHODS)
     n_dir, n_ref = _resolution(directions, refine)
-    if out.suffix.lower() not in FIG_SUFFIXES:
-        raise bad_option("--out", f"figure must end in {', '.join(FIG_SUFFIXES)} (got {str(out)!r})")
-    n_dpi = _int("--dpi", dpi)
-    if not DPI_RANGE[0] <= n_dpi <= DPI_RANGE[1]:
-        raise bad_option("--dpi", f"must be an integer in [{DPI_RANGE[0]}, {DPI_RANGE[1]}] (got {n_dpi})")
-    check_output_file(out)
+    figure = figure_path(out, fig_format)
+    n_dpi = parse_dpi(dpi)
+    assert n_dpi is not None
     from smqtool.design.loader import load_design
     from smqtool.wrenchset.wrench_file import load_wrench_csv
 
@@ -283,7 +312,8 @@ def plot_cmd(
     from smqtool.report.feasible_plot import plot_feasible_sets
     from smqtool.report.figure_io import save_figure
 
-    path = save_figure(plot_feasible_sets(sets, samples, inside), out, dpi=n_dpi)
+    path = save_figure(plot_feasible_sets(sets, samples, inside), figure, dpi=n_dpi)
+    print_inputs({"design": d.path} | ({"wrench": wrenches} if wrenches is not None else {}))
     msg = f"wrote {path}"
     if samples is not None and inside is not None:
         msg += f" ({int(inside.sum())} of {len(inside)} wrench samples feasible)"

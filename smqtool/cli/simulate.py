@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 import sys
 from pathlib import Path
@@ -9,23 +10,33 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
 
 from smqtool.cli._common import (
     EXIT_VERDICT,
+    DpiOpt,
+    RequireOpt,
+    SmqCommand,
     app,
     bad_option,
     check_output_folder,
     check_solver,
     console,
     err_console,
+    parse_dpi,
+    print_inputs,
     safe,
 )
+from smqtool.cli._require import check_requirements, parse_requirements
 from smqtool.design.schema import MAX_MAGNITUDE
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from smqtool.design.loader import Design
     from smqtool.model.platform import Platform
     from smqtool.simulation.result import Metrics, SimulationResult
+    from smqtool.simulation.spec import ScenarioSpec
+    from smqtool.trajectory.task import Task
 
 PLANTS = ("rigid", "quadrotors", "mujoco")
 
@@ -35,8 +46,17 @@ def default_out_dir(design: str, task: str) -> Path:
     return Path("smqtool-out") / re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{design}_{task}")
 
 
-def write_outputs(res: SimulationResult, platform: Platform, out_dir: Path, with_sets: bool) -> dict[str, Path]:
+def write_outputs(
+    res: SimulationResult,
+    platform: Platform,
+    out_dir: Path,
+    with_sets: bool,
+    dpi: int | None = None,
+    inputs: Mapping[str, object] | None = None,
+) -> dict[str, Path]:
     """Compute the feasible sets (when asked) and write the report files into ``out_dir``: all or none.
+
+    ``dpi`` is the raster resolution of the report's figures (default: each figure's own).
 
     Returns
     -------
@@ -44,63 +64,52 @@ def write_outputs(res: SimulationResult, platform: Platform, out_dir: Path, with
         ``{"metrics": ..., "timeseries": ..., "report": ...}``.
     """
     from smqtool._atomic import write_folder_atomic
+    from smqtool.report.provenance import collect_provenance
     from smqtool.report.sim_report import FILES, simulation_files
     from smqtool.wrenchset.force_moment_sets import feasible_sets
 
     sets = feasible_sets(platform) if with_sets else None
-    written = write_folder_atomic(out_dir, simulation_files(res, platform, sets))
+    prov = collect_provenance(inputs, sys.argv) if inputs is not None else None  # input files: version, hashes
+    files = simulation_files(res, platform, sets, provenance=prov, dpi=dpi)
+    written = write_folder_atomic(out_dir, files)
     return {role: written[name] for role, name in FILES.items()}
 
 
-@app.command("simulate")
-def simulate_cmd(
-    design: Annotated[str, typer.Argument(help="Design YAML file or bundled design name.")],
-    task: Annotated[str, typer.Argument(help="Task YAML file or bundled task name (designs/tasks).")],
-    scenario: Annotated[
-        str | None,
-        typer.Option(
-            "--scenario",
-            help="Scenario YAML file or bundled name (designs/scenarios): noise, delay, "
-            "pushes, mismatch, gains, rates. Default: ideal, noise-free.",
-        ),
-    ] = None,
-    gains: Annotated[
-        Path | None, typer.Option("--gains", help="Gains YAML (k_x, k_r, k_v, eta); overrides the scenario's.")
-    ] = None,
-    plant: Annotated[
-        str,
-        typer.Option(
-            "--plant",
-            help="'rigid': reduced dynamics (4), exact thrust; 'quadrotors': + attitude dynamics (8), lag, stops; "
-            "'mujoco': MuJoCo multibody model with joint-stop torques (pip install mujoco).",
-        ),
-    ] = "rigid",
-    out: Annotated[
-        Path | None,
-        typer.Option(
-            "--out",
-            help="Output folder for report.html, metrics.json, timeseries.csv (default: smqtool-out/<design>_<task>).",
-        ),
-    ] = None,
-    duration: Annotated[
-        float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")
-    ] = None,
-    solver: Annotated[
-        str, typer.Option("--solver", help="Allocation solver: auto, socp, barrier, dual, closed-form.")
-    ] = "auto",
-    json_out: Annotated[bool, typer.Option("--json", help="Print metrics.json to stdout.")] = False,
-    no_sets: Annotated[
-        bool, typer.Option("--no-sets", help="Skip the wrench-over-feasible-sets figure (saves ~1 s).")
-    ] = False,
-) -> None:
-    """Closed-loop simulation with the S3Q/SmQ (Eq. (20)) or S2Q (Eq. (37)) controller; exit 1 if it diverges."""
-    if plant not in PLANTS:
-        raise bad_option("--plant", f"unknown plant {plant!r} (one of: {', '.join(PLANTS)})")
-    if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
-        raise bad_option("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
-    check_solver(solver)
-    if out is not None:
-        check_output_folder(out)
+ScenarioOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--scenario",
+        help="Scenario YAML file or bundled name (designs/scenarios): noise, delay, "
+        "pushes, mismatch, gains, rates. Default: ideal, noise-free.",
+    ),
+]
+GainsOpt = Annotated[
+    Path | None, typer.Option("--gains", help="Gains YAML (k_x, k_r, k_v, eta); overrides the scenario's.")
+]
+PlantOpt = Annotated[
+    str,
+    typer.Option(
+        "--plant",
+        help="'rigid': reduced dynamics (4), exact thrust; 'quadrotors': + attitude dynamics (8), lag, stops; "
+        "'mujoco': MuJoCo multibody model with joint-stop torques (pip install mujoco).",
+    ),
+]
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--out",
+        help="Output folder for report.html, metrics.json, timeseries.csv (default: smqtool-out/<design>_<task>).",
+    ),
+]
+DurationOpt = Annotated[
+    float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")
+]
+
+
+def _load(
+    design: str, task: str, scenario: str | None, gains: Path | None, duration: float | None
+) -> tuple[Design, Task, ScenarioSpec]:
+    """The design, the task and the scenario (with ``--gains`` and ``--duration`` applied)."""
     from dataclasses import replace
 
     from smqtool.design.loader import load_design
@@ -114,6 +123,39 @@ def simulate_cmd(
         sc = replace(sc, gains=load_gains(gains))
     if duration is not None:
         sc = replace(sc, duration=duration)
+    return d, tk, sc
+
+
+@app.command("simulate", cls=SmqCommand)
+def simulate_cmd(
+    design: Annotated[str, typer.Argument(help="Design YAML file or bundled design name.")],
+    task: Annotated[str, typer.Argument(help="Task YAML file or bundled task name (designs/tasks).")],
+    scenario: ScenarioOpt = None,
+    gains: GainsOpt = None,
+    plant: PlantOpt = "rigid",
+    out: OutOpt = None,
+    duration: DurationOpt = None,
+    solver: Annotated[
+        str, typer.Option("--solver", help="Allocation solver: auto, socp, barrier, dual, closed-form.")
+    ] = "auto",
+    json_out: Annotated[bool, typer.Option("--json", help="Print metrics.json to stdout.")] = False,
+    no_sets: Annotated[
+        bool, typer.Option("--no-sets", help="Skip the wrench-over-feasible-sets figure (saves ~1 s).")
+    ] = False,
+    dpi: DpiOpt = None,
+    require: RequireOpt = None,
+) -> None:
+    """Closed-loop simulation with the S3Q/SmQ (Eq. (20)) or S2Q (Eq. (37)) controller; exit 1 if it diverges."""
+    if plant not in PLANTS:
+        raise bad_option("--plant", f"unknown plant {plant!r} (one of: {', '.join(PLANTS)})")
+    if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
+        raise bad_option("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
+    check_solver(solver)
+    n_dpi = parse_dpi(dpi)
+    thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
+    if out is not None:
+        check_output_folder(out)
+    d, tk, sc = _load(design, task, scenario, gains, duration)
     from smqtool.simulation.runner import simulate
 
     out_dir = out or default_out_dir(d.platform.name, tk.name)
@@ -124,39 +166,27 @@ def simulate_cmd(
     ) as prog:  # fmt: skip
         bar = prog.add_task("sim", total=1.0)
         res = simulate(d.platform, tk, sc, plant=plant, solver=solver, progress=lambda f: prog.update(bar, completed=f))
-    paths = write_outputs(res, d.platform, out_dir, with_sets=not no_sets)
+    files_used = {"design": d.path, "task": tk.spec.source, "scenario": sc.source, "gains": gains}
+    paths = write_outputs(res, d.platform, out_dir, with_sets=not no_sets, dpi=n_dpi, inputs=files_used)
     m = res.metrics
+    failed = check_requirements(json.loads(paths["metrics"].read_text(encoding="utf-8")), thresholds)
     if json_out:
         sys.stdout.write(paths["metrics"].read_text(encoding="utf-8"))
     else:
-        _render(m, paths["report"])
+        print_inputs({role: f for role, f in files_used.items() if f})  # no scenario: source ""
+        _render(m, paths["report"], res.quadrotor_names)
     if not m.completed:
         err_console.print(f"simulation did not complete: {safe(m.reason or str(m.status))}")
+    if failed:
+        err_console.print(f"requirement not met: {safe('; '.join(failed))}", highlight=False)
+    if failed or not m.completed:
         raise typer.Exit(EXIT_VERDICT)
 
 
-def _render(m: Metrics, report: Path) -> None:
-    """The metrics table and the report's path, on stdout."""
-    t = Table(
-        title=f"{safe(m.design)} on {safe(m.task)} ({safe(m.scenario)}, {m.plant} plant)",
-        title_justify="left",
-    )
-    t.add_column("metric")
-    t.add_column("value", justify="right")
-    t.add_row("status", safe(m.reason or str(m.status)))
-    t.add_row("position error RMS / max \\[cm]", f"{100 * m.position_rms_m:.2f} / {100 * m.position_max_m:.2f}")
-    t.add_row(
-        f"attitude error RMS / max \\[deg] ({m.attitude_kind})",
-        f"{m.attitude_rms_deg:.2f} / {m.attitude_max_deg:.2f}",
-    )
-    if m.roll_rms_deg is not None:
-        t.add_row("roll about the bar RMS / max \\[deg]", f"{m.roll_rms_deg:.2f} / {m.roll_max_deg:.2f}")
-    t.add_row("peak thrust use", ", ".join(f"{u:.0%}" for u in m.peak_thrust_use))
-    t.add_row("peak tilt \\[deg]", ", ".join(f"{a:.1f}" for a in m.peak_tilt_deg))
-    t.add_row(
-        "infeasible / saturated control steps", f"{m.infeasible_steps} / {m.saturated_steps} of {m.control_steps}"
-    )
-    t.add_row("joint-stop steps", ", ".join(str(s) for s in m.joint_stop_steps))
-    t.add_row("wall time \\[s] / real-time factor", f"{m.wall_time_s:.2f} / {m.real_time_factor:.1f}")
-    console.print(t)
+def _render(m: Metrics, report: Path, names: tuple[str, ...] | None = None) -> None:
+    """The metrics tables (units, 3-4 significant digits, the outcome in colour) and the report's path."""
+    from smqtool.report.sim_tables import metrics_table
+
+    for table in metrics_table(m, names):
+        console.print(table)
     console.print(f"report: {safe(str(report))}")

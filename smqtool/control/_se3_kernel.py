@@ -10,7 +10,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.geometry._nb import cross_nb
+from smqtool.control._vec3 import add, cross, dot, mat, mtm, mtv, mv, scale, sub, vec
 
 FloatArray = NDArray[np.float64]
 
@@ -38,36 +38,44 @@ def se3_control(
     eta: FloatArray,
     Fe: FloatArray,
 ) -> tuple[FloatArray, float, float]:
-    """U (6,), V [J] and k_v |e_xi|^2 [W]; arguments as SE3Controller.__call__ (eta: diagonal (3,))."""
-    v = xi[:3]
-    w = xi[3:]
-    A = R.T @ Rd
-    wdo = A @ wd
-    wdo_dot = -cross_nb(w, wdo) + A @ wdd
-    vw = R.T @ vd
-    vw_dot = -cross_nb(w, vw) + R.T @ ad
-    xid_v = cross_nb(d_e, wdo) + vw
-    xid_v_dot = cross_nb(d_e, wdo_dot) + vw_dot
-    e_v = v - xid_v
-    e_w = w - wdo
+    """U (6,), V [J] and k_v |e_xi|^2 [W]; arguments as SE3Controller.__call__ (eta: diagonal (3,)).
+
+    Works on tuples (:mod:`smqtool.control._vec3`): no small arrays, no BLAS calls.
+    """
+    Rt, Rdt, Jt = mat(R), mat(Rd), mat(J)
+    v, w, de = (xi[0], xi[1], xi[2]), (xi[3], xi[4], xi[5]), vec(d_e)
+    A = mtm(Rt, Rdt)
+    wdo = mv(A, vec(wd))
+    wdo_dot = add(scale(-1.0, cross(w, wdo)), mv(A, vec(wdd)))
+    vw = mtv(Rt, vec(vd))
+    vw_dot = add(scale(-1.0, cross(w, vw)), mtv(Rt, vec(ad)))
+    xid_v = add(cross(de, wdo), vw)
+    xid_v_dot = add(cross(de, wdo_dot), vw_dot)
+    e_v = sub(v, xid_v)
+    e_w = sub(w, wdo)
     # potential and one-form
-    e_x = x + R @ d_e - xd
-    fx = kx * (R.T @ e_x)
-    E = Rd.T @ R
-    # 1/2 kr vee(eta E - E^T eta), eta diagonal
-    M1 = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            M1[i, j] = eta[i] * E[i, j] - E[j, i] * eta[j]
-    fr = 0.25 * kr * np.array([M1[2, 1] - M1[1, 2], M1[0, 2] - M1[2, 0], M1[1, 0] - M1[0, 1]])
-    grad_t = cross_nb(d_e, fx) + fr
-    Jw = J @ w
+    e_x = sub(add(vec(x), mv(Rt, de)), vec(xd))
+    fx = scale(kx, mtv(Rt, e_x))
+    E = mtm(Rdt, Rt)
+    # 1/2 kr vee(eta E - E^T eta), eta diagonal: M1[i, j] = eta_i E_ij - E_ji eta_j
+    m21 = eta[2] * E[7] - E[5] * eta[1]
+    m12 = eta[1] * E[5] - E[7] * eta[2]
+    m02 = eta[0] * E[2] - E[6] * eta[2]
+    m20 = eta[2] * E[6] - E[2] * eta[0]
+    m10 = eta[1] * E[3] - E[1] * eta[0]
+    m01 = eta[0] * E[1] - E[3] * eta[1]
+    fr = scale(0.25 * kr, (m21 - m12, m02 - m20, m10 - m01))
+    grad_t = add(cross(de, fx), fr)
+    Jw = mv(Jt, w)
+    uf = sub(sub(add(scale(mbar, xid_v_dot), scale(mbar, cross(w, xid_v))), scale(kv, e_v)), fx)
+    uf = sub(sub(uf, scale(mbar * g, (Rt[6], Rt[7], Rt[8]))), (Fe[0], Fe[1], Fe[2]))
+    ut = sub(sub(sub(mv(Jt, wdo_dot), cross(Jw, wdo)), scale(kv, e_w)), grad_t)
+    ut = sub(ut, (Fe[3], Fe[4], Fe[5]))
     U = np.empty(6)
-    U[:3] = mbar * xid_v_dot + mbar * cross_nb(w, xid_v) - kv * e_v - fx - mbar * g * R[2, :] - Fe[:3]
-    U[3:] = J @ wdo_dot - cross_nb(Jw, wdo) - kv * e_w - grad_t - Fe[3:]
-    psi = 0.0
     for i in range(3):
-        psi += eta[i] * (1.0 - E[i, i])
-    V = 0.5 * kx * (e_x @ e_x) + kr * 0.5 * psi + 0.5 * (mbar * (e_v @ e_v) + e_w @ (J @ e_w))
-    diss = kv * (e_v @ e_v + e_w @ e_w)
+        U[i] = uf[i]
+        U[3 + i] = ut[i]
+    psi = eta[0] * (1.0 - E[0]) + eta[1] * (1.0 - E[4]) + eta[2] * (1.0 - E[8])
+    V = 0.5 * kx * dot(e_x, e_x) + kr * 0.5 * psi + 0.5 * (mbar * dot(e_v, e_v) + dot(e_w, mv(Jt, e_w)))
+    diss = kv * (dot(e_v, e_v) + dot(e_w, e_w))
     return U, float(V), float(diss)

@@ -76,6 +76,15 @@ class S2QController:
         self._SbDa = Sb @ self.pd.Delta_a
         self._M = platform.M
 
+    def packed(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The constant matrices of the compiled law (:func:`smqtool.control._s2q_kernel.s2q_control`), contiguous.
+
+        Omega_a^T (6, 5), Delta_a (6, 5), S_bar Delta_a (6, 5), M_a (5, 5), Omega_u (6,), Delta_u (6,), r_e (3,).
+        """
+        pd = self.pd
+        mats = (pd.Omega_a.T, pd.Delta_a, self._SbDa, pd.M_a, pd.Omega_u.reshape(-1), pd.Delta_u[:, 0], pd.r_e)
+        return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in mats)  # type: ignore[return-value]
+
     def potential(self, x_c: FloatArray, R: FloatArray, xd: FloatArray, Rd: FloatArray) -> float:
         """Phi = 1/2 k_x |e_x|^2 + k_r (1 - r_d^w . r_e^w) [J]."""
         e_x = x_c + R @ self.d_e - xd

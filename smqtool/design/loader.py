@@ -47,7 +47,9 @@ REFERENCE_FIGURES = (
     "hover_margin",
 )
 
-_QUAD_KEYS = ("mass", "inertia", "joint_axis", "joint_range_deg", "max_thrust")
+_QUAD_KEYS = ("mass", "inertia", "joint_axis", "joint_range_deg", "max_thrust", "joint_offset", "joint_friction")
+#: Optional quadrotor keys (used by the MuJoCo model only) and their defaults.
+_QUAD_DEFAULTS = {"joint_offset": 0.0, "joint_friction": 0.0}
 #: Smallest joint range phi_i accepted [deg] (below it the joint is a rigid mount in all but name).
 MIN_JOINT_RANGE_DEG = 1.0
 
@@ -272,6 +274,10 @@ def _quad_fields(r: Reader, node: Any, path: str, base: dict[str, Any]) -> dict[
             out[key] = math.radians(r.number(v, sub, ge=MIN_JOINT_RANGE_DEG, lt=90.0))
         elif key == "max_thrust":
             out[key] = r.number(v, sub, gt=0.0)
+        elif key == "joint_offset":
+            out[key] = r.number(v, sub, ge=-1.0, le=1.0)
+        elif key == "joint_friction":
+            out[key] = r.number(v, sub, ge=0.0)
     return out
 
 
@@ -305,7 +311,7 @@ def parse_design(doc: Any, source: str, path: Path | None = None) -> Design:
         q = r.mapping(qn, qp, required=("position",), optional=("name",) + _QUAD_KEYS)
         fields = _quad_fields(r, q, qp, defaults)
         for key in _QUAD_KEYS:
-            if key not in fields:
+            if key not in fields and key not in _QUAD_DEFAULTS:
                 raise r.fail(join(qp, key), "required (not given here nor in defaults)")
         qname = r.name(q.get("name", f"q{k + 1}"), join(qp, "name"))
         pos = r.vector(q["position"], join(qp, "position")) - com
@@ -318,6 +324,8 @@ def parse_design(doc: Any, source: str, path: Path | None = None) -> Design:
                 joint_axis=fields["joint_axis"],
                 joint_range=fields["joint_range_deg"],  # stored in rad
                 max_thrust=fields["max_thrust"],
+                joint_offset=fields.get("joint_offset", 0.0),
+                joint_friction=fields.get("joint_friction", 0.0),
             )
         )
     _check_distinct(r, quads)

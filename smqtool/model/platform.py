@@ -42,6 +42,11 @@ class Quadrotor:
         Half-angle phi_i of the joint cone (2) [rad], in (0, pi/2).
     max_thrust : float
         Thrust bound lambda_bar_i [N].
+    joint_offset : float
+        Joint centre to quadrotor CoM along the thrust axis [m]; + = joint above
+        the CoM (NED). Only the MuJoCo model uses it; Eq. (4) assumes 0.
+    joint_friction : float
+        Dry friction of each joint hinge [N m]; only the MuJoCo model uses it.
     """
 
     name: str
@@ -51,6 +56,8 @@ class Quadrotor:
     joint_axis: FloatArray
     joint_range: float
     max_thrust: float
+    joint_offset: float = 0.0
+    joint_friction: float = 0.0
 
 
 @dataclass(frozen=True)

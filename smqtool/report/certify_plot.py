@@ -18,6 +18,7 @@ from matplotlib.figure import Figure
 from smqtool._atomic import atomic_path
 from smqtool.design.tables import rows_csv_text
 from smqtool.model.platform import Platform
+from smqtool.report._display import trace_style
 from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import save_figure
 from smqtool.trajectory.certify import Certification
@@ -94,9 +95,10 @@ def plot_utilisation(platform: Platform, cert: Certification) -> Figure:
     for i, q in enumerate(platform.quadrotors):
         tu = np.where(feas, a.thrust_use[:, i], np.nan)  # gaps where no allocation exists
         au = np.where(feas, a.tilt_use[:, i], np.nan)
-        axes[0].plot(t, tu, label=q.name, lw=1.2)
-        axes[1].plot(t, au, label=q.name, lw=1.2)
-    for ax, what in zip(axes, ("thrust use |Lambda_i| / lambda_bar_i", "tilt use (angle to p_i) / phi_i"), strict=True):
+        axes[0].plot(t, tu, label=q.name, **trace_style(i, 1.3))
+        axes[1].plot(t, au, label=q.name, **trace_style(i, 1.3))
+    labels = ("thrust use |Lambda_i| / lambda_bar_i [-]", "tilt use (angle to p_i) / phi_i [-]")
+    for ax, what in zip(axes, labels, strict=True):
         ax.axhline(1.0, color="k", ls="--", lw=0.8)
         ax.set_ylabel(what, fontsize=8)
         ax.set_ylim(0.0, 1.1)
@@ -111,7 +113,7 @@ def plot_utilisation(platform: Platform, cert: Certification) -> Figure:
 
 
 def write_certification_outputs(
-    out_dir: Path, platform: Platform, cert: Certification, sets: FeasibleSets | None = None
+    out_dir: Path, platform: Platform, cert: Certification, sets: FeasibleSets | None = None, dpi: int | None = None
 ) -> dict[str, Path]:
     """Write the certification files into ``out_dir``: all or none (atomic renames at the end).
 
@@ -120,6 +122,7 @@ def write_certification_outputs(
     given, ``<task>-orbit.png``: the wrench orbit U_d(t) over the feasible force
     and moment sets in the manner of Fig. 4 (feasible samples as dots,
     infeasible ones as red crosses; :func:`smqtool.report.feasible_plot.plot_feasible_sets`).
+    ``dpi`` sets the raster resolution of both figures (default: 110 and 100).
 
     Returns
     -------
@@ -131,9 +134,9 @@ def write_certification_outputs(
         paths["orbit"] = out_dir / f"{cert.task}-orbit.png"
     with atomic_path(paths["csv"]) as tmp_csv, atomic_path(paths["plot"]) as tmp_png:
         _write_csv(tmp_csv, platform, cert)
-        save_figure(plot_utilisation(platform, cert), tmp_png, dpi=110)
+        save_figure(plot_utilisation(platform, cert), tmp_png, dpi=dpi or 110)
         if sets is not None:
             with atomic_path(paths["orbit"]) as tmp_orbit:
                 orbit = WrenchSamples(t=cert.t, U=cert.wrench.U, source=cert.task)
-                save_figure(plot_feasible_sets(sets, orbit, inside=cert.feasible), tmp_orbit, dpi=100)
+                save_figure(plot_feasible_sets(sets, orbit, inside=cert.feasible), tmp_orbit, dpi=dpi or 100)
     return paths

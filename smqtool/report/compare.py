@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 from rich.table import Table
 
+from smqtool.report._display import trace_style
 from smqtool.report.design import PlainTable
 from smqtool.report.serialize import num
 
@@ -174,10 +175,9 @@ def plot_bars(cmp: Comparison, row: Row) -> Figure:
     vals = [float(v) if isinstance(v, int | float) and math.isfinite(float(v)) else 0.0 for v in row.values]
     best = set(best_index(row))
     colors = ["tab:green" if i in best else "tab:blue" for i in range(len(vals))]
-    ax.bar(range(len(vals)), vals, color=colors)
-    for i, v in enumerate(row.values):
-        if v is None:
-            ax.text(i, 0, "n/a", ha="center", va="bottom")
+    bars = ax.bar(range(len(vals)), vals, color=colors)
+    ax.bar_label(bars, labels=[_cell(v, n) for v, n in zip(row.values, row.notes, strict=True)], fontsize=8)
+    ax.margins(y=0.15)  # room for the value labels
     ax.set_xticks(range(len(vals)), list(cmp.designs), rotation=20, ha="right")
     ax.set_title(f"{row.label} ({row.better} is better)", fontsize=9)
     fig.tight_layout()
@@ -199,6 +199,7 @@ def plot_set_outlines(names: Sequence[str], outlines: Sequence[dict[str, FloatAr
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(10, 9))
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.06, top=0.96, wspace=0.22, hspace=0.25)  # fixed layout
     panels = [
         ("force:xy", "force set U_f, N-E projection", "u_f,N [N]", "u_f,E [N]"),
         ("force:xz", "force set U_f, N-D projection", "u_f,N [N]", "u_f,D [N]"),
@@ -207,16 +208,17 @@ def plot_set_outlines(names: Sequence[str], outlines: Sequence[dict[str, FloatAr
     ]
     for k, (key, title, xl, yl) in enumerate(panels):
         ax = fig.add_subplot(2, 2, k + 1)
-        for name, o in zip(names, outlines, strict=True):
+        for i, (name, o) in enumerate(zip(names, outlines, strict=True)):
             P = np.vstack([o[key], o[key][:1]])
-            ax.plot(P[:, 0], P[:, 1], label=name)
+            ax.plot(P[:, 0], P[:, 1], label=name, **trace_style(i, 1.4))  # shared edges stay visible as dashes
+        if key.endswith("xz"):
+            ax.invert_yaxis()  # D down the page, as in the world
         ax.set_title(title, fontsize=9)
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.3)
     fig.axes[0].legend(fontsize=8)
-    fig.tight_layout()
     return fig
 
 

@@ -1,13 +1,15 @@
 """Figure of the feasible force and moment sets in the manner of the paper's Fig. 4 (Section III-B).
 
-Top row: the force set and the moment set as 3-D surfaces (the inner
+Top row: the force set and the moment set as shaded 3-D surfaces (the inner
 polytope; the outer one is within the stated Hausdorff bound of it), the
-hover wrench G marked with a cross, optional wrench samples drawn as dots
-(feasible) or red crosses (infeasible). Bottom row: 2-D cross-sections
-through G (inner polytope solid, outer dashed): the force set in the N-D
-plane, the moment set in its own plane when it is planar (S2Q) and in the
-roll-pitch plane otherwise. Axes are in F_O (NED); the D axis points down the
-page, as in the world.
+hover wrench G marked with a cross, optional wrench samples drawn as green dots
+(feasible), orange triangles (feasible, allocation saturated) or red crosses
+(infeasible). Bottom row: 2-D cross-sections through G (inner polytope solid,
+outer dashed): the force set in the N-D plane, the moment set in its own plane
+when it is planar (S2Q) and in the roll-pitch plane otherwise, with the same
+wrench samples projected onto the section's plane. Axes are in F_O (NED); the
+D axis points down the page, as in the world. Fixed layout (no
+``tight_layout``: with 3-D axes it costs more than the drawing itself).
 
 A wrench sample is "feasible" when the whole 6-D wrench is in U (allocation
 exists); a sample whose force lies inside U_f can still be infeasible because
@@ -24,7 +26,9 @@ from typing import cast
 import numpy as np
 import trimesh
 from matplotlib.axes import Axes
+from matplotlib.colors import LightSource
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from mpl_toolkits.mplot3d.axes3d import Axes3D
 from numpy.typing import NDArray
@@ -38,17 +42,39 @@ FloatArray = NDArray[np.float64]
 __all__ = ["plot_feasible_sets"]
 
 _AXES = ("N", "E", "D")
-_SYM = {"force": "u_f", "moment": "u_\\tau"}
+#: Axis symbols in plain text (no mathtext: parsing it costs ~0.2 s per process), e.g. "f_N [N]", "τ_E [N m]".
+_SYM = {"force": "f", "moment": "\u03c4"}
 _UNIT = {"force": "N", "moment": "N m"}
 _COL = {"inner": "tab:blue", "outer": "tab:orange"}
+#: Light from the upper left, in front of the viewer: the sets' facets are shaded by their orientation.
+_LIGHT = LightSource(azdeg=315, altdeg=35)
 
 
 def _label(block: str, k: int) -> str:
-    return f"${_SYM[block]},{_AXES[k]}$ [{_UNIT[block]}]"
+    return f"{_SYM[block]}_{_AXES[k]} [{_UNIT[block]}]"
+
+
+def _sample_groups(
+    inside: NDArray[np.bool_], saturated: NDArray[np.bool_] | None
+) -> list[tuple[NDArray[np.bool_], dict[str, object]]]:
+    """The wrench samples by kind, each with its marker: feasible, saturated (feasible), infeasible (drawn last)."""
+    sat = np.zeros_like(inside) if saturated is None else saturated & inside
+    groups: list[tuple[NDArray[np.bool_], dict[str, object]]] = [
+        (inside & ~sat, {"s": 6, "c": "tab:green", "label": "wrench: feasible"}),
+        (sat, {"s": 18, "marker": "^", "c": "tab:orange", "label": "wrench: saturated"}),
+        (~inside, {"s": 36, "marker": "x", "c": "tab:red", "linewidths": 1.5, "label": "wrench: infeasible"}),
+    ]
+    return [(mask, kw) for mask, kw in groups if mask.any()]
 
 
 def _draw_3d(
-    ax: Axes3D, s: SetApproximation, block: str, g: FloatArray, pts: FloatArray | None, inside: NDArray[np.bool_] | None
+    ax: Axes3D,
+    s: SetApproximation,
+    block: str,
+    g: FloatArray,
+    pts: FloatArray | None,
+    inside: NDArray[np.bool_] | None,
+    saturated: NDArray[np.bool_] | None = None,
 ) -> None:
     poly = s.inner
     if len(poly.faces):
@@ -56,9 +82,10 @@ def _draw_3d(
             Poly3DCollection(
                 poly.vertices[poly.faces],
                 facecolors=_COL["inner"],
-                alpha=0.35,
+                alpha=0.45,
                 edgecolor="none",
                 shade=s.dimension == 3,
+                lightsource=_LIGHT,
             )
         )
     elif len(poly.vertices) == 2:
@@ -66,17 +93,8 @@ def _draw_3d(
     allp = [poly.vertices, g[None]]
     ax.scatter(*g, marker="x", s=90, c="k", linewidths=2, label="G (hover)", depthshade=False)
     if pts is not None and inside is not None:
-        if inside.any():
-            ax.scatter(*pts[inside].T, s=6, c="tab:green", label="wrench: feasible", depthshade=False)
-        if (~inside).any():
-            ax.scatter(
-                *pts[~inside].T,
-                s=14,
-                marker="x",
-                c="tab:red",
-                label="wrench: infeasible",
-                depthshade=False,
-            )
+        for mask, kw in _sample_groups(inside, saturated):
+            ax.scatter(*pts[mask].T, depthshade=False, **kw)
         allp.append(pts)
     P = np.vstack(allp)
     lo, hi = P.min(axis=0), P.max(axis=0)
@@ -90,10 +108,12 @@ def _draw_3d(
     ax.set_box_aspect(hi - lo)
     for k, setter in enumerate((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel)):
         setter(_label(block, k), fontsize=8)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))  # fewer ticks: legible at 90 dpi, and each tick costs a text layout
     ax.tick_params(labelsize=7)
     shape = {3: "volume", 2: "planar", 1: "segment", 0: "point"}[s.dimension]
     ax.set_title(
-        f"{s.name} set ({shape}), F$_O$ NED\nHausdorff bound {s.hausdorff_bound:.3g} {s.unit} "
+        f"{s.name} set ({shape}), F_O, NED\nHausdorff bound {s.hausdorff_bound:.3g} {s.unit} "
         f"({100 * s.relative_bound:.2f}% of diameter)",
         fontsize=9,
     )
@@ -107,7 +127,15 @@ def _section(poly: Polytope, origin: FloatArray, normal: FloatArray) -> FloatArr
     return np.asarray(seg, dtype=float).reshape(-1, 2, 3)
 
 
-def _draw_2d(ax: Axes, s: SetApproximation, block: str, g: FloatArray) -> None:
+def _draw_2d(
+    ax: Axes,
+    s: SetApproximation,
+    block: str,
+    g: FloatArray,
+    pts: FloatArray | None = None,
+    inside: NDArray[np.bool_] | None = None,
+    saturated: NDArray[np.bool_] | None = None,
+) -> None:
     if s.dimension == 2 and s.normal is not None:
         k_n = int(np.argmax(np.abs(s.normal)))
         axis_aligned = abs(s.normal[k_n]) > 1 - 1e-9
@@ -134,29 +162,30 @@ def _draw_2d(ax: Axes, s: SetApproximation, block: str, g: FloatArray) -> None:
         keep = [k for k in range(3) if k != cut]
         nrm = np.eye(3)[cut]
         for kind, poly, ls in (("inner", s.inner, "-"), ("outer", s.outer, "--")):
-            seg = _section(poly, g, nrm)
-            for j, sgm in enumerate(seg):
-                ax.plot(
-                    sgm[:, keep[0]],
-                    sgm[:, keep[1]],
-                    ls,
-                    color=_COL[kind],
-                    lw=1.2,
-                    label=f"{kind} polytope" if j == 0 else None,
-                )
+            seg = _section(poly, g, nrm)[:, :, keep]  # (k, 2, 2): one line with NaN breaks, not k lines
+            path = np.concatenate([seg, np.full((len(seg), 1, 2), np.nan)], axis=1).reshape(-1, 2)
+            ax.plot(path[:, 0], path[:, 1], ls, color=_COL[kind], lw=1.2, label=f"{kind} polytope")
         gp = g[keep]
         ax.set_xlabel(_label(block, keep[0]), fontsize=8)
         ax.set_ylabel(_label(block, keep[1]), fontsize=8)
         if keep[1] == 2:
             ax.invert_yaxis()
-        title = f"{s.name} set: section ${_SYM[block]},{_AXES[cut]}$ = {g[cut] + 0.0:.3g} {s.unit} (through G)"
+        axis_aligned = True
+        title = f"{s.name} set: section {_SYM[block]}_{_AXES[cut]} = {g[cut] + 0.0:.3g} {s.unit} (through G)"
     else:
         ax.set_axis_off()
         ax.set_title(f"{s.name} set is {'a segment' if s.dimension == 1 else 'a point'}", fontsize=9)
         return
+    if pts is not None and inside is not None:  # projected onto the section's plane (all samples, not only on it)
+        proj = pts[:, keep] if s.dimension == 3 or axis_aligned else (pts - s.origin) @ s.basis
+        for mask, kw in _sample_groups(inside, saturated):
+            kw = dict(kw, label=f"{kw['label']} (projected)")
+            ax.scatter(proj[mask, 0], proj[mask, 1], **kw)  # type: ignore[arg-type]
     ax.plot(gp[0], gp[1], "kx", ms=9, mew=2, label="G (hover)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
+    ax.xaxis.set_major_locator(MaxNLocator(7))
+    ax.yaxis.set_major_locator(MaxNLocator(7))
     ax.tick_params(labelsize=7)
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7)
@@ -166,6 +195,7 @@ def plot_feasible_sets(
     sets: FeasibleSets,
     wrenches: WrenchSamples | None = None,
     inside: NDArray[np.bool_] | None = None,
+    saturated: NDArray[np.bool_] | None = None,
 ) -> Figure:
     """The Fig.-4 style figure of ``sets`` (computed by :func:`smqtool.wrenchset.force_moment_sets`).
 
@@ -176,6 +206,8 @@ def plot_feasible_sets(
         Wrench samples to overlay (their force and moment parts).
     inside : ndarray of bool, shape (m,), optional
         Membership of each sample in the feasible set (required with ``wrenches``).
+    saturated : ndarray of bool, shape (m,), optional
+        Samples whose allocation is on a constraint (drawn as orange triangles when feasible).
 
     Returns
     -------
@@ -183,14 +215,14 @@ def plot_feasible_sets(
         11 x 9.5 inches; save it with :func:`smqtool.report.figure_io.save_figure`.
     """
     fig = Figure(figsize=(11, 9.5))
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.06, top=0.90, wspace=0.22, hspace=0.25)
     which = "hover slices" if sets.slice == "hover" else "projections"
     fig.suptitle(f"{sets.design}: feasible force and moment sets ({which}, {sets.method})", fontsize=11)
     for col, block in enumerate(("force", "moment")):
         s = sets.set(block)
         g = sets.G_block(block)
         pts = None if wrenches is None else wrenches.U[:, :3] if block == "force" else wrenches.U[:, 3:]
-        ax3 = cast(Axes3D, fig.add_subplot(2, 2, 1 + col, projection="3d"))
-        _draw_3d(ax3, s, block, g, pts, inside)
-        _draw_2d(fig.add_subplot(2, 2, 3 + col), s, block, g)
-    fig.tight_layout()
+        ax3 = cast(Axes3D, fig.add_subplot(2, 2, 1 + col, projection="3d", computed_zorder=False))  # samples on top
+        _draw_3d(ax3, s, block, g, pts, inside, saturated)
+        _draw_2d(fig.add_subplot(2, 2, 3 + col), s, block, g, pts, inside, saturated)
     return fig

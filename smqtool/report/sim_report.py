@@ -1,9 +1,15 @@
-"""Outputs of ``smqtool simulate``: a self-contained HTML report, metrics.json, timeseries.csv.
+"""Outputs of ``smqtool simulate`` and ``run``: a self-contained HTML report, metrics.json, timeseries.csv.
 
 The HTML embeds every figure as a base64 PNG, so it reads offline and can be
-mailed as one file. This module only presents: the figures are functions of the
-data returning a matplotlib ``Figure`` (object API with the Agg canvas, no
-pyplot, no global backend), the wrench-orbit figure takes feasible sets the
+mailed as one file. It opens with the outcome at a glance, in colour (green:
+completed; amber: completed with warnings, with their counts; red: diverged or
+stopped; :func:`smqtool.simulation.result.outcome`), then the provenance (smqtool
+version, command line, UTC time, input files with their SHA-256), the steps
+before the simulation when ``run`` made it (check-design, certification), the
+metrics with units, the multibody effects (plants with joint-stop torques), and
+the figures (:mod:`smqtool.report.sim_figures`).
+
+This module only presents: the wrench-orbit figure takes feasible sets the
 caller computed (:func:`smqtool.wrenchset.force_moment_sets.feasible_sets`), and
 :func:`simulation_files` returns the files' contents; the caller writes them
 (atomically: :func:`smqtool._atomic.write_folder_atomic`).
@@ -13,24 +19,41 @@ from __future__ import annotations
 
 import base64
 import html
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from smqtool.design.tables import matrix_csv_text
 from smqtool.model.platform import Platform
-from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import figure_png
+from smqtool.report.provenance import Provenance
 from smqtool.report.serialize import dumps, nonfinite_as_json
-from smqtool.simulation.result import Metrics, SimulationResult, TimeSeries
+from smqtool.report.sim_figures import (
+    actuator_figure,
+    lyapunov_figure,
+    multibody_figure,
+    tracking_figure,
+    wrench_orbit_figure,
+)
+from smqtool.report.sim_tables import (
+    OUTCOME_STYLE,
+    TableSection,
+    html_table,
+    metric_rows,
+    multibody_section,
+    quadrotor_section,
+)
+from smqtool.simulation.result import Metrics, SimulationResult, TimeSeries, outcome
 from smqtool.wrenchset.force_moment_sets import FeasibleSets
-from smqtool.wrenchset.wrench_file import WrenchSamples
 
 __all__ = [
     "FILES",
     "actuator_figure",
     "lyapunov_figure",
+    "metrics_doc",
     "metrics_json",
+    "multibody_figure",
     "simulation_files",
     "timeseries_header",
     "tracking_figure",
@@ -39,92 +62,26 @@ __all__ = [
 
 #: The files :func:`simulation_files` returns, by role.
 FILES = {"metrics": "metrics.json", "timeseries": "timeseries.csv", "report": "report.html"}
+#: Resolution of the figures embedded in the report [dots per inch].
+REPORT_DPI = 90
 
 
-def _png(fig: Figure, dpi: int = 90) -> str:
+def _png(fig: Figure, dpi: int = REPORT_DPI) -> str:
     return base64.b64encode(figure_png(fig, dpi=dpi)).decode("ascii")
 
 
-def tracking_figure(s: TimeSeries) -> Figure:
-    """Tracked point and attitude vs desired, position and attitude errors over time (11 x 6 inches)."""
-    fig = Figure(figsize=(11, 6))
-    axs = fig.subplots(2, 2, sharex=True)
-    for k, lab in enumerate("NED"):
-        axs[0, 0].plot(s.t, s.x[:, k], label=f"{lab}")
-        axs[0, 0].plot(s.t, s.x_d[:, k], "k--", lw=0.8)
-    axs[0, 0].set_ylabel("tracked point [m] (dashed: desired)")
-    axs[0, 0].legend(fontsize=8)
-    for k, lab in enumerate(("yaw", "pitch", "roll")):
-        axs[0, 1].plot(s.t, np.degrees(s.ypr[:, k]), label=lab)
-        axs[0, 1].plot(s.t, np.degrees(s.ypr_d[:, k]), "k--", lw=0.8)
-    axs[0, 1].set_ylabel("attitude [deg] (dashed: desired)")
-    axs[0, 1].legend(fontsize=8)
-    axs[1, 0].plot(s.t, 100 * np.linalg.norm(s.e_x, axis=1))
-    axs[1, 0].set_ylabel("|position error| [cm]")
-    axs[1, 1].plot(s.t, np.degrees(s.e_att), label="attitude / pointing error")
-    if np.any(s.roll):
-        axs[1, 1].plot(s.t, np.degrees(s.roll), label="roll about the bar (unactuated)")
-    axs[1, 1].set_ylabel("[deg]")
-    axs[1, 1].legend(fontsize=8)
-    for ax in axs[1]:
-        ax.set_xlabel("t [s]")
-    for ax in axs.flat:
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
-
-
-def actuator_figure(s: TimeSeries, platform: Platform, names: tuple[str, ...]) -> Figure:
-    """Per-quadrotor thrust |Lambda_i| [N] vs limit and tilt [deg] vs joint range (11 x 3.6 inches)."""
-    fig = Figure(figsize=(11, 3.6))
-    axs = fig.subplots(1, 2, sharex=True)
-    for i, nm in enumerate(names):
-        axs[0].plot(s.t, s.thrust_use[:, i] * platform.max_thrust[i], label=nm)
-        axs[1].plot(s.t, np.degrees(s.tilt[:, i]), label=nm)
-    axs[0].axhline(float(platform.max_thrust.min()), color="r", ls="--", lw=1, label="limit")
-    axs[1].axhline(float(np.degrees(platform.joint_range.min())), color="r", ls="--", lw=1, label="joint range")
-    axs[0].set_ylabel("thrust |Lambda_i| [N]")
-    axs[1].set_ylabel("tilt from joint axis [deg]")
-    for ax in axs:
-        ax.set_xlabel("t [s]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    return fig
-
-
-def lyapunov_figure(s: TimeSeries) -> Figure:
-    """Lyapunov function V [J] and the theorem's dissipation k_v |e|^2 [W], log scale (11 x 3.2 inches)."""
-    fig = Figure(figsize=(11, 3.2))
-    ax = fig.subplots()
-    ax.semilogy(s.t, np.maximum(s.V, 1e-16), label="V (measured state)")
-    ax.semilogy(s.t, np.maximum(s.dissipation, 1e-16), label="k_v |e|^2 = -dV/dt (theory)", alpha=0.7)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("[J], [W]")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
-def wrench_orbit_figure(result: SimulationResult, sets: FeasibleSets) -> Figure:
-    """The commanded wrench orbit over the feasible sets (Fig. 4 style), at most ~400 samples.
+def timeseries_header(names: tuple[str, ...], stops: bool = False) -> list[str]:
+    """Columns of ``timeseries.csv`` (units in brackets).
 
     Parameters
     ----------
-    result : SimulationResult
-        Its ``series.U_cmd``, shape (m, 6), F_O at x_c [N, N m], and ``series.infeasible``.
-    sets : FeasibleSets
-        The design's feasible sets, computed by the caller.
+    names : tuple of str
+        Quadrotor names.
+    stops : bool
+        The plant reports joint-stop torques (``mujoco``): per joint, ``<name>_on_stop``
+        (0/1) and ``<name>_stop_torque_Nm`` are appended after the last column of the
+        other plants (whose columns are unchanged).
     """
-    s = result.series
-    stride = max(1, s.t.size // 400)
-    samples = WrenchSamples(t=s.t[::stride], U=s.U_cmd[::stride], source="simulation")
-    return plot_feasible_sets(sets, wrenches=samples, inside=~s.infeasible[::stride])
-
-
-def timeseries_header(names: tuple[str, ...]) -> list[str]:
-    """Columns of ``timeseries.csv`` (units in brackets)."""
     cols = ["t_s"]
     cols += [f"x_{a}_m" for a in "NED"] + [f"xd_{a}_m" for a in "NED"]
     cols += [f"{a}_deg" for a in ("yaw", "pitch", "roll")] + [f"{a}_d_deg" for a in ("yaw", "pitch", "roll")]
@@ -133,6 +90,9 @@ def timeseries_header(names: tuple[str, ...]) -> list[str]:
     for nm in names:
         cols += [f"{nm}_L{a}_N" for a in "NED"] + [f"{nm}_thrust_use", f"{nm}_tilt_deg"]
     cols += ["infeasible", "saturated"]
+    if stops:
+        for nm in names:
+            cols += [f"{nm}_on_stop", f"{nm}_stop_torque_Nm"]
     return cols
 
 
@@ -145,55 +105,110 @@ def _timeseries_csv(s: TimeSeries, names: tuple[str, ...]) -> str:
     for i in range(len(names)):
         cols += [s.Lambda[:, i, :], s.thrust_use[:, i : i + 1], np.degrees(s.tilt[:, i : i + 1])]
     cols += [s.infeasible[:, None].astype(float), s.saturated[:, None].astype(float)]
-    return matrix_csv_text(",".join(timeseries_header(names)), np.hstack(cols), fmt="%.9g")
+    stops = False
+    if s.on_stop is not None and s.stop_torque is not None:
+        stops = True
+        for i in range(len(names)):
+            cols += [s.on_stop[:, i : i + 1].astype(float), s.stop_torque[:, i : i + 1]]
+    return matrix_csv_text(",".join(timeseries_header(names, stops)), np.hstack(cols), fmt="%.9g")
 
 
 _CSS = (
     "body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222} "
-    "td{padding:2px 10px;border-bottom:1px solid #ddd;font-size:13px} img{max-width:100%} "
-    ".ok{color:#176b1a;font-weight:bold} .bad{color:#b00020;font-weight:bold} pre{background:#f5f5f5;padding:8px}"
+    "table{border-collapse:collapse;margin:4px 0} th{text-align:left;font-size:13px;padding:2px 10px;"
+    "border-bottom:2px solid #bbb} td{padding:2px 10px;border-bottom:1px solid #ddd;font-size:13px} "
+    "img{max-width:100%} .note{font-size:12px;color:#555;max-width:900px} "
+    ".status{font-size:18px;font-weight:bold;padding:6px 12px;border-radius:4px;color:#fff;display:inline-block} "
+    + " ".join(f".{st.css}{{background:{st.html}}}" for st in OUTCOME_STYLE.values())
+    + " pre{background:#f5f5f5;padding:8px} code{font-size:12px}"
 )
 
 
-def metrics_json(m: Metrics) -> str:
+def metrics_doc(m: Metrics, provenance: Provenance | None = None) -> dict[str, object]:
+    """The ``metrics.json`` document: :meth:`Metrics.to_dict` (undefined figures null) plus ``provenance``."""
+    doc = nonfinite_as_json(m.to_dict())
+    if provenance is not None:
+        doc["provenance"] = provenance.to_dict()
+    return doc
+
+
+def metrics_json(m: Metrics, provenance: Provenance | None = None) -> str:
     """The text of ``metrics.json`` (and of ``simulate --json``): undefined figures as null, never NaN."""
-    return dumps(nonfinite_as_json(m.to_dict())) + "\n"
+    return dumps(metrics_doc(m, provenance)) + "\n"
 
 
-def _html(result: SimulationResult, figs: list[tuple[str, str]]) -> str:
-    m = result.metrics
-    d = nonfinite_as_json(m.to_dict())
+def _provenance_html(p: Provenance) -> str:
+    esc = html.escape
+    rows = [("smqtool version", esc(p.version)), ("command line", f"<code>{esc(p.command_line)}</code>"),
+            ("time (UTC)", esc(p.timestamp_utc))]  # fmt: skip
+    rows += [(f"{f.role} file", f"<code>{esc(f.path)}</code><br><code>sha256 {esc(f.sha256)}</code>") for f in p.files]
+    body = "".join(f"<tr><td>{k}</td><td>{v}</td></tr>" for k, v in rows)
+    return f"<h2>Provenance</h2><table>{body}</table>"
+
+
+def _metrics_html(result: SimulationResult) -> str:
+    m, names = result.metrics, result.quadrotor_names
     rows = "".join(
-        f"<tr><td>{html.escape(k)}</td><td>{html.escape(v if isinstance(v, str) else dumps(v, indent=None))}</td></tr>"
-        for k, v in d.items()
-        if k != "settings"
+        f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td><td>{html.escape(u)}</td></tr>"
+        for k, v, u in metric_rows(m, names)
     )
-    settings = html.escape(dumps(d["settings"], indent=2))
-    status = m.reason or d["status"]
-    banner = f'<p class="{"ok" if m.completed else "bad"}">Status: {html.escape(status)}</p>'
-    body = "".join(
-        f'<h2>{html.escape(t)}</h2><img alt="{html.escape(t)}" src="data:image/png;base64,{b}"/>' for t, b in figs
-    )
-    title = f"{html.escape(m.design)} on {html.escape(m.task)}"
+    table = f"<h2>Metrics</h2><table><tr><th>metric</th><th>value</th><th>unit</th></tr>{rows}</table>"
+    return table + html_table(quadrotor_section(m, names))
+
+
+def _html(
+    result: SimulationResult,
+    figs: list[tuple[str, str]],
+    provenance: Provenance | None,
+    preflight: Sequence[TableSection],
+    multibody_fig: str | None,
+) -> str:
+    m = result.metrics
+    esc = html.escape
+    oc, reason = outcome(m, result.quadrotor_names)
+    banner = f'<p class="status {OUTCOME_STYLE[oc].css}">Status: {esc(reason)}</p>'
+    settings = esc(dumps(nonfinite_as_json(m.to_dict())["settings"], indent=2))
+    pre = "".join(html_table(sec) for sec in preflight)
+    pre = f"<h2>Before the simulation</h2>{pre}" if pre else ""
+    mb = multibody_section(m, result.quadrotor_names)
+    multibody = ""
+    if mb is not None:
+        multibody = html_table(mb, level=2)
+        if multibody_fig is not None:
+            multibody += f'<img alt="joint stops" src="data:image/png;base64,{multibody_fig}"/>'
+    body = "".join(f'<h2>{esc(t)}</h2><img alt="{esc(t)}" src="data:image/png;base64,{b}"/>' for t, b in figs)
+    title = f"{esc(m.design)} on {esc(m.task)}"
+    prov = _provenance_html(provenance) if provenance is not None else ""
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>smqtool simulation: {title}</title>
 <style>{_CSS}</style>
 </head><body>
 <h1>Simulation report: {title}</h1>
-<p>Scenario <b>{html.escape(m.scenario)}</b>, plant <b>{html.escape(m.plant)}</b>,
-controller {html.escape(m.controller)}; {m.simulated_s:.2f} s simulated in {m.wall_time_s:.2f} s
-(real-time factor {m.real_time_factor:.1f}).</p>
 {banner}
-<h2>Metrics</h2><table>{rows}</table>
-<h2>Settings that produced them</h2><pre>{settings}</pre>
+<p>Scenario <b>{esc(m.scenario)}</b>, plant <b>{esc(m.plant)}</b>,
+controller {esc(m.controller)}; {m.simulated_s:.4g} s simulated in {m.wall_time_s:.3g} s
+(real-time factor {m.real_time_factor:.3g}).</p>
+{prov}
+{pre}
+{_metrics_html(result)}
+{multibody}
 {body}
-<p style="font-size:11px;color:#666">Generated by smqtool. Position errors are of the tracked point (true state);
-V is evaluated on the controller's measured state.</p>
+<h2>Settings that produced them</h2><pre>{settings}</pre>
+<p class="note">Generated by smqtool. Position errors are of the tracked point (true state);
+V is evaluated on the controller's measured state. Ticks on the time axes mark every infeasible (red)
+and saturated (orange) control step; long traces are drawn decimated (bucket minimum and maximum).</p>
 </body></html>
 """
 
 
-def simulation_files(result: SimulationResult, platform: Platform, sets: FeasibleSets | None = None) -> dict[str, str]:
+def simulation_files(
+    result: SimulationResult,
+    platform: Platform,
+    sets: FeasibleSets | None = None,
+    provenance: Provenance | None = None,
+    preflight: Sequence[TableSection] = (),
+    dpi: int | None = None,
+) -> dict[str, str]:
     """The contents of ``metrics.json``, ``timeseries.csv`` and ``report.html`` (keys: :data:`FILES` values).
 
     Parameters
@@ -204,6 +219,13 @@ def simulation_files(result: SimulationResult, platform: Platform, sets: Feasibl
     sets : FeasibleSets, optional
         The design's feasible sets; when given, the report includes the commanded
         wrench orbit over them (:func:`wrench_orbit_figure`).
+    provenance : Provenance, optional
+        Written into ``metrics.json`` (key ``provenance``) and the report.
+    preflight : sequence of TableSection
+        Results of the steps before the simulation (``run``: check-design, certification),
+        shown in the report before the metrics.
+    dpi : int, optional
+        Resolution of the embedded figures [dots per inch] (default :data:`REPORT_DPI`).
 
     Returns
     -------
@@ -211,24 +233,31 @@ def simulation_files(result: SimulationResult, platform: Platform, sets: Feasibl
         File name -> text, in the order they should be written.
     """
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's last samples may be huge or non-finite
-        return _files(result, platform, sets)
+        return _files(result, platform, sets, provenance, preflight, dpi or REPORT_DPI)
 
 
-def _files(result: SimulationResult, platform: Platform, sets: FeasibleSets | None) -> dict[str, str]:
-    s = result.series
+def _files(
+    result: SimulationResult,
+    platform: Platform,
+    sets: FeasibleSets | None,
+    provenance: Provenance | None,
+    preflight: Sequence[TableSection],
+    dpi: int,
+) -> dict[str, str]:
+    s, names = result.series, result.quadrotor_names
     figs = [
-        ("Pose tracking and errors", _png(tracking_figure(s))),
-        (
-            "Per-quadrotor thrust vs limit and tilt vs joint range",
-            _png(actuator_figure(s, platform, result.quadrotor_names)),
-        ),
-        ("Lyapunov function", _png(lyapunov_figure(s))),
+        ("Pose tracking and errors", _png(tracking_figure(s), dpi)),
+        ("Per-quadrotor thrust vs limit and tilt vs joint range", _png(actuator_figure(s, platform, names), dpi)),
+        ("Lyapunov function and dissipation", _png(lyapunov_figure(s), dpi)),
     ]
     if sets is not None:
-        title = "Commanded wrench over the feasible sets (x: infeasible, policy applied)"
-        figs.append((title, _png(wrench_orbit_figure(result, sets), dpi=70)))
+        title = "Commanded wrench over the feasible sets (x: infeasible, policy applied; triangle: saturated)"
+        figs.append((title, _png(wrench_orbit_figure(result, sets), dpi)))
+    mb = None
+    if s.stop_torque is not None and s.on_stop is not None and (s.on_stop.any() or np.any(s.stop_torque > 0)):
+        mb = _png(multibody_figure(s, platform, names), dpi)  # (no figure of nothing: no joint touched its stop)
     return {
-        FILES["metrics"]: metrics_json(result.metrics),
-        FILES["timeseries"]: _timeseries_csv(s, result.quadrotor_names),
-        FILES["report"]: _html(result, figs),
+        FILES["metrics"]: metrics_json(result.metrics, provenance),
+        FILES["timeseries"]: _timeseries_csv(s, names),
+        FILES["report"]: _html(result, figs, provenance, preflight, mb),
     }

@@ -9,27 +9,18 @@ from __future__ import annotations
 
 import base64
 import html
-import io
-import os
 from collections.abc import Mapping, Sequence
 
-os.environ.setdefault("MPLBACKEND", "Agg")
+import numpy as np
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
+from smqtool.report.figure_io import figure_png
 
 __all__ = ["figure_png", "plot_convergence", "plot_metrics_vs_parameters", "plot_pareto", "sweep_html"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-
-
-def figure_png(fig: Figure, dpi: int = 90) -> bytes:
-    """PNG bytes of a figure."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return buf.getvalue()
 
 
 def _scatter(ax: object, x: FloatArray, y: FloatArray, feasible: BoolArray, front: BoolArray) -> None:

@@ -37,6 +37,7 @@ def plot_speed_profile(result: ToppResult, title: str, uniform: tuple[FloatArray
     Figure
     """
     fig = Figure(figsize=(8.0, 6.5))
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.08, top=0.95, hspace=0.3)  # fixed: no tight_layout pass
     ax, ax2 = fig.subplots(2, 1)
     top = float(np.nanmax(result.sdot)) * 1.6 + 1e-9
     mvc = result.mvc.copy()
@@ -57,7 +58,7 @@ def plot_speed_profile(result: ToppResult, title: str, uniform: tuple[FloatArray
         ax.plot(uniform[0], uniform[1], color="tab:green", lw=1.0, ls=":", label="uniform time scaling")
     ax.set_ylim(0.0, top)
     ax.set_xlim(0.0, 1.0)
-    ax.set_xlabel("path parameter s")
+    ax.set_xlabel("path parameter s [-]")
     ax.set_ylabel("s_dot [1/s]")
     ax.set_title(title)
     ax.legend(loc="best", fontsize=8)
@@ -67,5 +68,4 @@ def plot_speed_profile(result: ToppResult, title: str, uniform: tuple[FloatArray
     ax2.set_xlabel("t [s]")
     ax2.set_ylabel("tracked point speed [m/s]")
     ax2.grid(alpha=0.3)
-    fig.tight_layout()
     return fig

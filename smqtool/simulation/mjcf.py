@@ -10,7 +10,11 @@ gravity ``0 0 g``):
   and whose neutral orientation R_n,i is the smallest rotation taking e3 to the
   joint axis p_i (so the thrust axis, body +z, lies along p_i at zero joint
   angles). Its CoM sits ``joint_offset`` along body +z: positive = joint
-  ABOVE the CoM (the quadrotor hangs below its joint in NED);
+  ABOVE the CoM (the quadrotor hangs below its joint in NED); the offset and
+  the hinges' friction come from the design file (per quadrotor, default 0)
+  unless given as options;
+* masses and inertias are the design's, or carry a scenario's mismatch
+  (:mod:`smqtool.simulation.mjcf_masses`);
 * the spherical joint is three hinges in one body, ``<q>_tilt_x`` (body x),
   ``<q>_tilt_y`` (y after the first), ``<q>_yaw`` (free yaw about the thrust
   axis). The thrust axis in the neutral frame is
@@ -36,19 +40,19 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 from smqtool._atomic import write_text_atomic
 from smqtool.allocation import allocate
 from smqtool.errors import ArgumentError, InfeasibleError
 from smqtool.geometry.so3 import exp_so3
 from smqtool.model.platform import Platform
+from smqtool.simulation.joint_cone import CONE_FITS, ConePolygon, cone_polygon
+from smqtool.simulation.mjcf_masses import BodyMasses, scaled_bodies
 
 FloatArray = NDArray[np.float64]
 
@@ -64,102 +68,7 @@ __all__ = [
     "platform_to_mjcf",
 ]
 
-#: Accepted values of ``cone_fit``.
-CONE_FITS = ("inscribed", "circumscribed")
-#: Most sides of a joint-cone polygon (each pair is a MuJoCo joint limit; 16 is the default).
-MAX_CONE_SIDES = 1024
 E3 = np.array([0.0, 0.0, 1.0])
-
-
-@dataclass(frozen=True)
-class ConePolygon:
-    """The joint cone as half-planes in hinge space (q1, q2).
-
-    Attributes
-    ----------
-    normals : ndarray, shape (K/2, 2)
-        Unit normals n_k; the allowed set is ``-c_k <= n_k . (q1, q2) <= c_k``.
-    limits : ndarray, shape (K/2,)
-        c_k [rad] (the fixed tendon's range is ``[-c_k, c_k]``).
-    tilt_min, tilt_max : float
-        Smallest and largest tilt ``acos(cos q1 cos q2)`` on the polygon's
-        boundary [rad]: the stop engages somewhere between them. Inscribed:
-        ``tilt_max = phi``; circumscribed: ``tilt_min = phi``.
-    """
-
-    normals: FloatArray
-    limits: FloatArray
-    tilt_min: float
-    tilt_max: float
-
-
-def _boundary_radius(phi: float, beta: float) -> float:
-    """Radius r of the true cone boundary cos(r cos b) cos(r sin b) = cos(phi) in hinge space, direction b."""
-    c, s = math.cos(beta), math.sin(beta)
-    hi = 0.5 * math.pi / max(abs(c), abs(s)) * (1.0 - 1e-12)
-    return float(brentq(lambda r: math.cos(r * c) * math.cos(r * s) - math.cos(phi), 0.0, hi, xtol=1e-15))
-
-
-def cone_polygon(phi: float, sides: int = 16, fit: str = "inscribed") -> ConePolygon:
-    """Polygon approximation of the cone tilt <= phi in hinge space (q1, q2).
-
-    The exact set ``cos q1 cos q2 >= cos phi`` is convex (log cos is concave)
-    and symmetric under q -> -q. ``inscribed``: the vertices lie on its
-    boundary at ``beta_j = 2 pi j / K``, so the stop never lets the tilt exceed
-    phi but may engage up to ``phi - tilt_min`` early (roughly
-    ``phi (1 - cos(pi/K))``; for phi = 32 deg: 2.40 deg at K = 8, 0.64 at 16,
-    0.17 at 32). ``circumscribed``: the edges touch the boundary at
-    ``beta_j = 2 pi (j + 1/2) / K``, so no tilt below phi is blocked but the
-    tilt may reach ``tilt_max`` (roughly ``phi (1/cos(pi/K) - 1)``; 2.70 deg
-    at K = 8, 0.67 at 16, 0.17 at 32). The exact figures are returned.
-
-    Parameters
-    ----------
-    phi : float
-        Cone half-angle [rad], in (0, pi/2).
-    sides : int
-        Number of half-planes K (even, >= 8).
-    fit : {'inscribed', 'circumscribed'}
-
-    Returns
-    -------
-    ConePolygon
-    """
-    if not 0.0 < phi < 0.5 * math.pi:
-        raise ArgumentError("joint_range", f"must be in (0, 90) deg, got {math.degrees(phi):g}")
-    if sides < 8 or sides % 2 or sides > MAX_CONE_SIDES:
-        shown = f"{sides}" if abs(sides) < 10**12 else f"an integer of {len(str(abs(sides)))} digits"
-        raise ArgumentError("cone_sides", f"must be an even number in [8, {MAX_CONE_SIDES}], got {shown}")
-    if fit not in CONE_FITS:
-        raise ArgumentError("cone_fit", f"one of {', '.join(CONE_FITS)}, got {fit!r}")
-    K = int(sides)
-    if fit == "inscribed":
-        beta = 2.0 * math.pi * np.arange(K + 1) / K
-        v = np.array([_boundary_radius(phi, b) * np.array([math.cos(b), math.sin(b)]) for b in beta])
-        edge = v[1:] - v[:-1]
-        normals = np.stack([edge[:, 1], -edge[:, 0]], axis=1)
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        limits = np.sum(normals * v[:-1], axis=1)
-    else:
-        beta = 2.0 * math.pi * (np.arange(K) + 0.5) / K
-        pts = np.array([_boundary_radius(phi, b) * np.array([math.cos(b), math.sin(b)]) for b in beta])
-        normals = np.tan(pts)  # gradient of -(log cos q1 + log cos q2), outward
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        limits = np.sum(normals * pts, axis=1)
-    normals, limits = normals[: K // 2], limits[: K // 2]
-    tmin, tmax = _polygon_tilt_range(normals, limits)
-    return ConePolygon(normals=normals, limits=limits, tilt_min=tmin, tilt_max=tmax)
-
-
-def _polygon_tilt_range(normals: FloatArray, limits: FloatArray, samples: int = 4096) -> tuple[float, float]:
-    """Min and max tilt on the boundary of {|n_k . q| <= c_k}, by rays from the origin (dense sampling)."""
-    a = 2.0 * np.pi * np.arange(samples) / samples
-    u = np.stack([np.cos(a), np.sin(a)], axis=1)
-    proj = np.abs(u @ normals.T)  # (samples, K/2)
-    r = np.min(limits[None, :] / np.maximum(proj, 1e-300), axis=1)
-    q = u * r[:, None]
-    tilt = np.arccos(np.clip(np.cos(q[:, 0]) * np.cos(q[:, 1]), -1.0, 1.0))
-    return float(tilt.min()), float(tilt.max())
 
 
 def neutral_rotation(p: ArrayLike) -> FloatArray:
@@ -189,7 +98,7 @@ def hinge_angles(R_n: FloatArray, b: ArrayLike) -> tuple[float, float]:
 def mjcf_names(platform: Platform) -> tuple[str, ...]:
     """MJCF name prefixes of the quadrotors: the design names made XML-safe, else ``quad<i>``."""
     names = tuple(re.sub(r"[^A-Za-z0-9_-]", "_", q.name) for q in platform.quadrotors)
-    if len(set(names)) != len(names) or "frame" in names or any(not s for s in names):
+    if len(set(names)) != len(names) or {"frame", "frame_ballast"} & set(names) or any(not s for s in names):
         return tuple(f"quad{i}" for i in range(platform.n))
     return names
 
@@ -224,18 +133,25 @@ def _fullinertia(J: FloatArray) -> str:
     return _v([J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]])
 
 
-def _offsets(platform: Platform, joint_offset: float | ArrayLike) -> FloatArray:
-    off = np.broadcast_to(np.asarray(joint_offset, dtype=float), (platform.n,)).copy()
-    if not np.all(np.isfinite(off)) or np.any(np.abs(off) > 1.0):
-        raise ArgumentError("joint_offset", "must be finite, within +-1 m")
-    return off
+def _per_joint(platform: Platform, value: float | ArrayLike | None, name: str) -> FloatArray:
+    """``value`` broadcast to (n,), or the design's per-quadrotor field ``name`` when None; checked."""
+    if value is None:
+        return np.array([getattr(q, name) for q in platform.quadrotors], dtype=float)
+    try:
+        out = np.broadcast_to(np.asarray(value, dtype=float), (platform.n,)).copy()
+    except (ValueError, TypeError):
+        raise ArgumentError(name, f"must be a number or {platform.n} numbers") from None
+    if name == "joint_offset" and (not np.all(np.isfinite(out)) or np.any(np.abs(out) > 1.0)):
+        raise ArgumentError(name, "must be finite, within +-1 m")
+    if name == "joint_friction" and not (np.all(np.isfinite(out)) and np.all(out >= 0)):
+        shown = ", ".join(f"{v:g}" for v in out[:3])
+        raise ArgumentError(name, f"must be >= 0 N m, got {shown}")
+    return out
 
 
-def _check_options(joint_friction: float, thrust_lag: float, solref_stop: float, timestep: float) -> None:
+def _check_options(thrust_lag: float, solref_stop: float, timestep: float) -> None:
     if not (math.isfinite(timestep) and timestep > 0):
         raise ArgumentError("timestep", f"must be > 0 s, got {timestep:g}")
-    if not (math.isfinite(joint_friction) and joint_friction >= 0):
-        raise ArgumentError("joint_friction", f"must be >= 0 N m, got {joint_friction:g}")
     if not (math.isfinite(thrust_lag) and thrust_lag >= 0):
         raise ArgumentError("thrust_lag", f"must be >= 0 s, got {thrust_lag:g}")
     if not (math.isfinite(solref_stop) and solref_stop >= 2 * timestep):
@@ -261,26 +177,30 @@ def hover_thrusts(platform: Platform) -> FloatArray:
 def platform_to_mjcf(
     platform: Platform,
     *,
-    joint_offset: float | ArrayLike = 0.0,
-    joint_friction: float = 0.0,
+    joint_offset: float | ArrayLike | None = None,
+    joint_friction: float | ArrayLike | None = None,
     thrust_lag: float = 0.0,
     solref_stop: float = 0.005,
     cone_sides: int = 16,
     cone_fit: str = "inscribed",
     timestep: float = 0.001,
     fixed_frame: bool = False,
+    mass_scale: float = 1.0,
+    inertia_scale: float = 1.0,
 ) -> str:
     """MJCF text of the platform's multibody model (see the module docstring and ``docs/mujoco.md``).
 
     Parameters
     ----------
     platform : Platform
-    joint_offset : float or array_like, shape (n,)
+    joint_offset : float or array_like, shape (n,), optional
         Distance from the joint centre to the quadrotor's CoM along the
         quadrotor's thrust axis [m]; positive = joint above the CoM (NED: the
-        CoM sits at ``x_i^o + joint_offset * R_i e3``). 0 = ideal joint at the CoM.
-    joint_friction : float
+        CoM sits at ``x_i^o + joint_offset * R_i e3``). 0 = ideal joint at the
+        CoM. Default: each quadrotor's ``joint_offset`` from the design file.
+    joint_friction : float or array_like, shape (n,), optional
         Dry friction (MuJoCo ``frictionloss``) of each of the three hinges [N m].
+        Default: each quadrotor's ``joint_friction`` from the design file.
     thrust_lag : float
         Time constant of a first-order lag from thrust command to thrust [s]; 0 = none.
     solref_stop : float
@@ -292,18 +212,28 @@ def platform_to_mjcf(
         MuJoCo step [s] (Euler integrator, so ``mj_step1``/``mj_step2`` work).
     fixed_frame : bool
         Weld the frame to the world (no free joint): for studying the joints alone.
+    mass_scale, inertia_scale : float
+        Mass/inertia mismatch: the model's total mass is ``mass_scale * mbar``
+        and its locked inertia about x_c ``inertia_scale * Jbar``, as the
+        ``rigid`` plant's (distribution over the bodies:
+        :mod:`smqtool.simulation.mjcf_masses`). The ``hover`` keyframe keeps the
+        design's hover allocation.
 
     Returns
     -------
     str
         The MJCF document.
     """
-    _check_options(joint_friction, thrust_lag, solref_stop, timestep)
-    off = _offsets(platform, joint_offset)
+    _check_options(thrust_lag, solref_stop, timestep)
+    off = _per_joint(platform, joint_offset, "joint_offset")
+    fric = _per_joint(platform, joint_friction, "joint_friction")
+    bodies = scaled_bodies(platform, mass_scale, inertia_scale)
     names = mjcf_names(platform)
     polys = [cone_polygon(float(q.joint_range), cone_sides, cone_fit) for q in platform.quadrotors]
     root = ET.Element("mujoco", model=f"smq-{re.sub(r'[^A-Za-z0-9_-]', '_', platform.name)}")
-    root.append(ET.Comment(_header(platform, off, joint_friction, thrust_lag, solref_stop, polys, cone_fit)))
+    root.append(ET.Comment(_header(platform, off, fric, thrust_lag, solref_stop, polys, cone_fit)))
+    if mass_scale != 1.0 or inertia_scale != 1.0:
+        root.append(ET.Comment(f" mismatch: mass x {_f(mass_scale)}, locked inertia x {_f(inertia_scale)} "))
     # No <compiler> element: nothing here depends on `angle` (quaternions, radians in tendon ranges and keyframes
     # regardless), and the default inertiafromgeom="auto" takes every body's mass from its <inertial> alone;
     # so the file does not change the compiler settings of a scene that includes it.
@@ -312,27 +242,31 @@ def platform_to_mjcf(
     default = ET.SubElement(ET.SubElement(root, "default"), "default", {"class": "smq"})
     ET.SubElement(default, "geom", contype="0", conaffinity="0", group="1", rgba="0.3 0.3 0.35 1")
     ET.SubElement(default, "site", size="0.01", group="2")
-    world = ET.SubElement(root, "worldbody")
-    frame = ET.SubElement(world, "body", name="frame", pos="0 0 0", childclass="smq")
-    if not fixed_frame:
-        ET.SubElement(frame, "freejoint", name="frame_free")
-    ET.SubElement(frame, "inertial", pos="0 0 0", mass=_f(platform.frame.mass),
-                  fullinertia=_fullinertia(platform.frame.inertia))  # fmt: skip
-    ET.SubElement(frame, "geom", name="frame_hub", type="sphere", size="0.03")
+    frame = _frame_body(ET.SubElement(root, "worldbody"), bodies, platform.x_c, fixed_frame)
     tendon = ET.SubElement(root, "tendon")
     actuator = ET.SubElement(root, "actuator")
     for i, q in enumerate(platform.quadrotors):
-        _quad_body(frame, names[i], q.position, q.joint_axis, q.mass, q.inertia, float(off[i]), joint_friction)
-        for k in range(polys[i].limits.size):
-            fixed = ET.SubElement(tendon, "fixed", name=f"{names[i]}_cone{k}", limited="true",
-                                  range=_v([-polys[i].limits[k], polys[i].limits[k]]),
-                                  solreflimit=_v([solref_stop, 1.0]))  # fmt: skip
-            ET.SubElement(fixed, "joint", joint=f"{names[i]}_tilt_x", coef=_f(polys[i].normals[k, 0]))
-            ET.SubElement(fixed, "joint", joint=f"{names[i]}_tilt_y", coef=_f(polys[i].normals[k, 1]))
+        _quad_body(frame, names[i], q.position, q.joint_axis, float(bodies.quad_masses[i]), q.inertia, float(off[i]),
+                   float(fric[i]))  # fmt: skip
+        _cone_tendons(tendon, names[i], polys[i], solref_stop)
         _quad_actuators(actuator, names[i], q.max_thrust, thrust_lag)
     _keyframe(root, platform, fixed_frame, thrust_lag > 0)
     ET.indent(root)
     return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _frame_body(world: ET.Element, bodies: BodyMasses, x_c: FloatArray, fixed: bool) -> ET.Element:
+    """Body ``frame`` (free joint unless ``fixed``), and ``frame_ballast`` at x_c when the mismatch needs it."""
+    frame = ET.SubElement(world, "body", name="frame", pos="0 0 0", childclass="smq")
+    if not fixed:
+        ET.SubElement(frame, "freejoint", name="frame_free")
+    ET.SubElement(frame, "inertial", pos="0 0 0", mass=_f(bodies.frame_mass),
+                  fullinertia=_fullinertia(bodies.frame_inertia))  # fmt: skip
+    ET.SubElement(frame, "geom", name="frame_hub", type="sphere", size="0.03")
+    if bodies.ballast_mass > 0:  # mismatch with mass_scale > inertia_scale: the extra mass at the system CoM
+        ballast = ET.SubElement(frame, "body", name="frame_ballast", pos=_v(x_c))
+        ET.SubElement(ballast, "inertial", pos="0 0 0", mass=_f(bodies.ballast_mass), diaginertia="0 0 0")
+    return frame
 
 
 def _quad_body(
@@ -357,6 +291,16 @@ def _quad_body(
                   rgba="0.2 0.45 0.8 1")  # fmt: skip
     if np.linalg.norm(x) > 1e-6:
         ET.SubElement(frame, "geom", name=f"{name}_arm", type="capsule", size="0.008", fromto=_v([0, 0, 0, *x]))
+
+
+def _cone_tendons(tendon: ET.Element, name: str, poly: ConePolygon, solref_stop: float) -> None:
+    """The joint cone of quadrotor ``name``: one two-sided fixed tendon on (tilt_x, tilt_y) per opposite edge pair."""
+    for k in range(poly.limits.size):
+        c = poly.limits[k]
+        fixed = ET.SubElement(tendon, "fixed", name=f"{name}_cone{k}", limited="true", range=_v([-c, c]),
+                              solreflimit=_v([solref_stop, 1.0]))  # fmt: skip
+        ET.SubElement(fixed, "joint", joint=f"{name}_tilt_x", coef=_f(poly.normals[k, 0]))
+        ET.SubElement(fixed, "joint", joint=f"{name}_tilt_y", coef=_f(poly.normals[k, 1]))
 
 
 def _quad_actuators(actuator: ET.Element, name: str, max_thrust: float, lag: float) -> None:
@@ -391,7 +335,7 @@ def _keyframe(root: ET.Element, platform: Platform, fixed: bool, lag: bool) -> N
 def _header(
     platform: Platform,
     off: FloatArray,
-    friction: float,
+    friction: FloatArray,
     lag: float,
     solref: float,
     polys: list[ConePolygon],
@@ -404,7 +348,7 @@ def _header(
     return (
         f" SmQ platform {platform.name} ({platform.n} quadrotors), generated by smqtool.\n"
         "     NED: world e3 points down, gravity along +e3; thrust acts along each quadrotor's body -z.\n"
-        f"     joint_offset [m] (+ = joint above CoM): {_v(off)}; hinge friction {_f(friction)} N m;\n"
+        f"     joint_offset [m] (+ = joint above CoM): {_v(off)}; hinge friction [N m]: {_v(friction)};\n"
         f"     thrust lag {_f(lag)} s; joint-stop solref {_f(solref)} s.\n"
         f"     Cone: {polys[0].limits.size * 2}-sided {fit} polygon in hinge space (fixed tendons, ranges in rad),\n"
         f"     tilt error up to {math.degrees(err):.3f} deg. Controls per quadrotor: thrust [N], tau_x, tau_y,\n"

@@ -10,8 +10,9 @@ to the frame at the system CoM.
 
 Differences to the ``rigid`` plant
 ----------------------------------
-The scenario's mass/inertia mismatch is not applied (MuJoCo's masses are the
-design's). Time on the stop and the peak stop torque are sampled at the
+The scenario's mass/inertia mismatch scales the model's total mass and locked
+inertia about x_c as the ``rigid`` plant's (``smqtool.simulation.mjcf_masses``
+distributes it over the bodies). Time on the stop and the peak stop torque are sampled at the
 control rate (the state after each control period), not at every MuJoCo step.
 """
 
@@ -61,7 +62,8 @@ class MujocoLoopPlant:
     def __init__(self, platform: Platform, h: float, scenario: ScenarioSpec, **mjcf: Any) -> None:
         self.sim = MujocoPlant(
             platform, bandwidth=scenario.low_level_bandwidth, damping=scenario.low_level_damping,
-            thrust_lag=float(scenario.thrust_lag), timestep=h, **mjcf,
+            thrust_lag=float(scenario.thrust_lag), timestep=h,
+            mass_scale=scenario.mass_scale, inertia_scale=scenario.inertia_scale, **mjcf,
         )  # fmt: skip
         self.platform = platform
         self._h = float(h)
@@ -140,6 +142,29 @@ class MujocoLoopPlant:
             self._on_steps += on * k
             self._on_time += on * dt
             self._peak = np.maximum(self._peak, tau)
+
+    def stop_check(self, steps: int = 0, dt: float = 0.0) -> tuple[NDArray[np.bool_], FloatArray] | None:
+        """After ``steps`` MuJoCo steps of dt [s] run outside :meth:`step` (and ``mj_kinematics``): the stops.
+
+        Returns :meth:`stop_state` when a joint is on its stop (counting the period as :meth:`step`
+        does), else None (no joint on its stop, no torque). For the compiled loop
+        (:mod:`smqtool.simulation._loop_mujoco`), which leaves :meth:`state` stale until :meth:`refresh`.
+        """
+        d = self.sim.data
+        ne = d.nefc
+        if not (ne and (d.efc_type[:ne] == self.sim._cnstr_limit_tendon).any()):
+            return None
+        on, torque = self.sim._stop_torques(self._xmat[self.sim._frame].reshape(3, 3).copy())
+        tau = np.linalg.norm(torque, axis=1)
+        if steps and on.any():
+            self._on_steps += on * steps
+            self._on_time += on * dt
+            self._peak = np.maximum(self._peak, tau)
+        return on, tau
+
+    def refresh(self) -> None:
+        """Re-read the state from MuJoCo's data (after stepping it outside :meth:`step`)."""
+        self._now = self._lean_state()
 
     def _frame_state(self) -> FrameState:
         """The frame state now (``mj_kinematics`` on the current positions), as :meth:`MujocoPlant.state`."""

@@ -91,7 +91,10 @@ class MujocoPlant:
     **mjcf : Any
         Options of :func:`~smqtool.simulation.mjcf.platform_to_mjcf`
         (joint_offset, joint_friction, thrust_lag, solref_stop, cone_sides,
-        cone_fit, timestep, fixed_frame).
+        cone_fit, timestep, fixed_frame, mass_scale, inertia_scale); the joint
+        offset and friction default to the design file's. The attitude loops
+        use the design's quadrotor inertias J_i, which a mismatch leaves as
+        they are (:mod:`smqtool.simulation.mjcf_masses`).
 
     Attributes
     ----------

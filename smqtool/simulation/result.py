@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-__all__ = ["Metrics", "SimStatus", "SimulationResult", "TimeSeries"]
+__all__ = ["Metrics", "Outcome", "SimStatus", "SimulationResult", "TimeSeries", "outcome", "run_warnings"]
 
 
 class SimStatus(enum.StrEnum):
@@ -26,6 +26,24 @@ class SimStatus(enum.StrEnum):
     """The tracking error left the divergence bounds or the state became non-finite."""
     STOPPED = "stopped"
     """The ``stop`` infeasible policy ended the run at an infeasible command."""
+
+
+class Outcome(enum.StrEnum):
+    """The verdict of a run at a glance (str-valued: the JSON ``outcome`` is the value).
+
+    Finer than :class:`SimStatus`: a run that simulated the whole duration is
+    ``COMPLETED`` only if no command was infeasible, no allocation saturated and
+    no joint touched its stop; otherwise ``WARNINGS`` (see :func:`run_warnings`).
+    """
+
+    COMPLETED = "completed"
+    """The whole duration was simulated, with no infeasible, saturated or joint-stop step."""
+    WARNINGS = "completed with warnings"
+    """The whole duration was simulated, but with infeasible commands, saturation or joint stops."""
+    DIVERGED = "diverged"
+    """The run diverged (:attr:`SimStatus.DIVERGED`)."""
+    STOPPED = "stopped"
+    """The ``stop`` infeasible policy ended the run (:attr:`SimStatus.STOPPED`)."""
 
 
 _AT_TIME = re.compile(r"at t = ([-+0-9.eE]+) s")
@@ -165,7 +183,10 @@ class Metrics:
             if doc[key] is None:
                 del doc[key]
         doc["status"] = SimStatus(self.status).value
-        doc["settings"] = copy.deepcopy(self.settings)
+        settings = doc.pop("settings")  # added keys go before it: "settings" stays last
+        doc["outcome"] = outcome(self)[0].value
+        doc["warnings"] = run_warnings(self)
+        doc["settings"] = copy.deepcopy(settings)
         if not self.completed:
             doc["reason"] = self.reason
             doc["stopped_at_s"] = self.stopped_at_s
@@ -179,3 +200,63 @@ class SimulationResult:
     series: TimeSeries
     metrics: Metrics
     quadrotor_names: tuple[str, ...]
+
+
+def run_warnings(m: Metrics) -> dict[str, Any]:
+    """What makes a run "completed with warnings": counts and times (the JSON ``warnings``).
+
+    Returns
+    -------
+    dict
+        ``infeasible_steps`` and ``saturated_steps`` (control steps, int) and
+        ``joint_stop_s``: time each joint spent on its stop [s], one float per
+        quadrotor (the plant's measured time when it reports one, otherwise the
+        stop's integration steps over the simulation rate).
+    """
+    if m.joint_time_on_stop_s is not None:
+        stop_s = [float(v) for v in m.joint_time_on_stop_s]
+    else:
+        stop_s = [float(k) / m.sim_rate_hz if m.sim_rate_hz > 0 else float(k) for k in m.joint_stop_steps]
+    return {"infeasible_steps": int(m.infeasible_steps), "saturated_steps": int(m.saturated_steps),
+            "joint_stop_s": stop_s}  # fmt: skip
+
+
+def _plural(k: int, one: str, many: str) -> str:
+    return f"{k} {one if k == 1 else many}"
+
+
+def outcome(m: Metrics, names: tuple[str, ...] | None = None) -> tuple[Outcome, str]:
+    """Classify a run: :class:`Outcome` and a one-line reason (with counts for the warnings).
+
+    Parameters
+    ----------
+    m : Metrics
+    names : tuple of str, optional
+        Quadrotor names for the joint-stop warning (default ``joint 1``, ``joint 2``...).
+
+    Returns
+    -------
+    (Outcome, str)
+        E.g. ``(Outcome.WARNINGS, "completed with warnings: 2 infeasible commands, 460
+        saturated steps")``; a diverged or stopped run's reason is its status sentence.
+    """
+    if m.status == SimStatus.DIVERGED:
+        return Outcome.DIVERGED, m.reason or Outcome.DIVERGED.value
+    if m.status == SimStatus.STOPPED:
+        return Outcome.STOPPED, m.reason or Outcome.STOPPED.value
+    w = run_warnings(m)
+    parts = []
+    if w["infeasible_steps"]:
+        parts.append(_plural(w["infeasible_steps"], "infeasible command", "infeasible commands"))
+    if w["saturated_steps"]:
+        parts.append(_plural(w["saturated_steps"], "saturated step", "saturated steps"))
+    labels = names if names is not None and len(names) == len(w["joint_stop_s"]) else None
+    stops = [
+        f"{labels[i] if labels else f'joint {i + 1}'} on its stop {sec:.3g} s"
+        for i, sec in enumerate(w["joint_stop_s"])
+        if sec > 0
+    ]
+    parts += stops
+    if not parts:
+        return Outcome.COMPLETED, Outcome.COMPLETED.value
+    return Outcome.WARNINGS, f"{Outcome.WARNINGS.value}: {', '.join(parts)}"

@@ -6,8 +6,8 @@ Problem (normalised units: forces divided by ``sc`` = max lambda_bar_i)::
 
 with conic dual ``t* = min Phi(w) = h(w) - w.U0`` over ``w.u = 1, F^T w = 0``
 (h the closed-form support function of the feasible set, docs/conventions.md, Section 3).
-The caller parametrises ``w = w0 + N z`` (z of dimension k <= 5, N orthonormal,
-w0 orthogonal to N with ``w0.u = 1`` and ``F^T w0 = 0``, all inside range(B)).
+The caller (:func:`smqtool.wrenchset.rays.ray_frame`) parametrises ``w = w0 + N z`` (z of dimension k <= 5,
+N orthonormal, w0 orthogonal to N with ``w0.u = 1`` and ``F^T w0 = 0``, all inside range(B)).
 
 Phi is convex but not smooth. Each sector's support function is replaced by
 its Moreau-type smoothing ``h_mu(v) = max_{x in K} v.x - mu/2 |x|^2`` (gradient
@@ -28,12 +28,45 @@ from numba import njit
 from smqtool.allocation.kernels.core import chol_solve
 from smqtool.allocation.kernels.dual_newton import project_lowrank
 
-__all__ = ["bracket", "exact_phi", "frame", "polish", "ray_stage"]
+__all__ = ["bracket", "exact_phi", "polish", "ray_stage"]
 
 #: Newton steps per smoothing stage.
 _MAX_NEWTON = 20
 #: Newton stops when |grad|_inf <= this (normalised): the lower-bound point is that far off the ray.
 _G_TOL = 1e-13
+
+# The kernels use scalar loops, no ``@``, no array expressions and no np.linalg: each of
+# those makes numba compile its own implementation (BLAS calls, shape checks, error
+# messages), which was about half of this module's first-run compile time.
+
+
+@njit(cache=True)
+def _dot(a: np.ndarray, b: np.ndarray, k: int) -> float:
+    """``a[:k] . b[:k]``."""
+    acc = 0.0
+    for j in range(k):
+        acc += a[j] * b[j]
+    return acc
+
+
+@njit(cache=True)
+def _absmax(g: np.ndarray, k: int) -> float:
+    """``max |g[:k]|`` (0 for k = 0)."""
+    m = 0.0
+    for j in range(k):
+        m = max(m, abs(g[j]))
+    return m
+
+
+@njit(cache=True)
+def _combine(w0: np.ndarray, N: np.ndarray, z: np.ndarray, out: np.ndarray) -> None:
+    """``out = w0 + N z`` (6,), N (6, k)."""
+    k = N.shape[1]
+    for a in range(6):
+        acc = w0[a]
+        for j in range(k):
+            acc += N[a, j] * z[j]
+        out[a] = acc
 
 
 @njit(cache=True)
@@ -60,11 +93,7 @@ def _evaluate(
     k = N.shape[1]
     n = P.shape[0]
     w = np.empty(6)
-    for a in range(6):
-        acc = w0[a]
-        for j in range(k):
-            acc += N[a, j] * z[j]
-        w[a] = acc
+    _combine(w0, N, z, w)
     x = np.empty(3)
     q = np.empty(6)
     v = np.empty(3)
@@ -142,7 +171,7 @@ def exact_phi(
             h += lb[i] * nv
         else:
             h += lb[i] * max(t * c[i] + sp * sn[i], 0.0)
-    return h - w @ U0
+    return h - _dot(w, U0, 6)
 
 
 @njit(cache=True)
@@ -200,7 +229,7 @@ def ray_stage(
     H = np.zeros((k, k))
     g2 = np.zeros(k)
     H2 = np.zeros((k, k))
-    X2 = np.zeros_like(X)
+    X2 = np.zeros((X.shape[0], 3))
     W = np.zeros((k, k))
     dz = np.zeros(k)
     zt = np.zeros(k)
@@ -209,17 +238,20 @@ def ray_stage(
     # round-off floor of the gradient grows like 1/mu (the Hessian of the smoothed terms)
     gtol = min(max(_G_TOL, 1e-16 / mu), 1e-11)
     for _it in range(_MAX_NEWTON):
-        gmax = np.max(np.abs(g)) if k > 0 else 0.0
+        gmax = _absmax(g, k)
         if gmax <= gtol or f < -1e8:
             break
         # Levenberg-Marquardt regularisation ~ |g|: steps stay bounded along the flat
         # directions of Phi (a face of normals at the hit point) and Newton stays superlinear.
-        reg = 1e-14 * (1.0 + np.trace(H)) + np.sqrt(g @ g)
+        tr = 0.0
+        for j in range(k):
+            tr += H[j, j]
+        reg = 1e-14 * (1.0 + tr) + np.sqrt(_dot(g, g, k))
         for j in range(k):
             H[j, j] += reg
         if not chol_solve(H, g, k, dz, W):
             break
-        slope = -(g @ dz)
+        slope = -_dot(g, dz, k)
         step = 1.0
         accepted = False
         for _bt in range(40):
@@ -233,19 +265,55 @@ def ray_stage(
         steps += 1
         if not accepted:
             break
-        z[:] = zt
         f, low = ft, lowt
         hi = min(hi, upt)
-        g[:] = g2
-        H[:, :] = H2
-        X[:, :] = X2
-    gmax = np.max(np.abs(g)) if k > 0 else 0.0
-    return low, hi, gmax, f, steps
+        for j in range(k):
+            z[j] = zt[j]
+            g[j] = g2[j]
+            for l in range(k):
+                H[j, l] = H2[j, l]
+        for i in range(X.shape[0]):
+            for m in range(3):
+                X[i, m] = X2[i, m]
+    return low, hi, _absmax(g, k), f, steps
 
 
 @njit(cache=True)
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+def _add_row(rows: np.ndarray, r: int, B: np.ndarray, c0: int, m0: float, m1: float, m2: float) -> None:
+    """``rows[r] = m B_i^T`` (6,): the row of ``v_i.m = -(B_i m).w`` for thrust columns c0..c0+2 of B."""
+    for a in range(6):
+        rows[r, a] = m0 * B[a, c0] + m1 * B[a, c0 + 1] + m2 * B[a, c0 + 2]
+
+
+@njit(cache=True)
+def _gram(rows: np.ndarray, N: np.ndarray, w0: np.ndarray, wgt: float, M: np.ndarray, rhs: np.ndarray) -> None:
+    """``M += wgt A^T A`` and ``rhs -= wgt A^T b`` with ``A = rows N`` (cnt, k), ``b = rows w0``, rows (cnt, 6).
+
+    Takes the used rows as a slice, not a count: a count that starts as the constant 0 would be
+    typed ``Literal[int](0)`` first and make numba compile this kernel twice.
+    """
+    k = N.shape[1]
+    cnt = rows.shape[0]
+    A = np.empty(k)
+    G = np.zeros((k, k))
+    g = np.zeros(k)
+    for r in range(cnt):
+        for j in range(k):
+            acc = 0.0
+            for a in range(6):
+                acc += rows[r, a] * N[a, j]
+            A[j] = acc
+        b = 0.0
+        for a in range(6):
+            b += rows[r, a] * w0[a]
+        for j in range(k):
+            for l in range(k):
+                G[j, l] += A[j] * A[l]
+            g[j] += A[j] * b
+    for j in range(k):
+        for l in range(k):
+            M[j, l] += wgt * G[j, l]
+        rhs[j] -= wgt * g[j]
 
 
 @njit(cache=True)
@@ -260,6 +328,8 @@ def polish(
     generator); where it is smooth it is met in least squares (on the sphere: v_i parallel to
     x_i; on the cone surface: v_i orthogonal to the tangent ``m = p x h``). The error of Phi
     at the result is then quadratic in the error of X. Returns ``w = w0 + N z`` (6,).
+
+    Long because the three cases of a thrust share its scalars (written out, see the top of the module).
     """
     n = P.shape[0]
     k = N.shape[1]
@@ -269,42 +339,42 @@ def polish(
     ns = 0
     tol = 1e-10
     for i in range(n):
-        x = X[i].copy()
-        Bt = B[:, 3 * i : 3 * i + 3].T.copy()
-        nx = np.sqrt(x @ x)
+        c0 = 3 * i
+        x0, x1, x2 = X[i, 0], X[i, 1], X[i, 2]
+        nx = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
         if nx <= tol * lb[i]:
             continue  # apex: v_i anywhere in the polar cone
-        p = P[i].copy()
-        e = x / nx
+        p0, p1, p2 = P[i, 0], P[i, 1], P[i, 2]
+        e0, e1, e2 = x0 / nx, x1 / nx, x2 / nx
         on_sphere = nx >= lb[i] * (1 - tol)
-        perp = x - (p @ x) * p
-        npp = np.sqrt(perp @ perp)
-        if p @ x <= nx * c[i] * (1 + tol) and npp > tol * nx:
-            soft[ns] = _cross(p, perp / npp) @ Bt
+        px = p0 * x0 + p1 * x1 + p2 * x2
+        q0, q1, q2 = x0 - px * p0, x1 - px * p1, x2 - px * p2  # x minus its part along p
+        npp = np.sqrt(q0 * q0 + q1 * q1 + q2 * q2)
+        if px <= nx * c[i] * (1 + tol) and npp > tol * nx:
+            h0, h1, h2 = q0 / npp, q1 / npp, q2 / npp
+            _add_row(soft, ns, B, c0, p1 * h2 - p2 * h1, p2 * h0 - p0 * h2, p0 * h1 - p1 * h0)  # p x h
             ns += 1
             if not on_sphere:
-                hard[nh] = e @ Bt
+                _add_row(hard, nh, B, c0, e0, e1, e2)
                 nh += 1
         elif on_sphere:
-            ref = p if abs(e @ p) < 0.9 else np.array([1.0, 0.0, 0.0])
-            t1 = _cross(e, ref)
-            t1 /= np.sqrt(t1 @ t1)
-            soft[ns] = t1 @ Bt
-            soft[ns + 1] = _cross(e, t1) @ Bt
+            r0, r1, r2 = (p0, p1, p2) if abs(e0 * p0 + e1 * p1 + e2 * p2) < 0.9 else (1.0, 0.0, 0.0)
+            t0, t1, t2 = e1 * r2 - e2 * r1, e2 * r0 - e0 * r2, e0 * r1 - e1 * r0  # e x ref
+            nt = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+            t0, t1, t2 = t0 / nt, t1 / nt, t2 / nt
+            _add_row(soft, ns, B, c0, t0, t1, t2)
+            _add_row(soft, ns + 1, B, c0, e1 * t2 - e2 * t1, e2 * t0 - e0 * t2, e0 * t1 - e1 * t0)  # e x t
             ns += 2
         else:
-            hard[nh : nh + 3] = Bt
+            _add_row(hard, nh, B, c0, 1.0, 0.0, 0.0)
+            _add_row(hard, nh + 1, B, c0, 0.0, 1.0, 0.0)
+            _add_row(hard, nh + 2, B, c0, 0.0, 0.0, 1.0)
             nh += 3
     # hard rows by a penalty 1e8 (met to ~1e-8 of the soft residual), Tikhonov 1e-14: one k x k solve
     M = np.zeros((k, k))
     rhs = np.zeros(k)
-    for rows, cnt, wgt in ((hard, nh, 1e8), (soft, ns, 1.0)):
-        if cnt == 0:
-            continue
-        A = rows[:cnt] @ N
-        b = rows[:cnt] @ w0
-        M += wgt * (A.T @ A)
-        rhs -= wgt * (A.T @ b)
+    _gram(hard[:nh], N, w0, 1e8, M, rhs)
+    _gram(soft[:ns], N, w0, 1.0, M, rhs)
     tr = 0.0
     for j in range(k):
         tr += M[j, j]
@@ -314,39 +384,21 @@ def polish(
     W = np.zeros((k, k))
     if not chol_solve(M, rhs, k, z0, W):
         z0[:] = 0.0
-    return w0 + N @ z0
-
-
-@njit(cache=True)
-def frame(R: np.ndarray, F: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """``(w0, N, off)``: w0 in range(B) with ``w0.u = 1``, ``F^T w0 = 0``, orthogonal to N; N (6, r - 1 - j)
-    an orthonormal basis of the rest of range(B) (R (6, r) an orthonormal basis of it); off = |u - R R^T u|."""
-    ur = R.T @ u
-    off = np.sqrt(np.sum((u - R @ ur) ** 2))
-    r = R.shape[1]
-    m = 1 + F.shape[1]
-    At = np.zeros((m, r))  # rows: constraints on omega
-    At[0] = ur
-    for j in range(F.shape[1]):
-        At[1 + j] = R.T @ np.ascontiguousarray(F[:, j])
-    rhs = np.zeros(m)
-    rhs[0] = 1.0
-    om = np.linalg.lstsq(At, rhs, 1e-12)[0]
-    _, _, Vt = np.linalg.svd(At)  # full: Vt (r, r), rows m.. span the complement
-    return R @ om, R @ np.ascontiguousarray(Vt[m:].T), off
+    w = np.empty(6)
+    _combine(w0, N, z0, w)
+    return w
 
 
 @njit(cache=True)
 def bracket(
-    R: np.ndarray,
-    F: np.ndarray,
+    w0: np.ndarray,
+    N: np.ndarray,
     B: np.ndarray,
     P: np.ndarray,
     c: np.ndarray,
     sn: np.ndarray,
     lb: np.ndarray,
     U0: np.ndarray,
-    u: np.ndarray,
     w_start: np.ndarray,
     gap_tol: float,
     lo_tol: float,
@@ -356,30 +408,33 @@ def bracket(
 ) -> tuple[float, float, int]:
     """Bracket ``(lo, hi, steps)`` of the ray length (normalised units); w_out receives the normal.
 
-    ``lo = hi = -inf`` when the line misses the set; ``lo = hi = 0`` when u leaves range(B);
-    ``w_start`` (6,) warm-starts the normal (zeros: cold). Continuation over mu = mu0, mu0/10, ...
-    (see the module docstring); after each stage whose point is on the ray to ``lo_tol``, the
-    upper bound is polished from its active structure (:func:`polish`).
+    ``w0, N``: the frame of the ray (module docstring, from :func:`smqtool.wrenchset.rays.ray_frame`).
+    ``lo = hi = -inf`` when the line misses the set; ``w_start`` (6,) warm-starts the normal
+    (zeros: cold). Continuation over mu = mu0, mu0/10, ... (see the module docstring); after
+    each stage whose point is on the ray to ``lo_tol``, the upper bound is polished from its
+    active structure (:func:`polish`).
     """
-    w0, N, off = frame(R, F, u)
-    if off > 1e-9 * max(1.0, np.sqrt(np.sum(u * u))):
-        w_out[:] = 0.0
-        return 0.0, 0.0, 0
-    z = N.T @ w_start
+    k = N.shape[1]
+    z = np.empty(k)
+    for j in range(k):
+        acc = 0.0
+        for a in range(6):
+            acc += N[a, j] * w_start[a]
+        z[j] = acc
     X = np.zeros((P.shape[0], 3))
     lo, hi = -np.inf, np.inf
-    w_out[:] = w0 + N @ z
+    _combine(w0, N, z, w_out)
     steps = 0
     mu = mu0
     for _stage in range(max_stages):
         low, up, gmax, f, st = ray_stage(w0, N, B, P, c, sn, lb, U0, mu, z, X)
         steps += st
         if f < -1e8 or up < -1e-12:
-            w_out[:] = w0 + N @ z
+            _combine(w0, N, z, w_out)
             return -np.inf, -np.inf, steps
         if up < hi:
             hi = up
-            w_out[:] = w0 + N @ z
+            _combine(w0, N, z, w_out)
         if gmax <= lo_tol and low > lo:
             lo = low
         if gmax <= 1e3 * lo_tol:
@@ -387,7 +442,8 @@ def bracket(
             hp = exact_phi(wp, B, P, c, sn, lb, U0)
             if hp < hi:
                 hi = hp
-                w_out[:] = wp
+                for a in range(6):
+                    w_out[a] = wp[a]
         if hi - lo <= gap_tol * max(1.0, abs(hi)):
             break
         mu *= 0.1

@@ -22,7 +22,7 @@ from smqtool.wrenchset._ray_kernel import bracket as _bracket
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["GAP_TOL", "FastRayShooter", "RayBracket"]
+__all__ = ["GAP_TOL", "FastRayShooter", "RayBracket", "ray_frame"]
 
 #: Relative width ``(hi - lo) / max(1, |hi|)`` (normalised units) at which a bracket is closed.
 GAP_TOL = 1e-9
@@ -37,6 +37,29 @@ _MU_WARM = 1e-3
 _MAX_STAGES = 14
 #: A ray direction (or start) leaves range(B) when its component off it exceeds this (relative).
 _RANGE_TOL = 1e-9
+
+
+def ray_frame(R: FloatArray, F: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray, float]:
+    """``(w0, N, off)`` of a ray: the normals ``w = w0 + N z`` of :mod:`smqtool.wrenchset._ray_kernel`.
+
+    w0 (6,) lies in range(B) with ``w0.u = 1`` and ``F^T w0 = 0``, orthogonal to N; N (6, r - 1 - j)
+    is an orthonormal basis of the rest of range(B) (R (6, r) an orthonormal basis of it, F (6, j)
+    the free directions); ``off = |u - R R^T u|`` (u's part outside range(B)). Computed once per
+    ray with numpy (LAPACK), outside the compiled kernel.
+    """
+    ur = R.T @ u
+    off = float(np.sqrt(np.sum((u - R @ ur) ** 2)))
+    r = R.shape[1]
+    m = 1 + F.shape[1]
+    At = np.zeros((m, r))  # rows: constraints on omega
+    At[0] = ur
+    for j in range(F.shape[1]):
+        At[1 + j] = R.T @ F[:, j]
+    rhs = np.zeros(m)
+    rhs[0] = 1.0
+    om = np.linalg.lstsq(At, rhs, rcond=1e-12)[0]
+    Vt = np.linalg.svd(At)[2]  # full: Vt (r, r), rows m.. span the complement
+    return np.ascontiguousarray(R @ om), np.ascontiguousarray(R @ Vt[m:].T), off
 
 
 @dataclass(frozen=True)
@@ -115,9 +138,12 @@ class FastRayShooter:
         if np.linalg.norm(U0v - R @ (R.T @ U0v)) > _RANGE_TOL * max(1.0, float(np.linalg.norm(U0v))):
             return RayBracket(float("-inf"), float("-inf"), np.zeros(6), 0)
         w = np.zeros(6)
+        w0, N, off = ray_frame(R, self._F, u)
+        if off > 1e-9 * max(1.0, float(np.sqrt(np.sum(u * u)))):  # u leaves range(B): no ray
+            return RayBracket(0.0, 0.0, w, 0)
         ws = np.zeros(6) if start is None else np.ascontiguousarray(start, dtype=float).reshape(6)
         lo, hi, steps = _bracket(
-            R, self._F, self._B, self._P, self._c, self._sn, self._lb, U0v / self.sc, u, ws,
+            w0, N, self._B, self._P, self._c, self._sn, self._lb, U0v / self.sc, ws,
             GAP_TOL, _LO_TOL, _MAX_STAGES, 1.0 if start is None else _MU_WARM, w,
         )  # fmt: skip
         if hi == float("-inf"):

@@ -11,6 +11,7 @@ plant / bare, and process CPU time (``time.process_time``) of the timed loops.
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -24,6 +25,7 @@ from smqtool.simulation import simulate  # noqa: E402
 from smqtool.simulation._mujoco_kernel import attitude_controls  # noqa: E402
 from smqtool.simulation.mujoco_loop import MujocoLoopPlant  # noqa: E402
 from smqtool.simulation.mujoco_plant import MujocoPlant  # noqa: E402
+from smqtool.simulation.scenario_file import load_scenario  # noqa: E402
 from smqtool.simulation.spec import ScenarioSpec  # noqa: E402
 from smqtool.trajectory.task import load_task  # noqa: E402
 
@@ -82,9 +84,10 @@ def test_mujoco_plant_steps_per_second(name):
 def test_mujoco_closed_loop_vs_rigid():
     """Closed loop (issue 11): 20 s S3Q rectangle at 1 kHz sim / 500 Hz control, rigid vs mujoco plant, same run.
 
+    The mujoco plant runs the reference loop (``engine="python"``) here, whose plant ``step`` is timed
+    (``test_mujoco_fast_loop_vs_python_loop`` times the fast loop, which has the >= 50x target).
     Reported: closed-loop wall (best of 3) and real-time factor of each plant, their ratio, the time
-    spent inside the mujoco plant's ``step`` alone, wall and CPU (its CPU real-time factor is the >= 50x
-    target), and process CPU time.
+    spent inside the mujoco plant's ``step`` alone (wall and CPU), and process CPU time.
     """
     p = load_design("s3q-prototype").platform
     task = load_task("s3q-rectangle")
@@ -108,7 +111,7 @@ def test_mujoco_closed_loop_vs_rigid():
             MujocoLoopPlant.step = timed  # type: ignore[method-assign]
             try:
                 t0 = time.perf_counter()
-                r = simulate(p, task, sc, plant=plant)
+                r = simulate(p, task, sc, plant=plant, engine="python" if plant == "mujoco" else "compiled")
                 walls.append((time.perf_counter() - t0, inner[0], inner[1]))
             finally:
                 MujocoLoopPlant.step = step  # type: ignore[method-assign]
@@ -124,4 +127,41 @@ def test_mujoco_closed_loop_vs_rigid():
         f"\n  inside MujocoLoopPlant.step: {wstep:.3f} s wall (plant real-time factor {20 / wstep:.0f}), "
         f"{cstep:.3f} s CPU (real-time factor {20 / cstep:.0f})"
     )
-    assert 20 / cstep >= 50.0  # CPU time: the machine is shared, wall time is not the plant's alone
+    assert 0.0 < wstep < wm  # the plant's share of the reference loop
+
+
+def test_mujoco_fast_loop_vs_python_loop():
+    """Issue 11: ``smqtool simulate s3q-prototype s3q-rectangle --scenario s3q-rectangle-lab --plant mujoco``.
+
+    The 24 s scenario (1 kHz sim / 500 Hz control, 25 ms delay, sensor noise, OU gusts, mismatch) through
+    the reference loop (``engine="python"``) and the fast loop (``engine="compiled"``, the default), warm,
+    in the same run. Reported per engine: wall (best of 3) and CPU time (``time.process_time``, mean of 3)
+    with their real-time factors, the ratio python / compiled, and the load average. The target is
+    >= 50x real time in CPU time (the machine is shared, so wall time is not the loop's alone).
+    """
+    p = load_design("s3q-prototype").platform
+    task = load_task("s3q-rectangle")
+    sc = load_scenario("s3q-rectangle-lab")
+    T = float(sc.duration)
+    for engine in ("python", "compiled"):  # warm-up (numba compile or cache load, MuJoCo)
+        simulate(p, task, ScenarioSpec(duration=0.5), plant="mujoco", engine=engine)
+    out = {}
+    for engine in ("python", "compiled"):
+        walls, cpus = [], []
+        for _ in range(3):
+            t0, c0 = time.perf_counter(), time.process_time()
+            r = simulate(p, task, sc, plant="mujoco", engine=engine)
+            walls.append(time.perf_counter() - t0)
+            cpus.append(time.process_time() - c0)
+            assert r.metrics.completed and r.series.t.size == 12001
+        out[engine] = (min(walls), sum(cpus) / len(cpus))
+    (wp, cp), (wc, cc) = out["python"], out["compiled"]
+    load = os.getloadavg()
+    print(
+        f"\n{T:g} s S3Q rectangle lab, mujoco plant, closed loop (wall best of 3, CPU mean of 3), "
+        f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}:"
+        f"\n  python loop:   {wp:.3f} s wall (real-time factor {T / wp:.1f}), {cp:.3f} s CPU ({T / cp:.1f})"
+        f"\n  compiled loop: {wc:.3f} s wall (real-time factor {T / wc:.1f}), {cc:.3f} s CPU ({T / cc:.1f})"
+        f"\n  ratio python / compiled: {wp / wc:.2f}x wall, {cp / cc:.2f}x CPU"
+    )
+    assert T / cc >= 50.0

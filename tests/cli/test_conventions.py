@@ -104,14 +104,13 @@ def test_undecided_exits_3_in_a_real_process():
 def _out_cases(tmp_path):
     a_file = tmp_path / "a-file"
     a_file.write_text("x")
-    a_dir = tmp_path / "fig.png"
-    a_dir.mkdir()
     return [
         (["simulate", "s3q-prototype", "s3q-hover", "--out", str(a_file)], "simulate", "not a folder"),
         (["simulate", "s3q-prototype", "s3q-hover", "--out", str(a_file / "sub" / "run")], "simulate", "not a folder"),
         (["run", "s3q-prototype", "s3q-hover", "--out", str(a_file)], "run", "not a folder"),
         (["feasible-set", "compute", "s3q-prototype", "--out", str(a_file)], "feasible-set compute", "not a folder"),
-        (["feasible-set", "plot", "s3q-prototype", "--out", str(a_dir)], "feasible-set plot", "is a folder"),
+        (["feasible-set", "plot", "s3q-prototype", "--out", str(a_file)], "feasible-set plot", "not a folder"),
+        (["feasible-set", "plot", "s3q-prototype", "--out", str(a_file / "figs")], "feasible-set plot", "not a folder"),
         (
             ["feasible-set", "plot", "s3q-prototype", "--out", str(a_file / "f.png")],
             "feasible-set plot",
@@ -210,6 +209,32 @@ def test_closed_pipe_after_the_first_line_exits_0_quietly():
     assert p.wait(timeout=120) == 0 and err == ""
 
 
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["check-design", "s3q-prototype"],  # rich tables, about 6 kB
+        ["compare", "s3q-prototype", "s2q-prototype", "s4q-square", "--directions", "16", "--json"],  # 5.5 kB
+    ],
+)
+def test_reader_gone_after_the_first_bytes_of_a_long_output_exits_0_quietly(args):
+    """As ``smqtool ... | head -1`` with a pipe smaller than the output: later writes hit the closed pipe."""
+    import fcntl
+    import os
+
+    r, w = os.pipe()
+    fcntl.fcntl(w, 1031, 4096)  # F_SETPIPE_SZ: one page, so the output cannot all fit before the reader goes
+    p = subprocess.Popen([*SMQ, *args], stdout=w, stderr=subprocess.PIPE)
+    os.close(w)
+    assert p.stderr is not None
+    first = os.read(r, 64)  # the first bytes, as `head -1` would read
+    os.close(r)
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == 0, err
+    assert first and err == ""  # no BrokenPipeError traceback, no "Exception ignored" line
+    full = subprocess.run([*SMQ, *args], capture_output=True, timeout=120).stdout
+    assert len(full) > 4096 + 64  # so the run above did write into the closed pipe
+
+
 def test_broken_pipe_in_process_is_exit_0(monkeypatch):
     from smqtool.cli import _common
 
@@ -247,21 +272,62 @@ def test_control_characters_escaped_in_a_real_process():
 # ---- Ctrl-C -------------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("delay_s", [0.5, 3.0, 6.0])
-def test_sigint_exits_130_without_traceback_or_output(tmp_path, delay_s):
+_LONG_RUN = ["simulate", "s3q-prototype", "s3q-rectangle", "--plant", "quadrotors", "--duration", "120"]
+
+
+@pytest.fixture(scope="module")
+def long_run_wall_s(tmp_path_factory) -> float:
+    """Wall time of the uninterrupted run, measured here: the compiled loop made it a few seconds, so
+    fixed delays would land after its end on a fast machine and before its start on a loaded one."""
+    import time
+
+    walls = []
+    for _ in range(2):  # the first run may compile kernels: the second is what the interrupted runs take
+        t0 = time.perf_counter()
+        p = subprocess.run([*SMQ, *_LONG_RUN, "--out", str(tmp_path_factory.mktemp("full") / "run")],
+                           capture_output=True, timeout=300)  # fmt: skip
+        assert p.returncode == 0, p.stderr
+        walls.append(time.perf_counter() - t0)
+    return min(walls)
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.3, 0.5])  # start-up and import, then the simulation (runs vary)
+def test_sigint_exits_130_without_traceback_or_output(tmp_path, fraction, long_run_wall_s):
+    import shutil
     import signal
     import time
 
-    out = tmp_path / "deep" / "run"
-    p = subprocess.Popen(
-        # 120 s of flight take well over 6 s to simulate, so every delay lands mid-run
-        [*SMQ, "simulate", "s3q-prototype", "s3q-rectangle", "--plant", "quadrotors", "--duration", "120",
-         "--out", str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
-    time.sleep(delay_s)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
-    assert p.returncode == 130, err
-    assert "Traceback" not in err and err.strip().splitlines()[-1] == "interrupted: no partial output was kept"
-    assert list(tmp_path.iterdir()) == []  # no output folder, no parent, no temporary folder
+    delay = fraction * long_run_wall_s
+    for _ in range(4):  # a run that finished before the signal tested nothing: again, interrupted sooner
+        out = tmp_path / "deep" / "run"
+        p = subprocess.Popen([*SMQ, *_LONG_RUN, "--out", str(out)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)  # fmt: skip
+        time.sleep(delay)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+        if p.returncode == 0 and (out / "report.html").is_file():
+            shutil.rmtree(tmp_path / "deep")
+            delay /= 2
+            continue
+        assert p.returncode == 130, err
+        assert "Traceback" not in err and err.strip().splitlines()[-1] == "interrupted: no partial output was kept"
+        assert list(tmp_path.iterdir()) == []  # no output folder, no parent, no temporary folder
+        return
+    pytest.fail(f"every run finished within {delay:.2f} s: nothing was interrupted")
+
+
+def test_ctrl_c_after_the_command_finished_keeps_its_exit_code():
+    """A Ctrl-C in the last moments (interpreter teardown, here an atexit hook) after the output was written:
+    the process ends with the command's exit code, not killed by the signal, no traceback."""
+    code = (
+        "import atexit, os, signal, sys, time\n"
+        "def late():\n    os.kill(os.getpid(), signal.SIGINT)\n    time.sleep(2)\n"
+        "atexit.register(late)\n"
+        "from smqtool.cli import main\n"
+        "sys.argv = ['smqtool', 'allocate', 's3q-prototype', '--hover', '--json']\n"
+        "main()\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert "Traceback" not in p.stderr and "Exception ignored" not in p.stderr
+    _strict_json(p.stdout)

@@ -92,13 +92,15 @@ def test_compute_out_writes_meshes_and_tables(tmp_path):
         (["compute", "s3q-prototype", "--refine", "-1"], "option --refine"),
         (["compute", "s3q-prototype", "--slice", "top"], "option --slice"),
         (["plot", "s3q-prototype", "--out", "x.png", "--directions", "0"], "option --directions"),
-        (["plot", "s3q-prototype", "--out", "x.gif"], "option --out"),
+        (["plot", "s3q-prototype", "--out", "figs", "--format", "gif"], "option --format"),
+        (["plot", "s3q-prototype", "--out", "x.png", "--format", "pdf"], "option --format: pdf contradicts"),
         (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "0"], "option --dpi"),
         (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "2"], "option --dpi"),  # fonts cannot rasterise
         (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "100000"], "option --dpi"),  # out of memory
     ],
 )
-def test_bad_options_exit_2_with_one_line(args, needle, tmp_path):
+def test_bad_options_exit_2_with_one_line(args, needle, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # relative --out paths: nothing may be created there
     r = runner.invoke(app, ["feasible-set", *args])
     assert r.exit_code == 2
     lines = r.stderr.strip().splitlines()
@@ -202,3 +204,32 @@ def test_wrenches_naming_a_folder_is_refused_naming_the_option(tmp_path):
     r = runner.invoke(app, ["feasible-set", "plot", "s3q-prototype", "--out", out, "--wrenches", ""])
     assert r.exit_code == 2 and "option --wrenches: . is a folder" in r.stderr
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("fmt", [None, "svg", "pdf"])
+def test_plot_out_is_a_folder_with_a_fixed_figure_name(tmp_path, fmt):
+    """--out is a folder like every other command's; --format picks the figure type (issue 12)."""
+    out = tmp_path / "figs" / "new"
+    args = ["feasible-set", "plot", "s3q-prototype", "--out", str(out), "--directions", "16", "--refine", "0"]
+    r = runner.invoke(app, [*args, "--dpi", "37", *(["--format", fmt] if fmt else [])])
+    assert r.exit_code == 0, r.output
+    fig = out / f"feasible-sets.{fmt or 'png'}"
+    assert sorted(out.iterdir()) == [fig] and f"wrote {fig}" in r.stdout
+    assert "design file: " in r.stdout and "s3q-prototype.yaml" in r.stdout
+    head = fig.read_bytes()[:8]
+    if fmt is None:
+        from PIL import Image
+
+        assert head.startswith(b"\x89PNG")
+        dpi = Image.open(fig).info["dpi"]
+        assert abs(dpi[0] - 37) < 0.1  # --dpi reaches the saved file
+    else:
+        assert head.startswith(b"%PDF" if fmt == "pdf" else b"<?xml")
+
+
+def test_plot_out_with_a_figure_suffix_is_still_the_figure_file(tmp_path):
+    fig = tmp_path / "old-style.svg"
+    r = runner.invoke(app, ["feasible-set", "plot", "s3q-prototype", "--out", str(fig), "--directions", "16",
+                            "--refine", "0"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    assert fig.is_file() and fig.read_bytes().startswith(b"<?xml")

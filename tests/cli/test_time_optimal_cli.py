@@ -164,3 +164,17 @@ def test_an_interrupt_after_the_retimed_task_was_written_leaves_nothing_behind(t
     names = {p.name for p in out.iterdir()}
     assert {"s3q-rectangle-time-optimal.yaml", "s3q-rectangle-retimed.yaml", "s3q-rectangle-certify.csv"} <= names
     assert not any(n.startswith(".") for n in names)
+
+
+def test_time_optimal_exits_1_when_its_retimed_task_is_not_certified(tmp_path: Path) -> None:
+    """A 2-interval grid without a safety margin: the profile is optimal on the grid but violates the limits
+    between its points, so the retimed task fails the dense check; the exit code says so (like --time-scale's
+    verdict, issue 12)."""
+    argv = ["certify-trajectory", "s3q-prototype", "s3q-rectangle-aggressive", "--time-optimal", "--grid", "2",
+            "--safety", "0", "--samples", "101", "--out", str(tmp_path)]  # fmt: skip
+    r = runner.invoke(app, [*argv, "--json"])
+    assert r.exit_code == 1, r.output
+    to = json.loads(r.stdout)["time_optimal"]
+    assert to["retimed_certified"] is False and to["retimed_error"] is None
+    r = runner.invoke(app, argv)
+    assert r.exit_code == 1 and "NOT certified" in r.stdout  # the retimed task's verdict, printed

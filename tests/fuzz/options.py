@@ -103,6 +103,7 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--method", "choice", ("closed-form", "socp")),
             Opt("--wrenches", "in"),
             Opt("--dpi", "int"),
+            Opt("--format", "choice", ("png", "pdf", "svg")),
         ),
         weight=4,
     ),  # fmt: skip
@@ -135,6 +136,8 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--safety", "float"),
             Opt("--max-speed", "float"),
             Opt("--max-accel", "float"),
+            Opt("--dpi", "int"),
+            Opt("--require", "choice", ("infeasible_samples<=0", "worst_sample.value<=1")),
         ),
         weight=10,
     ),  # fmt: skip
@@ -161,6 +164,8 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--solver", "choice", SOLVERS),
             Opt("--json", "flag"),
             Opt("--no-sets", "flag"),
+            Opt("--dpi", "int"),
+            Opt("--require", "choice", ("position_rms_m<=1", "infeasible_steps<=0")),
         ),
         weight=5,
     ),  # fmt: skip
@@ -174,6 +179,12 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--plant", "choice", ("rigid", "quadrotors")),
             Opt("--out", "out-dir"),
             Opt("--rate", "float"),
+            Opt("--gains", "in"),
+            Opt("--duration", "float"),
+            Opt("--solver", "choice", SOLVERS),
+            Opt("--json", "flag"),
+            Opt("--dpi", "int"),
+            Opt("--require", "choice", ("simulation.position_rms_m<=1", "check_design.max_payload_kg>=0.5")),
         ),
         weight=1,
     ),  # fmt: skip
@@ -187,6 +198,7 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--out", "out-dir"),
             Opt("--directions", "int"),
             Opt("--grid", "int"),
+            Opt("--dpi", "int"),
         ),
         weight=1,
     ),  # fmt: skip
@@ -216,6 +228,7 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--workers", "workers"),
             Opt("--scheduler", "choice", ()),
             Opt("--budget", "int"),
+            Opt("--dpi", "int"),
         ),
         weight=1,
     ),  # fmt: skip
@@ -228,6 +241,7 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--workers", "workers"),
             Opt("--scheduler", "choice", ()),
             Opt("--budget", "int"),
+            Opt("--dpi", "int"),
         ),
         weight=1,
     ),  # fmt: skip

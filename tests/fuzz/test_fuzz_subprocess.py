@@ -92,10 +92,14 @@ CASES = [
             "--scenario",
             "s3q-rectangle-lab",
             "--plant",
-            "quadrotors",
+            "mujoco",
+            "--duration",
+            "300",
             "--out",
             "{tmp}/out",
         ],
+        # 300 s of the MuJoCo plant (about 5 s at 65x real time, more on a cold cache): the signal lands
+        # mid-run, not in the interpreter's teardown (where Python has reset SIGINT to its default action)
         interrupt=True,
         sigint_after=3.5,
     ),  # fmt: skip

@@ -8,7 +8,7 @@ import pytest
 from smqtool.control.saturation import NearestFeasible, Projection
 from smqtool.design.loader import load_design
 from smqtool.geometry.so3 import log_so3_many, rot_from_ypr
-from smqtool.simulation import runner, simulate
+from smqtool.simulation import _setup, simulate
 from smqtool.simulation.spec import EventSpec, ScenarioSpec
 from smqtool.trajectory.task import load_task
 
@@ -59,7 +59,7 @@ def test_frame_flip_without_the_infeasibility_policy(monkeypatch, policy, bound_
     p = load_design("s3q-prototype").platform
     ev = EventSpec(0.5, 2.0, np.array([20.0, 0.0, 0.0]), np.zeros(3), "world", "com")
     sc = ScenarioSpec(duration=3.0, events=(ev,), thrust_lag=0.0, low_level_bandwidth=200.0)
-    monkeypatch.setattr(runner, "NearestFeasible", _Bypass if policy == "bypass" else NearestFeasible)
+    monkeypatch.setattr(_setup, "NearestFeasible", _Bypass if policy == "bypass" else NearestFeasible)
     r = simulate(p, load_task("s3q-hover"), sc, plant="mujoco")
     assert r.metrics.infeasible_steps > 50
     peak = np.degrees(r.series.e_att.max())

@@ -6,7 +6,7 @@ import dataclasses
 
 import pytest
 
-from smqtool.simulation.result import Metrics, SimStatus
+from smqtool.simulation.result import Metrics, Outcome, SimStatus, outcome, run_warnings
 
 
 def _metrics(**kw) -> Metrics:
@@ -51,3 +51,50 @@ def test_unknown_status_is_refused():
 def test_to_dict_keeps_the_key_order_of_metrics_json():
     keys = list(_metrics(status="completed").to_dict())
     assert keys[:6] == ["design", "task", "scenario", "plant", "controller", "status"] and keys[-1] == "settings"
+
+
+# --- the outcome at a glance (issue 12): completed / completed with warnings / diverged / stopped -----------------
+
+
+def test_a_clean_run_is_completed():
+    m = _metrics(status="completed", sim_rate_hz=1000.0, joint_stop_steps=[0, 0])
+    assert outcome(m) == (Outcome.COMPLETED, "completed")
+    assert m.to_dict()["outcome"] == "completed"
+    assert m.to_dict()["warnings"] == {"infeasible_steps": 0, "saturated_steps": 0, "joint_stop_s": [0.0, 0.0]}
+
+
+def test_saturation_infeasibility_and_joint_stops_are_warnings_with_counts():
+    m = _metrics(status="completed", sim_rate_hz=1000.0, infeasible_steps=2, saturated_steps=460,
+                 joint_stop_steps=[0, 250])  # fmt: skip
+    oc, reason = outcome(m, ("q1", "q2"))
+    assert oc is Outcome.WARNINGS and oc.value == "completed with warnings"
+    assert reason == "completed with warnings: 2 infeasible commands, 460 saturated steps, q2 on its stop 0.25 s"
+    doc = m.to_dict()
+    assert doc["status"] == "completed"  # the old key keeps its meaning: the whole duration was simulated
+    assert doc["outcome"] == "completed with warnings"
+    assert doc["warnings"] == {"infeasible_steps": 2, "saturated_steps": 460, "joint_stop_s": [0.0, 0.25]}
+    assert list(doc)[-1] == "settings"
+
+
+@pytest.mark.parametrize("field, value, word", [("saturated_steps", 1, "1 saturated step"),
+                                                ("infeasible_steps", 1, "1 infeasible command")])  # fmt: skip
+def test_a_single_warning_is_enough(field, value, word):
+    oc, reason = outcome(_metrics(status="completed", sim_rate_hz=1000.0, **{field: value}))
+    assert oc is Outcome.WARNINGS and reason.endswith(word)
+
+
+def test_measured_time_on_the_stop_wins_over_the_step_count():
+    m = _metrics(status="completed", sim_rate_hz=1000.0, joint_stop_steps=[7], joint_time_on_stop_s=[0.5],
+                 joint_peak_stop_torque_Nm=[0.1])  # fmt: skip
+    assert run_warnings(m)["joint_stop_s"] == [0.5]
+    assert outcome(m) == (Outcome.WARNINGS, "completed with warnings: joint 1 on its stop 0.5 s")
+
+
+@pytest.mark.parametrize(
+    "status, expected",
+    [("diverged at t = 1.250 s", Outcome.DIVERGED), ("stopped: infeasible command at t = 0.020 s", Outcome.STOPPED)],
+)
+def test_runs_that_did_not_complete_keep_their_reason(status, expected):
+    m = _metrics(status=status, sim_rate_hz=1000.0, saturated_steps=5)  # warnings do not soften a failure
+    assert outcome(m) == (expected, status)
+    assert m.to_dict()["outcome"] == expected.value

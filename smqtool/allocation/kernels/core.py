@@ -42,10 +42,21 @@ KKT_MAX_NEWTON = 12
 #: Phase II starts at this barrier parameter (normalised units; a gap bound of 3n/100).
 S0 = 100.0
 
-#: Decorators of every kernel (see the module docstring for the error model).
+#: Batches with at least this many wrenches run on all numba threads; smaller ones on one
+#: (the dual: its one-thread kernel, so that a first run does not compile the parallel one).
+#: Measured on the 2-core development machine (10,000 near-hover wrenches, s3q): one thread
+#: 2.6-3.7 ms; two OpenMP threads 2.0 ms when the machine is idle but 12-16 ms when other
+#: processes load it (a preempted worker stalls the parallel region), so a few-millisecond
+#: batch gains little from threads and can lose a lot.
+PARALLEL_MIN = 50_000
+
+#: Decorators of every kernel (see the module docstring for the error model). ``jit_inline`` marks the
+#: small helpers of the hot loops. They are no longer inlined by numba (``inline="always"`` copied
+#: their IR into every call site, twice into the dual's row solve: 14 s of its 16 s first-run
+#: compile); LLVM still inlines them where it pays, with the same results bit for bit.
 jit_kernel = njit(cache=True, error_model="numpy")
 jit_parallel = njit(cache=True, parallel=True, error_model="numpy")
-jit_inline = njit(cache=True, inline="always", error_model="numpy")
+jit_inline = njit(cache=True, error_model="numpy")
 
 
 @jit_kernel

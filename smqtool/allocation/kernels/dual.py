@@ -34,7 +34,7 @@ from smqtool.allocation.kernels.core import (
 from smqtool.allocation.kernels.dual_newton import dual_solve, norm6, start_check
 from smqtool.allocation.kernels.layout import DUAL_INFO, extra_at, width
 
-__all__ = ["dual_many", "dual_one", "dual_out_width"]
+__all__ = ["dual_many", "dual_one", "dual_out_width", "dual_rows"]
 
 # Static data in ONE float array: Bt (6*3n), T/sc (36), p (3n), cos phi, sin phi, lb (n each,
 # normalised), lbar (n, N), phi (n, rad), d (3n, m), sc (1), Hi = Bt_i Bt_i^T (36n),
@@ -201,12 +201,43 @@ def dual_one(U: np.ndarray, D: np.ndarray, n: int, tol: float, cert_tol: float, 
 
 @jit_parallel
 def dual_many(
-    W: np.ndarray, D: np.ndarray, n: int, tol: float, cert_tol: float, outs: np.ndarray, status: np.ndarray
+    W: np.ndarray,
+    D: np.ndarray,
+    n: int,
+    tol: float,
+    cert_tol: float,
+    warm: bool,
+    outs: np.ndarray,
+    status: np.ndarray,
 ) -> None:
-    """:func:`dual_one` over the rows of W (m, 6) in parallel (cold starts)."""
+    """:func:`dual_one` over the rows of W (m, 6) in parallel.
+
+    ``warm`` is a run-time flag (the batch API passes False: cold starts) rather than a
+    constant in this body: a literal ``False`` would make numba compile :func:`_solve_row`
+    a second time (for ``Literal[bool]`` instead of ``bool``), about 15 s on a first run.
+    """
     Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm, off_tol, lbn, fmax, tmax = _unpack(D, n)
     for i in prange(W.shape[0]):
         Ui, oi = W[i], outs[i]
         status[i] = _solve_row(
-            Ui, Bt, Ts, Hi, Nm, off_tol, lbn, fmax, tmax, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, False, oi
+            Ui, Bt, Ts, Hi, Nm, off_tol, lbn, fmax, tmax, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, warm, oi
+        )
+
+
+@jit_kernel
+def dual_rows(
+    W: np.ndarray,
+    D: np.ndarray,
+    n: int,
+    tol: float,
+    cert_tol: float,
+    warm: bool,
+    outs: np.ndarray,
+    status: np.ndarray,
+) -> None:
+    """:func:`dual_many` on one thread: same rows, same results (batches below ``core.PARALLEL_MIN``)."""
+    Bt, Ts, p, c, sn, lb, lbar, phi, d, sc, Hi, Nm, off_tol, lbn, fmax, tmax = _unpack(D, n)
+    for i in range(W.shape[0]):
+        status[i] = _solve_row(
+            W[i], Bt, Ts, Hi, Nm, off_tol, lbn, fmax, tmax, p, c, sn, lb, lbar, phi, d, sc, tol, cert_tol, warm, outs[i]
         )

@@ -1,0 +1,180 @@
+"""``--require "FIGURE<op>VALUE"``: thresholds on any numeric figure of a command's ``--json`` output.
+
+A requirement is ``name<op>value`` with ``op`` one of ``>=``, ``<=``, ``>``, ``<``, ``==``; ``name`` is a
+key of the command's JSON document, nested keys joined by dots (``max_torque_Nm.yaw``) and list items by
+their index (``peak_thrust_use.0``). A malformed expression or an unknown figure is bad input
+(:class:`~smqtool.errors.ArgumentError` naming ``--require``, exit 2); a threshold that is not met is a
+failed verdict (exit 1), described as ``max_payload_kg = 1.299 (required >= 1.5)``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import operator
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from smqtool.errors import ArgumentError
+
+__all__ = [
+    "OPERATORS",
+    "Threshold",
+    "check_requirements",
+    "flatten_figures",
+    "is_threshold",
+    "parse_requirement",
+    "parse_requirements",
+]
+
+#: Comparison operators accepted, longest first (so that ``>=`` is not read as ``>``).
+OPERATORS: dict[str, Callable[[float, float], bool]] = {
+    ">=": operator.ge,
+    "<=": operator.le,
+    "==": operator.eq,
+    ">": operator.gt,
+    "<": operator.lt,
+}
+_EXPR = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.\-]*)\s*(>=|<=|==|>|<)\s*([^\s<>=]+)\s*$")
+
+
+@dataclass(frozen=True)
+class Threshold:
+    """One parsed ``--require`` threshold.
+
+    Attributes
+    ----------
+    figure : str
+        Dotted key of the figure in the command's JSON document.
+    op : str
+        One of :data:`OPERATORS`.
+    value : float
+        The threshold, in the figure's unit.
+    """
+
+    figure: str
+    op: str
+    value: float
+
+    def met(self, x: float) -> bool:
+        """Whether the figure's value ``x`` meets the threshold."""
+        return OPERATORS[self.op](x, self.value)
+
+    def __str__(self) -> str:
+        return f"{self.figure}{self.op}{self.value:g}"
+
+
+def is_threshold(expr: str) -> bool:
+    """Whether ``expr`` is meant as a threshold (it contains a comparison operator), not a named requirement."""
+    return any(ch in expr for ch in "<>=")
+
+
+def parse_requirement(expr: str, option: str = "--require") -> Threshold:
+    """Parse ``name<op>value``.
+
+    Raises
+    ------
+    ArgumentError
+        (named ``option``) the expression is not ``name<op>value`` with a finite number as value.
+    """
+    m = _EXPR.match(expr)
+    if m is None:
+        raise ArgumentError(
+            option,
+            f"{expr!r} is not FIGURE<op>VALUE with op one of {', '.join(OPERATORS)} (e.g. 'max_payload_kg>=1.5')",
+        )
+    name, op, text = m.groups()
+    try:
+        value = float(text)
+    except ValueError:
+        raise ArgumentError(option, f"{expr!r}: the threshold {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ArgumentError(option, f"{expr!r}: the threshold must be a finite number")
+    return Threshold(name, op, value)
+
+
+def parse_requirements(exprs: Sequence[str] | None, option: str = "--require") -> list[str]:
+    """The ``--require`` expressions given (``[]`` for None), each checked by :func:`parse_requirement`.
+
+    Call it before any work, so that a malformed threshold is refused at once (exit 2).
+    """
+    for expr in exprs or []:
+        parse_requirement(expr, option)
+    return list(exprs or [])
+
+
+def flatten_figures(doc: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Leaves of a JSON document by dotted key (list items by index); mappings and lists are opened."""
+    out: dict[str, Any] = {}
+    for key, value in doc.items():
+        _flatten(value, f"{prefix}{key}", out)
+    return out
+
+
+def _flatten(value: Any, key: str, out: dict[str, Any]) -> None:
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            _flatten(v, f"{key}.{k}", out)
+    elif isinstance(value, list | tuple):
+        for i, v in enumerate(value):
+            _flatten(v, f"{key}.{i}", out)
+    else:
+        out[key] = value
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _lookup(figures: Mapping[str, Any], t: Threshold, option: str) -> float | None:
+    """The value of ``t.figure`` (None when the figure is known but has no value in this run)."""
+    if t.figure not in figures:
+        numeric = sorted(k for k, v in figures.items() if _number(v) or v is None)
+        close = difflib.get_close_matches(t.figure, numeric, n=3, cutoff=0.6)
+        hint = (
+            f"did you mean {' or '.join(close)}?"
+            if close
+            else f"the figures are the numeric keys of --json: {', '.join(numeric[:8])}, ..."
+        )
+        raise ArgumentError(option, f"unknown figure {t.figure!r} ({hint})")
+    v = figures[t.figure]
+    if v is not None and not _number(v):
+        raise ArgumentError(option, f"figure {t.figure!r} is not a number (it is {v!r})")
+    return None if v is None else float(v)
+
+
+def check_requirements(figures: Mapping[str, Any], exprs: Sequence[str], option: str = "--require") -> list[str]:
+    """Check threshold expressions on a command's figures; returns the descriptions of those not met.
+
+    Parameters
+    ----------
+    figures : Mapping
+        The command's JSON document (nested; flattened here with :func:`flatten_figures`) or an already
+        flat mapping of dotted keys to values.
+    exprs : sequence of str
+        ``name<op>value`` expressions (:func:`parse_requirement`).
+    option : str
+        The option named in errors.
+
+    Returns
+    -------
+    list of str
+        One ``"figure = value (required op threshold)"`` per threshold not met, in the order given; a figure
+        without a value in this run (JSON null) fails its threshold (``= n/a``).
+
+    Raises
+    ------
+    ArgumentError
+        A malformed expression, an unknown figure, or a figure that is not a number.
+    """
+    flat = flatten_figures(figures)
+    failed = []
+    for expr in exprs:
+        t = parse_requirement(expr, option)
+        v = _lookup(flat, t, option)
+        if v is None or not t.met(v):
+            shown = "n/a" if v is None else f"{v:.6g}"
+            failed.append(f"{t.figure} = {shown} (required {t.op} {t.value:g})")
+    return failed

@@ -1,0 +1,243 @@
+"""The compiled (numba) closed loop of the ``rigid`` and ``quadrotors`` plants.
+
+:func:`loop_for` gives the loop of a run: it runs control steps (the run's step of
+:mod:`smqtool.simulation._step_variants`: :func:`~smqtool.simulation._step_kernel.control_step`
+specialised by controller and allocator kind), logging, the divergence check and the plant's
+integration steps (zero-order hold, the external wrench of :mod:`smqtool.simulation._env_kernel`,
+the quadrotor bank of :mod:`smqtool.simulation._quad_kernel`, RKMK4 of
+:mod:`smqtool.simulation.rigid`, the delay buffer) until something needs Python, and says what
+(:mod:`smqtool.simulation._loop_compiled` drives it). The maths is the readable
+reference loop's (``smqtool.simulation._loop_python``), step for step.
+
+Compile cost: numba compiles a kernel together with everything it calls (and links the
+callees' code into it), so the loop exists in one variant per (control law, allocator,
+plant) kind triple, with the kinds as compile-time constants: a run compiles only its own
+law, allocator kernel and plant (not the S2Q law, the closed form or the quadrotor bank
+of an S3Q run on the rigid plant). The variants are copies of the plain templates
+:func:`_run_loop` and :func:`_integrate_steps` with their own globals and names
+(:func:`_specialise`), so each one caches on disk in its own file.
+
+Tuples (contiguous float64 arrays unless noted; arrays are updated in place)
+--------------------------------------------------------------------------
+plant
+    ``(x (3,), R (3, 3), v (3,), w (3,), h, sub, m, J (3, 3), Jinv (3, 3), g, B (6, 3n), actuators, t (m,))``:
+    the true state (F_W position [m], attitude, F_O velocities), step [s], steps per control step,
+    true mass [kg] and inertia [kg m^2], gravity [m/s^2], the mapping B, whether the quadrotor bank
+    runs (``quadrotors``), the control times [s].
+bank
+    ``(R (n, 3, 3), w (n, 3), thrust (n,), J, Jinv (n, 3, 3), lambda_bar, p, phi, bandwidth, damping, lag,
+    stops (n,), sat (1,))``: :class:`~smqtool.simulation.quadrotors.QuadrotorBank`'s state and settings;
+    ``stops`` / ``sat`` count joint-stop and saturated steps.
+env
+    ``(events, par, dist)`` of :func:`~smqtool.simulation._env_kernel.env_wrench`.
+sensor
+    ``(hist (D + 1, 18), noise (5,), normals (k,), cursor (1,) int64)`` of
+    :func:`~smqtool.simulation._sensor_kernel.measure`; ``cursor`` the next unread normal.
+log
+    ``(R (m, 3, 3), x (m, 3), V (m,), diss (m,), U (m, 6), Lambda (m, n, 3), saturated (m,) bool)``.
+work
+    ``(Lambda (n, 3), U (6,), meas, row, Fe (6,))``: the held command, the last commanded wrench,
+    the measured state, the allocation row, the external wrench.
+"""
+
+from __future__ import annotations
+
+import types
+from functools import cache
+from typing import Any, Literal
+
+import numba as nb
+import numpy as np
+
+from smqtool.simulation._env_kernel import env_wrench
+from smqtool.simulation._quad_kernel import quad_bank_step
+from smqtool.simulation._sensor_kernel import push_state
+from smqtool.simulation._step_kernel import OPTIMAL, row_saturated
+from smqtool.simulation._step_variants import STEPS, step_index
+from smqtool.simulation.rigid import rigid_step
+
+__all__ = ["DIVERGED", "DONE", "NEED_ALLOCATION", "NEED_NORMALS", "PAUSE", "loop_for"]
+
+#: What a loop returns for (status, k).
+DONE, DIVERGED, NEED_ALLOCATION, NEED_NORMALS, PAUSE = 0, 1, 2, 3, 4
+
+
+@nb.njit(cache=True)
+def _thrust_vectors(bank: Any, R: np.ndarray, out: np.ndarray) -> None:
+    """The bank's actual thrust vectors lambda_i R_o^T R_i e3 into out (n, 3), F_O [N]."""
+    Rq, thrust = bank[0], bank[2]
+    for i in range(Rq.shape[0]):
+        for a in range(3):
+            out[i, a] = thrust[i] * (R[0, a] * Rq[i, 0, 2] + R[1, a] * Rq[i, 1, 2] + R[2, a] * Rq[i, 2, 2])
+
+
+@nb.njit(cache=True)
+def _applied(B: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """U = -B Lambda (Eq. (6)), (6,), F_O at x_c [N, N m], for thrust vectors L (n, 3) [N].
+
+    The product is numpy's (the same BLAS call as the reference plant), so that the two loops
+    round alike: the nearest-feasible projection and the joint stops amplify any difference.
+    """
+    return -(B @ L.reshape(-1))
+
+
+@nb.njit(cache=True)
+def _diverged(xe: np.ndarray, xd: np.ndarray, R: np.ndarray, Rd: np.ndarray, pos2: float, cos_lim: float) -> bool:
+    """Non-finite or |x_e - x_d|^2 > pos2 [m^2], or tr(R_d^T R) < 1 + 2 cos_lim."""
+    e = xe - xd
+    if not np.all(np.isfinite(e)):
+        return True
+    tr = 0.0
+    for a in range(3):
+        for b in range(3):
+            tr += Rd[a, b] * R[a, b]
+    return e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > pos2 or tr < 1.0 + 2.0 * cos_lim
+
+
+def _integrate_steps(k: int, plant: Any, bank: Any, env: Any, sensor: Any, Lam: np.ndarray, Fe: np.ndarray) -> None:
+    """The plant's ``sub`` integration steps after control step k with Lam (n, 3) [N] held (template)."""
+    x, R, v, w, h, sub, m, J, Jinv, g, B, _, t = plant
+    Rq, wq, thrust, Jq, Jqinv, lbar, p, phi, wn, zeta, lag, stops, sat = bank
+    events, par, dist = env
+    hist, _, normals, cursor = sensor
+    z3 = np.zeros(3)
+    f, tau = z3, z3
+    U = _applied(B, Lam)
+    thr = np.empty_like(Lam)
+    xs, Rs, vs, ws = x.copy(), R.copy(), v.copy(), w.copy()
+    for jj in range(sub):
+        if par[0] != 0.0:
+            cursor[0] = env_wrench(t[k] + jj * h, Rs, ws, events, par, dist, normals, cursor[0], Fe)
+            f, tau = Fe[:3].copy(), Fe[3:].copy()
+        if _QUADS:
+            _thrust_vectors(bank, Rs, thr)
+            U = _applied(B, thr)
+            s, st = quad_bank_step(Rq, wq, thrust, Jq, Jqinv, Lam, Rs, lbar, p, phi, wn, zeta, lag, h)
+            if s:
+                sat[0] += 1.0
+            stops += st
+        xs, Rs, vs, ws = rigid_step(xs, Rs, vs, ws, h, m, J, Jinv, g, U, z3, f, tau, z3)
+        if hist.shape[0] > 1:
+            push_state(hist, k * sub + jj + 1, xs, Rs, vs, ws)
+    x[:] = xs
+    R[:, :] = Rs
+    v[:] = vs
+    w[:] = ws
+
+
+def _run_loop(
+    k: int,
+    k_stop: int,
+    resume: bool,
+    need: int,
+    limits: tuple[float, float],
+    plant: Any,
+    bank: Any,
+    env: Any,
+    sensor: Any,
+    ctrl: Any,
+    ref: Any,
+    alloc: Any,
+    log: Any,
+    work: Any,
+) -> tuple[int, int]:
+    """Run control steps from k on; return ``(what, k)`` when Python is needed (module constants; template).
+
+    Parameters
+    ----------
+    k : int
+        Control step to run.
+    k_stop : int
+        Return PAUSE before control step k_stop (progress reports).
+    resume : bool
+        Step k's command was allocated in Python (after NEED_ALLOCATION): ``work``'s Lambda holds it.
+    need : int
+        Normals one control step reads (measurement noise, then the OU steps).
+    limits : tuple of float
+        Divergence limits: (|e_x|^2 [m^2], cos of the attitude error [-]).
+    plant, bank, env, sensor, ctrl, ref, alloc, log, work : tuple
+        Module docstring (ctrl, ref, alloc: :mod:`smqtool.simulation._step_kernel`).
+
+    Returns
+    -------
+    what : int
+        DONE (k was the last step), DIVERGED (at step k, logged), NEED_ALLOCATION (step k's command
+        in ``work``'s U needs Python), NEED_NORMALS (refill before step k), PAUSE (before step k).
+    k : int
+    """
+    x, R, v, w, h, sub, m, J, Jinv, g, B, _, t = plant
+    hist, noise, normals, cursor = sensor
+    lR, lx, lV, ldiss, lU, lL, lsat = log
+    Lam, U, meas, row, Fe = work
+    n = Lam.shape[0]
+    rx, rR = ref[0], ref[3]
+    d_e = ctrl[1]
+    n_ctrl = t.shape[0]
+    while True:
+        if not resume:
+            if k >= k_stop:
+                return PAUSE, k
+            if cursor[0] + need > normals.shape[0]:
+                return NEED_NORMALS, k
+            st, cursor[0], V, diss = _step(k, k * sub, (x, R, v, w), hist, noise, normals, cursor[0], ctrl, ref,
+                                           alloc, meas, U, row)  # fmt: skip
+            lV[k], ldiss[k] = V, diss
+            lU[k] = U
+            if st != OPTIMAL:
+                return NEED_ALLOCATION, k
+            Lam[:, :] = row[: 3 * n].reshape(n, 3)
+            lsat[k] = row_saturated(row, n)
+        resume = False
+        lR[k] = R
+        xe = x + R @ d_e
+        lx[k] = xe
+        if _QUADS:
+            _thrust_vectors(bank, R, lL[k])
+        else:
+            lL[k] = Lam
+        if _diverged(xe, rx[k], R, rR[k], limits[0], limits[1]):
+            return DIVERGED, k
+        if k == n_ctrl - 1:
+            return DONE, k
+        _integrate(k, plant, bank, env, sensor, Lam, Fe)
+        k += 1
+
+
+# The templates' compile-time names (placeholders; each variant has its own values, :func:`_specialise`):
+# whether the quadrotor bank runs, the control step and the integration kernel.
+_QUADS = False
+_step: Any = None
+_integrate: Any = None
+
+
+def _specialise(fn: Any, name: str, inline: Literal["never", "always"] = "never", **names: Any) -> Any:
+    """``nb.njit(cache=True)`` of a copy of the plain function fn named ``name``, with global names replaced.
+
+    numba freezes global values into the code (dispatchers are called directly, constants
+    prune their branches). The variant's own name gives it its own cache file: numba keys a
+    function's on-disk cache by its source, qualified name and signature, not by its globals.
+    ``inline="always"``: numba inlines the variant into its caller instead of compiling it on
+    its own (one compilation less, and the caller does not re-link its code).
+    """
+    f = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, name, fn.__defaults__, fn.__closure__)
+    f.__qualname__, f.__doc__ = name, fn.__doc__
+    return nb.njit(cache=True, inline=inline)(f)
+
+
+@cache
+def _integrate_for(quads: bool) -> Any:
+    """The integration kernel of the rigid plant, or with the quadrotor bank (``quads``)."""
+    return _specialise(_integrate_steps, "integrate_quadrotors" if quads else "integrate_rigid", "always", _QUADS=quads)
+
+
+@cache
+def loop_for(law: int, alloc: int, quads: bool) -> Any:
+    """The compiled loop for control-law kind ``law`` (``ctrl[0]``), allocator kind ``alloc`` (``alloc[0]``)
+    and plant (``quads``: the quadrotor bank runs); numba compiles it on its first call.
+
+    Call it as ``loop_for(...)(k, k_stop, resume, need, limits, plant, bank, env, sensor, ctrl, ref, alloc,
+    log, work)``; the loop's docstring has the arguments and the result.
+    """
+    si = step_index(law, alloc)
+    name = f"run_loop_{si}_{'quadrotors' if quads else 'rigid'}"
+    return _specialise(_run_loop, name, _step=STEPS[si], _integrate=_integrate_for(quads), _QUADS=quads)

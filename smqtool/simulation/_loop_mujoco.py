@@ -1,0 +1,127 @@
+"""The ``mujoco`` plant's fast closed loop (``simulate(..., plant="mujoco", engine="compiled")``).
+
+A Python loop over control steps around MuJoCo's own stepping: per control step
+one compiled :func:`~smqtool.simulation._mujoco_step_kernel.control_period`
+(sensor, controller, the allocator's kernel, the control-rate records), per
+MuJoCo step ``mj_step1`` -> one compiled
+:func:`~smqtool.simulation._mujoco_step_kernel.mujoco_substep` (external wrench,
+attitude loops, delay buffer) -> ``mj_step2``, and after each control period
+``mj_kinematics`` and the joint-stop check in Python (only when a stop's
+constraint is active). Commands the allocator kernel does not settle as OPTIMAL
+go to :class:`~smqtool.simulation._setup.Policy`, as in
+:mod:`smqtool.simulation._loop_compiled`; the random numbers are pre-drawn in
+the reference loop's order (:data:`~smqtool.simulation._loop_compiled.BLOCK_STEPS`
+control steps at a time). The results are the reference loop's
+(:class:`~smqtool.simulation.mujoco_loop.MujocoLoopPlant` driven by
+``smqtool.simulation._loop_python``) to rounding.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.control.signals import FrameState
+from smqtool.errors import ArgumentError
+from smqtool.simulation._env_kernel import pack_environment
+from smqtool.simulation._loop_compiled import BLOCK_STEPS, pack_alloc, pack_ctrl, pack_ref, pack_sensor
+from smqtool.simulation._mujoco_step_kernel import control_period, mujoco_substep
+from smqtool.simulation._setup import DIVERGE_ATTITUDE_RAD, DIVERGE_POSITION_M, Log, Policy, Setup
+from smqtool.simulation._step_kernel import OPTIMAL
+from smqtool.simulation.mujoco_loop import MujocoLoopPlant
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["control_loop_mujoco"]
+
+
+def _entry(kernel: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled kernel for these argument types, called without numba's per-call type dispatch.
+
+    The dispatcher compiles (or loads from the cache) on this first call; its entry point then takes
+    the same arguments (same types) and skips resolving the types of every nested tuple on each call.
+    """
+    kernel(*args)
+    compiled = kernel.overloads.get(tuple(kernel.typeof_pyval(a) for a in args))
+    return kernel if compiled is None else compiled.entry_point
+
+
+def control_loop_mujoco(
+    c: Setup, plant: MujocoLoopPlant, s0: FrameState, log: Log, progress: Callable[[float], None] | None
+) -> tuple[str, int]:
+    """The loop of :func:`smqtool.simulation._loop_python.control_loop_python` for a reset ``mujoco`` plant.
+
+    Same arguments and result; ``plant``'s joint-stop counts and state are left as the reference
+    loop leaves them.
+    """
+    sc, rng, n, sim = c.scenario, c.rng, c.platform.n, plant.sim
+    mjm = sim._mj
+    m, d = sim.model, sim.data
+    # the reference loop's first draws: the OU states (Environment.__init__)
+    dist = np.concatenate([rng.standard_normal(3) * sc.force_std, rng.standard_normal(3) * sc.torque_std])
+    events, par = pack_environment(c.platform, c.task, sc, c.r_bar, c.h)
+    hist, noise, need_meas = pack_sensor(c, s0)
+    need = need_meas + (6 * c.sub if par[9] else 0)
+    ctrl, ref = pack_ctrl(c), pack_ref(c)
+    alloc, row = pack_alloc(c)
+    se = log.series
+    ltup = (log.R, se["x"], se["V"], se["dissipation"], se["U_cmd"], se["Lambda"], log.saturated)
+    x, R, v, w = np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3)
+    Lam, U, Fe, W = np.zeros((n, 3)), np.zeros(6), np.zeros(6), np.zeros(6)
+    pwork = (x, R, v, w, (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3)), U, row, Lam)
+    swork = (x, R, v, w, Fe, W)
+    fid = int(sim._frame)
+    limits = np.array([DIVERGE_POSITION_M**2, float(np.cos(DIVERGE_ATTITUDE_RAD))])
+    rec = (fid, sim._x_c, plant._body_ids.astype(np.int64), plant._thrust_ids.astype(np.int64), limits)
+    pmj = (d.xmat, d.qpos, d.qvel, d.actuator_force)
+    smj = (d.xmat, d.cvel, d.qpos, d.qvel, d.ctrl, d.xfrc_applied)
+    att = (sim._ids, fid, Lam, sim._lam_bar, sim._J, sim._gains, sim._x_c)
+    env = (events, par, dist)
+    normals = rng.standard_normal(need * BLOCK_STEPS)
+    sensor = (hist, noise, normals)
+    period = _entry(control_period, 0, c.sub, pmj, rec, sensor, 0, ctrl, ref, alloc, ltup, pwork)
+    scratch = (d.xmat, d.cvel, d.qpos, d.qvel, d.ctrl.copy(), d.xfrc_applied.copy())  # the warm-up writes these
+    substep = _entry(mujoco_substep, 0.0, 0, scratch, att, (events, par, dist.copy()), normals, 0, hist, swork)
+    step1, step2, kin = mjm.mj_step1, mjm.mj_step2, mjm.mj_kinematics
+    policy = Policy(c)
+    t_ctrl, h, sub, n_ctrl = c.t_ctrl, c.h, c.sub, c.t_ctrl.size
+    on_stop, stop_torque = log.on_stop, log.stop_torque
+    assert on_stop is not None and stop_torque is not None
+    status, last, at = "completed", 0, 0
+    kin(m, d)
+    stops = plant.stop_check()
+    for k in range(n_ctrl):
+        if at + need > normals.shape[0]:
+            normals = np.concatenate([normals[at:], rng.standard_normal(need * BLOCK_STEPS)])
+            sensor, at = (hist, noise, normals), 0
+        st, at, bad = period(k, sub, pmj, rec, sensor, at, ctrl, ref, alloc, ltup, pwork)
+        if st != OPTIMAL:
+            L, stop = policy(k, U.copy(), log)
+            if L is None:
+                status = stop
+                break
+            Lam[:] = L
+        if stops is not None:
+            on_stop[k], stop_torque[k] = stops
+        last = k
+        if bad:
+            status = f"diverged at t = {t_ctrl[k]:.3f} s"
+            break
+        if k == n_ctrl - 1:
+            break
+        if st != OPTIMAL and not np.all(np.isfinite(Lam)):  # as MujocoLoopPlant.step
+            raise ArgumentError("Lambda", f"must be finite, shape ({n}, 3), got {Lam.shape}")
+        tk, i0 = t_ctrl[k], k * sub
+        for j in range(sub):
+            step1(m, d)
+            at = substep(tk + j * h, i0 + j, smj, att, env, normals, at, hist, swork)
+            step2(m, d)
+        kin(m, d)
+        stops = plant.stop_check(sub, sub * h)
+        if progress is not None and k % 500 == 0:
+            progress(k / (n_ctrl - 1))
+    plant.refresh()
+    return status, last
