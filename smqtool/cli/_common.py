@@ -107,6 +107,10 @@ def _fail(command: str, problem: str, code: int) -> int:
     return code
 
 
+#: Delay before a KeyboardInterrupt swallowed by a native callback is delivered again [s].
+REDELIVER_S = 0.02
+
+
 class _Interrupt:
     """Ctrl-C at the boundary: the first SIGINT raises KeyboardInterrupt (partial output is cleaned up).
 
@@ -129,10 +133,20 @@ class _Interrupt:
     @classmethod
     def unraisable(cls, info: Any) -> None:
         """A KeyboardInterrupt raised inside a native callback (numba's compiler) is swallowed there:
-        deliver the signal again, so that it reaches ordinary Python code; print nothing."""
+        deliver the signal again, so that it reaches ordinary Python code; print nothing.
+
+        The signal is sent again from a short-lived thread once this hook has returned: sent from
+        here (``signal.raise_signal`` runs the Python handler at once), the KeyboardInterrupt would
+        be raised inside the hook itself, and Python would print it as "Exception ignored in
+        sys.unraisablehook" and carry on with the run.
+        """
         if info.exc_type is KeyboardInterrupt and cls.hit:
             cls.hit = False
-            signal.raise_signal(signal.SIGINT)
+            main = threading.main_thread().ident
+            if main is not None:
+                timer = threading.Timer(REDELIVER_S, signal.pthread_kill, (main, signal.SIGINT))
+                timer.daemon = True
+                timer.start()
             return
         sys.__unraisablehook__(info)
 

@@ -305,8 +305,8 @@ def test_sigint_exits_130_without_traceback_or_output(tmp_path, fraction, long_r
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=120)
-        if p.returncode == 0 and (out / "report.html").is_file():
-            shutil.rmtree(tmp_path / "deep")
+        if (out / "report.html").is_file():  # finished before the signal (exit 0), or it came after the
+            shutil.rmtree(tmp_path / "deep")  # complete output was in place (exit 130): nothing partial to test
             delay /= 2
             continue
         assert p.returncode == 130, err
@@ -331,3 +331,32 @@ def test_ctrl_c_after_the_command_finished_keeps_its_exit_code():
     assert p.returncode == 0, p.stderr
     assert "Traceback" not in p.stderr and "Exception ignored" not in p.stderr
     _strict_json(p.stdout)
+
+
+def test_a_keyboard_interrupt_swallowed_by_a_native_callback_is_delivered_again_outside_the_hook():
+    """numba's compiler swallows a KeyboardInterrupt raised in a native callback and hands it to
+    sys.unraisablehook: the hook raises nothing itself (Python would print "Exception ignored in
+    sys.unraisablehook") and the interrupt reaches ordinary code right after."""
+    import signal
+    import time
+    import types
+
+    from smqtool.cli._common import _Interrupt
+
+    previous = _Interrupt.install()
+    try:
+        _Interrupt.hit = True  # the first Ctrl-C was seen, then swallowed
+        info = types.SimpleNamespace(exc_type=KeyboardInterrupt, exc_value=KeyboardInterrupt(), exc_traceback=None,
+                                     err_msg=None, object=None)  # fmt: skip
+        _Interrupt.unraisable(info)  # must return normally
+        assert _Interrupt.hit is False
+        with pytest.raises(KeyboardInterrupt):
+            t_end = time.monotonic() + 5.0
+            while time.monotonic() < t_end:
+                time.sleep(0.001)
+        assert _Interrupt.hit is True  # taken as the first Ctrl-C again, not as a second one
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+        sys.unraisablehook = sys.__unraisablehook__
+        _Interrupt.hit = _Interrupt.reported = False
