@@ -13,8 +13,7 @@ The ``smqtool.cli`` package is the only code that prints or exits, and
 130    interrupted (Ctrl-C); no partial output is kept
 =====  =================================================================================
 
-Every error is ONE line on stderr, ``error: <command>: <problem>``, with control
-characters in echoed names escaped (:func:`one_line`).
+Every error is ONE line on stderr, ``error: <command>: <problem>``, control characters escaped (:func:`one_line`).
 """
 
 from __future__ import annotations
@@ -107,8 +106,7 @@ def _fail(command: str, problem: str, code: int) -> int:
     return code
 
 
-#: Delay before a KeyboardInterrupt swallowed by a native callback is delivered again [s].
-REDELIVER_S = 0.02
+REDELIVER_S = 0.02  # [s] before a KeyboardInterrupt swallowed by a native callback is delivered again
 
 
 class _Interrupt:
@@ -132,21 +130,14 @@ class _Interrupt:
 
     @classmethod
     def unraisable(cls, info: Any) -> None:
-        """A KeyboardInterrupt raised inside a native callback (numba's compiler) is swallowed there:
-        deliver the signal again, so that it reaches ordinary Python code; print nothing.
-
-        The signal is sent again from a short-lived thread once this hook has returned: sent from
-        here (``signal.raise_signal`` runs the Python handler at once), the KeyboardInterrupt would
-        be raised inside the hook itself, and Python would print it as "Exception ignored in
-        sys.unraisablehook" and carry on with the run.
-        """
-        if info.exc_type is KeyboardInterrupt and cls.hit:
+        """A KeyboardInterrupt swallowed inside a native callback (numba's compiler): send SIGINT again from a
+        thread once this hook has returned (raised in here it would only be "ignored"); print nothing."""
+        main = threading.main_thread().ident
+        if info.exc_type is KeyboardInterrupt and cls.hit and main is not None:
             cls.hit = False
-            main = threading.main_thread().ident
-            if main is not None:
-                timer = threading.Timer(REDELIVER_S, signal.pthread_kill, (main, signal.SIGINT))
-                timer.daemon = True
-                timer.start()
+            timer = threading.Timer(REDELIVER_S, signal.pthread_kill, (main, signal.SIGINT))
+            timer.daemon = True
+            timer.start()
             return
         sys.__unraisablehook__(info)
 
