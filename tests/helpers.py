@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Any
+
 import numpy as np
 
 from smqtool.model.platform import Frame, Platform, Quadrotor
@@ -42,3 +45,41 @@ def make_platform(
     )
     J = np.diag([0.05, 0.05, 0.09]) if frame_inertia is None else frame_inertia
     return Platform(name="test", frame=Frame(frame_mass, J), quadrotors=quads)
+
+
+def run_both_engines(design: str, task: Any, scenario: Any, plant: str = "rigid", **kw: Any) -> tuple[Any, Any]:
+    """The same run with ``engine="python"`` (the reference loop) and ``engine="compiled"``."""
+    from smqtool.design import load_design
+    from smqtool.simulation import simulate
+    from smqtool.trajectory.task import load_task
+
+    p = load_design(design).platform
+    t = load_task(task) if isinstance(task, str) else task
+    a = simulate(p, t, scenario, plant=plant, engine="python", **kw)
+    b = simulate(p, t, scenario, plant=plant, engine="compiled", **kw)
+    return a, b
+
+
+def assert_same_run(a: Any, b: Any, rtol: float) -> None:
+    """Same structure, status and counts; every series and metric within rtol (absolute rtol near zero)."""
+    ma, mb = a.metrics.to_dict(), b.metrics.to_dict()
+    assert ma.keys() == mb.keys()
+    for k in ma:
+        if k in ("wall_time_s", "real_time_factor"):
+            continue
+        va, vb = ma[k], mb[k]
+        if isinstance(va, float) or (isinstance(va, list) and va and isinstance(va[0], float)):
+            np.testing.assert_allclose(vb, va, rtol=rtol, atol=rtol, err_msg=k)
+        else:
+            assert va == vb, k
+    for f in dataclasses.fields(a.series):
+        xa, xb = getattr(a.series, f.name), getattr(b.series, f.name)
+        if xa is None:
+            assert xb is None, f.name
+            continue
+        assert xa.shape == xb.shape and xa.dtype == xb.dtype, f.name
+        if xa.dtype == bool:
+            np.testing.assert_array_equal(xb, xa, err_msg=f.name)
+        else:
+            np.testing.assert_allclose(xb, xa, rtol=rtol, atol=rtol, err_msg=f.name)
+    assert a.quadrotor_names == b.quadrotor_names

@@ -32,6 +32,8 @@ from smqtool.simulation.runner import gains_for
 from smqtool.simulation.scenario_file import load_scenario
 from smqtool.simulation.spec import EventSpec, ScenarioSpec
 from smqtool.trajectory.task import load_task
+from tests.helpers import assert_same_run as _assert_same_run
+from tests.helpers import run_both_engines
 
 #: Agreement without projections: relative, or absolute on quantities near zero.
 RTOL = 1e-9
@@ -50,36 +52,11 @@ BUNDLED = [
 
 
 def _run_both(design, task, scenario, plant="rigid", **kw):
-    p = load_design(design).platform
-    t = load_task(task) if isinstance(task, str) else task
-    a = simulate(p, t, scenario, plant=plant, engine="python", **kw)
-    b = simulate(p, t, scenario, plant=plant, engine="compiled", **kw)
-    return a, b
+    return run_both_engines(design, task, scenario, plant, **kw)
 
 
 def assert_same_run(a, b, rtol=RTOL):
-    """Same structure, status and counts; every series and metric within rtol (absolute rtol near zero)."""
-    ma, mb = a.metrics.to_dict(), b.metrics.to_dict()
-    assert ma.keys() == mb.keys()
-    for k in ma:
-        if k in ("wall_time_s", "real_time_factor"):
-            continue
-        va, vb = ma[k], mb[k]
-        if isinstance(va, float) or (isinstance(va, list) and va and isinstance(va[0], float)):
-            np.testing.assert_allclose(vb, va, rtol=rtol, atol=rtol, err_msg=k)
-        else:
-            assert va == vb, k
-    for f in dataclasses.fields(a.series):
-        xa, xb = getattr(a.series, f.name), getattr(b.series, f.name)
-        if xa is None:
-            assert xb is None, f.name
-            continue
-        assert xa.shape == xb.shape and xa.dtype == xb.dtype, f.name
-        if xa.dtype == bool:
-            np.testing.assert_array_equal(xb, xa, err_msg=f.name)
-        else:
-            np.testing.assert_allclose(xb, xa, rtol=rtol, atol=rtol, err_msg=f.name)
-    assert a.quadrotor_names == b.quadrotor_names
+    _assert_same_run(a, b, rtol)
 
 
 @pytest.mark.parametrize("plant", ["rigid", "quadrotors"])

@@ -21,6 +21,8 @@ from smqtool.simulation import simulate
 from smqtool.simulation.scenario_file import load_scenario
 from smqtool.simulation.spec import EventSpec, ScenarioSpec
 from smqtool.trajectory.task import load_task
+from tests.helpers import assert_same_run as _assert_same_run
+from tests.helpers import run_both_engines
 
 pytest.importorskip("mujoco")
 
@@ -38,35 +40,11 @@ BUNDLED = [
 
 
 def _run_both(design, task, scenario, **kw):
-    p = load_design(design).platform
-    t = load_task(task)
-    a = simulate(p, t, scenario, plant="mujoco", engine="python", **kw)
-    b = simulate(p, t, scenario, plant="mujoco", engine="compiled", **kw)
-    return a, b
+    return run_both_engines(design, task, scenario, "mujoco", **kw)
 
 
 def assert_same_run(a, b, rtol=RTOL):
-    """Same status, counts and flags; every series and float metric within rtol (absolute rtol near zero)."""
-    ma, mb = a.metrics.to_dict(), b.metrics.to_dict()
-    assert ma.keys() == mb.keys()
-    for k in ma:
-        if k in ("wall_time_s", "real_time_factor"):
-            continue
-        va, vb = ma[k], mb[k]
-        if isinstance(va, float) or (isinstance(va, list) and va and isinstance(va[0], float)):
-            np.testing.assert_allclose(vb, va, rtol=rtol, atol=rtol, err_msg=k)
-        else:
-            assert va == vb, k
-    for f in dataclasses.fields(a.series):
-        xa, xb = getattr(a.series, f.name), getattr(b.series, f.name)
-        if xa is None:
-            assert xb is None, f.name
-            continue
-        assert xa.shape == xb.shape and xa.dtype == xb.dtype, f.name
-        if xa.dtype == bool:
-            np.testing.assert_array_equal(xb, xa, err_msg=f.name)
-        else:
-            np.testing.assert_allclose(xb, xa, rtol=rtol, atol=rtol, err_msg=f.name)
+    _assert_same_run(a, b, rtol)
 
 
 @pytest.mark.parametrize("design, task, scenario, duration", BUNDLED, ids=[b[2] for b in BUNDLED])
