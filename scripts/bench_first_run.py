@@ -1,7 +1,8 @@
 """Cold and warm times of the README's first command, from a fresh clone with an empty numba cache.
 
-For each source tree (the repository's HEAD, cloned with ``git clone``, and/or a copy of
-the working tree, uncommitted changes included) the script
+For each source tree (the repository's HEAD, cloned with ``git clone``, a copy of the
+working tree, uncommitted changes included, or a clone checked out at a given commit, such
+as an earlier release for a same-run comparison) the script
 
 1. makes a fresh virtual environment in a temporary folder and runs ``pip install .`` in
    the tree (the README's first command);
@@ -32,6 +33,7 @@ Usage::
     python scripts/bench_first_run.py                      # HEAD and working tree, reuse mode
     python scripts/bench_first_run.py --trees worktree --install none
     python scripts/bench_first_run.py --trees head --install full --json bench.json
+    python scripts/bench_first_run.py --trees 50b5992,worktree       # against an earlier release
 """
 
 from __future__ import annotations
@@ -109,10 +111,13 @@ def _deps_folder(dest: Path) -> Path:
 
 
 def make_tree(kind: str, work: Path) -> Path:
-    """A fresh source tree: ``head`` (``git clone`` of the repository) or ``worktree`` (a copy of it)."""
+    """A fresh source tree: ``head`` (``git clone`` of the repository), ``worktree`` (a copy of it), or
+    any other name as a commit (a clone checked out at it, e.g. an earlier release)."""
     dest = work / f"src-{kind}"
-    if kind == "head":
+    if kind != "worktree":
         subprocess.run(["git", "clone", "--quiet", str(ROOT), str(dest)], check=True)
+        if kind != "head":
+            subprocess.run(["git", "-C", str(dest), "checkout", "--quiet", kind], check=True)
     else:
         shutil.copytree(ROOT, dest, ignore=shutil.ignore_patterns(*IGNORE), symlinks=True)
     return dest
@@ -171,14 +176,15 @@ def report(results: list[TreeResult]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--trees", default="head,worktree", help="comma-separated: head, worktree (default both)")
+    ap.add_argument("--trees", default="head,worktree",
+                    help="comma-separated: head, worktree or a commit (default head,worktree)")  # fmt: skip
     ap.add_argument("--install", choices=("reuse", "full", "none"), default="reuse", help="see the module docstring")
     ap.add_argument("--json", type=Path, help="also write the figures to this JSON file")
     ap.add_argument("--keep", action="store_true", help="keep the temporary folder (printed)")
     a = ap.parse_args(argv)
     trees = [t.strip() for t in a.trees.split(",") if t.strip()]
-    if not trees or any(t not in ("head", "worktree") for t in trees):
-        ap.error("--trees takes head and/or worktree")
+    if not trees or any(not t.replace("-", "").replace(".", "").isalnum() for t in trees):
+        ap.error("--trees takes head, worktree and/or commits (names of letters, digits, '-', '.')")
     if a.install == "none" and len(trees) > 1:
         ap.error("--install none measures the installed smqtool: give one tree name, as a label")
     work = Path(tempfile.mkdtemp(prefix="smqtool-bench-"))

@@ -15,6 +15,13 @@ stdout is never written (``--json`` output stays clean). numba is not imported h
 when it is not loaded yet, the listener is registered right after its import, so a
 command that never uses numba does not pay for importing it.
 
+:func:`prefer_fast_compile` sets numba's LLVM optimisation level to 1 (``NUMBA_OPT=1``)
+unless the user chose one. Measured on the bundled designs (``tests/benchmarks/bench_numba_opt.py``):
+the kernels run as fast at level 1 as at numba's default 3 (scalar 3- and 6-vector code,
+nothing for the heavier passes to vectorise), and the first run compiles in about two
+thirds of the time. The results are the same bit for bit: without fast-math, LLVM keeps
+IEEE semantics at every level.
+
 This is a base module (like :mod:`smqtool.errors`): any layer may import it.
 """
 
@@ -23,16 +30,20 @@ from __future__ import annotations
 import importlib.abc
 import importlib.machinery
 import importlib.util
+import os
 import sys
 import threading
 import time
 from types import ModuleType
 from typing import Any, TextIO
 
-__all__ = ["NOTICE", "CompileNotice", "install_compile_notice"]
+__all__ = ["NOTICE", "OPT_LEVEL", "CompileNotice", "install_compile_notice", "prefer_fast_compile"]
 
 #: The line written at the first compilation of a process.
 NOTICE = "compiling kernels, first run only (cached for later runs)"
+
+#: numba's LLVM optimisation level for smqtool's kernels, unless ``NUMBA_OPT`` is set.
+OPT_LEVEL = "1"
 
 #: Seconds between two updates of the elapsed-time line (terminal only).
 TICK = 0.5
@@ -178,3 +189,21 @@ def install_compile_notice(stream: TextIO | None = None, interactive: bool | Non
     else:
         sys.meta_path.insert(0, _AfterImport(register))
     return notice
+
+
+def prefer_fast_compile() -> bool:
+    """Set ``NUMBA_OPT`` to :data:`OPT_LEVEL` before numba is imported, unless the user set it.
+
+    numba reads ``NUMBA_OPT`` once, when it is imported: after that (numba imported by
+    the user's own code first) this does nothing. Child processes (Dask workers, the
+    tool's own subprocesses) inherit the setting.
+
+    Returns
+    -------
+    bool
+        Whether the level was set here.
+    """
+    if "numba" in sys.modules or "NUMBA_OPT" in os.environ:
+        return False
+    os.environ["NUMBA_OPT"] = OPT_LEVEL
+    return True

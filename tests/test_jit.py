@@ -100,3 +100,23 @@ def test_the_command_line_prints_the_notice_on_a_cold_cache_only(tmp_path):
     assert cold.stdout.lstrip().startswith("{")  # --json stdout untouched
     warm = run()
     assert warm.returncode == 0 and NOTICE not in warm.stderr, warm.stderr
+
+
+@pytest.mark.parametrize(("user", "expected"), [(None, _jit.OPT_LEVEL), ("2", "2")])
+def test_importing_smqtool_sets_numba_llvm_level_1_unless_the_user_chose_one(user, expected):
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_OPT"}
+    if user is not None:
+        env["NUMBA_OPT"] = user
+    code = "import os, smqtool, numba; print(os.environ['NUMBA_OPT'], int(numba.config.OPT))"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    level, seen = out.stdout.split()
+    assert level == expected
+    assert seen == expected  # the level numba itself uses
+
+
+def test_numba_imported_first_keeps_its_own_level(monkeypatch):
+    import numba  # noqa: F401  (already imported when the suite has compiled a kernel)
+
+    monkeypatch.delenv("NUMBA_OPT", raising=False)
+    assert _jit.prefer_fast_compile() is False
+    assert "NUMBA_OPT" not in os.environ

@@ -8,7 +8,27 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["cross_nb", "expm_so3_nb"]
+__all__ = ["copy_mat", "copy_vec", "cross_nb", "expm_so3_nb"]
+
+
+@nb.njit(cache=True)
+def copy_vec(dst: FloatArray, src: FloatArray) -> None:
+    """dst[:] = src for vectors of one length, as a loop.
+
+    An array-to-array assignment (``dst[:] = src``) makes numba compile its broadcasting
+    code and the formatting of its error message, seconds of the first run's compile time;
+    this loop is the same copy without them.
+    """
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@nb.njit(cache=True)
+def copy_mat(dst: FloatArray, src: FloatArray) -> None:
+    """dst[:, :] = src for matrices of one shape, as a loop (see :func:`copy_vec`)."""
+    for i in range(src.shape[0]):
+        for j in range(src.shape[1]):
+            dst[i, j] = src[i, j]
 
 
 @nb.njit(cache=True)

@@ -15,7 +15,7 @@ plant) kind triple, with the kinds as compile-time constants: a run compiles onl
 law, allocator kernel and plant (not the S2Q law, the closed form or the quadrotor bank
 of an S3Q run on the rigid plant). The variants are copies of the plain templates
 :func:`_run_loop` and :func:`_integrate_steps` with their own globals and names
-(:func:`_specialise`), so each one caches on disk in its own file.
+(:func:`~smqtool.simulation._step_variants.specialise`), so each one caches on disk in its own file.
 
 Tuples (contiguous float64 arrays unless noted; arrays are updated in place)
 --------------------------------------------------------------------------
@@ -42,18 +42,18 @@ work
 
 from __future__ import annotations
 
-import types
 from functools import cache
-from typing import Any, Literal
+from typing import Any
 
 import numba as nb
 import numpy as np
 
+from smqtool.geometry._nb import copy_mat, copy_vec
 from smqtool.simulation._env_kernel import env_wrench
 from smqtool.simulation._quad_kernel import quad_bank_step
 from smqtool.simulation._sensor_kernel import push_state
 from smqtool.simulation._step_kernel import OPTIMAL, row_saturated
-from smqtool.simulation._step_variants import STEPS, step_index
+from smqtool.simulation._step_variants import STEPS, specialise, step_index
 from smqtool.simulation.rigid import rigid_step
 
 __all__ = ["DIVERGED", "DONE", "NEED_ALLOCATION", "NEED_NORMALS", "PAUSE", "loop_for"]
@@ -119,10 +119,10 @@ def _integrate_steps(k: int, plant: Any, bank: Any, env: Any, sensor: Any, Lam: 
         xs, Rs, vs, ws = rigid_step(xs, Rs, vs, ws, h, m, J, Jinv, g, U, z3, f, tau, z3)
         if hist.shape[0] > 1:
             push_state(hist, k * sub + jj + 1, xs, Rs, vs, ws)
-    x[:] = xs
-    R[:, :] = Rs
-    v[:] = vs
-    w[:] = ws
+    copy_vec(x, xs)
+    copy_mat(R, Rs)
+    copy_vec(v, vs)
+    copy_vec(w, ws)
 
 
 def _run_loop(
@@ -182,19 +182,21 @@ def _run_loop(
             st, cursor[0], V, diss = _step(k, k * sub, (x, R, v, w), hist, noise, normals, cursor[0], ctrl, ref,
                                            alloc, meas, U, row)  # fmt: skip
             lV[k], ldiss[k] = V, diss
-            lU[k] = U
+            copy_vec(lU[k], U)
             if st != OPTIMAL:
                 return NEED_ALLOCATION, k
-            Lam[:, :] = row[: 3 * n].reshape(n, 3)
+            for i in range(n):
+                for a in range(3):
+                    Lam[i, a] = row[3 * i + a]
             lsat[k] = row_saturated(row, n)
         resume = False
-        lR[k] = R
+        copy_mat(lR[k], R)
         xe = x + R @ d_e
-        lx[k] = xe
+        copy_vec(lx[k], xe)
         if _QUADS:
             _thrust_vectors(bank, R, lL[k])
         else:
-            lL[k] = Lam
+            copy_mat(lL[k], Lam)
         if _diverged(xe, rx[k], R, rR[k], limits[0], limits[1]):
             return DIVERGED, k
         if k == n_ctrl - 1:
@@ -203,31 +205,17 @@ def _run_loop(
         k += 1
 
 
-# The templates' compile-time names (placeholders; each variant has its own values, :func:`_specialise`):
+# The templates' compile-time names (placeholders; each variant has its own values, see ``specialise``):
 # whether the quadrotor bank runs, the control step and the integration kernel.
 _QUADS = False
 _step: Any = None
 _integrate: Any = None
 
 
-def _specialise(fn: Any, name: str, inline: Literal["never", "always"] = "never", **names: Any) -> Any:
-    """``nb.njit(cache=True)`` of a copy of the plain function fn named ``name``, with global names replaced.
-
-    numba freezes global values into the code (dispatchers are called directly, constants
-    prune their branches). The variant's own name gives it its own cache file: numba keys a
-    function's on-disk cache by its source, qualified name and signature, not by its globals.
-    ``inline="always"``: numba inlines the variant into its caller instead of compiling it on
-    its own (one compilation less, and the caller does not re-link its code).
-    """
-    f = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, name, fn.__defaults__, fn.__closure__)
-    f.__qualname__, f.__doc__ = name, fn.__doc__
-    return nb.njit(cache=True, inline=inline)(f)
-
-
 @cache
 def _integrate_for(quads: bool) -> Any:
     """The integration kernel of the rigid plant, or with the quadrotor bank (``quads``)."""
-    return _specialise(_integrate_steps, "integrate_quadrotors" if quads else "integrate_rigid", "always", _QUADS=quads)
+    return specialise(_integrate_steps, "integrate_quadrotors" if quads else "integrate_rigid", "always", _QUADS=quads)
 
 
 @cache
@@ -240,4 +228,4 @@ def loop_for(law: int, alloc: int, quads: bool) -> Any:
     """
     si = step_index(law, alloc)
     name = f"run_loop_{si}_{'quadrotors' if quads else 'rigid'}"
-    return _specialise(_run_loop, name, _step=STEPS[si], _integrate=_integrate_for(quads), _QUADS=quads)
+    return specialise(_run_loop, name, _step=STEPS[si], _integrate=_integrate_for(quads), _QUADS=quads)

@@ -1,7 +1,7 @@
 """The ``mujoco`` plant's fast closed loop (``simulate(..., plant="mujoco", engine="compiled")``).
 
 A Python loop over control steps around MuJoCo's own stepping: per control step
-one compiled :func:`~smqtool.simulation._mujoco_step_kernel.control_period`
+one compiled :func:`~smqtool.simulation._mujoco_step_kernel.period_for` kernel
 (sensor, controller, the allocator's kernel, the control-rate records), per
 MuJoCo step ``mj_step1`` -> one compiled
 :func:`~smqtool.simulation._mujoco_step_kernel.mujoco_substep` (external wrench,
@@ -28,7 +28,7 @@ from smqtool.control.signals import FrameState
 from smqtool.errors import ArgumentError
 from smqtool.simulation._env_kernel import pack_environment
 from smqtool.simulation._loop_compiled import BLOCK_STEPS, pack_alloc, pack_ctrl, pack_ref, pack_sensor
-from smqtool.simulation._mujoco_step_kernel import control_period, mujoco_substep
+from smqtool.simulation._mujoco_step_kernel import mujoco_substep, period_for
 from smqtool.simulation._setup import DIVERGE_ATTITUDE_RAD, DIVERGE_POSITION_M, Log, Policy, Setup
 from smqtool.simulation._step_kernel import OPTIMAL
 from smqtool.simulation.mujoco_loop import MujocoLoopPlant
@@ -82,7 +82,8 @@ def control_loop_mujoco(
     env = (events, par, dist)
     normals = rng.standard_normal(need * BLOCK_STEPS)
     sensor = (hist, noise, normals)
-    period = _entry(control_period, 0, c.sub, pmj, rec, sensor, 0, ctrl, ref, alloc, ltup, pwork)
+    kernel = period_for(int(ctrl[0]), int(alloc[0]))
+    period = _entry(kernel, 0, c.sub, pmj, rec, sensor, 0, ctrl, ref, alloc, ltup, pwork)
     scratch = (d.xmat, d.cvel, d.qpos, d.qvel, d.ctrl.copy(), d.xfrc_applied.copy())  # the warm-up writes these
     substep = _entry(mujoco_substep, 0.0, 0, scratch, att, (events, par, dist.copy()), normals, 0, hist, swork)
     step1, step2, kin = mjm.mj_step1, mjm.mj_step2, mjm.mj_kinematics

@@ -2,9 +2,9 @@
 
 MuJoCo's own step cannot be called from numba, so the loop
 (:mod:`smqtool.simulation._loop_mujoco`) stays in Python and makes, per control
-step, one :func:`control_period` call (the frame state, the control step of
-:func:`~smqtool.simulation._step_kernel.control_step` and the control-rate
-records) and, per MuJoCo step, ``mj_step1`` -> one :func:`mujoco_substep` call
+step, one call of its :func:`period_for` kernel (the frame state, the control step
+of :mod:`smqtool.simulation._step_variants` for the run's law and allocator kind, and
+the control-rate records) and, per MuJoCo step, ``mj_step1`` -> one :func:`mujoco_substep` call
 -> ``mj_step2``. The maths is the reference loop's
 (:class:`~smqtool.simulation.mujoco_loop.MujocoLoopPlant` driven by
 ``smqtool.simulation._loop_python``):
@@ -25,21 +25,24 @@ records) and, per MuJoCo step, ``mj_step1`` -> one :func:`mujoco_substep` call
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Any
 
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.geometry._nb import copy_mat, copy_vec
 from smqtool.simulation._env_kernel import env_wrench
 from smqtool.simulation._mujoco_kernel import attitude_controls
 from smqtool.simulation._sensor_kernel import push_state
-from smqtool.simulation._step_kernel import OPTIMAL, control_step, row_saturated
+from smqtool.simulation._step_kernel import OPTIMAL, row_saturated
+from smqtool.simulation._step_variants import STEPS, specialise, step_index
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["control_period", "frame_state", "mujoco_substep"]
+__all__ = ["frame_state", "mujoco_substep", "period_for"]
 
 
 @nb.njit(cache=True)
@@ -54,10 +57,12 @@ def frame_state(
     rounding difference exponentially): ``xmat`` (nbody, 9) must hold the kinematics of the
     current ``qpos``.
     """
-    R[:, :] = xmat[fid].reshape(3, 3)
-    w[:] = qvel[3:6]
-    v[:] = R.T @ qvel[0:3]
-    x[:] = qpos[0:3]
+    b = xmat[fid]
+    for a in range(3):
+        w[a], x[a] = qvel[3 + a], qpos[a]
+        for c in range(3):
+            R[a, c] = b[3 * a + c]
+    copy_vec(v, R.T @ qvel[0:3])
     if x_c[0] != 0.0 or x_c[1] != 0.0 or x_c[2] != 0.0:
         x += R @ x_c
         v[0] += w[1] * x_c[2] - w[2] * x_c[1]
@@ -118,9 +123,9 @@ def _record(k: int, mj: Any, rec: Any, ref: Any, d_e: FloatArray, log: Any, x: F
     xmat, _, _, force = mj
     _, _, body_ids, thrust_ids, limits = rec
     lR, lx, _, _, _, lL, _ = log
-    lR[k] = R
+    copy_mat(lR[k], R)
     xe = x + R @ d_e
-    lx[k] = xe
+    copy_vec(lx[k], xe)
     for q in range(body_ids.shape[0]):  # actual thrust vectors lambda_i R_o^T R_i e3, F_O [N]
         b = xmat[body_ids[q]]
         lam = force[thrust_ids[q]]
@@ -136,8 +141,7 @@ def _record(k: int, mj: Any, rec: Any, ref: Any, d_e: FloatArray, log: Any, x: F
     return bad or tr < 1.0 + 2.0 * limits[1]
 
 
-@nb.njit(cache=True)
-def control_period(
+def _control_period(
     k: int, sub: int, mj: Any, rec: Any, sensor: Any, at: int, ctrl: Any, ref: Any, alloc: Any, log: Any, work: Any
 ) -> tuple[int, int, bool]:
     """Control step k on the state after k control periods: frame state, measurement, control, allocation,
@@ -178,12 +182,29 @@ def control_period(
     hist, noise, normals = sensor
     x, R, v, w, meas, U, row, Lam = work
     frame_state(xmat, qpos, qvel, fid, x_c, x, R, v, w)
-    st, at, V, diss = control_step(k, k * sub, (x, R, v, w), hist, noise, normals, at, ctrl, ref, alloc, meas, U,
+    st, at, V, diss = _step(k, k * sub, (x, R, v, w), hist, noise, normals, at, ctrl, ref, alloc, meas, U,
                                    row)  # fmt: skip
     n = Lam.shape[0]
     log[2][k], log[3][k] = V, diss
-    log[4][k] = U
+    copy_vec(log[4][k], U)
     if st == OPTIMAL:
-        Lam[:, :] = row[: 3 * n].reshape(n, 3)
+        for i in range(n):
+            for a in range(3):
+                Lam[i, a] = row[3 * i + a]
         log[6][k] = row_saturated(row, n)
     return st, at, _record(k, mj, rec, ref, ctrl[1], log, x, R)
+
+
+_step: Any = None  # the template's control step (placeholder; each variant has its own, :func:`period_for`)
+
+
+@cache
+def period_for(law: int, alloc: int) -> Any:
+    """The compiled control period (``_control_period``, whose docstring has the arguments) for control-law
+    kind ``law`` (``ctrl[0]``) and allocator kind ``alloc`` (``alloc[0]``); numba compiles it on its first call.
+
+    Like the rigid plant's loops (:func:`~smqtool.simulation._loop_kernel.loop_for`), a run compiles
+    only its own law and allocator kernel.
+    """
+    si = step_index(law, alloc)
+    return specialise(_control_period, f"control_period_{si}", _step=STEPS[si])

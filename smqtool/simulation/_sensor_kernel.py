@@ -17,7 +17,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.geometry._nb import expm_so3_nb
+from smqtool.geometry._nb import copy_mat, expm_so3_nb
 
 FloatArray = NDArray[np.float64]
 
@@ -90,5 +90,5 @@ def measure(
         v[a] = v[a] + noise[3] * normals[at + 6 + a]
         w[a] = w[a] + noise[4] * normals[at + 9 + a]
     # the matrix product as numpy's (same BLAS call): the reference loop's rounding, not just its maths
-    R[:, :] = R @ expm_so3_nb(rv)
+    copy_mat(R, R @ expm_so3_nb(rv))
     return at + 12

@@ -48,6 +48,7 @@ from smqtool.allocation.kernels.dual import dual_one
 from smqtool.allocation.kernels.layout import count_at, flags_at
 from smqtool.control._s2q_kernel import s2q_control
 from smqtool.control._se3_kernel import se3_control
+from smqtool.geometry._nb import copy_mat, copy_vec
 from smqtool.simulation._sensor_kernel import measure
 
 FloatArray = NDArray[np.float64]
@@ -97,23 +98,23 @@ def control_step(
     mx, mR, mv, mw = meas
     if hist.shape[0] == 1:
         x, R, v, w = true_state
-        mx[:] = x
-        mR[:, :] = R
-        mv[:] = v
-        mw[:] = w
+        copy_vec(mx, x)
+        copy_mat(mR, R)
+        copy_vec(mv, v)
+        copy_vec(mw, w)
     at = measure(hist, j, noise, normals, at, mx, mR, mv, mw)
     kind, d_e, mbar, J, g, kx, kr, kv, eta, mats = ctrl
     rx, rv, ra, rR, rw, rwd, rF = ref
     xi = np.empty(6)
-    xi[:3] = mv
-    xi[3:] = mw
+    for a in range(3):
+        xi[a], xi[3 + a] = mv[a], mw[a]
     if kind == 0:
         Uc, V, diss = se3_control(mx, mR, xi, rx[k], rv[k], ra[k], rR[k], rw[k], rwd[k], d_e, mbar, J, g, kx, kr, kv,
                                   eta, rF[k])  # fmt: skip
     else:
         Uc, V, diss = s2q_control(mx, mR, xi, rx[k], rv[k], ra[k], rR[k], rw[k], rwd[k], d_e, mbar, J, g, kx, kr, kv,
                                   mats, rF[k])  # fmt: skip
-    U[:] = Uc
+    copy_vec(U, Uc)
     akind, D, n, tol, cert_tol, warm, geo, lim, ell = alloc
     if akind == ALLOC_PYTHON or not np.all(np.isfinite(Uc)):
         return NOT_FINITE, at, V, diss

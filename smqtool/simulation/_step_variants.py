@@ -15,7 +15,8 @@ compiled and linked once, in the loop.
 
 from __future__ import annotations
 
-from typing import Any
+import types
+from typing import Any, Literal
 
 import numba as nb
 import numpy as np
@@ -24,10 +25,11 @@ from smqtool.allocation.kernels.closed_form import cf_one
 from smqtool.allocation.kernels.dual import dual_one
 from smqtool.control._s2q_kernel import s2q_control
 from smqtool.control._se3_kernel import se3_control
+from smqtool.geometry._nb import copy_mat, copy_vec
 from smqtool.simulation._sensor_kernel import measure
 from smqtool.simulation._step_kernel import ALLOC_CLOSED_FORM, ALLOC_DUAL, ALLOC_PYTHON, NOT_FINITE
 
-__all__ = ["LAW_S2Q", "LAW_SE3", "STEPS", "step_index"]
+__all__ = ["LAW_S2Q", "LAW_SE3", "STEPS", "specialise", "step_index"]
 
 #: Control-law kinds (``ctrl[0]``).
 LAW_SE3, LAW_S2Q = 0, 1
@@ -48,23 +50,23 @@ def _make_step(law: int, akind: int) -> Any:
         mx, mR, mv, mw = meas
         if hist.shape[0] == 1:
             x, R, v, w = true_state
-            mx[:] = x
-            mR[:, :] = R
-            mv[:] = v
-            mw[:] = w
+            copy_vec(mx, x)
+            copy_mat(mR, R)
+            copy_vec(mv, v)
+            copy_vec(mw, w)
         at = measure(hist, j, noise, normals, at, mx, mR, mv, mw)
         _, d_e, mbar, J, g, kx, kr, kv, eta, mats = ctrl
         rx, rv, ra, rR, rw, rwd, rF = ref
         xi = np.empty(6)
-        xi[:3] = mv
-        xi[3:] = mw
+        for a in range(3):
+            xi[a], xi[3 + a] = mv[a], mw[a]
         if law == LAW_SE3:
             Uc, V, diss = se3_control(mx, mR, xi, rx[k], rv[k], ra[k], rR[k], rw[k], rwd[k], d_e, mbar, J, g, kx,
                                       kr, kv, eta, rF[k])  # fmt: skip
         else:
             Uc, V, diss = s2q_control(mx, mR, xi, rx[k], rv[k], ra[k], rR[k], rw[k], rwd[k], d_e, mbar, J, g, kx,
                                       kr, kv, mats, rF[k])  # fmt: skip
-        U[:] = Uc
+        copy_vec(U, Uc)
         _, D, n, tol, cert_tol, warm, geo, lim, ell = alloc
         if akind == ALLOC_PYTHON:
             return NOT_FINITE, at, V, diss
@@ -81,3 +83,17 @@ def _make_step(law: int, akind: int) -> Any:
 
 #: The steps, indexed by :func:`step_index`; numba compiles each on its first call.
 STEPS = tuple(_make_step(law, a) for law in (LAW_SE3, LAW_S2Q) for a in _ALLOCS)
+
+
+def specialise(fn: Any, name: str, inline: Literal["never", "always"] = "never", **names: Any) -> Any:
+    """``nb.njit(cache=True)`` of a copy of the plain function fn named ``name``, with global names replaced.
+
+    numba freezes global values into the code (dispatchers are called directly, constants
+    prune their branches). The variant's own name gives it its own cache file: numba keys a
+    function's on-disk cache by its source, qualified name and signature, not by its globals.
+    ``inline="always"``: numba inlines the variant into its caller instead of compiling it on
+    its own (one compilation less, and the caller does not re-link its code).
+    """
+    f = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, name, fn.__defaults__, fn.__closure__)
+    f.__qualname__, f.__doc__ = name, fn.__doc__
+    return nb.njit(cache=True, inline=inline)(f)
