@@ -21,7 +21,6 @@ from __future__ import annotations
 import os
 import signal
 import sys
-import threading
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any
@@ -32,6 +31,7 @@ from rich.markup import escape
 from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer's own copy of click
 from typer.core import TyperArgument, TyperCommand, TyperGroup
 
+from smqtool.cli._interrupt import EXIT_INTERRUPTED, Interrupt, interrupted, late_interrupt
 from smqtool.errors import ArgumentError, SmqError, SolverError
 from smqtool.report.serialize import dumps
 
@@ -61,7 +61,7 @@ __all__ = [
     "safe",
 ]
 
-EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT, EXIT_UNDECIDED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 
 
 def one_line(text: str) -> str:
@@ -106,54 +106,9 @@ def _fail(command: str, problem: str, code: int) -> int:
     return code
 
 
-REDELIVER_S = 0.02  # [s] before a KeyboardInterrupt swallowed by a native callback is delivered again
-
-
-class _Interrupt:
-    """Ctrl-C at the boundary: the first SIGINT raises KeyboardInterrupt (partial output is cleaned up).
-
-    Whatever exception the interrupted code then ends with (a library may turn the
-    KeyboardInterrupt into its own error while cleaning up), the run exits 130. A
-    second Ctrl-C ends the process at once (exit 130), like most command-line tools.
-    """
-
-    hit = False
-    reported = False
-
-    @classmethod
-    def handler(cls, signum: int, frame: object) -> None:
-        if cls.hit:
-            _interrupted()
-            os._exit(EXIT_INTERRUPTED)
-        cls.hit = True
-        raise KeyboardInterrupt
-
-    @classmethod
-    def unraisable(cls, info: Any) -> None:
-        """A KeyboardInterrupt swallowed inside a native callback (numba's compiler): send SIGINT again from a
-        thread once this hook has returned (raised in here it would only be "ignored"); print nothing."""
-        main = threading.main_thread().ident
-        if info.exc_type is KeyboardInterrupt and cls.hit and main is not None:
-            cls.hit = False
-            timer = threading.Timer(REDELIVER_S, signal.pthread_kill, (main, signal.SIGINT))
-            timer.daemon = True
-            timer.start()
-            return
-        sys.__unraisablehook__(info)
-
-    @classmethod
-    def install(cls) -> Any:
-        """Install the handler (main thread only); returns the previous one, or None when not installed."""
-        cls.hit = cls.reported = False
-        if threading.current_thread() is not threading.main_thread():
-            return None
-        sys.unraisablehook = cls.unraisable
-        return signal.signal(signal.SIGINT, cls.handler)
-
-
 def _run_guarded(call: Any, command: str) -> int:
     """Run ``call()`` (the click main, non-standalone) and map every outcome to an exit code."""
-    previous = _Interrupt.install()
+    previous = Interrupt.install()
     try:
         return _outcome(call, command)
     finally:
@@ -166,17 +121,17 @@ def _outcome(call: Any, command: str) -> int:
     try:
         rv = call()
         sys.stdout.flush()
-        if _Interrupt.hit:  # typer's main turned the KeyboardInterrupt into a silent exit
-            return _interrupted()
+        if Interrupt.seen():  # typer's main turned the KeyboardInterrupt into a silent exit
+            return interrupted()
         return rv if isinstance(rv, int) else EXIT_OK
     except BrokenPipeError:
         _quiet_stdout()
         return EXIT_OK
     except KeyboardInterrupt:
-        return _interrupted()
+        return interrupted()
     except BaseException as exc:
-        if _Interrupt.hit:  # an error raised while the interrupted code cleaned up
-            return _interrupted()
+        if Interrupt.seen():  # an error raised while the interrupted code cleaned up
+            return interrupted()
         return _error_code(exc, command)
 
 
@@ -208,37 +163,6 @@ def _error_code(exc: BaseException, command: str) -> int:
         return _fail(command, f"{where}{e.strerror or e}", EXIT_BAD_INPUT)
 
 
-def _interrupted() -> int:
-    """Say (once) that the run was interrupted; returns 130."""
-    _Interrupt.hit = True
-    if _Interrupt.reported:
-        return EXIT_INTERRUPTED
-    _Interrupt.reported = True
-    try:
-        sys.stderr.write("interrupted: no partial output was kept\n")
-        sys.stderr.flush()
-    except (BrokenPipeError, ValueError):
-        pass
-    return EXIT_INTERRUPTED
-
-
-def _late_interrupt(code: int) -> None:
-    """After the command finished (its output complete), a Ctrl-C during the interpreter's teardown ends the
-    process at once with the command's own exit code, instead of killing it by the signal."""
-    if threading.current_thread() is not threading.main_thread():
-        return
-
-    def handler(signum: int, frame: object) -> None:
-        for stream in (sys.stdout, sys.stderr):
-            try:
-                stream.flush()
-            except (OSError, ValueError):
-                pass
-        os._exit(code)
-
-    signal.signal(signal.SIGINT, handler)
-
-
 class _SmqGroup(TyperGroup):
     """Click group whose ``main`` is the single error boundary (see the module docstring)."""
 
@@ -260,8 +184,8 @@ class _SmqGroup(TyperGroup):
 
         code = _run_guarded(call, command)
         if standalone_mode:
-            if args is None:  # the console script (not an in-process caller): see _late_interrupt
-                _late_interrupt(code)
+            if args is None:  # the console script (not an in-process caller): see late_interrupt
+                late_interrupt(code)
             sys.exit(code)
         return code
 
@@ -269,10 +193,10 @@ class _SmqGroup(TyperGroup):
         try:
             return super().invoke(ctx)
         except KeyboardInterrupt:  # typer's main would turn it into a silent exit 130
-            raise typer.Exit(_interrupted()) from None
+            raise typer.Exit(interrupted()) from None
         except BaseException:
-            if _Interrupt.hit:  # typer's main must not see an error raised while cleaning up
-                raise typer.Exit(_interrupted()) from None
+            if Interrupt.seen():  # typer's main must not see an error raised while cleaning up
+                raise typer.Exit(interrupted()) from None
             raise
 
 

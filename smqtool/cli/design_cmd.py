@@ -24,6 +24,7 @@ from smqtool.cli._common import (
     err_console,
     print_inputs,
 )
+from smqtool.cli._interrupt import Interrupt
 
 if TYPE_CHECKING:
     from smqtool.studio.optimize import OptimizeOutcome
@@ -117,7 +118,7 @@ def _write_report(outcome: SweepOutcome, out: Path, dpi: int | None = None) -> P
 
 def _interrupted(message: str) -> NoReturn:
     """Exit 130 with ``message`` instead of the boundary's "no partial output was kept" (rows *are* kept)."""
-    _common._Interrupt.hit = _common._Interrupt.reported = True  # the boundary then only sets the exit code
+    Interrupt.hit = Interrupt.reported = True  # the boundary then only sets the exit code
     sys.stderr.write(message + "\n")
     raise typer.Exit(EXIT_INTERRUPTED)
 

@@ -341,22 +341,46 @@ def test_a_keyboard_interrupt_swallowed_by_a_native_callback_is_delivered_again_
     import time
     import types
 
-    from smqtool.cli._common import _Interrupt
+    from smqtool.cli._interrupt import Interrupt
 
-    previous = _Interrupt.install()
+    previous = Interrupt.install()
     try:
-        _Interrupt.hit = True  # the first Ctrl-C was seen, then swallowed
+        Interrupt.hit = True  # the first Ctrl-C was seen, then swallowed
         info = types.SimpleNamespace(exc_type=KeyboardInterrupt, exc_value=KeyboardInterrupt(), exc_traceback=None,
                                      err_msg=None, object=None)  # fmt: skip
-        _Interrupt.unraisable(info)  # must return normally
-        assert _Interrupt.hit is False
+        Interrupt.unraisable(info)  # must return normally
+        assert Interrupt.hit is False
         with pytest.raises(KeyboardInterrupt):
             t_end = time.monotonic() + 5.0
             while time.monotonic() < t_end:
                 time.sleep(0.001)
-        assert _Interrupt.hit is True  # taken as the first Ctrl-C again, not as a second one
+        assert Interrupt.hit is True  # taken as the first Ctrl-C again, not as a second one
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
         sys.unraisablehook = sys.__unraisablehook__
-        _Interrupt.hit = _Interrupt.reported = False
+        Interrupt.hit = Interrupt.reported = False
+
+
+def test_an_error_raised_before_a_swallowed_interrupt_is_delivered_again_is_the_interrupt(capsys):
+    """numba's compiler loses its machine code when the KeyboardInterrupt is swallowed in its callback, and
+    raises RuntimeError when it then caches the kernel, before the interrupt is delivered again: exit 130,
+    one line, no traceback, and no SIGINT left to arrive after the command returned."""
+    import time
+    import types
+
+    from smqtool.cli._common import _run_guarded
+    from smqtool.cli._interrupt import Interrupt
+
+    def call():
+        Interrupt.hit = True  # the first Ctrl-C was seen ...
+        info = types.SimpleNamespace(exc_type=KeyboardInterrupt, exc_value=KeyboardInterrupt(), exc_traceback=None,
+                                     err_msg=None, object=None)  # fmt: skip
+        Interrupt.unraisable(info)  # ... then swallowed by the native callback
+        raise RuntimeError("no compiled object yet for <Library 'control_period_1'>")
+
+    assert _run_guarded(call, "simulate") == 130
+    time.sleep(0.2)  # 10x the redelivery delay: a SIGINT still sent would end this test with KeyboardInterrupt
+    err = capsys.readouterr().err
+    assert err == "interrupted: no partial output was kept\n"
+    Interrupt.hit = Interrupt.reported = False
