@@ -9,10 +9,10 @@ boundary. The modules are imported lazily, only the one of the command that runs
 from __future__ import annotations
 
 import os
-import sys
 
 from smqtool._jit import install_compile_notice
 from smqtool.cli._common import EXIT_INTERRUPTED, app
+from smqtool.cli._interrupt import exit_now
 from smqtool.cli._lazy import LazyGroup
 
 app.info.cls = LazyGroup  # the root group loads a command's module when that command is used
@@ -26,7 +26,9 @@ def main() -> None:
     After an interrupt (exit 130; the boundary already removed partial output and
     said so) the process ends at once, without the interpreter's finalisation: a
     native library that saw the SIGINT too could otherwise re-raise it there and the
-    process would die by the signal instead of exiting 130.
+    process would die by the signal instead of exiting 130, and llvmlite objects left half
+    built by a Ctrl-C inside numba's compiler could crash in their destructors
+    (:func:`smqtool.cli._interrupt.exit_now`).
 
     A first run writes one line on stderr when numba starts compiling kernels, and on a
     terminal an elapsed-time line while it lasts (:func:`smqtool._jit.install_compile_notice`).
@@ -39,10 +41,5 @@ def main() -> None:
         app()
     except SystemExit as exc:
         if exc.code == EXIT_INTERRUPTED:
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except (OSError, ValueError):
-                    pass
-            os._exit(EXIT_INTERRUPTED)
+            exit_now(EXIT_INTERRUPTED)
         raise

@@ -127,11 +127,11 @@ def _outcome(call: Any, command: str) -> int:
     except BrokenPipeError:
         _quiet_stdout()
         return EXIT_OK
-    except KeyboardInterrupt:
-        return interrupted()
+    except KeyboardInterrupt as exc:
+        return interrupted(exc)
     except BaseException as exc:
         if Interrupt.seen():  # an error raised while the interrupted code cleaned up
-            return interrupted()
+            return interrupted(exc)
         return _error_code(exc, command)
 
 
@@ -192,11 +192,11 @@ class _SmqGroup(TyperGroup):
     def invoke(self, ctx: Any) -> Any:
         try:
             return super().invoke(ctx)
-        except KeyboardInterrupt:  # typer's main would turn it into a silent exit 130
-            raise typer.Exit(interrupted()) from None
-        except BaseException:
+        except KeyboardInterrupt as exc:  # typer's main would turn it into a silent exit 130
+            raise typer.Exit(interrupted(exc)) from None
+        except BaseException as exc:
             if Interrupt.seen():  # typer's main must not see an error raised while cleaning up
-                raise typer.Exit(interrupted()) from None
+                raise typer.Exit(interrupted(exc)) from None
             raise
 
 

@@ -6,7 +6,9 @@ one line on stderr, whatever exception the interrupted code ends with. A second 
 ends the process at once. A KeyboardInterrupt swallowed by a native callback (numba's
 compiler calls back into Python while it generates machine code) is delivered again
 from a short-lived thread; a Ctrl-C during the interpreter's teardown, after the output
-is complete, keeps the command's own exit code.
+is complete, keeps the command's own exit code. An interrupted console-script run ends
+without the interpreter's teardown (:func:`exit_now`), and the exception it ended with
+is kept alive until then (:func:`interrupted`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import sys
 import threading
 from typing import Any
 
-__all__ = ["EXIT_INTERRUPTED", "REDELIVER_S", "Interrupt", "interrupted", "late_interrupt"]
+__all__ = ["EXIT_INTERRUPTED", "REDELIVER_S", "Interrupt", "exit_now", "interrupted", "late_interrupt"]
 
 EXIT_INTERRUPTED = 130
 
@@ -36,6 +38,7 @@ class Interrupt:
     reported = False
     pending = False  # a swallowed Ctrl-C is about to be delivered again (:meth:`unraisable`)
     redelivery: threading.Timer | None = None
+    held: list[BaseException] = []  # see :func:`interrupted`
 
     @classmethod
     def handler(cls, signum: int, frame: object) -> None:
@@ -71,14 +74,23 @@ class Interrupt:
     def install(cls) -> Any:
         """Install the handler (main thread only); returns the previous one, or None when not installed."""
         cls.hit = cls.reported = cls.pending = False
+        cls.held.clear()
         if threading.current_thread() is not threading.main_thread():
             return None
         sys.unraisablehook = cls.unraisable
         return signal.signal(signal.SIGINT, cls.handler)
 
 
-def interrupted() -> int:
-    """Say (once) that the run was interrupted, and cancel a redelivery not sent yet; returns 130."""
+def interrupted(exc: BaseException | None = None) -> int:
+    """Say (once) that the run was interrupted, and cancel a redelivery not sent yet; returns 130.
+
+    ``exc``, the exception the interrupted code ended with, is kept (:attr:`Interrupt.held`) until the
+    process ends: its traceback holds the frames of the interrupted code, and freeing them would run
+    the destructors of what they hold. After a Ctrl-C inside numba's compiler those are llvmlite
+    objects half built, whose destructors print "Exception ignored" tracebacks or crash.
+    """
+    if exc is not None:
+        Interrupt.held.append(exc)
     Interrupt.hit, Interrupt.pending = True, False
     if Interrupt.redelivery is not None:
         Interrupt.redelivery.cancel()
@@ -100,11 +112,24 @@ def late_interrupt(code: int) -> None:
         return
 
     def handler(signum: int, frame: object) -> None:
-        for stream in (sys.stdout, sys.stderr):
-            try:
-                stream.flush()
-            except (OSError, ValueError):
-                pass
-        os._exit(code)
+        exit_now(code)
 
     signal.signal(signal.SIGINT, handler)
+
+
+def exit_now(code: int) -> None:
+    """Flush stdout and stderr and end the process with ``code``, without the interpreter's teardown.
+
+    The console script (:func:`smqtool.cli.main`) ends this way after an interrupted run:
+    a Ctrl-C inside numba's compiler can leave llvmlite's objects half built, and their
+    destructors at teardown then print "Exception ignored" tracebacks or crash (seen:
+    SIGSEGV). Everything the command must undo (temporary output, a Dask cluster) is
+    undone before the boundary returns, by ``finally`` blocks and context managers, not
+    at exit.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)

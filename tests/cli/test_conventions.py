@@ -384,3 +384,32 @@ def test_an_error_raised_before_a_swallowed_interrupt_is_delivered_again_is_the_
     err = capsys.readouterr().err
     assert err == "interrupted: no partial output was kept\n"
     Interrupt.hit = Interrupt.reported = False
+
+
+def test_an_interrupted_command_s_frames_stay_alive_until_the_process_ends(capsys):
+    """What the interrupted code held (after a Ctrl-C in numba's compiler: half-built llvmlite objects, whose
+    destructors crash) is not freed when the boundary returns 130; the console script then ends at once."""
+    import gc
+    import weakref
+
+    from smqtool.cli._common import _run_guarded
+    from smqtool.cli._interrupt import Interrupt
+
+    class Held:
+        pass
+
+    refs = []
+
+    def call():
+        obj = Held()
+        refs.append(weakref.ref(obj))
+        raise KeyboardInterrupt
+
+    assert _run_guarded(call, "simulate") == 130
+    gc.collect()
+    assert refs[0]() is not None
+    Interrupt.held.clear()
+    gc.collect()
+    assert refs[0]() is None  # the test itself: the object is freed once nothing holds the exception
+    assert capsys.readouterr().err == "interrupted: no partial output was kept\n"
+    Interrupt.hit = Interrupt.reported = False
