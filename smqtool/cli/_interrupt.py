@@ -42,9 +42,9 @@ class Interrupt:
 
     @classmethod
     def handler(cls, signum: int, frame: object) -> None:
-        if cls.hit:
+        if cls.hit:  # the second Ctrl-C
             interrupted()
-            os._exit(EXIT_INTERRUPTED)
+            exit_now(EXIT_INTERRUPTED)
         cls.hit, cls.pending = True, False
         raise KeyboardInterrupt
 
