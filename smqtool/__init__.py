@@ -10,6 +10,6 @@ from smqtool.errors import DesignError, InfeasibleError, SmqError, SolverError, 
 
 __version__ = "0.1.0"
 
-prefer_fast_compile()  # numba's LLVM level 1: same kernel speed, a third less compile time (smqtool._jit)
+prefer_fast_compile()  # numba's LLVM level 1: same kernel speed, less compile time (smqtool._jit)
 
 __all__ = ["DesignError", "InfeasibleError", "SmqError", "SolverError", "TaskError", "__version__"]

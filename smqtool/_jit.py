@@ -18,8 +18,9 @@ command that never uses numba does not pay for importing it.
 :func:`prefer_fast_compile` sets numba's LLVM optimisation level to 1 (``NUMBA_OPT=1``)
 unless the user chose one. Measured on the bundled designs (``tests/benchmarks/bench_numba_opt.py``):
 the kernels run as fast at level 1 as at numba's default 3 (scalar 3- and 6-vector code,
-nothing for the heavier passes to vectorise), and the first run compiles in about two
-thirds of the time. The results are the same bit for bit: without fast-math, LLVM keeps
+nothing for the heavier passes to vectorise), and the first ``smqtool run`` takes about
+8 % less CPU time (most of the compile time is numba's own typing, which the level does
+not change). The results are the same bit for bit: without fast-math, LLVM keeps
 IEEE semantics at every level.
 
 This is a base module (like :mod:`smqtool.errors`): any layer may import it.

@@ -52,7 +52,7 @@ from smqtool.geometry._nb import copy_mat, copy_vec
 from smqtool.simulation._env_kernel import env_wrench
 from smqtool.simulation._quad_kernel import quad_bank_step
 from smqtool.simulation._sensor_kernel import push_state
-from smqtool.simulation._step_kernel import OPTIMAL, row_saturated
+from smqtool.simulation._step_kernel import OPTIMAL, row_lambda, row_saturated
 from smqtool.simulation._step_variants import STEPS, specialise, step_index
 from smqtool.simulation.rigid import rigid_step
 
@@ -185,9 +185,7 @@ def _run_loop(
             copy_vec(lU[k], U)
             if st != OPTIMAL:
                 return NEED_ALLOCATION, k
-            for i in range(n):
-                for a in range(3):
-                    Lam[i, a] = row[3 * i + a]
+            row_lambda(row, Lam)
             lsat[k] = row_saturated(row, n)
         resume = False
         copy_mat(lR[k], R)

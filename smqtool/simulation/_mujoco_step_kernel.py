@@ -36,7 +36,7 @@ from smqtool.geometry._nb import copy_mat, copy_vec
 from smqtool.simulation._env_kernel import env_wrench
 from smqtool.simulation._mujoco_kernel import attitude_controls
 from smqtool.simulation._sensor_kernel import push_state
-from smqtool.simulation._step_kernel import OPTIMAL, row_saturated
+from smqtool.simulation._step_kernel import OPTIMAL, row_lambda, row_saturated
 from smqtool.simulation._step_variants import STEPS, specialise, step_index
 
 FloatArray = NDArray[np.float64]
@@ -182,15 +182,12 @@ def _control_period(
     hist, noise, normals = sensor
     x, R, v, w, meas, U, row, Lam = work
     frame_state(xmat, qpos, qvel, fid, x_c, x, R, v, w)
-    st, at, V, diss = _step(k, k * sub, (x, R, v, w), hist, noise, normals, at, ctrl, ref, alloc, meas, U,
-                                   row)  # fmt: skip
+    st, at, V, diss = _step(k, k * sub, (x, R, v, w), hist, noise, normals, at, ctrl, ref, alloc, meas, U, row)
     n = Lam.shape[0]
     log[2][k], log[3][k] = V, diss
     copy_vec(log[4][k], U)
     if st == OPTIMAL:
-        for i in range(n):
-            for a in range(3):
-                Lam[i, a] = row[3 * i + a]
+        row_lambda(row, Lam)
         log[6][k] = row_saturated(row, n)
     return st, at, _record(k, mj, rec, ref, ctrl[1], log, x, R)
 

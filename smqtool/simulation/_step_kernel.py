@@ -62,6 +62,18 @@ NOT_FINITE = -1
 
 
 @nb.njit(cache=True)
+def row_lambda(row: FloatArray, Lam: FloatArray) -> None:
+    """Copy the thrust vectors of an allocation row (its first 3n entries) into ``Lam``, shape (n, 3), F_O [N].
+
+    A loop rather than ``Lam[:, :] = row[:3 * n].reshape(n, 3)``, which makes numba compile its
+    broadcasting setitem (see :func:`smqtool.geometry._nb.copy_vec`).
+    """
+    for i in range(Lam.shape[0]):
+        for a in range(3):
+            Lam[i, a] = row[3 * i + a]
+
+
+@nb.njit(cache=True)
 def row_saturated(row: FloatArray, n: int) -> bool:
     """Whether an OPTIMAL allocation row has an active limit (``bool(AllocationResult.active)``)."""
     if row[count_at(n)] == 0.0:
