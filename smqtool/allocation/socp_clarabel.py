@@ -12,6 +12,12 @@ s in cones`` with ``x = Lambda`` (3n,), ``P = I``, ``q = 0`` and
 Only ``b`` depends on U; it is updated in place (``solver.update(b=...)``), so
 a call costs one interior-point solve and no model building. This is the
 benchmark baseline "Clarabel's own API" and the fallback of the compiled solvers.
+
+Before any solve, a wrench beyond every possible thrust is INFEASIBLE by size alone,
+with the bound as its reason: the compiled solvers' pre-check
+(:func:`~smqtool.allocation.kernels.core.beyond_thrust`, bounds from
+:func:`thrust_bounds`, words from :func:`beyond_thrust_reason`). Without it Clarabel
+ends a wrench of 1e308 components with ``NumericalError`` (could not decide).
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
+from smqtool.allocation.kernels.core import beyond_thrust
 from smqtool.allocation.result import (
     VIOLATION_TOL,
     AllocationResult,
@@ -33,11 +40,46 @@ from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["ClarabelAllocator"]
+__all__ = ["ClarabelAllocator", "beyond_thrust_reason", "thrust_bounds"]
 
 _SOLVED = {"Solved", "AlmostSolved"}
 
 _INFEASIBLE = {"PrimalInfeasible", "AlmostPrimalInfeasible"}
+
+
+def thrust_bounds(platform: Platform) -> tuple[float, float]:
+    """Bounds of every allocation's wrench: ``sum lambda_bar_i`` [N] and ``sum |d_i| lambda_bar_i`` [N m].
+
+    ``|u_f|_inf <= |sum_i Lambda_i| <= sum_i lambda_bar_i`` and likewise for the torque
+    about x_c (d_i, F_O [m]); a wrench beyond either is infeasible whatever the cones.
+    """
+    fmax = float(np.sum(platform.max_thrust))
+    tmax = float(np.sum(np.linalg.norm(platform.d, axis=1) * platform.max_thrust))
+    return fmax, tmax
+
+
+def beyond_thrust_reason(U: FloatArray, fmax: float, tmax: float) -> str | None:
+    """The reason a wrench U (6,) is infeasible by size alone, or None when it is not.
+
+    Parameters
+    ----------
+    U : ndarray, shape (6,)
+        Wrench [u_f; u_tau], F_O at x_c [N, N m], finite.
+    fmax, tmax : float
+        :func:`thrust_bounds` [N], [N m].
+
+    Returns
+    -------
+    str or None
+        Which bound the wrench exceeds, with both figures; None when
+        :func:`~smqtool.allocation.kernels.core.beyond_thrust` does not hold.
+    """
+    if not beyond_thrust(U, fmax, tmax):
+        return None
+    fu, tu = float(np.max(np.abs(U[:3]))), float(np.max(np.abs(U[3:])))
+    if fu > fmax:
+        return f"|u_f|_inf = {fu:.3g} N exceeds the total thrust sum lambda_bar_i = {fmax:.4g} N"
+    return f"|u_tau|_inf = {tu:.3g} N m exceeds sum |d_i| lambda_bar_i = {tmax:.4g} N m"
 
 
 class ClarabelAllocator:
@@ -81,6 +123,8 @@ class ClarabelAllocator:
         settings.tol_feas = tol
         P = sp.triu(sp.identity(N, format="csc"), format="csc")
         self._solver = clarabel.DefaultSolver(P, np.zeros(N), sp.csc_matrix(A), b.copy(), cones, settings)
+        #: Bounds of the size pre-check (:func:`thrust_bounds`) [N], [N m].
+        self.fmax, self.tmax = thrust_bounds(platform)
         #: Multipliers y (6,) of (10) from the last solve that returned an allocation (zeros before):
         #: the KKT point satisfies ``Lambda + B^T y + (cone terms) = 0``.
         self.last_multipliers = np.zeros(6)
@@ -91,8 +135,9 @@ class ClarabelAllocator:
         Returns
         -------
         AllocationResult
-            OPTIMAL (reason: Clarabel's word), INFEASIBLE (Clarabel's certificate) or
-            UNDECIDED (a "solution" that violates (10)-(12) by more than ``VIOLATION_TOL``).
+            OPTIMAL (reason: Clarabel's word), INFEASIBLE (Clarabel's certificate, or the
+            size pre-check: no solve, 0 iterations) or UNDECIDED (a "solution" that violates
+            (10)-(12) by more than ``VIOLATION_TOL``).
 
         Raises
         ------
@@ -102,6 +147,9 @@ class ClarabelAllocator:
             When Clarabel ends with neither a solution nor an infeasibility certificate.
         """
         Uv = check_wrench(U)
+        too_large = beyond_thrust_reason(Uv, self.fmax, self.tmax)
+        if too_large is not None:
+            return AllocationResult.build(self.platform, Uv, None, self.name, AllocationStatus.INFEASIBLE, too_large, 0)
         self._b[:6] = -Uv
         self._solver.update(b=self._b)
         sol = self._solver.solve()

@@ -3,6 +3,9 @@
 ``min 1/2 |Lambda|^2  s.t.  B Lambda = -U,  |Lambda_i| cos phi_i <= p_i.Lambda_i,
 |Lambda_i| <= lambda_bar_i``. The joint cone is written in second-order-cone
 form (2), not as the double cone (11) (``docs/conventions.md``, Section 1).
+A wrench beyond every possible thrust is INFEASIBLE before any solve, with the bound
+as its reason (the size pre-check of every solver,
+:func:`~smqtool.allocation.socp_clarabel.beyond_thrust_reason`).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from smqtool.allocation.result import (
     check_wrench,
     constraint_violation,
 )
+from smqtool.allocation.socp_clarabel import beyond_thrust_reason, thrust_bounds
 from smqtool.errors import SolverError
 from smqtool.model.platform import Platform
 
@@ -71,6 +75,7 @@ class SocpAllocator:
         self._s = cp.Variable(nonneg=True)
         elastic = [cp.SOC(self._s, platform.B @ self._lam + self._U), *cone_constraints(platform, self._lam)]
         self._elastic = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(self._lam) / _ELASTIC_RHO + self._s), elastic)
+        self._bounds = thrust_bounds(platform)
 
     def solve(self, U: ArrayLike) -> AllocationResult:
         """Allocate one wrench.
@@ -93,6 +98,9 @@ class SocpAllocator:
             certificate of infeasibility.
         """
         Uv = check_wrench(U)
+        too_large = beyond_thrust_reason(Uv, *self._bounds)
+        if too_large is not None:
+            return AllocationResult.build(self.platform, Uv, None, self.name, _INF, too_large, 0)
         self._U.value = Uv
         try:
             with warnings.catch_warnings():

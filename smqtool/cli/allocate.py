@@ -70,6 +70,11 @@ def allocate_cmd(
         raise typer.Exit(EXIT_VERDICT)
 
 
+def _vec(v: np.ndarray) -> str:
+    """A wrench part (3,) as ``[a, b, c]`` with 4 decimals, or 4 significant digits when large (no overflow)."""
+    return "[" + ", ".join(f"{x:.4f}" if abs(x) < 1e6 else f"{x:.4g}" for x in v.tolist()) + "]"
+
+
 def _render(design: str, names: list[str], res: object, hover: bool) -> None:
     from smqtool.allocation import AllocationResult
 
@@ -77,8 +82,7 @@ def _render(design: str, names: list[str], res: object, hover: bool) -> None:
     U = res.U
     what = "hover wrench G" if hover else "wrench"
     console.print(
-        f"[bold]{safe(design)}[/bold]: {what} u_f = {np.round(U[:3], 4).tolist()} N, "
-        f"u_tau = {np.round(U[3:], 4).tolist()} N m (F_O at x_c)"
+        f"[bold]{safe(design)}[/bold]: {what} u_f = {safe(_vec(U[:3]))} N, u_tau = {safe(_vec(U[3:]))} N m (F_O at x_c)"
     )
     verdict = "FEASIBLE" if res.feasible else "INFEASIBLE"
     console.print(f"{verdict} — solver {safe(res.solver)}: {safe(res.status_text)}, {res.iterations} iterations")

@@ -98,3 +98,13 @@ def test_solver_choices_match_the_library():
     from smqtool.cli._common import SOLVER_CHOICES
 
     assert tuple(SOLVER_CHOICES) == tuple(SOLVERS)
+
+
+def test_socp_on_a_1e308_wrench_says_infeasible_with_the_bound():
+    """Issue 22 item 4: exit 1 (infeasible by size), not 3, and the wrench printed without overflow."""
+    r = runner.invoke(app, ["allocate", "s3q-prototype", "--solver", "socp", "--wrench", *["1e308"] * 6])
+    assert r.exit_code == 1, r.output
+    out = " ".join(r.stdout.split())
+    assert "exceeds the total thrust" in out and "u_f = [1e+308, 1e+308, 1e+308] N" in out
+    code, d, r = _json(["s3q-prototype", "--solver", "socp", "--wrench", *["1e308"] * 6])
+    assert code == 1 and d["status"].startswith("infeasible") and not d["feasible"], r.output
