@@ -123,6 +123,11 @@ def _interrupted(message: str) -> NoReturn:
     raise typer.Exit(EXIT_INTERRUPTED)
 
 
+def plural(k: int, word: str) -> str:
+    """``1 candidate``, ``2 candidates``."""
+    return f"{k} {word}" if k == 1 else f"{k} {word}s"
+
+
 def _fmt(v: object) -> str:
     if v is None:
         return "—"
@@ -222,7 +227,6 @@ def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None = None) -> dic
     from smqtool.design.design_writer import write_design
     from smqtool.design.sweep_table import write_table
     from smqtool.report.studio import figure_png, plot_convergence
-    from smqtool.studio.optimize import PENALTY
 
     spec = o.spec
     obj = spec.objectives[0]
@@ -235,16 +239,17 @@ def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None = None) -> dic
     files = {"optimum": write_design(out / f"{spec.name}-optimum.yaml", o.doc, head)}
     names = spec.parameter_names()
     rows = [
-        [str(h.generation), str(h.evaluations), repr(h.best_score), "true" if h.feasible else "false"]
+        [str(h.generation), str(h.evaluations), "true" if h.feasible else "false"]
+        + ["" if h.objective is None else repr(h.objective), repr(h.violation)]
         + [repr(h.best_params[n]) for n in names]
         for h in o.history
     ]
     files["history"] = write_table(
-        out / "history.csv", ["generation", "evaluations", "best_score", "feasible"] + names, rows
+        out / "history.csv", ["generation", "evaluations", "feasible", obj.metric, "violation"] + names, rows
     )
     ev = np.array([h.evaluations for h in o.history], dtype=float)
-    best = np.array([obj.sign * h.best_score if h.best_score < PENALTY else np.nan for h in o.history])
-    feas = np.array([h.best_score < PENALTY for h in o.history], dtype=bool)
+    best = np.array([np.nan if h.objective is None or not h.feasible else h.objective for h in o.history])
+    feas = np.array([h.feasible for h in o.history], dtype=bool)
     png = figure_png(plot_convergence(ev, best, feas, f"{obj.metric} ({obj.sense})"), dpi=dpi or 90)
 
     def save(p: Path) -> None:
@@ -282,8 +287,8 @@ def optimize_cmd(
     obj = spec.objectives[0]
     verdict = "[green]meets every constraint[/green]" if o.feasible else "[red]does NOT meet the constraints[/red]"
     console.print(
-        f"[bold]{escape(spec.name)}[/bold]: optimum after {len(o.history)} generations, "
-        f"{o.evaluations} evaluations ({escape(o.message)}); {verdict}"
+        f"[bold]{escape(spec.name)}[/bold]: optimum after {plural(o.generations, 'generation')}, "
+        f"{plural(o.evaluations, 'evaluation')} ({escape(o.message)}); {verdict}"
     )
     console.print("  " + escape(", ".join(f"{k} = {v:.6g}" for k, v in o.params.items())))
     console.print(

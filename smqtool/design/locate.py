@@ -1,9 +1,10 @@
 """Where input files are: a path, or a name looked up in the working directory's ``designs/`` and then bundled.
 
 Bundled designs live in ``designs/`` (source checkout) or ``smqtool/_designs``
-(installed wheel), tasks in its ``tasks/`` and scenarios in its ``scenarios/``
-folder. A name (not an existing path) is looked up first in ``./designs/``
-(``./designs/tasks/``, ``./designs/scenarios/``) of the working directory,
+(installed wheel), tasks in its ``tasks/``, scenarios in its ``scenarios/`` and
+sweep files in its ``sweeps/`` folder. A name (not an existing path) is looked
+up first in ``./designs/`` (``./designs/tasks/``, ``./designs/scenarios/``,
+``./designs/sweeps/``) of the working directory,
 then in the bundled copy; the functions return the file used.
 """
 
@@ -20,6 +21,7 @@ __all__ = [
     "local_folder",
     "resolve_named_file",
     "scenarios_dir",
+    "sweeps_dir",
     "tasks_dir",
 ]
 
@@ -41,6 +43,11 @@ def tasks_dir() -> Path:
 def scenarios_dir() -> Path:
     """Folder of the bundled scenarios (``designs/scenarios``)."""
     return designs_dir() / "scenarios"
+
+
+def sweeps_dir() -> Path:
+    """Folder of the bundled sweep files (``designs/sweeps``)."""
+    return designs_dir() / "sweeps"
 
 
 def bundled_names(folder: Path) -> list[str]:

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from smqtool.design.loader import load_yaml, resolve_design_path
+from smqtool.design.locate import resolve_named_file, sweeps_dir
 from smqtool.design.schema import Reader, join
 from smqtool.errors import DesignError
 
@@ -73,6 +74,8 @@ def load_sweep(path: str | Path) -> dict[str, Any]:
     Parameters
     ----------
     path : str or Path
+        A sweep file, or the name of one: ``./designs/sweeps/<name>.yaml`` first, then the bundled
+        ``designs/sweeps/<name>.yaml`` (:func:`~smqtool.design.locate.resolve_named_file`).
 
     Returns
     -------
@@ -84,9 +87,7 @@ def load_sweep(path: str | Path) -> dict[str, Any]:
     DesignError
         ``FILE: field: problem`` for any malformed or out-of-range entry.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise DesignError(str(p), "", "no such sweep file")
+    p = resolve_named_file(path, sweeps_dir(), "sweep", DesignError)
     return parse_sweep(load_yaml(p), str(p), p.resolve().parent)
 
 

@@ -24,7 +24,7 @@ from smqtool.errors import ArgumentError
 from smqtool.studio.backend import Backend
 from smqtool.studio.evaluate import Candidate, EvalSettings, evaluate_many
 from smqtool.studio.family import candidate_doc
-from smqtool.studio.pareto import pareto_mask
+from smqtool.studio.pareto import front_order, pareto_mask
 from smqtool.studio.sampling import candidate_params
 from smqtool.studio.spec import SweepSpec
 from smqtool.studio.table import SweepRow, candidate_key, header, objective_vector, result_cells, row_from_cells
@@ -100,7 +100,10 @@ def _chunks(cands: list[Candidate], workers: int, chunk: int | None) -> list[lis
 
 
 def pareto_order(spec: SweepSpec, rows: list[SweepRow]) -> list[int]:
-    """Indices of the Pareto-optimal feasible rows, best first (no objectives: every feasible row)."""
+    """Indices of the Pareto-optimal feasible rows, best first (no objectives: every feasible row, by index).
+
+    Objectives equal within :data:`~smqtool.studio.pareto.RTOL` tie; full ties are ordered by candidate index.
+    """
     feas: list[tuple[SweepRow, list[float]]] = []
     for r in rows:
         f = objective_vector(spec, r) if r.feasible else None
@@ -110,8 +113,7 @@ def pareto_order(spec: SweepSpec, rows: list[SweepRow]) -> list[int]:
         return []
     F = np.array([f for _, f in feas], dtype=float).reshape(len(feas), len(spec.objectives))
     mask = pareto_mask(F) if spec.objectives else np.ones(len(feas), dtype=bool)
-    front = [(tuple(f), r.index) for (r, f), keep in zip(feas, mask, strict=True) if keep]
-    return [i for _, i in sorted(front)]
+    return front_order(F[mask], [r.index for (r, _), keep in zip(feas, mask, strict=True) if keep])
 
 
 def _write_best(

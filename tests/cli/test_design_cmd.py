@@ -116,9 +116,9 @@ def test_optimize_finds_the_lightest_quadrotors(tmp_path):
     r = runner.invoke(app, ["design", "optimize", str(_file(tmp_path, text)), "--out", str(out), "--workers", "0"])
     assert r.exit_code == 0, r.output
     head, *rows = (out / "history.csv").read_text().splitlines()
-    assert head == "generation,evaluations,best_score,feasible,quad_mass_kg"
-    scores = [float(x.split(",")[2]) for x in rows]
-    assert scores == sorted(scores, reverse=True) and len(rows) >= 1  # best score never gets worse
+    assert head == "generation,evaluations,feasible,max_payload_kg,violation,quad_mass_kg"
+    scores = [float(x.split(",")[3]) for x in rows]
+    assert scores == sorted(scores) and len(rows) >= 1  # the best (maximised) payload never gets worse
     assert (out / "convergence.png").stat().st_size > 1000
     from smqtool.design.loader import load_design
 
