@@ -83,3 +83,25 @@ def assert_same_run(a: Any, b: Any, rtol: float) -> None:
         else:
             np.testing.assert_allclose(xb, xa, rtol=rtol, atol=rtol, err_msg=f.name)
     assert a.quadrotor_names == b.quadrotor_names
+
+
+def random_design(rng: np.random.Generator, lift_ratio: tuple[float, float] = (0.9, 2.0)) -> Platform:
+    """A seeded random design of 3-6 quadrotors (issue 22's distribution).
+
+    Attachment points 0.3-0.9 m from the frame's centre (and within 0.1 m of its plane), joint axes
+    within 20 degrees of vertical, joint ranges 15-45 degrees, thrust bounds of random shares whose sum
+    is ``lift_ratio`` (drawn uniformly in the interval) times the weight.
+    """
+    n = int(rng.integers(3, 7))
+    r, a, z = rng.uniform(0.3, 0.9, n), rng.uniform(0, 2 * np.pi, n), rng.uniform(-0.1, 0.1, n)
+    tilt, az = np.radians(rng.uniform(0, 20, n)), rng.uniform(0, 2 * np.pi, n)
+    axes = np.c_[np.sin(tilt) * np.cos(az), np.sin(tilt) * np.sin(az), np.cos(tilt)]
+    share = rng.uniform(0.5, 1.5, n)
+    weight = (0.5 + 0.6 * n) * 9.81
+    lbar = share / share.sum() * rng.uniform(*lift_ratio) * weight
+    return make_platform(
+        np.c_[r * np.cos(a), r * np.sin(a), z],
+        joint_axes=axes,
+        joint_range_deg=rng.uniform(15, 45, n),
+        max_thrust=lbar,
+    )

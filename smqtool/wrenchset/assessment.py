@@ -30,12 +30,12 @@ from typing import Any
 import numpy as np
 
 from smqtool.allocation import allocate
-from smqtool.allocation.result import AllocationResult
+from smqtool.allocation.result import AllocationResult, AllocationStatus
 from smqtool.design.loader import Design, ReferenceFigure
-from smqtool.errors import ArgumentError
+from smqtool.errors import ArgumentError, SolverError
 from smqtool.model.actuation import RANK_RTOL, ActuationAnalysis
 from smqtool.model.platform import Platform
-from smqtool.wrenchset.figures import AXES, Capability, fast_capability
+from smqtool.wrenchset.figures import AXES, CANNOT_HOVER, Capability, fast_capability
 
 __all__ = ["HOVER_SOLVERS", "REQUIREMENTS", "DesignAssessment", "assess_design", "flatten"]
 
@@ -159,6 +159,10 @@ class DesignAssessment:
             "hover_margin_ray_check": None if not np.isfinite(m.ray) else m.ray,
             "hover_margin_lower_bound": None if not np.isfinite(m.lower) else m.lower,
             "hover_margin_stationarity": None if not np.isfinite(m.stationarity) else m.stationarity,
+            "reference_solver_figures": list(c.reference_solver),
+            "unavailable": {}
+            if h.feasible
+            else {key: CANNOT_HOVER for key in ("max_lateral_force_N", "max_torque_Nm", "max_torque_signed_Nm")},
             "reference": [
                 {"figure": r.figure, "label": r.label, "value": r.value, "computed": v, "note": r.note}
                 for r, v in self.reference_rows()
@@ -216,6 +220,8 @@ def assess_design(design_or_platform: Design | Platform, *, hover: str = "fast")
     else:
         p, source, reference = design_or_platform, None, ()
     h = _hover(p, hover)
+    if h.status is AllocationStatus.UNDECIDED:  # the fast allocator already handed it to the SOCP
+        raise SolverError(f"figure hover: the allocation of G could not be decided ({h.reason})")
     lam = None
     if h.feasible:
         # the certified margin bound needs an allocation of G inside the sectors: the fast

@@ -17,12 +17,23 @@ wrenches in F_O at the system CoM x_c:
 Every ray length is the certified lower bound of a bracket closed to 1e-10
 relative (:mod:`smqtool.wrenchset.rays`); the cvxpy reference
 :func:`smqtool.wrenchset.capability_socp.capability` computes the same figures by SOCP.
+A ray whose bracket the fast continuation cannot close is handed to the reference SOCP
+(:class:`smqtool.wrenchset.socp_clarabel.ClarabelRay`); ``Capability.reference_solver``
+names the figures that needed it.
+
+A design that cannot hover at level attitude (G outside U) still has every figure that does
+not assume hovering: the payload is then negative (minus the mass to remove before it can
+hover), the horizontal force is defined as usual, and the hover margin is minus the certified
+distance from G to U. The hovering figures (lateral forces and torques at hover) do not exist:
+they are None, with the reason :data:`CANNOT_HOVER`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,8 +43,12 @@ from smqtool.wrenchset.margin import Margin, wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
 
 FloatArray = NDArray[np.float64]
+_T = TypeVar("_T")
 
-__all__ = ["AXES", "LATERAL_SAMPLES", "Capability", "fast_capability", "min_lateral"]
+__all__ = ["AXES", "CANNOT_HOVER", "LATERAL_SAMPLES", "Capability", "fast_capability", "min_lateral"]
+
+#: Why the hovering figures of a design that cannot hover are None.
+CANNOT_HOVER = "cannot hover at level attitude (G is outside the feasible set)"
 
 #: Body axes of the torque figures.
 AXES = ("roll", "pitch", "yaw")
@@ -63,6 +78,9 @@ class Capability:
         ``{'roll': (t(-e1), t(+e1)), 'pitch': ..., 'yaw': ...}`` [N m].
     margin : Margin
         Hover margin bracket (:class:`smqtool.wrenchset.margin.Margin`).
+    reference_solver : tuple of str
+        The figures (dotted ``check-design --json`` keys) for which some ray was handed to the
+        reference SOCP because the fast continuation did not close its bracket.
     """
 
     max_payload_kg: float
@@ -73,6 +91,7 @@ class Capability:
     horizontal_N: float
     torque_Nm: dict[str, tuple[float, float]] | None
     margin: Margin
+    reference_solver: tuple[str, ...] = ()
 
     def torque(self, axis: str) -> float | None:
         """Guaranteed pure torque about a body axis: min of both signs [N m]; None without hover."""
@@ -121,7 +140,7 @@ def min_lateral(platform: Platform, shoot: FastRayShooter, samples: int = LATERA
 
 
 def fast_capability(platform: Platform, hover_Lambda: FloatArray | None) -> Capability:
-    """Every capability figure of a design (module docstring), without an SOCP solver.
+    """Every capability figure of a design (module docstring), without an SOCP solver where it can.
 
     Parameters
     ----------
@@ -135,21 +154,34 @@ def fast_capability(platform: Platform, hover_Lambda: FloatArray | None) -> Capa
     Capability
     """
     shoot = FastRayShooter(platform)
+    side = FastRayShooter(platform, free=_E3)
     G = platform.G()
-    t_up = shoot(np.zeros(6), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]))
+    used: list[str] = []
+
+    def figure(key: str, compute: Callable[[], _T]) -> _T:
+        before = shoot.reference_calls + side.reference_calls
+        value = compute()
+        if shoot.reference_calls + side.reference_calls > before:
+            used.append(key)
+        return value
+
+    t_up = figure("max_payload_kg", lambda: shoot(np.zeros(6), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])))
     payload = t_up / platform.gravity - platform.mbar
-    horizontal = max(FastRayShooter(platform, free=_E3)(np.zeros(6), _heading(0.0)), 0.0)
+    horizontal = figure("max_horizontal_force_N", lambda: max(side(np.zeros(6), _heading(0.0)), 0.0))
     margin = wrench_margin_bracket(platform, G, hover_Lambda, shooter=shoot)
     if hover_Lambda is None:
-        return Capability(float(payload), None, None, None, None, horizontal, None, margin)
-    north = max(shoot(G, _heading(0.0)), 0.0)
-    east = max(shoot(G, _heading(np.pi / 2)), 0.0)
-    lmin, lhead = min_lateral(platform, shoot)
+        return Capability(float(payload), None, None, None, None, horizontal, None, margin, tuple(used))
+    north = figure("max_lateral_force_N.north", lambda: max(shoot(G, _heading(0.0)), 0.0))
+    east = figure("max_lateral_force_N.east", lambda: max(shoot(G, _heading(np.pi / 2)), 0.0))
+    lmin, lhead = figure("max_lateral_force_N.min_over_directions", lambda: min_lateral(platform, shoot))
     torque: dict[str, tuple[float, float]] = {}
+
+    def both_signs(k: int) -> Callable[[], tuple[float, float]]:
+        e = np.eye(6)[3 + k]
+        return lambda: (max(shoot(G, -e), 0.0), max(shoot(G, e), 0.0))
+
     for k, ax in enumerate(AXES):
-        e = np.zeros(6)
-        e[3 + k] = 1.0
-        torque[ax] = (max(shoot(G, -e), 0.0), max(shoot(G, e), 0.0))
+        torque[ax] = figure(f"max_torque_Nm.{ax}", both_signs(k))
     return Capability(
         max_payload_kg=float(payload),
         lateral_north_N=north,
@@ -159,4 +191,5 @@ def fast_capability(platform: Platform, hover_Lambda: FloatArray | None) -> Capa
         horizontal_N=horizontal,
         torque_Nm=torque,
         margin=margin,
+        reference_solver=tuple(used),
     )

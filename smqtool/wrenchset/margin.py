@@ -28,6 +28,20 @@ so a sampled minimum can only be too large (issue 14). Here:
 minimum: a boundary point at exactly that distance exists); ``lower`` is
 never larger than the truth. For a rank-deficient design the set is flat: the
 margin is taken inside its (scaled) actuated subspace.
+
+**Outside U** (U0 has no allocation) the margin is minus the distance from z0 to the set,
+a convex problem solved exactly: the projection SOCP of
+:class:`smqtool.wrenchset.socp_clarabel.Projector`. ``value`` (= ``lower``) is minus the
+distance of the nearest feasible point found (accurate to the solver's tolerance, 1e-10 of
+the force scale), and ``stationarity`` the gap to the separating hyperplane's bound (0 at the
+exact projection). No sampling is involved, so the sign of the margin always agrees with the
+allocator's verdict (whose own certificate proves U0 outside). A U0 that the allocator
+accepts but a sampled hyperplane puts on or beyond the boundary (round-off at the boundary)
+has margin 0.
+
+The stopping tests are relative to the design's force scale (the largest thrust bound), so a
+design scaled in length, mass or gravity gets the same iterations and a margin scaled by the
+same laws.
 """
 
 from __future__ import annotations
@@ -39,6 +53,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.rays import FastRayShooter
+from smqtool.wrenchset.socp_clarabel import Projector
 from smqtool.wrenchset.support import support
 
 FloatArray = NDArray[np.float64]
@@ -61,21 +76,22 @@ class Margin:
     ----------
     value : float
         Smallest certified upper bound found [N, scaled metric]: a boundary point at
-        this distance exists. Negative when U0 is outside U (then minus the best
-        separating-hyperplane distance found).
+        this distance exists. Negative when U0 is outside U: then minus the distance to U
+        (the projection's, module docstring).
     lower : float
-        Certified lower bound [N] (``-inf`` when U0 cannot be allocated).
+        Certified lower bound [N]; outside U, equal to ``value``.
     direction : ndarray, shape (6,)
         Unit scaled direction of the nearest boundary point found.
     length : float
         L [m].
     ray : float
         Exact ray length along ``direction`` [N] (equals ``value`` at a converged point;
-        NaN when U0 is outside U).
+        NaN when U0 is outside U: there is no ray).
     sampled : float
         Minimum of the samples alone (the old point estimate) [N].
     stationarity : float
-        ``|ray - support gap|`` at the reported direction [N]: 0 at a KKT point.
+        ``|ray - support gap|`` at the reported direction [N]: 0 at a KKT point. Outside U, the
+        gap between the projection's distance and its separating hyperplane's bound.
     """
 
     value: float
@@ -158,8 +174,12 @@ def wrench_margin_bracket(
     vals = gap(Wd)
     sampled = float(vals.min())
     best_w, best = Wd[int(np.argmin(vals))], sampled
-    if sampled <= 0 or Lam0 is None:  # outside U: the best separating hyperplane found
-        return Margin(sampled, float("-inf"), best_w, L, float("nan"), sampled, float("nan"))
+    if Lam0 is None:  # outside U: the certified projection (module docstring)
+        pr = Projector(platform)(U0)
+        return Margin(-pr.upper, -pr.upper, -pr.normal, L, float("nan"), sampled, pr.upper - pr.lower)
+    if sampled <= 0:  # allocated, yet a hyperplane through z0: on the boundary to round-off
+        return Margin(0.0, 0.0, best_w, L, 0.0, sampled, 0.0)
+    fs = float(np.max(platform.max_thrust))  # the force scale of the relative stopping tests
     shoot = shooter or FastRayShooter(platform)
     ray_best, stat = float("inf"), float("inf")
     for k in _distinct_starts(Wd, vals, MARGIN_STARTS):
@@ -174,7 +194,7 @@ def wrench_margin_bracket(
                 best, best_w = (t, d) if t <= g else (g, nd)
             if t < ray_best or (t == ray_best and abs(t - g) < stat):
                 ray_best, stat = t, abs(t - g)
-            if abs(t - g) <= 1e-8 * max(1.0, t) or (it >= 2 and min(t, g) > 1.02 * best):
+            if abs(t - g) <= 1e-8 * max(fs, t) or (it >= 2 and min(t, g) > 1.02 * best):
                 break  # stationary, or a start heading for a worse local minimum
             d = nd
     ray_along = shoot(U0, D @ best_w)

@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize
 from scipy.spatial import ConvexHull
 
 from smqtool.allocation import allocate
@@ -33,7 +32,6 @@ from smqtool.model.platform import Platform
 from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.polytope import SetApproximation, distance_to_hull, distance_to_polygon
-from smqtool.wrenchset.support import support
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -110,8 +108,8 @@ def wrench_margin(platform: Platform, U: ArrayLike, samples: int = MARGIN_SAMPLE
 
     Inside: :func:`smqtool.wrenchset.margin.wrench_margin_bracket` (seeded samples of the
     closed-form support gap, then exact rays alternated with their hit points' normals to a
-    stationary point, and a certified lower bound from the allocation of U). Outside: the
-    best separating hyperplane among the samples, refined by Nelder-Mead.
+    stationary point, and a certified lower bound from the allocation of U). Outside: minus
+    the certified distance to the set, by the projection SOCP (no sampling).
 
     Parameters
     ----------
@@ -131,15 +129,6 @@ def wrench_margin(platform: Platform, U: ArrayLike, samples: int = MARGIN_SAMPLE
     alloc = allocate(platform, Uin)
     m = wrench_margin_bracket(platform, Uin, alloc.Lambda if alloc.feasible else None, samples=samples, seed=seed)
     best_f, w, lower = m.value, m.direction, m.lower
-    if best_f <= 0:  # outside: refine the separating hyperplane (the kinks call for Nelder-Mead)
-
-        def f_one(y: FloatArray) -> float:
-            wu = (Q @ (y / np.linalg.norm(y))) @ Dinv
-            return float(support(platform, wu) - wu @ Uin)
-
-        res = minimize(f_one, Q.T @ w, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000})
-        if res.fun < best_f:
-            best_f, w = float(res.fun), Q @ (res.x / np.linalg.norm(res.x))
     if off <= 1e-9 * max(1.0, float(np.linalg.norm(z))):
         return WrenchMargin(value=best_f, direction=w, length=m.length, off_subspace=off, lower=lower)
     return WrenchMargin(value=-float(np.hypot(off, min(best_f, 0.0))), direction=w, length=m.length, off_subspace=off)

@@ -7,6 +7,18 @@ of :mod:`smqtool.wrenchset.support`), closed to ``GAP_TOL`` relative by the
 compiled smoothed-dual Newton continuation of :mod:`smqtool.wrenchset._ray_kernel`.
 The cvxpy SOCP :class:`smqtool.wrenchset.capability_socp.RayShooter` is the
 reference it is tested against.
+
+The kernel works in **normalised units** (wrenches ``D^-1 U / sc``, ``D = diag(1, 1, 1, L, L, L)``
+with L the characteristic length and sc the largest thrust bound; unit ray directions in those
+units), so that every tolerance is relative to the design's own scales: a design scaled in
+length, mass or gravity gives the same iterations to round-off.
+
+The fast path never gives up alone. A warm start that does not close its bracket is retried
+cold; a cold start that does not close it hands the ray to the reference SOCP
+(:class:`smqtool.wrenchset.socp_clarabel.ClarabelRay`), whose bracket must close to 1e-6
+relative. Each hand-over is counted in ``FastRayShooter.reference_calls`` (the capability
+figures say which figures needed it), and a failure of the reference too raises SolverError
+with its status.
 """
 
 from __future__ import annotations
@@ -19,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from smqtool.errors import SolverError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset._ray_kernel import bracket as _bracket
+from smqtool.wrenchset.socp_clarabel import ClarabelRay, normalisation
 
 FloatArray = NDArray[np.float64]
 
@@ -26,8 +39,10 @@ __all__ = ["GAP_TOL", "FastRayShooter", "RayBracket", "ray_frame"]
 
 #: Relative width ``(hi - lo) / max(1, |hi|)`` (normalised units) at which a bracket is closed.
 GAP_TOL = 1e-9
-#: Brackets still wider than this (relative) after every stage are an error.
+#: Brackets still wider than this (relative) after every stage go to the next stage of the fall-back.
 _GAP_FAIL = 1e-7
+#: A bracket of the reference SOCP must close to this (relative).
+_REF_GAP = 1e-6
 #: A stage's point counts as on the ray (lower bound) when |grad|_inf <= this (normalised): the
 #: 1e-9 N level of the allocators' tolerance on (10).
 _LO_TOL = 1e-10
@@ -99,8 +114,8 @@ class FastRayShooter:
 
     def __init__(self, platform: Platform, free: ArrayLike | None = None) -> None:
         self.platform = platform
-        self.sc = float(np.max(platform.max_thrust))
-        self._B = np.ascontiguousarray(platform.B, dtype=float)
+        self._d, self.sc = normalisation(platform)
+        self._B = np.ascontiguousarray(platform.B / self._d[:, None], dtype=float)
         self._P = np.ascontiguousarray(platform.p, dtype=float)
         self._c = np.cos(platform.joint_range)
         self._sn = np.sin(platform.joint_range)
@@ -109,7 +124,11 @@ class FastRayShooter:
         r = int(platform.actuation.rank)
         self._R = np.ascontiguousarray(W[:, :r])
         F = np.zeros((6, 0)) if free is None else np.asarray(free, dtype=float).reshape(6, -1)
-        self._F = np.ascontiguousarray(F)
+        self._free = F
+        self._F = np.ascontiguousarray(F / self._d[:, None])
+        self._reference: ClarabelRay | None = None
+        #: Rays handed to the reference SOCP so far (module docstring).
+        self.reference_calls = 0
 
     def bracket(self, U0: ArrayLike, direction: ArrayLike, start: ArrayLike | None = None) -> RayBracket:
         """Certified bracket of ``max t >= 0`` with ``U0 + t direction (+ F s)`` in U.
@@ -130,30 +149,65 @@ class FastRayShooter:
         Raises
         ------
         SolverError
-            When the continuation does not close the bracket to ``_GAP_FAIL``.
+            When neither the continuation (warm, then cold) nor the reference SOCP closes the bracket.
         """
-        U0v = np.ascontiguousarray(U0, dtype=float).reshape(6)  # one layout: one compiled specialisation
-        u = np.ascontiguousarray(direction, dtype=float).reshape(6)
+        d = self._d
+        U0n = np.ascontiguousarray(U0, dtype=float).reshape(6) / d / self.sc  # one layout: one specialisation
+        un = np.ascontiguousarray(direction, dtype=float).reshape(6) / d
+        nu = float(np.sqrt(np.sum(un * un)))
         R = self._R
-        if np.linalg.norm(U0v - R @ (R.T @ U0v)) > _RANGE_TOL * max(1.0, float(np.linalg.norm(U0v))):
+        if np.linalg.norm(U0n - R @ (R.T @ U0n)) > _RANGE_TOL * max(1.0, float(np.linalg.norm(U0n))):
             return RayBracket(float("-inf"), float("-inf"), np.zeros(6), 0)
+        if nu == 0.0:
+            raise ValueError("a ray direction must not be zero")
+        un = np.ascontiguousarray(un / nu)
+        w0, N, off = ray_frame(R, self._F, un)
+        if off > 1e-9:  # u leaves range(B): no ray
+            return RayBracket(0.0, 0.0, np.zeros(6), 0)
+        back = self.sc / nu  # normalised ray length -> physical
+        if start is not None:  # physical normal (w.direction = 1) -> normalised (w_n.u_n = 1)
+            ws = np.ascontiguousarray(np.asarray(start, dtype=float).reshape(6) * d * nu)
+            got = self._kernel(w0, N, U0n, ws, _MU_WARM)
+            if got is not None:
+                return self._physical(*got, nu, back)
+        got = self._kernel(w0, N, U0n, np.zeros(6), 1.0)
+        if got is not None:
+            return self._physical(*got, nu, back)
+        return self._by_reference(U0, direction)
+
+    def _kernel(
+        self, w0: FloatArray, N: FloatArray, U0n: FloatArray, ws: FloatArray, mu0: float
+    ) -> tuple[float, float, FloatArray, int] | None:
+        """One continuation (normalised units): ``(lo, hi, w, steps)``, or None when it did not close."""
         w = np.zeros(6)
-        w0, N, off = ray_frame(R, self._F, u)
-        if off > 1e-9 * max(1.0, float(np.sqrt(np.sum(u * u)))):  # u leaves range(B): no ray
-            return RayBracket(0.0, 0.0, w, 0)
-        ws = np.zeros(6) if start is None else np.ascontiguousarray(start, dtype=float).reshape(6)
         lo, hi, steps = _bracket(
-            w0, N, self._B, self._P, self._c, self._sn, self._lb, U0v / self.sc, ws,
-            GAP_TOL, _LO_TOL, _MAX_STAGES, 1.0 if start is None else _MU_WARM, w,
+            w0, N, self._B, self._P, self._c, self._sn, self._lb, U0n, ws,
+            GAP_TOL, _LO_TOL, _MAX_STAGES, mu0, w,
         )  # fmt: skip
+        if hi == float("-inf") or hi - lo <= _GAP_FAIL * max(1.0, abs(hi)):
+            return lo, hi, w, steps
+        return None
+
+    def _physical(self, lo: float, hi: float, w: FloatArray, steps: int, nu: float, back: float) -> RayBracket:
+        """A normalised bracket in physical units (normal with ``w.direction = 1``)."""
         if hi == float("-inf"):
-            return RayBracket(hi, hi, w, steps)
-        if not hi - lo <= _GAP_FAIL * max(1.0, abs(hi)):
-            raise SolverError(
-                f"ray shooting did not close its bracket [{lo * self.sc:.9g}, {hi * self.sc:.9g}] "
-                f"for {self.platform.name} (direction {np.round(u, 4).tolist()})"
-            )
-        return RayBracket(lo * self.sc, hi * self.sc, w, steps)
+            return RayBracket(hi, hi, w / self._d / nu, steps)
+        return RayBracket(lo * back, hi * back, w / self._d / nu, steps)
+
+    def _by_reference(self, U0: ArrayLike, direction: ArrayLike) -> RayBracket:
+        """The reference SOCP's bracket (module docstring); SolverError when it does not close."""
+        if self._reference is None:
+            self._reference = ClarabelRay(self.platform, self._free)
+        self.reference_calls += 1
+        lo, hi, w, status = self._reference.bracket(U0, direction)
+        k = float(np.linalg.norm(np.asarray(direction, dtype=float).reshape(6) / self._d)) / self.sc
+        if lo == float("-inf") or (hi - lo) * k <= _REF_GAP * max(1.0, abs(hi) * k):  # normalised units
+            return RayBracket(lo, hi, w, 0)
+        raise SolverError(
+            f"ray shooting did not close its bracket for {self.platform.name}, nor did the reference "
+            f"SOCP (Clarabel {status}: [{lo:.9g}, {hi:.9g}], direction "
+            f"{np.round(np.asarray(direction, dtype=float), 4).tolist()})"
+        )
 
     def __call__(self, U0: ArrayLike, direction: ArrayLike) -> float:
         """Largest t >= 0 with ``U0 + t direction`` feasible (the certified lower bound); -inf if none."""
