@@ -47,6 +47,9 @@ MESH_FORMATS = ("stl", "ply", "obj", "glb")
 TABLE_FORMATS = ("csv", "json")
 FIG_SUFFIXES = (".png", ".pdf", ".svg")
 FIG_FORMATS = tuple(x[1:] for x in FIG_SUFFIXES)
+#: Strided wrench samples drawn by ``plot --wrenches`` (:data:`smqtool.report.feasible_plot.WRENCH_POINTS`,
+#: kept here so that --help needs no matplotlib import; a test checks they agree).
+WRENCH_POINTS = 20_000
 #: File name of the figure in ``plot --out FOLDER`` (+ ``.<format>``).
 FIGURE_NAME = "feasible-sets"
 
@@ -273,7 +276,13 @@ def plot_cmd(
     slice_: SliceOpt = "none",
     method: MethodOpt = "closed-form",
     wrenches: Annotated[
-        Path | None, typer.Option("--wrenches", help="CSV of t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3 to overlay.")
+        Path | None,
+        typer.Option(
+            "--wrenches",
+            help="CSV of t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3 to overlay, each row allocated (fast solver). "
+            f"A file over {WRENCH_POINTS:,} rows is drawn decimated: every k-th row (k = ceil(rows / "
+            f"{WRENCH_POINTS:,})) and every infeasible row; the figure's title says so.",
+        ),
     ] = None,
     dpi: DpiOpt = "100",
     fig_format: Annotated[
@@ -295,26 +304,27 @@ def plot_cmd(
     samples = load_wrench_csv(wrenches) if wrenches is not None else None
     d = load_design(design)
     sets = _build(d.platform, n_dir, n_ref, slice_, method)
-    inside = None
+    drawn = None
     if samples is not None:
-        from smqtool.wrenchset.queries import classify
+        from smqtool.allocation import allocate_batch
+        from smqtool.report.feasible_plot import decimate_samples
 
-        with Progress(
-            TextColumn("allocation of wrench samples"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            console=err_console,
-            transient=True,
-            disable=not err_console.is_terminal,
-        ) as bar:
-            task = bar.add_task("", total=len(samples.U))
-            inside = classify(d.platform, samples.U, progress=lambda k: bar.update(task, completed=k))
+        batch = allocate_batch(d.platform, samples.U)
+        drawn = decimate_samples(samples, batch.feasible)
     from smqtool.report.feasible_plot import plot_feasible_sets
     from smqtool.report.figure_io import save_figure
 
-    path = save_figure(plot_feasible_sets(sets, samples, inside), figure, dpi=n_dpi)
+    fig = (
+        plot_feasible_sets(sets)
+        if drawn is None
+        else plot_feasible_sets(sets, drawn.samples, drawn.inside, note=drawn.note)
+    )
+    path = save_figure(fig, figure, dpi=n_dpi)
     print_inputs({"design": d.path} | ({"wrench": wrenches} if wrenches is not None else {}))
     msg = f"wrote {path}"
-    if samples is not None and inside is not None:
-        msg += f" ({int(inside.sum())} of {len(inside)} wrench samples feasible)"
+    if samples is not None and drawn is not None:
+        msg += f" ({int(batch.feasible.sum())} of {len(batch.feasible)} wrench samples feasible"
+        if batch.undecided.any():
+            msg += f", {int(batch.undecided.sum())} undecided, drawn as infeasible"
+        msg += ")" if drawn.note is None else f"; {drawn.note})"
     console.print(safe(msg), soft_wrap=True)

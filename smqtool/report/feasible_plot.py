@@ -17,10 +17,17 @@ of its moment, and is drawn as infeasible in both panels. The plot uses
 matplotlib's object API (``Figure``), never pyplot, so importing this module
 does not touch the global backend; the caller saves the figure
 (:func:`smqtool.report.figure_io.save_figure`).
+
+Long wrench files are drawn decimated (:func:`decimate_samples`): every infeasible
+sample, plus evenly strided samples up to about :data:`WRENCH_POINTS` (every k-th row
+of the file, k = ceil(m / WRENCH_POINTS)); the title says so. A 10^6-row file is drawn
+as about 20,000 points, not a million: the figure reads the same and takes a second
+to draw instead of minutes.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import cast
 
 import numpy as np
@@ -33,13 +40,17 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from mpl_toolkits.mplot3d.axes3d import Axes3D
 from numpy.typing import NDArray
 
+from smqtool.report._display import sample_index
 from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.polytope import Polytope, SetApproximation
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["plot_feasible_sets"]
+__all__ = ["WRENCH_POINTS", "SampleDecimation", "decimate_samples", "plot_feasible_sets"]
+
+#: Wrench samples drawn from a long file, besides every infeasible one (:func:`decimate_samples`).
+WRENCH_POINTS = 20_000
 
 _AXES = ("N", "E", "D")
 #: Axis symbols in plain text (no mathtext: parsing it costs ~0.2 s per process), e.g. "f_N [N]", "τ_E [N m]".
@@ -48,6 +59,64 @@ _UNIT = {"force": "N", "moment": "N m"}
 _COL = {"inner": "tab:blue", "outer": "tab:orange"}
 #: Light from the upper left, in front of the viewer: the sets' facets are shaded by their orientation.
 _LIGHT = LightSource(azdeg=315, altdeg=35)
+
+
+@dataclass(frozen=True)
+class SampleDecimation:
+    """The wrench samples to draw out of a long file (:func:`decimate_samples`).
+
+    Attributes
+    ----------
+    samples : WrenchSamples
+        The kept rows, in file order (t [s], U (p, 6), F_O at x_c [N, N m]).
+    inside : ndarray of bool, shape (p,)
+        Membership of each kept row.
+    total : int
+        Rows of the file m.
+    stride : int
+        Every ``stride``-th row is kept (1: all of them); every infeasible row is kept too.
+    """
+
+    samples: WrenchSamples
+    inside: NDArray[np.bool_]
+    total: int
+    stride: int
+
+    @property
+    def note(self) -> str | None:
+        """What was drawn, for the figure's title and the command's message; None when every row was."""
+        if self.stride == 1:
+            return None
+        bad = int((~self.inside).sum())
+        return (
+            f"{len(self.inside):,} of {self.total:,} wrench samples drawn: one row in every {self.stride} "
+            f"and all {bad:,} infeasible ones"
+        )
+
+
+def decimate_samples(
+    samples: WrenchSamples, inside: NDArray[np.bool_], max_points: int = WRENCH_POINTS
+) -> SampleDecimation:
+    """Keep every infeasible sample and every k-th row (k = ceil(m / max_points)) for drawing.
+
+    Parameters
+    ----------
+    samples : WrenchSamples
+        m rows (t [s], U (m, 6), F_O at x_c [N, N m]).
+    inside : ndarray of bool, shape (m,)
+        Membership of each row in the feasible set.
+    max_points : int
+        About this many strided rows are kept (all m when m <= max_points).
+
+    Returns
+    -------
+    SampleDecimation
+    """
+    m = len(inside)
+    idx = sample_index(m, max_points, ~inside)
+    stride = max(1, int(np.ceil(m / max_points)))
+    kept = WrenchSamples(t=samples.t[idx], U=samples.U[idx], source=samples.source)
+    return SampleDecimation(samples=kept, inside=inside[idx], total=m, stride=stride)
 
 
 def _label(block: str, k: int) -> str:
@@ -196,6 +265,7 @@ def plot_feasible_sets(
     wrenches: WrenchSamples | None = None,
     inside: NDArray[np.bool_] | None = None,
     saturated: NDArray[np.bool_] | None = None,
+    note: str | None = None,
 ) -> Figure:
     """The Fig.-4 style figure of ``sets`` (computed by :func:`smqtool.wrenchset.force_moment_sets`).
 
@@ -208,6 +278,8 @@ def plot_feasible_sets(
         Membership of each sample in the feasible set (required with ``wrenches``).
     saturated : ndarray of bool, shape (m,), optional
         Samples whose allocation is on a constraint (drawn as orange triangles when feasible).
+    note : str, optional
+        A second title line, e.g. :attr:`SampleDecimation.note`.
 
     Returns
     -------
@@ -217,7 +289,8 @@ def plot_feasible_sets(
     fig = Figure(figsize=(11, 9.5))
     fig.subplots_adjust(left=0.06, right=0.98, bottom=0.06, top=0.90, wspace=0.22, hspace=0.25)
     which = "hover slices" if sets.slice == "hover" else "projections"
-    fig.suptitle(f"{sets.design}: feasible force and moment sets ({which}, {sets.method})", fontsize=11)
+    title = f"{sets.design}: feasible force and moment sets ({which}, {sets.method})"
+    fig.suptitle(title if note is None else f"{title}\n{note}", fontsize=11)
     for col, block in enumerate(("force", "moment")):
         s = sets.set(block)
         g = sets.G_block(block)

@@ -233,3 +233,46 @@ def test_plot_out_with_a_figure_suffix_is_still_the_figure_file(tmp_path):
                             "--refine", "0"])  # fmt: skip
     assert r.exit_code == 0, r.output
     assert fig.is_file() and fig.read_bytes().startswith(b"<?xml")
+
+
+def test_long_wrench_file_is_drawn_decimated_with_every_infeasible_row(tmp_path):
+    """Issue 22 item 4: a long --wrenches file used to be one cvxpy solve per row (minutes for 10^5 rows)."""
+    import time
+
+    rng = np.random.default_rng(3)
+    m = 60_000
+    force = [rng.normal(0, 3, m), rng.normal(0, 3, m), rng.normal(-22.66, 4, m)]
+    U = np.column_stack([*force, rng.normal(0, 0.3, (m, 3))])
+    U[::997, 2] = -80.0  # beyond the total thrust: infeasible whatever the stride
+    w = tmp_path / "w.csv"
+    w.write_text(
+        "t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3\n"
+        + "\n".join(f"{k * 1e-3:.6g}," + ",".join(f"{x:.6g}" for x in row) for k, row in enumerate(U))
+        + "\n"
+    )
+    t0 = time.process_time()
+    args = ["--out", str(tmp_path), "--wrenches", str(w), "--directions", "150"]
+    r = runner.invoke(app, ["feasible-set", "plot", "s3q-prototype", *args])
+    cpu = time.process_time() - t0
+    assert r.exit_code == 0, r.output
+    out = " ".join(r.stdout.split())
+    assert "one row in every 3 and all" in out and f"of {m:,} wrench samples drawn" in out
+    assert (tmp_path / "feasible-sets.png").is_file()
+    assert cpu < 45.0, f"{cpu:.1f} s of CPU time for {m} rows"
+
+
+def test_decimation_keeps_every_infeasible_row_and_the_constant_matches():
+    from smqtool.cli.feasible_set import WRENCH_POINTS as CLI_POINTS
+    from smqtool.report.feasible_plot import WRENCH_POINTS, decimate_samples
+    from smqtool.wrenchset.wrench_file import WrenchSamples
+
+    assert CLI_POINTS == WRENCH_POINTS
+    m = 10_001
+    inside = np.ones(m, dtype=bool)
+    inside[[1, 2, 3, 5000, 9999]] = False
+    s = WrenchSamples(t=np.arange(m, dtype=float), U=np.zeros((m, 6)), source="x")
+    d = decimate_samples(s, inside, max_points=1000)
+    assert d.stride == 11 and d.total == m
+    assert (~d.inside).sum() == 5 and set(d.samples.t[~d.inside]) == {1.0, 2.0, 3.0, 5000.0, 9999.0}
+    assert np.all(np.diff(d.samples.t) > 0) and "one row in every 11 and all 5 infeasible ones" in (d.note or "")
+    assert decimate_samples(s, inside).note is None  # under WRENCH_POINTS rows: all drawn
