@@ -7,7 +7,8 @@ CSV format: a header line naming the columns, then one row per sample
     0.00,0.0,0.0,-1.5,0,0,0
     ...
 
-``t`` [s] must be finite and strictly increasing (no duplicates);
+``t`` [s] must be finite and strictly increasing (no duplicates, no step under 1e-9 of
+the time span), and the flown duration (span x ``time_scale``) at least 1 ms;
 ``north, east, down`` [m] are the tracked point in F_W (NED). The three angle
 columns [deg] (ZYX angles of R_d) are optional: all three or none; without
 them the task file's attitude applies.
@@ -33,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import UnivariateSpline
 
-from smqtool.design.schema import MAX_MAGNITUDE
+from smqtool.design.schema import MAX_MAGNITUDE, MIN_DURATION
 from smqtool.design.tables import read_csv_rows
 from smqtool.errors import TaskError
 from smqtool.trajectory.primitives import Kinematics
@@ -46,6 +47,9 @@ __all__ = ["CSV_POSITION", "CSV_ANGLES", "SampledTrajectory", "read_trajectory_c
 CSV_POSITION = ("t", "north", "east", "down")
 CSV_ANGLES = ("yaw_deg", "pitch_deg", "roll_deg")
 _MIN_ROWS = 6  # a quintic spline needs k + 1 = 6 points
+#: Smallest time step, relative to the CSV's time span: closer samples make the quintic spline's
+#: knots nearly repeated, and its derivatives NaN (checked: steps of 1e-100 s among steps of 1 s).
+_MIN_STEP = 1e-9
 
 
 def read_trajectory_csv(path: Path) -> tuple[FloatArray, FloatArray, FloatArray | None]:
@@ -108,6 +112,15 @@ def read_trajectory_csv(path: Path) -> tuple[FloatArray, FloatArray, FloatArray 
         line = rows[j + 1][0]
         what = "duplicate time" if dt[bad[0]] == 0 else "time goes backwards"
         raise TaskError(src, f"line {line}, t", f"{what} ({t[j - 1]:g} then {t[j]:g}); times must strictly increase")
+    close = np.flatnonzero(dt < _MIN_STEP * (t[-1] - t[0]))
+    if close.size:
+        j = int(close[0]) + 1
+        raise TaskError(
+            src,
+            f"line {rows[j + 1][0]}, t",
+            f"{t[j]:g} s is {dt[close[0]]:.3g} s after the previous time, under {_MIN_STEP:g} of the "
+            f"span {t[-1] - t[0]:.3g} s: the spline through such samples has no usable derivatives",
+        )
     pos = data[:, [names.index(c) for c in CSV_POSITION[1:]]]
     ypr = np.radians(data[:, [names.index(c) for c in CSV_ANGLES]]) if all(have_ang) else None
     return t, pos, ypr
@@ -180,8 +193,25 @@ def build_sampled(spec: SampledSpec, task_ypr: FloatArray, attitude_given: bool,
         Whether the task file sets ``attitude`` (then the CSV must not).
     task_source : str
         Task file name for messages.
+
+    Raises
+    ------
+    TaskError
+        Malformed CSV; attitude given twice; a flown duration alpha (t_end - t_0) under
+        ``MIN_DURATION`` [s] (one line naming the task file, the CSV and the duration, before
+        any spline is fitted: FITPACK on such a span warned of overflows and failed later).
     """
     t, pos, ypr = read_trajectory_csv(spec.csv)
+    span = float(t[-1] - t[0])
+    flown = span * spec.time_scale
+    if not flown >= MIN_DURATION:
+        scale = "" if spec.time_scale == 1.0 else f" x time_scale {spec.time_scale:.3g}"
+        raise TaskError(
+            task_source,
+            "trajectory",
+            f"the sampled trajectory {spec.csv} lasts {flown:.3g} s (its t column spans {span:.3g} s{scale}), "
+            f"too short: at least {MIN_DURATION:g} s",
+        )
     if ypr is not None and attitude_given:
         raise TaskError(task_source, "attitude", f"given twice: the task file and the angle columns of {spec.csv}")
     psp = tuple(_fit(t, pos[:, c], spec.position_noise) for c in range(3))
