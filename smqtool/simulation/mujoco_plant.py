@@ -36,15 +36,19 @@ from smqtool.simulation.mjcf import hinge_angles, hover_thrusts, mjcf_names, neu
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["FrameState", "MujocoPlant", "MujocoState", "import_mujoco"]
+__all__ = ["INSTALL_HINT", "FrameState", "MujocoPlant", "MujocoState", "import_mujoco"]
+
+
+#: How to install the MuJoCo plant's dependency: the ``mujoco`` extra (pyproject.toml), or the package itself.
+INSTALL_HINT = 'pip install "smqtool[mujoco]" (from a source tree: pip install ".[mujoco]"; or pip install mujoco)'
 
 
 def import_mujoco() -> Any:
-    """The ``mujoco`` module, or ArgumentError naming the package to install."""
+    """The ``mujoco`` module, or ArgumentError naming the package and the command that installs it."""
     try:
         import mujoco
     except ImportError:  # pragma: no cover - exercised only without mujoco
-        raise ArgumentError("--plant", "needs the mujoco package: pip install mujoco") from None
+        raise ArgumentError("--plant", f"mujoco needs the mujoco package: {INSTALL_HINT}") from None
     return mujoco
 
 

@@ -47,7 +47,8 @@ def test_plant_mujoco_without_the_package_exits_2_naming_it(tmp_path, command):
     proc = subprocess.run([sys.executable, "-c", _NO_MUJOCO, *argv], capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 2, (proc.stdout, proc.stderr)
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "mujoco" in lines[0] and "pip install mujoco" in lines[0], proc.stderr
+    assert len(lines) == 1 and "mujoco" in lines[0], proc.stderr
+    assert 'pip install "smqtool[mujoco]"' in lines[0] and 'pip install ".[mujoco]"' in lines[0], proc.stderr
     assert not (tmp_path / "o").exists()
 
 
@@ -71,3 +72,14 @@ def test_cli_export_takes_the_design_files_joint_fields_unless_overridden(tmp_pa
         assert out.read_text() == platform_to_mjcf(p, **kw)
     assert 'pos="0.0 0.0 -0.02"' in (tmp_path / "x0.xml").read_text()
     assert 'pos="0.0 0.0 -0.02"' not in (tmp_path / "x4.xml").read_text()
+
+
+def test_the_mujoco_extra_installs_the_plants_dependency():
+    """``pip install ".[mujoco]"`` installs mujoco (issue 22); CI's ``.[test]`` keeps it too."""
+    import tomllib
+    from pathlib import Path
+
+    project = tomllib.loads((Path(__file__).parents[2] / "pyproject.toml").read_text())["project"]
+    extras = project["optional-dependencies"]
+    for extra in ("mujoco", "test"):
+        assert any(req.replace(" ", "").startswith("mujoco>=") for req in extras[extra]), extra
