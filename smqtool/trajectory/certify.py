@@ -43,6 +43,7 @@ from smqtool.trajectory.feasibility import (
     dense_times,
     feasible_flags,
     local_beta,
+    static_inside,
     unactuated_flags,
 )
 from smqtool.trajectory.inverse_dynamics import RequiredWrench
@@ -139,7 +140,9 @@ class Certification:
         max_i max(thrust_use_i, tilt_use_i); +inf where infeasible.
     slowdown : ndarray, shape (m,)
         Local time-scale factor 1/sqrt(beta_max) an infeasible sample needs
-        (inf when U_static itself is infeasible); 1 where feasible as given.
+        (inf when U_static itself is infeasible, or inside 𝒰 by less than
+        :data:`~smqtool.trajectory.feasibility.STATIC_RTOL`, relative:
+        docs/conventions.md §7.3); 1 where feasible as given.
     static_feasible : ndarray, shape (m,), bool
         Whether U_static = G(R_d) - F_e is feasible (computed where the sample is infeasible; True elsewhere).
     worst : WorstSample
@@ -202,6 +205,9 @@ def _explain_infeasible(
     slow[bad[~st]] = np.inf
     slow[bad[un_dyn[bad]]] = np.inf
     dyn = bad[st & ~un_dyn[bad]]
+    at_limit = dyn[~static_inside(platform, W.U_static[dyn], solver)] if dyn.size else dyn
+    slow[at_limit] = np.inf  # a moving sample whose static part is at the limit: no slow-down resolves it
+    dyn = np.setdiff1d(dyn, at_limit)
     local_alloc = None
     if dyn.size:
         lo, ok, local_alloc = local_beta(platform, W.U_static[dyn], W.U_dyn[dyn], solver)
@@ -212,6 +218,9 @@ def _explain_infeasible(
     if un_static[k] or un_dyn[k]:
         why = "needs a wrench along an unactuated direction: infeasible at any speed"
         return slow, static_ok, WorstSample(k, tk, "", Limit.UNACTUATED, Measure.SLOWDOWN, math.inf, why)
+    if np.any(at_limit == k):
+        why = "moves while its static part is at the limit of the feasible set: infeasible at any speed"
+        return slow, static_ok, WorstSample(k, tk, "", Limit.INFEASIBLE, Measure.SLOWDOWN, math.inf, why)
     if not static_ok[k] or j.size == 0 or local_alloc is None or not local_alloc.feasible[int(j[0])]:
         why = "no allocation even when slowed down: infeasible at any speed"
         return slow, static_ok, WorstSample(k, tk, "", Limit.INFEASIBLE, Measure.SLOWDOWN, math.inf, why)

@@ -35,13 +35,16 @@ BoolArray = NDArray[np.bool_]
 __all__ = [
     "DENSE_FACTOR",
     "DENSE_MIN_RATE",
+    "STATIC_RTOL",
     "UNACTUATED_TOL",
     "actuated_wrench",
     "allocate_robust",
     "dense_times",
     "feasible_flags",
+    "interior_point",
     "local_beta",
     "probe",
+    "static_inside",
     "unactuated_flags",
 ]
 
@@ -51,6 +54,8 @@ UNACTUATED_TOL = 1e-9
 DENSE_FACTOR = 4
 #: ... and at least this rate [Hz].
 DENSE_MIN_RATE = 200.0
+#: A moving sample's static part must lie inside 𝒰 by this much, relative (:func:`static_inside`).
+STATIC_RTOL = 1e-6
 _BETA_FLOOR = 1e-12  # beta below this (alpha > 1e6) counts as "only at rest"
 _LOCAL_ITERS = 14
 
@@ -119,6 +124,42 @@ def probe(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
             except SolverError:
                 out[k] = False
         return out
+
+
+def interior_point(platform: Platform) -> FloatArray:
+    """c = -B Lambda_c, every thrust at half its bound along its joint axis: an interior point of 𝒰.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        F_O at x_c [N, N m]; in range(B) (interior relative to it for rank-5 designs).
+    """
+    lam = 0.5 * platform.max_thrust[:, None] * platform.p
+    return np.asarray(-(platform.B @ lam.reshape(-1)), dtype=float)
+
+
+def static_inside(platform: Platform, Us: FloatArray, solver: str) -> BoolArray:
+    """Whether each static part lies inside 𝒰 by STATIC_RTOL, relative: c + (1 + STATIC_RTOL)(U_s - c) feasible.
+
+    c is :func:`interior_point`, so the test is scale-free (a homothety about c: a design scaled in
+    length, mass or gravity gives the same verdicts). A static part on the boundary of 𝒰, or closer to
+    it than that, leaves no room for motion that the allocators' tolerances (1e-9) resolve: a design
+    lifting exactly its weight can hover, but any lateral force costs lift it does not have
+    (docs/conventions.md §7.3).
+
+    Parameters
+    ----------
+    platform : Platform
+    Us : ndarray, shape (m, 6)
+        Static parts U_static, F_O at x_c [N, N m] (actuated parts for rank-5 designs).
+    solver : str
+
+    Returns
+    -------
+    ndarray, shape (m,), bool
+    """
+    c = interior_point(platform)
+    return np.asarray(probe(platform, c + (1.0 + STATIC_RTOL) * (Us - c), solver), dtype=bool)
 
 
 def local_beta(

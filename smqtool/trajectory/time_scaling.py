@@ -15,6 +15,16 @@ bound are dropped); that bisection is also kept as the reference. If
 U_static is infeasible somewhere, no time scale can help
 (:attr:`~smqtool.trajectory.status.ScaleStatus.IMPOSSIBLE`).
 
+At the limit (docs/conventions.md §7.3): a sample that moves (U_dyn != 0)
+while its static part lies on the boundary of 𝒰, or inside it by less than
+STATIC_RTOL relative, is ``impossible`` too. There beta_max(t) is 0 or
+below what the allocators' tolerances resolve: a design that lifts exactly
+its weight can only hover, and any lateral force costs lift it does not
+have; the bisection would otherwise converge on the solvers' tolerance (on
+a design that lifts exactly its weight it found alpha = 90.6, which its own
+re-certification then refuted, 6 times, for 4 min of CPU). "Inside by STATIC_RTOL" is scale-free
+(:func:`~smqtool.trajectory.feasibility.static_inside`).
+
 Differences to the paper: Section III-B finds the time scale by trial; here
 it is computed and then checked (alpha certifies, BELOW_FACTOR alpha does not).
 """
@@ -32,7 +42,15 @@ from smqtool.errors import ArgumentError, SolverError
 from smqtool.model.platform import Platform
 from smqtool.trajectory.beta_max import min_beta_rays
 from smqtool.trajectory.certify import Certification, certify
-from smqtool.trajectory.feasibility import actuated_wrench, dense_times, feasible_flags, probe, unactuated_flags
+from smqtool.trajectory.feasibility import (
+    STATIC_RTOL,
+    actuated_wrench,
+    dense_times,
+    feasible_flags,
+    probe,
+    static_inside,
+    unactuated_flags,
+)
 from smqtool.trajectory.inverse_dynamics import RequiredWrench
 from smqtool.trajectory.status import ScaleStatus
 from smqtool.trajectory.task import Task
@@ -166,6 +184,21 @@ def _impossible_at_rest(platform: Platform, W: RequiredWrench, solver: str) -> T
     return None
 
 
+def _static_at_limit(
+    platform: Platform, W: RequiredWrench, active: NDArray[np.intp], solver: str
+) -> TimeScaling | None:
+    """``impossible`` when a moving sample's static part is within STATIC_RTOL of the limit (module docstring)."""
+    inside = static_inside(platform, W.U_static[active], solver)
+    if np.all(inside):
+        return None
+    k = int(active[np.flatnonzero(~inside)[0]])
+    why = (
+        f"no time scale can help: the task moves at t = {W.t[k]:.3f} s while its static part G(R_d) - F_e "
+        f"is at the limit of the feasible set (inside it by less than {STATIC_RTOL:g}, relative)"
+    )
+    return TimeScaling(ScaleStatus.IMPOSSIBLE, math.inf, why, float(W.t[k]))
+
+
 def _verified(platform: Platform, task: Task, alpha: float, n: int, solver: str) -> tuple[float, Task, Certification]:
     """Step alpha up (by ALPHA_MARGIN, at most 6 times) until the retimed task certifies."""
     for _ in range(6):
@@ -274,6 +307,9 @@ def _time_scale(
     if active.size == 0:
         why = "U_d does not depend on timing (no motion): any speed is feasible"
         return TimeScaling(ScaleStatus.STATIC, 0.0, why, -1.0)
+    at_limit = _static_at_limit(platform, W, active, solver)
+    if at_limit is not None:
+        return at_limit
     found = _by_rays(platform, Us, Ud, active, times, solver) if method == "rays" else None
     if found is None:
         found = _by_bisection(platform, Us, Ud, active, times, solver)

@@ -1,0 +1,95 @@
+"""Time scaling at the hover edge (issue 22, item 3): a verdict within 20 s of CPU, by a scale-free rule.
+
+A design that lifts exactly its weight can hover, but any lateral force costs lift it does not
+have: beta_max = 0 wherever the rectangle accelerates. Before the rule of docs/conventions.md §7.3
+the bisection converged on the solvers' tolerance (alpha = 90.6), the retimed task did not certify
+at 200,000 dense points, six times, and time_scale raised SolverError ("bisection inconsistent")
+after about 4 min of CPU.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from smqtool.allocation.socp_clarabel import ClarabelAllocator
+from smqtool.design.loader import parse_design
+from smqtool.trajectory.certify import certify
+from smqtool.trajectory.feasibility import STATIC_RTOL, actuated_wrench, interior_point, static_inside
+from smqtool.trajectory.status import Limit, ScaleStatus
+from smqtool.trajectory.task import load_task
+from smqtool.trajectory.time_scaling import BELOW_FACTOR, time_scale
+from tests import edge_designs as E
+
+CPU_BUDGET_S = 20.0
+
+
+def _platform(text: str):
+    import yaml
+
+    return parse_design(yaml.safe_load(text), "edge.yaml").platform
+
+
+def _lift_factor(f: float, gravity_scale: float = 1.0) -> str:
+    """The S3Q prototype with its total lift f x its weight (vertical axes, CoM on the centroid)."""
+    w = E._prototype_weight() * gravity_scale
+    return E._text("lift", "lift factor", list(E._TRIANGLE), gravity=E._G * gravity_scale, thrust=f * w / 3)
+
+
+def test_hover_edge_time_scale_is_impossible_within_the_cpu_budget_with_the_proving_sample():
+    p = _platform(E.hover_edge())
+    tk = load_task("s3q-rectangle")
+    t0 = time.process_time()
+    ts = time_scale(p, tk, rate=100.0)
+    cpu = time.process_time() - t0
+    assert cpu <= CPU_BUDGET_S, f"{cpu:.1f} s CPU"
+    assert ts.status is ScaleStatus.IMPOSSIBLE and math.isinf(ts.alpha)
+    assert "no time scale can help" in ts.reason and "at the limit" in ts.reason
+    # the sample named proves it: it moves, its static part is feasible (reference SOCP) and the point
+    # STATIC_RTOL further out from the interior point c is not
+    W = actuated_wrench(p, tk, np.array([ts.limiting_time]))
+    assert np.abs(W.U_dyn[0]).max() > 1e-9 * (1 + np.abs(W.U_static[0]).max())  # time_scale's "moving"
+    ref = ClarabelAllocator(p)
+    c = interior_point(p)
+    assert ref.solve(W.U_static[0]).feasible
+    assert not ref.solve(c + (1 + STATIC_RTOL) * (W.U_static[0] - c)).feasible
+
+
+@pytest.mark.parametrize(("f", "scaled"), [(1 + 2e-6, True), (1 + 2e-7, False), (1.0, False)])
+def test_the_static_limit_rule_sits_where_it_is_documented(f, scaled):
+    """Vertical axes: c + (1 + rho)(G - c) is feasible iff f >= 2 (1 + rho) / (2 + rho) ~ 1 + rho / 2."""
+    p = _platform(_lift_factor(f))
+    tk = load_task("s3q-rectangle")
+    ts = time_scale(p, tk, samples=241)
+    assert (ts.status is ScaleStatus.SCALED) == scaled, ts.reason
+    if scaled:  # a large alpha, checked as always: it certifies, BELOW_FACTOR alpha does not
+        assert ts.alpha > 2 and ts.check is not None and ts.check.certified and ts.below_certified is False
+        assert BELOW_FACTOR < 1
+
+
+@pytest.mark.parametrize("gravity_scale", [1e-3, 1.0, 1e3])
+def test_static_inside_is_scale_free(gravity_scale):
+    """The same verdicts for the design with forces scaled by 1e-3 and 1e3 (gravity and thrust together)."""
+    got = []
+    for f in (1 + 2e-6, 1 + 2e-7):
+        p = _platform(_lift_factor(f, gravity_scale))
+        got.append(bool(static_inside(p, p.G()[None, :], "auto")[0]))
+    assert got == [True, False]
+
+
+def test_hover_edge_certification_calls_the_moving_samples_infeasible_at_any_speed():
+    p = _platform(E.hover_edge())
+    c = certify(p, load_task("s3q-rectangle"), samples=241)
+    assert not c.certified
+    moving = ~c.feasible
+    assert np.all(np.isinf(c.slowdown[moving])) and np.all(c.static_feasible)
+    assert c.worst.limit is Limit.INFEASIBLE and "at the limit" in c.worst.reason
+
+
+def test_hover_edge_may_hover_still():
+    """The rule is about motion: a hover task (U_dyn = 0) is 'static' and its certificate is unchanged."""
+    p = _platform(E.hover_edge())
+    assert time_scale(p, load_task("s3q-hover"), samples=21).status is ScaleStatus.STATIC
