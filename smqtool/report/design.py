@@ -109,7 +109,11 @@ def _capability_table(rep: DesignAssessment) -> Table:
     for key, val in rep.reference_figures().items():
         shown = "n/a (cannot hover)" if val is None else f"{val:.3f}"
         if key == "hover_margin" and np.isfinite(m.lower) and val is not None:
-            shown += f"  (certified >= {m.lower:.3f})"
+            shown += "  (outside: distance to the set)" if val < 0 else f"  (certified >= {m.lower:.3f})"
+        if key == "max_payload_kg" and val is not None and val < 0:
+            shown = f"{val:.3f}  (remove {-val:.3f} kg to hover)"
+        if any(f.startswith(key) for f in rep.capability.reference_solver):
+            shown += "  (reference SOCP)"
         row = [labels[key], shown]
         if refs:
             r = refs.get(key)

@@ -36,8 +36,8 @@ distance of the nearest feasible point found (accurate to the solver's tolerance
 the force scale), and ``stationarity`` the gap to the separating hyperplane's bound (0 at the
 exact projection). No sampling is involved, so the sign of the margin always agrees with the
 allocator's verdict (whose own certificate proves U0 outside). A U0 that the allocator
-accepts but a sampled hyperplane puts on or beyond the boundary (round-off at the boundary)
-has margin 0.
+accepts but a sampled hyperplane or a ray's certificate puts on or beyond the boundary
+(round-off at the boundary) has margin 0.
 
 The stopping tests are relative to the design's force scale (the largest thrust bound), so a
 design scaled in length, mass or gravity gets the same iterations and a margin scaled by the
@@ -187,6 +187,8 @@ def wrench_margin_bracket(
         for it in range(MARGIN_ITERS):
             br = shoot.bracket(U0, D @ d)  # ray in scaled direction d: D d in wrench units
             t = br.value
+            if t == float("-inf"):  # a hyperplane puts U0 beyond the boundary by round-off: on it
+                return Margin(0.0, 0.0, d, L, 0.0, sampled, 0.0)
             nd = Q @ (Q.T @ (D @ br.normal))  # w.U = (D w).z: the normal in scaled coordinates
             nd /= np.linalg.norm(nd)
             g = float(gap(nd[None])[0])

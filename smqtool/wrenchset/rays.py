@@ -16,7 +16,11 @@ length, mass or gravity gives the same iterations to round-off.
 The fast path never gives up alone. A warm start that does not close its bracket is retried
 cold; a cold start that does not close it hands the ray to the reference SOCP
 (:class:`smqtool.wrenchset.socp_clarabel.ClarabelRay`), whose bracket must close to 1e-6
-relative. Each hand-over is counted in ``FastRayShooter.reference_calls`` (the capability
+relative. A start U0 on the boundary with the ray pointing out of the set (t* = 0: no point
+strictly on the ray for the continuation to find, and no interior for the SOCP) is decided
+by the continuation's upper bound, extrapolated along the direction its normals grow in
+(``hi`` below ``_GAP_FAIL``), and the allocator's verdict on U0 (feasible: the bracket is
+[0, hi]). Each hand-over is counted in ``FastRayShooter.reference_calls`` (the capability
 figures say which figures needed it), and a failure of the reference too raises SolverError
 with its status.
 """
@@ -28,9 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from smqtool.allocation import allocate
 from smqtool.errors import SolverError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset._ray_kernel import bracket as _bracket
+from smqtool.wrenchset._ray_kernel import exact_phi
 from smqtool.wrenchset.socp_clarabel import ClarabelRay, normalisation
 
 FloatArray = NDArray[np.float64]
@@ -127,6 +133,7 @@ class FastRayShooter:
         self._free = F
         self._F = np.ascontiguousarray(F / self._d[:, None])
         self._reference: ClarabelRay | None = None
+        self._last_hi, self._last_w = float("inf"), np.zeros(6)
         #: Rays handed to the reference SOCP so far (module docstring).
         self.reference_calls = 0
 
@@ -165,6 +172,7 @@ class FastRayShooter:
         if off > 1e-9:  # u leaves range(B): no ray
             return RayBracket(0.0, 0.0, np.zeros(6), 0)
         back = self.sc / nu  # normalised ray length -> physical
+        self._last_hi, self._last_w = float("inf"), np.zeros(6)
         if start is not None:  # physical normal (w.direction = 1) -> normalised (w_n.u_n = 1)
             ws = np.ascontiguousarray(np.asarray(start, dtype=float).reshape(6) * d * nu)
             got = self._kernel(w0, N, U0n, ws, _MU_WARM)
@@ -173,17 +181,44 @@ class FastRayShooter:
         got = self._kernel(w0, N, U0n, np.zeros(6), 1.0)
         if got is not None:
             return self._physical(*got, nu, back)
+        hi, w = self._extrapolate(w0, U0n)
+        if hi <= _GAP_FAIL and allocate(self.platform, U0).feasible:
+            # U0 on the boundary with the ray pointing out: t* in [0, hi], hi ~ 0 (no point strictly
+            # on the ray exists for the continuation to find, and the SOCP has no interior)
+            return RayBracket(0.0, hi * back, w / self._d / nu, 0)
         return self._by_reference(U0, direction)
+
+    def _extrapolate(self, w0: FloatArray, U0n: FloatArray) -> tuple[float, FloatArray]:
+        """Best upper bound along ``w0 + K (w_last - w0)``, K = 1, 10, ..., 1e12 (normalised units).
+
+        Where the supporting hyperplane at U0 contains the ray (t* = 0 on a pointed or curved
+        boundary) the optimal normal is at infinity: the continuation's normals grow along one
+        direction, and following it drives the exact bound ``Phi`` to 0 like 1/K.
+        """
+        best, wb = self._last_hi, self._last_w
+        if not np.isfinite(best):  # no continuation ran (or it proved nothing): no direction to follow
+            return best, wb
+        step = self._last_w - w0  # in the normals' plane w.u = 1: every w0 + K step keeps w.u = 1
+        for K in 10.0 ** np.arange(1, 13):
+            w = np.ascontiguousarray(w0 + K * step)
+            h = float(exact_phi(w, self._B, self._P, self._c, self._sn, self._lb, U0n))
+            if h < best:
+                best, wb = h, w
+        return best, wb
 
     def _kernel(
         self, w0: FloatArray, N: FloatArray, U0n: FloatArray, ws: FloatArray, mu0: float
     ) -> tuple[float, float, FloatArray, int] | None:
-        """One continuation (normalised units): ``(lo, hi, w, steps)``, or None when it did not close."""
+        """One continuation (normalised units): ``(lo, hi, w, steps)``, or None when it did not close.
+
+        The upper bound and normal of the last run are kept in ``_last_hi`` and ``_last_w``.
+        """
         w = np.zeros(6)
         lo, hi, steps = _bracket(
             w0, N, self._B, self._P, self._c, self._sn, self._lb, U0n, ws,
             GAP_TOL, _LO_TOL, _MAX_STAGES, mu0, w,
         )  # fmt: skip
+        self._last_hi, self._last_w = hi, w
         if hi == float("-inf") or hi - lo <= _GAP_FAIL * max(1.0, abs(hi)):
             return lo, hi, w, steps
         return None

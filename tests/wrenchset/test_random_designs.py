@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from smqtool.allocation import allocate
+from smqtool.design import load_design
 from smqtool.model.platform import Platform
 from smqtool.wrenchset import rays
 from smqtool.wrenchset.assessment import assess_design
@@ -23,6 +24,7 @@ from smqtool.wrenchset.capability_socp import RayShooter
 from smqtool.wrenchset.figures import AXES, CANNOT_HOVER
 from smqtool.wrenchset.margin import wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
+from tests.edge_designs import EDGE_DESIGNS, write_edge_designs
 from tests.helpers import make_platform, random_design
 
 #: Relative agreement asked for by the issue. Near zero the floor is RTOL * FLOOR * (largest thrust bound):
@@ -77,40 +79,66 @@ def cvxpy_distance(p: Platform, U0: np.ndarray) -> float:
     return float(prob.value)
 
 
+def figure_pairs(p: Platform) -> tuple[list[tuple[float, float]], bool]:
+    """(fast figure, cvxpy SOCP ray) pairs of every ray figure of ``check-design``, and whether it hovers."""
+    a = assess_design(p)  # never raises: every well-formed design gets its figures
+    c = a.capability
+    ref, side = RayShooter(p), RayShooter(p, free=np.array([[0.0], [0], [1], [0], [0], [0]]))
+    pairs = [
+        ((c.max_payload_kg + p.mbar) * p.gravity, ref(np.zeros(6), UP)),
+        (c.horizontal_N, max(side(np.zeros(6), _heading(0.0)), 0.0)),
+    ]
+    assert (c.margin.value > 0) == a.hover.feasible or (a.hover.feasible and c.margin.value == 0.0)
+    if a.hover.feasible:
+        G = p.G()
+        pairs += [
+            (c.lateral_north_N, max(ref(G, _heading(0.0)), 0.0)),
+            (c.lateral_east_N, max(ref(G, _heading(90.0)), 0.0)),
+            (c.lateral_min_N, max(ref(G, _heading(c.lateral_min_heading_deg)), 0.0)),
+        ]
+        for k, ax in enumerate(AXES):
+            e = np.zeros(6)
+            e[3 + k] = 1.0
+            pairs += [(c.torque_Nm[ax][0], max(ref(G, -e), 0.0)), (c.torque_Nm[ax][1], max(ref(G, e), 0.0))]
+        if c.margin.value > 0:  # a boundary distance: the SOCP ray along its direction has that length
+            L = c.margin.length
+            pairs.append((c.margin.value, ref(G, np.diag([1, 1, 1, L, L, L]) @ c.margin.direction)))
+    return pairs, a.hover.feasible
+
+
 def test_every_figure_of_200_random_designs_matches_the_socp_ray_shooter():
     rng = np.random.default_rng(2022)
     checked = hovering = 0
     for _ in range(200):
         p = random_design(rng)
-        a = assess_design(p)  # never raises: every well-formed design gets its figures
-        c = a.capability
-        ref, side = RayShooter(p), RayShooter(p, free=np.array([[0.0], [0], [1], [0], [0], [0]]))
+        pairs, hovers = figure_pairs(p)
+        hovering += hovers
         sc = float(np.max(p.max_thrust))
-        pairs = [
-            ((c.max_payload_kg + p.mbar) * p.gravity, ref(np.zeros(6), UP)),
-            (c.horizontal_N, max(side(np.zeros(6), _heading(0.0)), 0.0)),
-        ]
-        assert (c.margin.value > 0) == a.hover.feasible or (a.hover.feasible and c.margin.value == 0.0)
-        if a.hover.feasible:
-            hovering += 1
-            G = p.G()
-            pairs += [
-                (c.lateral_north_N, max(ref(G, _heading(0.0)), 0.0)),
-                (c.lateral_east_N, max(ref(G, _heading(90.0)), 0.0)),
-                (c.lateral_min_N, max(ref(G, _heading(c.lateral_min_heading_deg)), 0.0)),
-            ]
-            for k, ax in enumerate(AXES):
-                e = np.zeros(6)
-                e[3 + k] = 1.0
-                pairs += [(c.torque_Nm[ax][0], max(ref(G, -e), 0.0)), (c.torque_Nm[ax][1], max(ref(G, e), 0.0))]
-            # the margin is a boundary distance: the SOCP ray along its direction has that length
-            L = c.margin.length
-            pairs.append((c.margin.value, ref(G, np.diag([1, 1, 1, L, L, L]) @ c.margin.direction)))
         for fast, socp in pairs:
             assert _close(fast, socp, FLOOR * sc), (p.x.tolist(), fast, socp)
             checked += 1
     assert hovering >= 40  # the draw exercises the hovering figures too
     assert checked >= 200 * 2 + hovering * 10
+
+
+@pytest.mark.parametrize("name", EDGE_DESIGNS)
+def test_every_figure_of_the_edge_designs_matches_the_socp_ray_shooter(name, tmp_path):
+    p = load_design(write_edge_designs(tmp_path)[name]).platform
+    if name == "hover-edge":
+        # G is the top point of the set (every thrust vertical at its bound): the reference SOCPs have
+        # no interior there and cvxpy's Clarabel fails, so the figures are checked analytically. Any
+        # push or torque needs a tilt, which costs lift: every hovering figure is 0, the payload 0.
+        c = assess_design(p).capability
+        sc = float(np.max(p.max_thrust))
+        hovering = [c.lateral_north_N, c.lateral_east_N, c.lateral_min_N, c.margin.value]
+        hovering += [t for pair in c.torque_Nm.values() for t in pair]
+        assert max(abs(v) for v in hovering) <= RTOL * sc
+        assert abs(c.max_payload_kg) * p.gravity <= RTOL * sc
+        return
+    pairs, _ = figure_pairs(p)
+    sc = float(np.max(p.max_thrust))
+    for fast, socp in pairs:
+        assert _close(fast, socp, FLOOR * sc), (name, fast, socp)
 
 
 @pytest.mark.slow
