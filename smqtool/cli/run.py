@@ -185,13 +185,13 @@ def run_cmd(
     prov = collect_provenance(used, sys.argv)
     report = _write(res, d, rep, cert, prov, out_dir, n_dpi)
     m = res.metrics
-    doc["simulation"] = metrics_doc(m, prov)
+    doc["simulation"] = metrics_doc(m, prov, res.compile_time_s)
     doc["report"] = str(report)
     show(
         f"[bold]3. simulate[/bold] ({safe(m.scenario)}, {safe(m.plant)} plant): "
         f"{outcome_markup(m, res.quadrotor_names)}"
     )
-    for table in metrics_table(m, res.quadrotor_names):
+    for table in metrics_table(m, res.quadrotor_names, res.compile_time_s):
         show(table)
     show(f"report: {safe(str(report))}")
     if not m.completed:

@@ -174,7 +174,7 @@ def simulate_cmd(
         sys.stdout.write(paths["metrics"].read_text(encoding="utf-8"))
     else:
         print_inputs({role: f for role, f in files_used.items() if f})  # no scenario: source ""
-        _render(m, paths["report"], res.quadrotor_names)
+        _render(m, paths["report"], res.quadrotor_names, res.compile_time_s)
     if not m.completed:
         err_console.print(f"simulation did not complete: {safe(m.reason or str(m.status))}")
     if failed:
@@ -183,10 +183,10 @@ def simulate_cmd(
         raise typer.Exit(EXIT_VERDICT)
 
 
-def _render(m: Metrics, report: Path, names: tuple[str, ...] | None = None) -> None:
-    """The metrics tables (units, 3-4 significant digits, the outcome in colour) and the report's path."""
+def _render(m: Metrics, report: Path, names: tuple[str, ...] | None = None, compile_s: float = 0.0) -> None:
+    """The metrics tables (units, 3-4 significant digits, the outcome in colour; compile time apart), the report."""
     from smqtool.report.sim_tables import metrics_table
 
-    for table in metrics_table(m, names):
+    for table in metrics_table(m, names, compile_s):
         console.print(table)
     console.print(f"report: {safe(str(report))}")

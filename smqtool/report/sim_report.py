@@ -124,17 +124,25 @@ _CSS = (
 )
 
 
-def metrics_doc(m: Metrics, provenance: Provenance | None = None) -> dict[str, object]:
-    """The ``metrics.json`` document: :meth:`Metrics.to_dict` (undefined figures null) plus ``provenance``."""
-    doc = nonfinite_as_json(m.to_dict())
+def metrics_doc(m: Metrics, provenance: Provenance | None = None, compile_time_s: float = 0.0) -> dict[str, object]:
+    """The ``metrics.json`` document: :meth:`Metrics.to_dict` (undefined figures null) plus ``provenance``.
+
+    ``compile_time_s`` [s] (``SimulationResult.compile_time_s``) follows ``real_time_factor``: the
+    wall time numba spent compiling during the run, which ``wall_time_s`` and ``real_time_factor`` leave out.
+    """
+    doc: dict[str, object] = {}
+    for key, value in nonfinite_as_json(m.to_dict()).items():
+        doc[key] = value
+        if key == "real_time_factor":
+            doc["compile_time_s"] = float(compile_time_s)
     if provenance is not None:
         doc["provenance"] = provenance.to_dict()
     return doc
 
 
-def metrics_json(m: Metrics, provenance: Provenance | None = None) -> str:
+def metrics_json(m: Metrics, provenance: Provenance | None = None, compile_time_s: float = 0.0) -> str:
     """The text of ``metrics.json`` (and of ``simulate --json``): undefined figures as null, never NaN."""
-    return dumps(metrics_doc(m, provenance)) + "\n"
+    return dumps(metrics_doc(m, provenance, compile_time_s)) + "\n"
 
 
 def _provenance_html(p: Provenance) -> str:
@@ -146,11 +154,16 @@ def _provenance_html(p: Provenance) -> str:
     return f"<h2>Provenance</h2><table>{body}</table>"
 
 
+def _compiled(seconds: float) -> str:
+    """The compile time's clause of the report's first sentence (empty when nothing compiled)."""
+    return f", after {seconds:.3g} s compiling kernels (first run only, not counted)" if seconds > 0 else ""
+
+
 def _metrics_html(result: SimulationResult) -> str:
     m, names = result.metrics, result.quadrotor_names
     rows = "".join(
         f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td><td>{html.escape(u)}</td></tr>"
-        for k, v, u in metric_rows(m, names)
+        for k, v, u in metric_rows(m, names, result.compile_time_s)
     )
     table = f"<h2>Metrics</h2><table><tr><th>metric</th><th>value</th><th>unit</th></tr>{rows}</table>"
     return table + html_table(quadrotor_section(m, names))
@@ -187,7 +200,7 @@ def _html(
 {banner}
 <p>Scenario <b>{esc(m.scenario)}</b>, plant <b>{esc(m.plant)}</b>,
 controller {esc(m.controller)}; {m.simulated_s:.4g} s simulated in {m.wall_time_s:.3g} s
-(real-time factor {m.real_time_factor:.3g}).</p>
+(real-time factor {m.real_time_factor:.3g}){_compiled(result.compile_time_s)}.</p>
 {prov}
 {pre}
 {_metrics_html(result)}
@@ -257,7 +270,7 @@ def _files(
     if s.stop_torque is not None and s.on_stop is not None and (s.on_stop.any() or np.any(s.stop_torque > 0)):
         mb = _png(multibody_figure(s, platform, names), dpi)  # (no figure of nothing: no joint touched its stop)
     return {
-        FILES["metrics"]: metrics_json(result.metrics, provenance),
+        FILES["metrics"]: metrics_json(result.metrics, provenance, result.compile_time_s),
         FILES["timeseries"]: _timeseries_csv(s, names),
         FILES["report"]: _html(result, figs, provenance, preflight, mb),
     }

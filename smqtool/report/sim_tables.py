@@ -83,8 +83,14 @@ def _pair(a: float | None, b: float | None, scale: float = 1.0) -> str:
     return " / ".join(sig(None if v is None else scale * v) for v in (a, b))
 
 
-def metric_rows(m: Metrics, names: Sequence[str] | None = None) -> list[tuple[str, str, str]]:
-    """(metric, value, unit) rows of a run, in print order (per-quadrotor figures: :func:`quadrotor_section`)."""
+def metric_rows(
+    m: Metrics, names: Sequence[str] | None = None, compile_time_s: float = 0.0
+) -> list[tuple[str, str, str]]:
+    """(metric, value, unit) rows of a run, in print order (per-quadrotor figures: :func:`quadrotor_section`).
+
+    ``compile_time_s`` [s]: numba's compile time during the run (``SimulationResult.compile_time_s``);
+    when positive, a row of its own after the wall time and the real-time factor, which leave it out.
+    """
     w = outcome(m, tuple(names) if names is not None else None)[1]
     pointing = " (pointing)" if m.attitude_kind.startswith("pointing") else ""
     rows = [
@@ -103,6 +109,9 @@ def metric_rows(m: Metrics, names: Sequence[str] | None = None) -> list[tuple[st
         ("wall time", sig(m.wall_time_s), "s"),
         ("real-time factor", sig(m.real_time_factor), "-"),
     ]
+    if compile_time_s > 0:  # the first run after an install: say the wall time leaves the compilation out
+        rows[-2] = ("wall time, without compiling", rows[-2][1], rows[-2][2])
+        rows.append(("compile time (first run only)", sig(compile_time_s), "s"))
     return rows
 
 
@@ -171,14 +180,14 @@ def outcome_markup(m: Metrics, names: Sequence[str] | None = None) -> str:
     return f"[{style}]{escape(reason)}[/{style}]"
 
 
-def metrics_table(m: Metrics, names: Sequence[str] | None = None) -> list[Table]:
-    """The terminal tables of a run: metrics with units (outcome coloured), then per quadrotor."""
+def metrics_table(m: Metrics, names: Sequence[str] | None = None, compile_time_s: float = 0.0) -> list[Table]:
+    """The terminal tables of a run: metrics with units (outcome coloured), then per quadrotor (:func:`metric_rows`)."""
     t = Table(title=f"{escape(m.design)} on {escape(m.task)} ({escape(m.scenario)}, {escape(m.plant)} plant)",
               title_justify="left")  # fmt: skip
     t.add_column("metric")
     t.add_column("value", justify="right")
     t.add_column("unit")
-    for label, value, unit in metric_rows(m, names):
+    for label, value, unit in metric_rows(m, names, compile_time_s):
         cell = outcome_markup(m, names) if label == "outcome" else escape(value)
         t.add_row(escape(label), cell, escape(unit))
     labels = list(names) if names is not None else [f"q{i + 1}" for i in range(len(m.peak_thrust_use))]

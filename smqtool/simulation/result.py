@@ -195,11 +195,17 @@ class Metrics:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """A closed-loop run: what happened (time series) and how well (metrics)."""
+    """A closed-loop run: what happened (time series) and how well (metrics).
+
+    ``compile_time_s`` is the wall time numba spent compiling kernels during the run [s]
+    (the first run after an install; 0 when they came from the cache). It is not part of
+    ``metrics.wall_time_s`` nor of ``metrics.real_time_factor``.
+    """
 
     series: TimeSeries
     metrics: Metrics
     quadrotor_names: tuple[str, ...]
+    compile_time_s: float = 0.0
 
 
 def run_warnings(m: Metrics) -> dict[str, Any]:

@@ -29,6 +29,11 @@ control step and once per MuJoCo step (:mod:`smqtool.simulation._loop_mujoco`).
 ``engine="python"`` is the readable reference loop
 (:mod:`smqtool.simulation._loop_python`); both give the same results to
 rounding (``tests/simulation/test_compiled_loop.py``).
+
+Wall time: ``metrics.wall_time_s`` is the loop's wall time without numba's compilations
+(:mod:`smqtool.simulation._compile_clock`; the first run after an install compiles its
+kernels inside the loop), and ``metrics.real_time_factor`` is the simulated time over it;
+the compile time is ``SimulationResult.compile_time_s`` (0 when every kernel came from the cache).
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ import numpy as np
 from smqtool.control.se3 import Gains
 from smqtool.errors import ArgumentError
 from smqtool.model.platform import Platform
+from smqtool.simulation._compile_clock import compile_clock
 from smqtool.simulation._loop_compiled import control_loop_compiled
 from smqtool.simulation._loop_mujoco import control_loop_mujoco
 from smqtool.simulation._loop_python import control_loop_python
@@ -127,15 +133,17 @@ def simulate(
     true_plant = make_plant(c, plant, s0)
     log = Log.empty(c.t_ctrl.size, platform.n, plant == "mujoco")
     wall0 = time.perf_counter()
-    if engine == "compiled" and isinstance(true_plant, RigidPlant):
-        status, last = control_loop_compiled(c, true_plant, s0, log, progress)
-    elif engine == "compiled" and isinstance(true_plant, MujocoLoopPlant):
-        status, last = control_loop_mujoco(c, true_plant, s0, log, progress)
-    else:
-        status, last = control_loop_python(c, true_plant, s0, log, progress)
-    m = last + 1
-    derive_angles(log.series, log.R[:m], c.ref.R[:m], c.ref.x[:m], c.r_bar, platform, m)
-    wall = time.perf_counter() - wall0
+    with compile_clock() as compiling:
+        if engine == "compiled" and isinstance(true_plant, RigidPlant):
+            status, last = control_loop_compiled(c, true_plant, s0, log, progress)
+        elif engine == "compiled" and isinstance(true_plant, MujocoLoopPlant):
+            status, last = control_loop_mujoco(c, true_plant, s0, log, progress)
+        else:
+            status, last = control_loop_python(c, true_plant, s0, log, progress)
+        m = last + 1
+        derive_angles(log.series, log.R[:m], c.ref.R[:m], c.ref.x[:m], c.r_bar, platform, m)
+    compile_s = min(compiling.seconds, time.perf_counter() - wall0)
+    wall = time.perf_counter() - wall0 - compile_s  # the simulation's own wall time
     if progress is not None:
         progress(1.0)
     series = TimeSeries(
@@ -148,4 +156,5 @@ def simulate(
     )
     stops = true_plant.joint_stops()
     metrics = run_metrics(platform, task, scenario, plant, c.controller_name, status, series, stops, wall, g)
-    return SimulationResult(series=series, metrics=metrics, quadrotor_names=tuple(q.name for q in platform.quadrotors))
+    names = tuple(q.name for q in platform.quadrotors)
+    return SimulationResult(series=series, metrics=metrics, quadrotor_names=names, compile_time_s=compile_s)
