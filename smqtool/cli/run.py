@@ -103,7 +103,14 @@ GainsOpt = Annotated[
     Path | None, typer.Option("--gains", help="Gains YAML (k_x, k_r, k_v, eta); overrides the scenario's.")
 ]
 PlantOpt = Annotated[str, typer.Option("--plant", help="Simulation plant: rigid, quadrotors or mujoco.")]
-OutOpt = Annotated[Path | None, typer.Option("--out", help="Output folder (default: smqtool-out/<design>_<task>).")]
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--out",
+        help="Output folder (default: smqtool-out/run_<design>_<task>; with another plant than rigid, "
+        "run-<plant>_<design>_<task>).",
+    ),
+]
 RateOpt = Annotated[float, typer.Option("--rate", help="Certification sample rate [Hz].")]
 DurationOpt = Annotated[
     float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")
@@ -159,7 +166,7 @@ def run_cmd(
     if not json_out:
         print_inputs(used)
     p = d.platform
-    out_dir = out or default_out_dir(p.name, tk.name)
+    out_dir = out or default_out_dir("run", plant, p.name, tk.name)
     check_output_folder(out_dir)
     from smqtool.cli.certify import _cert_dict
     from smqtool.trajectory.certify import certify

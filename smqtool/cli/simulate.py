@@ -41,9 +41,19 @@ if TYPE_CHECKING:
 PLANTS = ("rigid", "quadrotors", "mujoco")
 
 
-def default_out_dir(design: str, task: str) -> Path:
-    """``smqtool-out/<design>_<task>`` with anything but letters, digits, ``_.-`` replaced by ``_``."""
-    return Path("smqtool-out") / re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{design}_{task}")
+#: The default ``--out`` folder, named by command and plant so that ``run`` and ``simulate`` (or two
+#: plants) never overwrite each other's output: ``smqtool-out/run_<design>_<task>``,
+#: ``smqtool-out/simulate_<design>_<task>``, ``smqtool-out/simulate-mujoco_<design>_<task>``.
+DEFAULT_OUT = "smqtool-out/<command>[-<plant>]_<design>_<task>"
+
+
+def default_out_dir(command: str, plant: str, design: str, task: str) -> Path:
+    """``smqtool-out/<command>[-<plant>]_<design>_<task>`` (no plant part for the default ``rigid``).
+
+    Anything but letters, digits and ``_.-`` in the name is replaced by ``_``.
+    """
+    head = command if plant == "rigid" else f"{command}-{plant}"
+    return Path("smqtool-out") / re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{head}_{design}_{task}")
 
 
 def write_outputs(
@@ -98,7 +108,8 @@ OutOpt = Annotated[
     Path | None,
     typer.Option(
         "--out",
-        help="Output folder for report.html, metrics.json, timeseries.csv (default: smqtool-out/<design>_<task>).",
+        help="Output folder for report.html, metrics.json, timeseries.csv (default: smqtool-out/simulate_<design>_"
+        "<task>; with another plant than rigid, simulate-<plant>_<design>_<task>).",
     ),
 ]
 DurationOpt = Annotated[
@@ -158,7 +169,7 @@ def simulate_cmd(
     d, tk, sc = _load(design, task, scenario, gains, duration)
     from smqtool.simulation.runner import simulate
 
-    out_dir = out or default_out_dir(d.platform.name, tk.name)
+    out_dir = out or default_out_dir("simulate", plant, d.platform.name, tk.name)
     check_output_folder(out_dir)
     with Progress(
         TextColumn("simulating"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(),
