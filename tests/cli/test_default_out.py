@@ -15,7 +15,8 @@ runner = CliRunner()
 
 
 def test_default_names():
-    assert default_out_dir("run", "rigid", "s3q-prototype", "s3q-hover") == Path("smqtool-out/run_s3q-prototype_s3q-hover")
+    run = default_out_dir("run", "rigid", "s3q-prototype", "s3q-hover")
+    assert run == Path("smqtool-out/run_s3q-prototype_s3q-hover")
     assert default_out_dir("simulate", "mujoco", "a b", "t/1") == Path("smqtool-out/simulate-mujoco_a_b_t_1")
 
 
