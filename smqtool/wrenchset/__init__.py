@@ -3,14 +3,16 @@
 Modules that need cvxpy (the SOCP references ``capability_socp``, ``socp_support``,
 ``queries``) are imported lazily, so that the check-design hot path
 (``assessment``, ``figures``, ``rays``, ``margin``, ``support``) does not pay for cvxpy.
+One capability path: :func:`capability` with a ray shooter (fast by default;
+:func:`reference_capability` passes the cvxpy one).
 """
 
 from importlib import import_module
 from typing import Any
 
-from smqtool.wrenchset.figures import Capability, fast_capability
+from smqtool.wrenchset.figures import Capability, capability
 from smqtool.wrenchset.margin import Margin, wrench_margin_bracket
-from smqtool.wrenchset.rays import FastRayShooter, RayBracket
+from smqtool.wrenchset.rays import FastRayShooter, RayBracket, RayShooting
 from smqtool.wrenchset.support import projection_support, sector_support, support, support_point
 
 __all__ = [
@@ -21,6 +23,7 @@ __all__ = [
     "Polytope",
     "RayBracket",
     "RayShooter",
+    "RayShooting",
     "SetApproximation",
     "SocpSupport",
     "approximate_set",
@@ -28,9 +31,9 @@ __all__ = [
     "capability",
     "classify",
     "contains",
-    "fast_capability",
     "feasible_sets",
     "hover_margin",
+    "reference_capability",
     "projection_support",
     "sector_support",
     "summarise",
@@ -42,7 +45,7 @@ __all__ = [
 
 _LAZY = {
     "RayShooter": "capability_socp",
-    "capability": "capability_socp",
+    "reference_capability": "capability_socp",
     "hover_margin": "capability_socp",
     "SocpSupport": "socp_support",
     "FeasibleSets": "force_moment_sets",

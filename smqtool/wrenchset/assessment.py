@@ -19,7 +19,8 @@ Hover allocation (``hover=``):
     only: its tilt angles differ from the exact ones by up to 7e-9 relative on
     the bundled designs (releases before 0.2 printed these).
 
-The capability figures never use an SOCP solver (:mod:`smqtool.wrenchset.figures`).
+The capability figures use the fast ray shooter (:func:`smqtool.wrenchset.figures.capability`),
+which hands a ray to the reference SOCP only when it cannot close its bracket.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from smqtool.design.loader import Design, ReferenceFigure
 from smqtool.errors import ArgumentError, SolverError
 from smqtool.model.actuation import RANK_RTOL, ActuationAnalysis
 from smqtool.model.platform import Platform
-from smqtool.wrenchset.figures import AXES, CANNOT_HOVER, Capability, fast_capability
+from smqtool.wrenchset.figures import AXES, CANNOT_HOVER, Capability, capability
 
 __all__ = ["HOVER_SOLVERS", "REQUIREMENTS", "DesignAssessment", "assess_design", "flatten"]
 
@@ -228,5 +229,5 @@ def assess_design(design_or_platform: Design | Platform, *, hover: str = "fast")
         # allocator's (exact) one, else the SOCP's
         fast = h if hover == "fast" else allocate(p, p.G())
         lam = fast.Lambda if fast.feasible else h.Lambda
-    cap = fast_capability(p, lam)
+    cap = capability(p, lam)
     return DesignAssessment(p, source, reference, p.actuation, h, cap)

@@ -1,4 +1,11 @@
-"""Capability figures of a design at level hover, computed without an SOCP solver (the hot path).
+"""Capability figures of a design at level hover: the one capability path, for any ray shooter.
+
+:func:`capability` is written against the ray-shooter interface
+(:class:`smqtool.wrenchset.rays.RayShooting`): with the default
+:class:`~smqtool.wrenchset.rays.FastRayShooter` it is the hot path of ``check-design``, ``compare``
+and the studio (no SOCP solver); with the cvxpy
+:class:`~smqtool.wrenchset.capability_socp.RayShooter` it is the reference the tests check it
+against.
 
 Definitions (README, "check-design figures"); all at level attitude R_o = I,
 wrenches in F_O at the system CoM x_c:
@@ -40,12 +47,14 @@ from numpy.typing import NDArray
 
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.margin import Margin, wrench_margin_bracket
-from smqtool.wrenchset.rays import FastRayShooter
+from smqtool.wrenchset.rays import FastRayShooter, RayShooting
 
 FloatArray = NDArray[np.float64]
 _T = TypeVar("_T")
+#: A ray-shooter class: ``Shooter(platform, free)`` builds one (free: wrench directions left free).
+Shooter = Callable[[Platform, FloatArray | None], RayShooting]
 
-__all__ = ["AXES", "CANNOT_HOVER", "LATERAL_SAMPLES", "Capability", "fast_capability", "min_lateral"]
+__all__ = ["AXES", "CANNOT_HOVER", "LATERAL_SAMPLES", "Capability", "Shooter", "capability", "min_lateral"]
 
 #: Why the hovering figures of a design that cannot hover are None.
 CANNOT_HOVER = "cannot hover at level attitude (G is outside the feasible set)"
@@ -102,7 +111,7 @@ def _heading(a: float) -> FloatArray:
     return np.array([math.cos(a), math.sin(a), 0.0, 0.0, 0.0, 0.0])
 
 
-def min_lateral(platform: Platform, shoot: FastRayShooter, samples: int = LATERAL_SAMPLES) -> tuple[float, float]:
+def min_lateral(platform: Platform, shoot: RayShooting, samples: int = LATERAL_SAMPLES) -> tuple[float, float]:
     """Minimum over horizontal headings of the hovering lateral force: (value [N], heading [rad]).
 
     Samples ``samples`` headings (each ray warm-started from its neighbour's normal), then a
@@ -139,8 +148,8 @@ def min_lateral(platform: Platform, shoot: FastRayShooter, samples: int = LATERA
     return float(best[0]), float(best[1] % (2 * np.pi))
 
 
-def fast_capability(platform: Platform, hover_Lambda: FloatArray | None) -> Capability:
-    """Every capability figure of a design (module docstring), without an SOCP solver where it can.
+def capability(platform: Platform, hover_Lambda: FloatArray | None, shooter: Shooter = FastRayShooter) -> Capability:
+    """Every capability figure of a design (module docstring).
 
     Parameters
     ----------
@@ -148,13 +157,15 @@ def fast_capability(platform: Platform, hover_Lambda: FloatArray | None) -> Capa
     hover_Lambda : ndarray, shape (n, 3), or None
         A feasible allocation of G at level attitude [N] (for the certified lower bound of
         the hover margin), or None when the design cannot hover (no hovering figures then).
+    shooter : class, optional
+        The ray shooter (:class:`~smqtool.wrenchset.rays.RayShooting`); the fast one by default.
 
     Returns
     -------
     Capability
     """
-    shoot = FastRayShooter(platform)
-    side = FastRayShooter(platform, free=_E3)
+    shoot = shooter(platform, None)
+    side = shooter(platform, _E3)
     G = platform.G()
     used: list[str] = []
 

@@ -52,7 +52,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from smqtool.model.platform import Platform
-from smqtool.wrenchset.rays import FastRayShooter
+from smqtool.wrenchset.rays import FastRayShooter, RayShooting
 from smqtool.wrenchset.socp_clarabel import Projector
 from smqtool.wrenchset.support import support
 
@@ -92,6 +92,9 @@ class Margin:
     stationarity : float
         ``|ray - support gap|`` at the reported direction [N]: 0 at a KKT point. Outside U, the
         gap between the projection's distance and its separating hyperplane's bound.
+    off_subspace : float
+        Component of the scaled wrench outside the actuated subspace [N] (0 for a fully actuated
+        design, and for every hover wrench G; :func:`smqtool.wrenchset.queries.wrench_margin`).
     """
 
     value: float
@@ -101,11 +104,7 @@ class Margin:
     ray: float
     sampled: float
     stationarity: float
-
-    @property
-    def radius(self) -> float:
-        """``value`` under its earlier name (the hover margin radius) [N]."""
-        return self.value
+    off_subspace: float = 0.0
 
 
 def scaled_basis(platform: Platform) -> tuple[FloatArray, FloatArray]:
@@ -140,7 +139,7 @@ def wrench_margin_bracket(
     Lam0: FloatArray | None,
     samples: int = MARGIN_SAMPLES,
     seed: int = 0,
-    shooter: FastRayShooter | None = None,
+    shooter: RayShooting | None = None,
 ) -> Margin:
     """Margin bracket of U0 (module docstring).
 
@@ -153,8 +152,8 @@ def wrench_margin_bracket(
         A feasible allocation of U0 [N] (for the lower bound); None when U0 is infeasible.
     samples : int
     seed : int
-    shooter : FastRayShooter, optional
-        Reused when given.
+    shooter : RayShooting, optional
+        The ray shooter (reused when given; a new :class:`FastRayShooter` otherwise).
 
     Returns
     -------

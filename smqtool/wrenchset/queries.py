@@ -20,7 +20,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -30,7 +30,7 @@ from smqtool.allocation import allocate
 from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.force_moment_sets import FeasibleSets
-from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
+from smqtool.wrenchset.margin import MARGIN_SAMPLES, Margin, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.polytope import SetApproximation, distance_to_hull, distance_to_polygon
 
 FloatArray = NDArray[np.float64]
@@ -39,7 +39,6 @@ BoolArray = NDArray[np.bool_]
 __all__ = [
     "BlockMargin",
     "FeasibleSetSummary",
-    "WrenchMargin",
     "block_margin",
     "classify",
     "contains",
@@ -74,36 +73,7 @@ def classify(platform: Platform, U: ArrayLike, progress: Callable[[int], None] |
     return out
 
 
-@dataclass(frozen=True)
-class WrenchMargin:
-    """Signed margin of a wrench in the feasible set (module docstring).
-
-    Attributes
-    ----------
-    value : float
-        Distance to the boundary [N, scaled metric] when inside (the smallest certified upper
-        bound found, a converged local minimum: :mod:`smqtool.wrenchset.margin`), minus the
-        distance to the set when outside.
-    direction : ndarray, shape (6,)
-        Unit direction (scaled coordinates, in the actuated subspace) of the
-        nearest boundary point.
-    length : float
-        L [m], the torque-to-force scale.
-    off_subspace : float
-        Component of the scaled wrench outside the actuated subspace [N] (0
-        for a fully actuated design).
-    lower : float
-        Certified lower bound of the margin [N] (``-inf`` when the wrench is not inside).
-    """
-
-    value: float
-    direction: FloatArray
-    length: float
-    off_subspace: float
-    lower: float = float("-inf")
-
-
-def wrench_margin(platform: Platform, U: ArrayLike, samples: int = MARGIN_SAMPLES, seed: int = 0) -> WrenchMargin:
+def wrench_margin(platform: Platform, U: ArrayLike, samples: int = MARGIN_SAMPLES, seed: int = 0) -> Margin:
     """Signed margin of U in the feasible set, scaled metric (module docstring).
 
     Inside: :func:`smqtool.wrenchset.margin.wrench_margin_bracket` (seeded samples of the
@@ -128,10 +98,10 @@ def wrench_margin(platform: Platform, U: ArrayLike, samples: int = MARGIN_SAMPLE
     Uin = D @ (Q @ (Q.T @ z))  # the part of U in the actuated subspace
     alloc = allocate(platform, Uin)
     m = wrench_margin_bracket(platform, Uin, alloc.Lambda if alloc.feasible else None, samples=samples, seed=seed)
-    best_f, w, lower = m.value, m.direction, m.lower
     if off <= 1e-9 * max(1.0, float(np.linalg.norm(z))):
-        return WrenchMargin(value=best_f, direction=w, length=m.length, off_subspace=off, lower=lower)
-    return WrenchMargin(value=-float(np.hypot(off, min(best_f, 0.0))), direction=w, length=m.length, off_subspace=off)
+        return replace(m, off_subspace=off)
+    value = -float(np.hypot(off, min(m.value, 0.0)))  # off the actuated subspace: infeasible (Pythagoras)
+    return replace(m, value=value, lower=value, off_subspace=off)
 
 
 @dataclass(frozen=True)
@@ -228,7 +198,7 @@ class FeasibleSetSummary:
         in its relative interior (inside the actuated subspace) when rank B < 6.
     full_dimensional : bool
         rank B = 6 (U has interior in R^6).
-    hover_margin : WrenchMargin
+    hover_margin : Margin
         Signed margin of G (scaled wrench metric, module docstring).
     force_margin, moment_margin : BlockMargin
         Margins of G's force in the force set and of G's moment in the moment set.
@@ -238,7 +208,7 @@ class FeasibleSetSummary:
     G_feasible: bool
     G_in_interior: bool
     full_dimensional: bool
-    hover_margin: WrenchMargin
+    hover_margin: Margin
     force_margin: BlockMargin
     moment_margin: BlockMargin
 

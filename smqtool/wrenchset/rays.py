@@ -28,6 +28,7 @@ with its status.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -41,7 +42,7 @@ from smqtool.wrenchset.socp_clarabel import ClarabelRay, normalisation
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["GAP_TOL", "FastRayShooter", "RayBracket", "ray_frame"]
+__all__ = ["GAP_TOL", "FastRayShooter", "RayBracket", "RayShooting", "ray_frame"]
 
 #: Relative width ``(hi - lo) / max(1, |hi|)`` (normalised units) at which a bracket is closed.
 GAP_TOL = 1e-9
@@ -106,6 +107,26 @@ class RayBracket:
     def value(self) -> float:
         """The reported ray length: the certified lower bound, clipped at 0."""
         return max(self.lo, 0.0) if np.isfinite(self.lo) else float("-inf")
+
+
+class RayShooting(Protocol):
+    """What the capability figures and margins need of a ray shooter (fast or SOCP).
+
+    Implementations: :class:`FastRayShooter` (the hot path) and
+    :class:`smqtool.wrenchset.capability_socp.RayShooter` (the cvxpy reference); both are built
+    as ``Shooter(platform, free=None)``.
+    """
+
+    #: Rays handed to a reference solver so far (0 for a reference itself).
+    reference_calls: int
+
+    def bracket(self, U0: ArrayLike, direction: ArrayLike, start: ArrayLike | None = None) -> RayBracket:
+        """Bracket of ``max t >= 0`` with ``U0 + t direction (+ F s)`` in U, and its hyperplane normal."""
+        ...
+
+    def __call__(self, U0: ArrayLike, direction: ArrayLike) -> float:
+        """The ray length (the bracket's certified lower bound, at least 0; -inf when U0 is infeasible)."""
+        ...
 
 
 class FastRayShooter:

@@ -5,7 +5,7 @@ import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.design import load_design
-from smqtool.wrenchset.capability_socp import RayShooter, capability, hover_margin
+from smqtool.wrenchset.capability_socp import RayShooter, hover_margin, reference_capability
 
 
 def _bisect(feasible, lo, hi, tol):
@@ -22,7 +22,7 @@ def caps():
     out = {}
     for name in ("s3q-prototype", "s2q-prototype", "s3q-tilted"):
         p = load_design(name).platform
-        out[name] = (p, capability(p))
+        out[name] = (p, reference_capability(p))
     return out
 
 
@@ -83,10 +83,11 @@ def test_s2q_cannot_roll_and_s3q_torques_match_bisection(caps):
 def test_hover_margin_ball_is_inside_and_touches(caps, name):
     p, c = caps[name]
     m = c.margin
-    assert m.radius > 0
-    # Tight: the SOCP ray along the minimising direction ends at the ball (1e-6 relative)
-    assert m.ray_check == pytest.approx(m.sampled, rel=1e-6)
-    assert m.radius == min(m.ray_check, m.sampled)
+    assert m.value > 0
+    # Tight: the SOCP ray along the minimising direction ends at the ball (1e-6 relative), and the
+    # independent sampled reference finds the same margin
+    assert m.ray == pytest.approx(m.value, rel=1e-6)
+    assert hover_margin(p).value == pytest.approx(m.value, rel=1e-6)
     # Inside: rays in random directions of the actuated subspace are at least as long.
     shoot = RayShooter(p)
     L = m.length
@@ -99,14 +100,14 @@ def test_hover_margin_ball_is_inside_and_touches(caps, name):
         Q, _ = np.linalg.qr(np.linalg.solve(D, np.linalg.svd(p.B)[0][:, : 6 - N.shape[1]]))
         u = Q @ (Q.T @ u)
         u /= np.linalg.norm(u)
-        assert shoot(p.G(), D @ u) >= m.radius * (1 - 1e-6)
+        assert shoot(p.G(), D @ u) >= m.value * (1 - 1e-6)
 
 
 @pytest.mark.parametrize("name", ["s6q-hexagon", "s4q-square", "collinear-3q"])
 def test_hover_margin_sampling_meets_the_ray_on_other_designs(name):
     p = load_design(name).platform
     m = hover_margin(p)
-    assert m.ray_check == pytest.approx(m.sampled, rel=1e-6)
+    assert m.ray == pytest.approx(m.sampled, rel=1e-6)
 
 
 def test_hover_margin_is_negative_when_hover_is_impossible():
@@ -114,4 +115,4 @@ def test_hover_margin_is_negative_when_hover_is_impossible():
 
     p = make_platform(np.array([[0.5, 0, 0], [-0.25, 0.43, 0], [-0.25, -0.43, 0]]), frame_mass=2.5, max_thrust=5.0)
     assert not SocpAllocator(p).solve(p.G()).feasible
-    assert hover_margin(p, samples=4000).radius < 0
+    assert hover_margin(p, samples=4000).value < 0

@@ -47,7 +47,7 @@ def test_wrench_margin_is_the_ray_length_along_its_direction(proto):
     P, _ = proto
     G = P.G()
     m = wrench_margin(P, G)
-    assert m.value == pytest.approx(hover_margin(P).radius, rel=1e-6)
+    assert m.value == pytest.approx(hover_margin(P).value, rel=1e-6)
     D = np.diag([1, 1, 1, m.length, m.length, m.length])
     shoot = RayShooter(P)
     assert shoot(G, D @ m.direction) == pytest.approx(m.value, rel=1e-4)
