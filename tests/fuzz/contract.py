@@ -3,7 +3,8 @@
 Contract (every case):
 
 * exit code in {0 success, 1 failed verdict, 2 bad input, 3 could not decide} (130 only when
-  the case interrupted the process); never a traceback on stdout/stderr, never an uncaught
+  the case interrupted the process), and none of the case's ``forbid_exit`` (the edge designs of
+  ``edge.py`` forbid 3: a well-formed design gets an answer); never a traceback on stdout/stderr, never an uncaught
   exception in-process, never a warning (RuntimeWarning or any other warning a user would see);
 * exit 2: stderr is exactly one line starting ``error:`` that names the file (or option) and,
   for a mutation of one field, that field (or its line number);
@@ -142,6 +143,8 @@ def check(case: dict[str, Any], res: dict[str, Any]) -> list[Violation]:
         v.append(Violation("exit code outside {0,1,2,3}", f"{cmd}: exit {code}"))
     if interrupted and code != 130 and code not in ALLOWED_EXIT:
         v.append(Violation("Ctrl-C not handled", f"{cmd}: exit {code}"))
+    if code in case.get("forbid_exit", ()):
+        v.append(Violation(f"exit {code} on a well-formed edge design", f"{cmd}: {case['family']}", err[-300:]))
     lines = _stderr_lines(err)
     if code == 2:
         v.extend(_check_refusal(case, res, lines))

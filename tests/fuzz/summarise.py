@@ -29,6 +29,7 @@ def summarise(doc: dict[str, Any], examples: bool = True) -> str:
             out.append(f"| {k} | {v.get('run', 0)} | {v.get('passed', 0)} | {v.get('failed', 0)} | "
                        f"{v.get('wall_s', 0):.1f} | {v.get('max_wall_s', 0):.1f} |")  # fmt: skip
         out.append("")
+    out += _exit_codes(doc)
     by: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in doc.get("failing_cases", []):
         for key in {f"{v['symptom']} | {v['cause']}" for v in r["violations"]}:
@@ -45,6 +46,19 @@ def summarise(doc: dict[str, Any], examples: bool = True) -> str:
             out.append(f"- **{key}** ({len(rs)}): {r['description'][:120]}  ")
             out.append(f"  `{_argv(r)}` -> exit {r['exit_code']}; {detail[:200]!r}")
     return "\n".join(out)
+
+
+def _exit_codes(doc: dict[str, Any]) -> list[str]:
+    """A table of exit codes per command (from ``all_cases``: id, command, exit, wall, violations, description)."""
+    counts: dict[str, dict[Any, int]] = defaultdict(lambda: defaultdict(int))
+    for row in doc.get("all_cases", []):
+        counts[row[1]][row[2]] += 1
+        counts["all"][row[2]] += 1
+    codes = sorted({c for d in counts.values() for c in d}, key=lambda c: (c is None, c if c is not None else 0))
+    out = ["| command | " + " | ".join(f"exit {c}" for c in codes) + " |", "|---|" + "---|" * len(codes)]
+    for cmd in sorted(k for k in counts if k != "all") + ["all"]:
+        out.append(f"| {cmd} | " + " | ".join(str(counts[cmd].get(c, 0)) for c in codes) + " |")
+    return [*out, ""]
 
 
 # (group, test on "symptom | cause | detail | description"), first match wins; the issue's groups first

@@ -89,3 +89,11 @@ def test_emitter_writes_what_the_mutation_says() -> None:
     assert with_dups["a"] == 1e308 and with_dups["b"] == 10**400 and with_dups["c"] != with_dups["c"]
     assert '{"k": 1, "k": 2}' in text and with_dups["d"] == {"k": 2}
     assert with_dups["e"] == "x\ny" and with_dups["f"] == [1e-300, -1e308, float("-inf")]
+
+
+def test_exit_3_is_flagged_only_where_the_case_forbids_it() -> None:
+    undecided = _res(exit_code=3, stderr="error: check-design: could not decide: ray shooting did not close\n")
+    assert "exit 3 on a well-formed edge design" not in _symptoms(undecided)
+    edge = {**CASE, "family": "edge", "forbid_exit": [3]}
+    assert "exit 3 on a well-formed edge design" in _symptoms(undecided, edge)
+    assert check(edge, _res(exit_code=1, stderr="", stdout="{}")) == []
