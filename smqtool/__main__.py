@@ -14,8 +14,15 @@ EXIT_INTERRUPTED = 130
 
 
 def run() -> None:
-    """Import and run the CLI; a KeyboardInterrupt while importing exits 130 with one line."""
+    """Import and run the CLI; a KeyboardInterrupt while importing exits 130 with one line.
+
+    Before anything imports numba it chooses numba's LLVM level 1 (:func:`smqtool._jit.prefer_fast_compile`:
+    the same kernel speed, a shorter first run), unless the user set ``NUMBA_OPT``.
+    """
     try:
+        from smqtool._jit import prefer_fast_compile
+
+        prefer_fast_compile()
         from smqtool.cli import main
 
         main()

@@ -103,15 +103,27 @@ def test_the_command_line_prints_the_notice_on_a_cold_cache_only(tmp_path):
 
 
 @pytest.mark.parametrize(("user", "expected"), [(None, _jit.OPT_LEVEL), ("2", "2")])
-def test_importing_smqtool_sets_numba_llvm_level_1_unless_the_user_chose_one(user, expected):
+def test_the_command_line_sets_numba_llvm_level_1_unless_the_user_chose_one(user, expected):
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_OPT"}
     if user is not None:
         env["NUMBA_OPT"] = user
-    code = "import os, smqtool, numba; print(os.environ['NUMBA_OPT'], int(numba.config.OPT))"
+    code = (
+        "import os, sys, smqtool.__main__ as m; sys.argv = ['smqtool', '--help']\n"
+        "try:\n    m.run()\nexcept SystemExit:\n    pass\n"
+        "import numba\nprint(os.environ['NUMBA_OPT'], int(numba.config.OPT))"
+    )
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    level, seen = out.stdout.split()
+    level, seen = out.stdout.split()[-2:]
     assert level == expected
     assert seen == expected  # the level numba itself uses
+
+
+def test_importing_smqtool_leaves_numba_settings_alone():
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_OPT"}
+    code = "import os, smqtool, smqtool.wrenchset.rays, numba; print(os.environ.get('NUMBA_OPT'), int(numba.config.OPT))"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    level, seen = out.stdout.split()
+    assert level == "None" and seen == "3"  # numba's own default, untouched
 
 
 def test_numba_imported_first_keeps_its_own_level(monkeypatch):
