@@ -120,7 +120,8 @@ def test_the_command_line_sets_numba_llvm_level_1_unless_the_user_chose_one(user
 
 def test_importing_smqtool_leaves_numba_settings_alone():
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_OPT"}
-    code = "import os, smqtool, smqtool.wrenchset.rays, numba; print(os.environ.get('NUMBA_OPT'), int(numba.config.OPT))"
+    code = "import os, smqtool, smqtool.wrenchset.rays, numba\n"
+    code += "print(os.environ.get('NUMBA_OPT'), int(numba.config.OPT))"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     level, seen = out.stdout.split()
     assert level == "None" and seen == "3"  # numba's own default, untouched
