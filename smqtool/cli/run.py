@@ -25,7 +25,7 @@ from smqtool.cli._common import (
     safe,
 )
 from smqtool.cli._require import check_requirements, parse_requirement
-from smqtool.cli.simulate import PLANTS, default_out_dir
+from smqtool.cli.simulate import PLANTS, default_out_dir, refuse_without_hover
 from smqtool.design.schema import MAX_MAGNITUDE
 
 if TYPE_CHECKING:
@@ -153,9 +153,9 @@ def run_cmd(
 ) -> None:
     """Check the design (hover must be feasible), certify the task, simulate it and write the report.
 
-    Stops with exit code 1 at the first failed verdict (no hover, task not certified,
-    simulation diverged or stopped); prints the report's path on success. The report
-    holds all three steps' results.
+    Stops with exit code 1 at the first failed verdict (no hover at level attitude: one line,
+    before any work; task not certified; simulation diverged or stopped); prints the report's
+    path on success. The report holds all three steps' results.
     """
     _check_options(plant, rate, duration, solver, out)
     n_dpi = parse_dpi(dpi)
@@ -163,6 +163,7 @@ def run_cmd(
     for r in thresholds:
         parse_requirement(r)  # malformed: exit 2 before any work
     d, tk, sc, used = _inputs(design, task, scenario, gains, duration)
+    refuse_without_hover(d.platform)
     if not json_out:
         print_inputs(used)
     p = d.platform

@@ -117,6 +117,43 @@ DurationOpt = Annotated[
 ]
 
 
+def refuse_without_hover(platform: Platform) -> None:
+    """Exit 1 with one line when the design cannot hover at level attitude (``simulate`` and ``run``, before any work).
+
+    The fast allocator decides the hover wrench G (``allocate(platform, platform.G())``, with its
+    SOCP hand-over near the boundary); its status and reason are the line. A hover that no solver
+    could decide is "could not decide" (exit 3).
+
+    Raises
+    ------
+    typer.Exit
+        Code 1 after ``cannot hover at level attitude: ...`` on stderr.
+    UndecidedError
+        When the allocation is undecided.
+    """
+    import numpy as np
+
+    from smqtool.allocation import allocate
+    from smqtool.allocation.result import AllocationStatus
+    from smqtool.errors import UndecidedError
+
+    res = allocate(platform, platform.G())
+    if res.feasible:
+        return
+    if res.status is AllocationStatus.UNDECIDED:
+        raise UndecidedError(f"hover allocation of {platform.name}: {res.status_text}")
+    weight = float(np.linalg.norm(platform.G()[:3]))
+    err_console.print(
+        safe(
+            f"cannot hover at level attitude: {platform.name}'s hover wrench G (weight {weight:.4g} N) is outside "
+            f"its feasible set; {res.solver}: {res.status_text}"
+        ),
+        soft_wrap=True,
+        highlight=False,
+    )
+    raise typer.Exit(EXIT_VERDICT)
+
+
 def _load(
     design: str, task: str, scenario: str | None, gains: Path | None, duration: float | None
 ) -> tuple[Design, Task, ScenarioSpec]:
@@ -167,6 +204,7 @@ def simulate_cmd(
     if out is not None:
         check_output_folder(out)
     d, tk, sc = _load(design, task, scenario, gains, duration)
+    refuse_without_hover(d.platform)
     from smqtool.simulation.runner import simulate
 
     out_dir = out or default_out_dir("simulate", plant, d.platform.name, tk.name)
