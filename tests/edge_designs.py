@@ -37,9 +37,10 @@ _TRIANGLE = ((0.577350269, 0.0, 0.0), (-0.288675135, 0.5, 0.0), (-0.288675135, -
 
 
 def _num(x: float) -> str:
-    """Shortest round-trip repr of a float (YAML 1.2 float syntax: always a dot or an exponent)."""
+    """Shortest round-trip repr of a float, with a dot in the mantissa (a float in YAML 1.1 and 1.2: 6.0e-06)."""
     s = repr(float(x))
-    return s if ("." in s or "e" in s) else s + ".0"
+    mantissa, e, exponent = s.partition("e")
+    return (mantissa if "." in mantissa else mantissa + ".0") + e + exponent
 
 
 def _vec(v: tuple[float, ...] | list[float]) -> str:

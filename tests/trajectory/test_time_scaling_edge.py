@@ -33,10 +33,20 @@ def _platform(text: str):
     return parse_design(yaml.safe_load(text), "edge.yaml").platform
 
 
-def _lift_factor(f: float, gravity_scale: float = 1.0) -> str:
-    """The S3Q prototype with its total lift f x its weight (vertical axes, CoM on the centroid)."""
-    w = E._prototype_weight() * gravity_scale
-    return E._text("lift", "lift factor", list(E._TRIANGLE), gravity=E._G * gravity_scale, thrust=f * w / 3)
+def _lift_factor(f: float, gravity_scale: float = 1.0, mass_scale: float = 1.0, length_scale: float = 1.0) -> str:
+    """The S3Q prototype with its total lift f x its weight (vertical axes, CoM on the centroid), scaled."""
+    w = E._prototype_weight() * gravity_scale * mass_scale
+    return E._text(
+        "lift",
+        "lift factor",
+        [(length_scale * x, length_scale * y, z) for x, y, z in E._TRIANGLE],
+        gravity=E._G * gravity_scale,
+        frame_mass=E._FRAME_MASS * mass_scale,
+        frame_j=tuple(j * mass_scale * length_scale**2 for j in E._FRAME_J),  # type: ignore[arg-type]
+        quad_mass=E._QUAD_MASS * mass_scale,
+        quad_j=tuple(j * mass_scale for j in E._QUAD_J),  # type: ignore[arg-type]
+        thrust=f * w / 3,
+    )
 
 
 def test_hover_edge_time_scale_is_impossible_within_the_cpu_budget_with_the_proving_sample():
@@ -93,3 +103,35 @@ def test_hover_edge_may_hover_still():
     """The rule is about motion: a hover task (U_dyn = 0) is 'static' and its certificate is unchanged."""
     p = _platform(E.hover_edge())
     assert time_scale(p, load_task("s3q-hover"), samples=21).status is ScaleStatus.STATIC
+
+
+@pytest.mark.parametrize(
+    ("task", "mass_scale", "length_scale"),
+    [
+        ("s3q-rectangle", 1e-3, 1.0),
+        ("s3q-rectangle", 1e3, 1.0),
+        ("s3q-rectangle", 1.0, 1e-3),
+        ("s3q-rectangle", 1.0, 1e3),
+        ("s3q-rectangle-aggressive", 1e-3, 1.0),
+        ("s3q-rectangle-aggressive", 1e3, 1.0),
+        ("s3q-figure-eight", 1e-3, 1.0),
+        ("s3q-figure-eight", 1e3, 1.0),
+    ],
+)
+def test_time_scale_is_invariant_under_mass_and_length_scaling(task, mass_scale, length_scale):
+    """Masses x s_m (thrust with them): U_static, U_dyn and the set scale alike, so beta_max does not change;
+    lengths x s (inertia x s^2): the CoM rectangle at level attitude asks for no torque, so alpha does not change.
+    To 1e-9 relative: the tolerances inside time scaling are relative (measured: 2e-13)."""
+    tk = load_task(task)
+    ref = time_scale(_platform(_lift_factor(1.1)), tk, samples=241)
+    got = time_scale(_platform(_lift_factor(1.1, mass_scale=mass_scale, length_scale=length_scale)), tk, samples=241)
+    assert ref.status is got.status is ScaleStatus.SCALED
+    assert got.alpha == pytest.approx(ref.alpha, rel=1e-9)
+    assert got.limiting_time == pytest.approx(ref.limiting_time, abs=1e-9)
+
+
+@pytest.mark.parametrize("mass_scale", [1e-3, 1e3])
+def test_the_static_limit_rule_is_scale_free_end_to_end(mass_scale):
+    tk = load_task("s3q-rectangle")
+    for f, status in ((1 + 2e-6, ScaleStatus.SCALED), (1 + 2e-7, ScaleStatus.IMPOSSIBLE)):
+        assert time_scale(_platform(_lift_factor(f, mass_scale=mass_scale)), tk, samples=241).status is status
