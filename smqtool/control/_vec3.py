@@ -11,6 +11,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from smqtool.geometry._nb import rodrigues_nb
+
 __all__ = ["M3", "V3", "add", "axpy", "cross", "dot", "expm", "mat", "mm", "mtm", "mtv", "mv", "scale", "sub", "vec"]
 
 V3 = tuple[float, float, float]
@@ -111,15 +113,9 @@ def mtm(A: M3, B: M3) -> M3:
 
 @_inline
 def expm(w: V3) -> M3:
-    """exp(S(w)) by Rodrigues' formula, safe at small angles (as ``geometry._nb.expm_so3_nb``); w [rad]."""
+    """exp(S(w)) by Rodrigues' formula (coefficients: ``geometry._nb.rodrigues_nb``); w [rad]."""
     th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-    if th2 < 1e-12:
-        a = 1.0 - th2 / 6.0
-        b = 0.5 - th2 / 24.0
-    else:
-        th = np.sqrt(th2)
-        a = np.sin(th) / th
-        b = (1.0 - np.cos(th)) / th2
+    a, b = rodrigues_nb(th2)
     x, y, z = w
     # I + a S(w) + b S(w)^2, S(w)^2 = w w^T - |w|^2 I
     return (

@@ -6,9 +6,11 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.geometry.so3 import rodrigues_coefficients
+
 FloatArray = NDArray[np.float64]
 
-__all__ = ["copy_mat", "copy_vec", "cross_nb", "expm_so3_nb"]
+__all__ = ["copy_mat", "copy_vec", "expm_so3_nb", "rodrigues_nb"]
 
 
 @nb.njit(cache=True)
@@ -31,27 +33,14 @@ def copy_mat(dst: FloatArray, src: FloatArray) -> None:
             dst[i, j] = src[i, j]
 
 
-@nb.njit(cache=True)
-def cross_nb(a: FloatArray, b: FloatArray) -> FloatArray:
-    """a x b for 3-vectors."""
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
+#: Rodrigues' coefficients (:func:`smqtool.geometry.so3.rodrigues_coefficients`), compiled.
+rodrigues_nb = nb.njit(cache=True, inline="always")(rodrigues_coefficients)
 
 
 @nb.njit(cache=True)
 def expm_so3_nb(w: FloatArray) -> FloatArray:
-    """Rodrigues' formula, safe at small angles; w shape (3,) [rad] -> (3, 3)."""
-    th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-    if th2 < 1e-12:
-        a = 1.0 - th2 / 6.0
-        b = 0.5 - th2 / 24.0
-    else:
-        th = np.sqrt(th2)
-        a = np.sin(th) / th
-        b = (1.0 - np.cos(th)) / th2
+    """Rodrigues' formula (:func:`rodrigues_nb`), safe at small angles; w shape (3,) [rad] -> (3, 3)."""
+    a, b = rodrigues_nb(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     W = np.zeros((3, 3))
     W[0, 1], W[0, 2], W[1, 0], W[1, 2], W[2, 0], W[2, 1] = -w[2], w[1], w[2], -w[0], -w[1], w[0]
     return np.eye(3) + a * W + b * (W @ W)

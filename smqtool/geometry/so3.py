@@ -12,7 +12,18 @@ from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["cross3", "hat", "vee", "vee3", "exp_so3", "log_so3", "log_so3_many", "rot_from_ypr", "ypr_from_rot"]
+__all__ = [
+    "cross3",
+    "hat",
+    "vee",
+    "vee3",
+    "exp_so3",
+    "rodrigues_coefficients",
+    "log_so3",
+    "log_so3_many",
+    "rot_from_ypr",
+    "ypr_from_rot",
+]
 
 
 def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -67,6 +78,19 @@ def vee(W: ArrayLike) -> FloatArray:
     )
 
 
+def rodrigues_coefficients(th2: float) -> tuple[float, float]:
+    """``(a, b)`` of Rodrigues' formula ``exp(S(w)) = I + a S(w) + b S(w)^2`` for ``th2 = |w|^2`` [rad^2].
+
+    ``a = sin(th) / th``, ``b = (1 - cos(th)) / th^2``, replaced below |w| = 1e-6 by their Taylor
+    expansions (to 4th order: orthogonal to rounding level). The one home of the formula: the
+    compiled kernels use the same function jitted (:mod:`smqtool.geometry._nb`).
+    """
+    if th2 < 1e-12:
+        return 1.0 - th2 / 6.0, 0.5 - th2 / 24.0
+    th = np.sqrt(th2)
+    return np.sin(th) / th, (1.0 - np.cos(th)) / th2
+
+
 def exp_so3(w: ArrayLike) -> FloatArray:
     """Exponential map so(3) -> SO(3) (Rodrigues' formula), numerically safe at 0.
 
@@ -80,16 +104,8 @@ def exp_so3(w: ArrayLike) -> FloatArray:
     ndarray, shape (3, 3)
     """
     w = np.asarray(w, dtype=float)
-    th2 = float(w @ w)
     W = hat(w)
-    if th2 < 1e-12:
-        # Taylor expansion to 4th order keeps orthogonality at rounding level.
-        a = 1.0 - th2 / 6.0
-        b = 0.5 - th2 / 24.0
-    else:
-        th = np.sqrt(th2)
-        a = np.sin(th) / th
-        b = (1.0 - np.cos(th)) / th2
+    a, b = rodrigues_coefficients(float(w @ w))
     return np.eye(3) + a * W + b * (W @ W)
 
 
