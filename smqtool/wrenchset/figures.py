@@ -45,6 +45,7 @@ from typing import TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.errors import SolverError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.margin import Margin, wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter, RayShooting
@@ -171,7 +172,10 @@ def capability(platform: Platform, hover_Lambda: FloatArray | None, shooter: Sho
 
     def figure(key: str, compute: Callable[[], _T]) -> _T:
         before = shoot.reference_calls + side.reference_calls
-        value = compute()
+        try:
+            value = compute()
+        except SolverError as exc:  # the reference failed too: name the figure
+            raise SolverError(f"figure {key}: {exc}") from None
         if shoot.reference_calls + side.reference_calls > before:
             used.append(key)
         return value

@@ -17,6 +17,7 @@ import pytest
 
 from smqtool.allocation import allocate
 from smqtool.design import load_design
+from smqtool.errors import SolverError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset import rays
 from smqtool.wrenchset.assessment import assess_design
@@ -24,6 +25,7 @@ from smqtool.wrenchset.capability_socp import RayShooter
 from smqtool.wrenchset.figures import AXES, CANNOT_HOVER
 from smqtool.wrenchset.margin import wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
+from smqtool.wrenchset.socp_clarabel import ClarabelRay
 from tests.edge_designs import EDGE_DESIGNS, write_edge_designs
 from tests.helpers import make_platform, random_design
 
@@ -206,3 +208,15 @@ def test_a_bracket_the_continuation_cannot_close_goes_to_the_reference_socp(monk
     if fast.lateral_north_N is not None:
         assert _close(slow.lateral_north_N, fast.lateral_north_N, FLOOR * sc)
         assert _close(slow.torque("yaw"), fast.torque("yaw"), FLOOR * sc)
+
+
+def test_when_the_reference_fails_too_the_error_names_the_figure_and_the_status(monkeypatch):
+    p = random_design(np.random.default_rng(3))
+    monkeypatch.setattr(rays.FastRayShooter, "_kernel", lambda self, *a: None)
+
+    def failing(self, U0, direction):
+        raise SolverError("reference ray (Clarabel) ended with status 'NumericalError'")
+
+    monkeypatch.setattr(ClarabelRay, "bracket", failing)
+    with pytest.raises(SolverError, match=r"^figure max_payload_kg: .*'NumericalError'"):
+        assess_design(p)
