@@ -17,6 +17,7 @@ from smqtool.cli._common import (
     parse_dpi,
     print_inputs,
     print_json,
+    safe,
 )
 from smqtool.cli.certify import DEFAULT_RATE
 
@@ -126,8 +127,11 @@ def build_comparison(designs: list[str], tasks: list[str], directions: int, grid
 
 
 def write_report(cmp: Comparison, platforms: list[Any], out: Path, dpi: int | None = None) -> dict[str, str]:
-    """Write ``compare.html``, ``compare.json``, one bar chart per figure and ``sets.png`` (at ``dpi``, default 90)
-    into ``out``."""
+    """Write ``compare.html``, ``compare.json``, ``sets.png`` and one bar chart per numeric figure into ``out``.
+
+    Figures at ``dpi`` (default 90). Returns every file written: ``html``, ``json``, ``sets``
+    and ``bar <row key>`` (``bar-<row key>.png``) -> path.
+    """
     from smqtool._atomic import write_text_atomic
     from smqtool.report.compare import compare_doc, compare_html, plot_bars, plot_set_outlines
     from smqtool.report.figure_io import save_figure
@@ -143,7 +147,8 @@ def write_report(cmp: Comparison, platforms: list[Any], out: Path, dpi: int | No
     save_figure(plot_set_outlines(cmp.designs, [_outlines(p) for p in platforms]), out / "sets.png", dpi=dpi or 90)
     write_text_atomic(out / "compare.json", dumps(compare_doc(cmp)) + "\n")
     html_path = write_text_atomic(out / "compare.html", compare_html(cmp, bars, "sets.png"))
-    return {"html": str(html_path), "json": str(out / "compare.json"), "sets": str(out / "sets.png")}
+    files = {"html": str(html_path), "json": str(out / "compare.json"), "sets": str(out / "sets.png")}
+    return files | {f"bar {key}": str(out / name) for key, name in bars.items()}
 
 
 @app.command("compare", cls=SmqCommand)
@@ -160,7 +165,11 @@ def compare_cmd(
     ] = False,
     out: Annotated[
         Path | None,
-        typer.Option("--out", help="Write compare.html (table, bar charts, force/moment sets) and compare.json here."),
+        typer.Option(
+            "--out",
+            help="Write here: compare.html (the table and every figure), compare.json, sets.png (the force and "
+            "moment sets) and bar-<row key>.png, one bar chart per numeric row; the command lists every file.",
+        ),
     ] = None,
     directions: Annotated[
         int, typer.Option("--directions", help="Support directions per set for the feasible-set volumes (8 to 50000).")
@@ -196,5 +205,6 @@ def compare_cmd(
 
         print_inputs([("design", src) for src in cmp.sources] + [("task", resolve_task_path(t)) for t in task or []])
         console.print(compare_table(cmp))
-        for k, f in files.items():
-            console.print(f"wrote {k}: {f}")
+        if files:
+            names = ", ".join(Path(f).name for f in files.values())
+            console.print(safe(f"wrote {len(files)} files into {out}: {names}"), soft_wrap=True)

@@ -72,7 +72,10 @@ def mjcf(
         bool, typer.Option("--fixed-frame", help="Weld the frame to the world (study the joints alone).")
     ] = False,
 ) -> None:
-    """Write DESIGN's MuJoCo model: free frame, quadrotors on cone-limited spherical joints, rotor actuators."""
+    """Write a design's MuJoCo model (MJCF XML).
+
+    Free frame, quadrotors on cone-limited spherical joints, rotor actuators.
+    """
     if cone_fit not in CONE_FITS:
         raise bad_option("--cone-fit", f"must be one of {', '.join(CONE_FITS)} (got {cone_fit!r})")
     try:

@@ -236,7 +236,10 @@ def compute_cmd(
     mesh_format: Annotated[str, typer.Option("--format", help="Mesh format: stl, ply, obj or glb.")] = "stl",
     table_format: Annotated[str, typer.Option("--tables", help="Vertex/half-space tables: csv or json.")] = "csv",
 ) -> None:
-    """Volumes, Hausdorff bounds, G inside?, margins; optionally write meshes and tables."""
+    """Compute the sets: volumes, error bounds, G inside, margins.
+
+    Volumes, Hausdorff bounds, whether G is inside, margins; optionally write meshes and tables (--out).
+    """
     _choice("--slice", slice_, SLICES)
     _choice("--method", method, METHODS)
     _choice("--format", mesh_format, MESH_FORMATS)
@@ -289,7 +292,11 @@ def plot_cmd(
         str | None, typer.Option("--format", help="Figure format: png, pdf or svg (default png).")
     ] = None,
 ) -> None:
-    """Fig.-4 style figure: force and moment sets in 3-D and in sections, G marked, wrenches overlaid."""
+    """Plot the sets in 3-D and in sections, wrenches overlaid.
+
+    A figure in the style of the paper's Fig. 4: force and moment sets in 3-D and in sections
+    through G, G marked, the rows of --wrenches overlaid.
+    """
     _choice("--slice", slice_, SLICES)
     _choice("--method", method, METHODS)
     n_dir, n_ref = _resolution(directions, refine)

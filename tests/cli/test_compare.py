@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -58,6 +59,16 @@ def test_out_writes_html_bars_and_sets(tmp_path):
     assert "<table>" in html and "sets.png" in html and "bar-max_payload_kg.png" in html
     assert (out / "sets.png").stat().st_size > 0 and (out / "bar-max_payload_kg.png").stat().st_size > 0
     assert json.loads((out / "compare.json").read_text())["designs"] == ["s2q-prototype", "s3q-prototype"]
+
+    # every file written is listed (issue 22: it listed 3 and wrote 15)
+    written = sorted(p.name for p in out.iterdir())
+    line = " ".join(r.stdout.split())
+    assert f"wrote {len(written)} files into" in line and all(name in line for name in written)
+    r = runner.invoke(
+        app, ["compare", "s2q-prototype", "s3q-prototype", "--out", str(out), "--directions", "32", "--json"]
+    )
+    outputs = json.loads(r.stdout)["outputs"]
+    assert sorted(Path(f).name for f in outputs.values()) == written and outputs["bar max_payload_kg"]
 
 
 @pytest.mark.parametrize(
