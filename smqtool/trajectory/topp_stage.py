@@ -6,6 +6,12 @@ U = a u + b x + c at both ends of the interval has an allocation with
 Lambda_i in the (shrunk) cones (2) and bounds (12), plus optional limits on
 the tracked point's speed and acceleration. The thrust vectors are extra
 variables of each SOCP, so the feasible set is represented exactly.
+
+Units: each SOCP works in normalised units, wrenches ``D^-1 U / sc`` (``D = diag(1, 1, 1, L, L, L)``, L
+the characteristic length, sc the largest thrust bound) and thrusts ``Lambda / sc``, so that its
+tolerances are relative to the design's own scales: a design under 1000 g with 1000 times the thrust,
+or of kilometre size, gives the same iterations (in raw newtons the forward step of the S3Q prototype
+under 1000 g ended in a Clarabel solver error).
 """
 
 from __future__ import annotations
@@ -90,10 +96,13 @@ class StageSolver:
         n = platform.n
         S = limits.safety
         self.limits = limits
-        lam_bar = platform.max_thrust * (1.0 - S)
+        sc = float(np.max(platform.max_thrust))
+        #: Wrench row scales sc D [N, N m]: parameters are divided by them (module docstring).
+        self.row_scale = sc * np.r_[np.ones(3), np.full(3, platform.characteristic_length)]
+        lam_bar = platform.max_thrust * (1.0 - S) / sc
         phi = platform.joint_range * (1.0 - S)
         self.solves = 0
-        B = platform.B
+        B = platform.B * (sc / self.row_scale)[:, None]  # D^-1 B: maps Lambda / sc to D^-1 U / sc
 
         def admissible(au: cp.Expression, rest: cp.Expression) -> list[cp.Constraint]:
             """-B Lambda = au + rest with Lambda_i in the (shrunk) sectors K_i."""
@@ -187,8 +196,9 @@ class StageSolver:
         SolverError
             Any status other than optimal / infeasible.
         """
+        r = self.row_scale
         for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(self._ends(D, Dn, i, d2)):
-            self.A[e].value, self.Bx[e].value, self.C[e].value = A, Bx, C
+            self.A[e].value, self.Bx[e].value, self.C[e].value = A / r, Bx / r, C / r
             self.Vu[e].value, self.Vx[e].value = float(Vu), float(Vx)
             self.Pu[e].value, self.Px[e].value = Pu, Px
         self.d2.value, self.lo.value, self.hi.value = d2, lo, hi
@@ -207,8 +217,9 @@ class StageSolver:
         self, D: PathDynamics, Dn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float
     ) -> tuple[float, StageStatus] | None:
         """Largest u admissible on interval i with x fixed and x + d2 u in [lo, hi]; None when none."""
+        r = self.row_scale
         for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(self._ends(D, Dn, i, d2)):
-            self.fA[e].value, self.fC[e].value = A, Bx * x + C
+            self.fA[e].value, self.fC[e].value = A / r, (Bx * x + C) / r
             vmax2 = self.limits.max_speed**2 if self.limits.max_speed is not None else 0.0
             self.fVu[e].value, self.fVr[e].value = float(Vu), vmax2 - float(Vx) * x
             self.fPu[e].value, self.fPc[e].value = Pu, Px * x
