@@ -130,6 +130,12 @@ def test_certify_time_scale_answers_within_the_cpu_budget(designs, key, tmp_path
 
 
 @pytest.mark.parametrize("key", list(EDGE_DESIGNS))
+def test_certify_time_optimal_answers(designs, key, tmp_path):
+    argv = ["certify-trajectory", str(designs[key]), "s3q-rectangle", "--time-optimal", "--grid", "60", "--json"]
+    _answers([*argv, "--out", str(tmp_path)], designs[key], also=("s3q-rectangle",))
+
+
+@pytest.mark.parametrize("key", list(EDGE_DESIGNS))
 def test_simulate_answers(designs, key, tmp_path):
     argv = ["simulate", str(designs[key]), "s3q-hover", "--duration", "0.2", "--no-sets", "--out", str(tmp_path / "o")]
     code, _, _ = _answers(argv, designs[key], also=("s3q-hover",))

@@ -48,6 +48,11 @@ _COMMANDS: list[tuple[str, list[str], dict[str, str]]] = [
         {},
     ),
     (
+        "certify-trajectory",
+        ["certify-trajectory", D, "s3q-rectangle", "--time-optimal", "--grid", "60", "--json", "--out", "{tmp}/t"],
+        {},
+    ),
+    (
         "simulate",
         ["simulate", D, "{tmp}/short.yaml", "--duration", "0.1", "--no-sets", "--out", "{tmp}/s", "--json"],
         {"short.yaml": SHORT_HOVER},
@@ -76,9 +81,9 @@ def _case(key: str, text: str, label: str, argv: list[str], extra: dict[str, str
     if label == "design optimize":
         t = _thrust(text)
         files["opt.yaml"] = _OPTIMIZE.format(lo=repr(0.5 * t), hi=repr(t))
-    cmd = label
+    what = label + "".join(f" {o}" for o in ("--time-scale", "--time-optimal") if o in argv)
     return finish({
-        "family": "edge", "group": G_EDGE, "command": cmd, "description": f"[edge] {key}: {label}", "argv": argv,
+        "family": "edge", "group": G_EDGE, "command": label, "description": f"[edge] {key}: {what}", "argv": argv,
         "files": {n: text_spec(t) for n, t in files.items()}, "chmod": {}, "dirs": {"out": 0o755},
         "expect_names": ["d.yaml", "sweep.yaml", "opt.yaml", "short.yaml", "s3q-rectangle"], "expect_fields": [],
         "forbid_exit": [3],
