@@ -168,3 +168,22 @@ def test_check_design_answers_as_a_real_process(designs, key):
     assert r.returncode in (0, 1), f"exit {r.returncode} ({cpu:.1f} s CPU): {r.stderr[-600:]}"
     assert "Traceback" not in r.stderr
     json.loads(r.stdout, parse_constant=lambda c: pytest.fail(f"{c} in check-design --json"))
+
+
+def test_time_scale_at_the_hover_edge_as_a_real_process_within_the_cpu_budget(designs, tmp_path):
+    """The issue's case: 4 min 33 s of CPU and exit 3 before; a verdict (exit 1, impossible) within 20 s of CPU."""
+    argv = ["certify-trajectory", str(designs["hover-edge"]), "s3q-rectangle", "--time-scale", "--json"]
+    t0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    r = subprocess.run(
+        [sys.executable, "-m", "smqtool", *argv, "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=tmp_path,
+    )
+    t1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (t1.ru_utime + t1.ru_stime) - (t0.ru_utime + t0.ru_stime)
+    assert r.returncode == 1, f"exit {r.returncode} ({cpu:.1f} s CPU): {r.stderr[-600:]}"
+    assert cpu <= TIME_SCALE_CPU_S, f"{cpu:.1f} s CPU"
+    ts = json.loads(r.stdout)["time_scale"]
+    assert ts["status"] == "impossible" and "at the limit" in ts["reason"]
