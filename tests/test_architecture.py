@@ -24,6 +24,7 @@ LAYERS = [
     "allocation",
     "wrenchset",
     "trajectory",
+    "robust",
     "control",
     "simulation",
     "studio",
