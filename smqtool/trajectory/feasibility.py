@@ -113,7 +113,22 @@ def probe(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
     numerical error. Counting such a probe as infeasible is conservative (it
     can only make alpha larger), and the final alpha is verified by a full
     certification of the retimed task.
+
+    Repeated rows are allocated once (the verdict of a row does not depend on the others): a task
+    at constant attitude has one static wrench, and its straight stretches at constant speed one
+    wrench each. On a design at the hover edge, whose every such wrench takes the allocators' slow
+    path on the boundary, this took the rectangle's time scaling from 3.2 s to 0.02 s of CPU and its
+    certification from 2.5 s to 0.8 s (same run).
     """
+    if U.shape[0] > 1:
+        uniq, inv = np.unique(U, axis=0, return_inverse=True)
+        if uniq.shape[0] < U.shape[0]:
+            return _probe_rows(platform, uniq, solver)[inv.reshape(-1)]
+    return _probe_rows(platform, U, solver)
+
+
+def _probe_rows(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
+    """:func:`probe` without the de-duplication."""
     try:
         return allocate_batch(platform, U, solver).feasible
     except SolverError:

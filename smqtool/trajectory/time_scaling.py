@@ -165,11 +165,17 @@ def _bracket(test: _BetaTest, times: FloatArray) -> tuple[float, float] | TimeSc
     return lo, hi
 
 
+def _feasible_static(platform: Platform, Us: FloatArray, solver: str) -> NDArray[np.bool_]:
+    """allocate_batch(...).feasible of the static parts, each distinct one allocated once (one per attitude)."""
+    uniq, inv = np.unique(Us, axis=0, return_inverse=True)
+    return np.asarray(allocate_batch(platform, uniq, solver).feasible, dtype=bool)[inv.reshape(-1)]
+
+
 def _impossible_at_rest(platform: Platform, W: RequiredWrench, solver: str) -> TimeScaling | None:
     """``impossible`` when a sample needs an unactuated wrench or its static part is infeasible; else None."""
     times = W.t
     un_static, un_dyn = unactuated_flags(platform, W)
-    st = allocate_batch(platform, W.U_static, solver).feasible & ~un_static
+    st = _feasible_static(platform, W.U_static, solver) & ~un_static
     if np.any(un_dyn):
         k = int(np.flatnonzero(un_dyn)[0])
         why = (

@@ -135,3 +135,23 @@ def test_the_static_limit_rule_is_scale_free_end_to_end(mass_scale):
     tk = load_task("s3q-rectangle")
     for f, status in ((1 + 2e-6, ScaleStatus.SCALED), (1 + 2e-7, ScaleStatus.IMPOSSIBLE)):
         assert time_scale(_platform(_lift_factor(f, mass_scale=mass_scale)), tk, samples=241).status is status
+
+
+def test_probe_allocates_each_distinct_wrench_once_with_the_same_verdicts(monkeypatch):
+    """Repeated rows (constant attitude, straight stretches) go to the allocator once."""
+    import smqtool.trajectory.feasibility as F
+
+    p = _platform(E.hover_edge())
+    W = actuated_wrench(p, load_task("s3q-rectangle"), np.linspace(0.0, 24.0, 2401))
+    rows: list[int] = []
+    orig = F.allocate_batch
+
+    def counting(platform, U, solver="auto"):
+        rows.append(np.asarray(U).shape[0])
+        return orig(platform, U, solver)
+
+    monkeypatch.setattr(F, "allocate_batch", counting)
+    got = F.probe(p, W.U, "auto")
+    distinct = np.unique(W.U, axis=0).shape[0]
+    assert distinct < W.U.shape[0] / 2 and rows[0] == distinct
+    np.testing.assert_array_equal(got, F._probe_rows(p, W.U, "auto"))
