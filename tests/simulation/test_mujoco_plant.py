@@ -274,7 +274,10 @@ def test_without_mujoco_one_line_error_and_xml_still_works():
         "try:\n    MujocoPlant(p)\nexcept ArgumentError as e:\n    print(e)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "option --plant: needs the mujoco package: pip install mujoco"
+    assert out.stdout.strip() == (
+        'option --plant: mujoco needs the mujoco package: pip install "smqtool[mujoco]" '
+        '(from a source tree: pip install ".[mujoco]"; or pip install mujoco)'
+    )
 
 
 def test_stop_torque_reaches_the_free_frame():
