@@ -74,7 +74,7 @@ def beyond_thrust_reason(U: FloatArray, fmax: float, tmax: float) -> str | None:
         Which bound the wrench exceeds, with both figures; None when
         :func:`~smqtool.allocation.kernels.core.beyond_thrust` does not hold.
     """
-    if not beyond_thrust(U, fmax, tmax):
+    if not beyond_thrust(np.ascontiguousarray(U, dtype=np.float64), fmax, tmax):  # one compiled signature
         return None
     fu, tu = float(np.max(np.abs(U[:3]))), float(np.max(np.abs(U[3:])))
     if fu > fmax:
