@@ -112,13 +112,16 @@ def _heading(a: float) -> FloatArray:
     return np.array([math.cos(a), math.sin(a), 0.0, 0.0, 0.0, 0.0])
 
 
-def min_lateral(platform: Platform, shoot: RayShooting, samples: int = LATERAL_SAMPLES) -> tuple[float, float]:
+def min_lateral(
+    platform: Platform, shoot: RayShooting, samples: int = LATERAL_SAMPLES, start: FloatArray | None = None
+) -> tuple[float, float]:
     """Minimum over horizontal headings of the hovering lateral force: (value [N], heading [rad]).
 
     Samples ``samples`` headings (each ray warm-started from its neighbour's normal), then a
-    golden-section search to 1e-7 rad in the bracket of the best sample.
+    golden-section search to 1e-7 rad in the bracket of the best sample. ``start`` (6,) is the
+    wrench hovering needs (G by default; a vertex's hover wrench for the robust figures).
     """
-    G = platform.G()
+    G = platform.G() if start is None else start
     hs = np.linspace(0.0, 2 * np.pi, samples, endpoint=False)
     vals = np.empty(samples)
     normals = np.empty((samples, 6))

@@ -1,0 +1,124 @@
+"""Why the worst case over an uncertainty box is at a vertex, and the vertices themselves.
+
+At level attitude every figure of ``check-design`` asks whether wrenches ``S(p) + t u`` lie in
+the feasible set U of the (degraded) design, with wrenches about the design's nominal CoM x_c
+in F_O. The parameters enter as follows:
+
+* **thrust and joint-range degradation** shrink every sector K_i, so U shrinks (nested sets):
+  the worst case is the lowest corner, ``lambda_bar_i * thrust_scale_lo`` and
+  ``phi_i + delta_lo``, applied to the design once (:func:`degraded`);
+* **the platform's mass scale k, a payload of mass m at r, a disturbance wrench (f, tau)** enter
+  the wrench affinely, through ``(k, m, m r, f, tau)``: hovering needs
+  ``U = [-(k mbar + m) g e3 - f; -m g (r - x_c) x e3 - tau]`` (the payload's weight acts at r,
+  the disturbance adds to the external wrench F_e of Eq. (4)). The set of ``(m, m r)`` with
+  m in [m_lo, m_hi] and r in a box is the convex hull of ``(m_lo, m_lo r_v)`` and
+  ``(m_hi, m_hi r_v)`` over the box's corners r_v, so the parameter set's image is the convex
+  hull of the product of these vertex sets.
+
+A ray length ``t(p) = max {t : S(p) + t u in U}`` of a convex U with S affine in p is concave
+in p (the set of feasible (p, t) is convex), so its minimum over a polytope of parameters is
+attained at a vertex; so is a hover verdict (U convex). The robust figures are therefore the
+minimum over the vertices, **exactly**, with the minimising vertex as the witness. Difference to
+a design file with the witness applied: the pushes and the extra payload of the figures act at
+the nominal CoM x_c, not at the CoM shifted by the uncertain payload (about a moving point the
+figures would not be affine in the parameters). The frame's inertia scale enters only when the
+frame rotates: not at level hover.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.model.platform import Platform
+from smqtool.robust.spec import Uncertainty
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["MAX_VERTICES", "Vertex", "degraded", "hover_wrenches", "vertices"]
+
+#: Vertices at most (payload 16 x mass 2 x disturbance 64 = 2,048 for the largest set a file can give).
+MAX_VERTICES = 4096
+_E3 = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Vertex:
+    """One vertex of the parameter set (the witness of a robust figure).
+
+    Attributes
+    ----------
+    mass_scale : float
+    payload_kg : float
+    payload_com_m : ndarray, shape (3,)
+        F_O [m].
+    force_N, torque_Nm : ndarray, shape (3,)
+        The disturbance wrench [N, N m].
+    """
+
+    mass_scale: float
+    payload_kg: float
+    payload_com_m: FloatArray
+    force_N: FloatArray
+    torque_Nm: FloatArray
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON object of ``robust.witness``."""
+        return {
+            "mass_scale": self.mass_scale,
+            "payload_kg": self.payload_kg,
+            "payload_com_m": self.payload_com_m.tolist(),
+            "disturbance_force_N": self.force_N.tolist(),
+            "disturbance_torque_Nm": self.torque_Nm.tolist(),
+        }
+
+
+def degraded(platform: Platform, u: Uncertainty) -> Platform:
+    """The design at the lowest corner of its thrust bounds and joint ranges (module docstring)."""
+    star = u.thrust_scale.get("*", (1.0, 1.0))[0]
+    quads = tuple(
+        replace(
+            q,
+            max_thrust=q.max_thrust * u.thrust_scale.get(q.name, (star, 1.0))[0],
+            joint_range=q.joint_range + u.joint_range_delta[0],
+        )
+        for q in platform.quadrotors
+    )
+    return replace(platform, quadrotors=quads)
+
+
+def _corners(half: FloatArray) -> list[FloatArray]:
+    """Corners of the box ``[-half, half]`` (3,), one per distinct sign pattern (a zero half-width: one)."""
+    axes = [(-h, h) if h > 0 else (0.0,) for h in half]
+    return [np.array(c) for c in itertools.product(*axes)]
+
+
+def vertices(u: Uncertainty) -> list[Vertex]:
+    """Every vertex of the parameter set (module docstring), mass scale x payload x disturbance."""
+    lo, hi = u.payload_com_min, u.payload_com_max
+    coms = [np.array(c) for c in itertools.product(*[sorted({a, b}) for a, b in zip(lo, hi, strict=True)])]
+    payloads: list[tuple[float, FloatArray]] = []
+    for m in sorted(set(u.payload_mass)):
+        payloads += [(m, np.zeros(3))] if m == 0 else [(m, c) for c in coms]
+    out = [
+        Vertex(k, m, r, f, t)
+        for k in sorted(set(u.mass_scale))
+        for m, r in payloads
+        for f in _corners(u.force_half_width)
+        for t in _corners(u.torque_half_width)
+    ]
+    return out[:MAX_VERTICES]
+
+
+def hover_wrenches(platform: Platform, verts: list[Vertex]) -> FloatArray:
+    """The wrench hovering needs at each vertex, shape (m, 6), F_O about the nominal x_c [N, N m]."""
+    g = platform.gravity
+    W = np.zeros((len(verts), 6))
+    for k, v in enumerate(verts):
+        W[k, :3] = -(v.mass_scale * platform.mbar + v.payload_kg) * g * _E3 - v.force_N
+        W[k, 3:] = -v.payload_kg * g * np.cross(v.payload_com_m - platform.x_c, _E3) - v.torque_Nm
+    return W
