@@ -39,27 +39,27 @@ class CommandEntry(NamedTuple):
 COMMANDS: dict[str, CommandEntry] = {
     "allocate": CommandEntry(
         "smqtool.cli.allocate",
-        "Allocate a wrench to thrust vectors (min 1/2|Lambda|^2, joint cones and thrust bounds). Exit 1 if infeasible.",
+        "Allocate a wrench (or hover) to thrust vectors.",
     ),
     "certify-trajectory": CommandEntry(
         "smqtool.cli.certify",
-        "Certify a task sample by sample: exit 0 certified, 1 not certified, 2 bad input.",
+        "Certify a task sample by sample (exit 1 if not).",
     ),
     "check-design": CommandEntry(
         "smqtool.cli.check_design",
-        "Report mass properties, B(d) rank and actuation class, hover allocation and capability figures.",
+        "Check a design: actuation, hover, capability figures.",
     ),
     "compare": CommandEntry(
         "smqtool.cli.compare",
-        "Compare designs: every check-design figure, feasible-set volumes, hover margins and task results.",
+        "Compare designs side by side, figure by figure.",
     ),
     "simulate": CommandEntry(
         "smqtool.cli.simulate",
-        "Closed-loop simulation with the S3Q/SmQ (Eq. (20)) or S2Q (Eq. (37)) controller; exit 1 if it diverges.",
+        "Fly a task in closed loop and write its report.",
     ),
     "run": CommandEntry(
         "smqtool.cli.run",
-        "Check the design (hover must be feasible), certify the task, simulate it and write the report.",
+        "Check the design, certify the task, simulate it.",
     ),
     "design": CommandEntry(
         "smqtool.cli.design_cmd",
@@ -68,7 +68,7 @@ COMMANDS: dict[str, CommandEntry] = {
     "export": CommandEntry("smqtool.cli.export", "Export a design to other tools' formats (MuJoCo MJCF)."),
     "feasible-set": CommandEntry(
         "smqtool.cli.feasible_set",
-        "Feasible force and moment sets (paper Fig. 4): polytopes with a proven error bound, meshes, figures.",
+        "Feasible force and moment sets, meshes and figures.",
     ),
 }
 

@@ -42,7 +42,10 @@ def allocate_cmd(
     ] = "auto",
     json_out: Annotated[bool, typer.Option("--json", help="Print the allocation as JSON (keys in README).")] = False,
 ) -> None:
-    """Allocate a wrench to thrust vectors (min 1/2|Lambda|^2, joint cones and thrust bounds). Exit 1 if infeasible."""
+    """Allocate a wrench (or hover) to thrust vectors.
+
+    Minimum 1/2|Lambda|^2 inside the joint cones and thrust bounds, Eqs. (9)-(12). Exit 1 if infeasible.
+    """
     if (wrench is None) == (not hover):
         raise bad_option("--wrench/--hover", "give exactly one of --wrench FX FY FZ TX TY TZ or --hover")
     check_solver(solver)

@@ -290,9 +290,9 @@ def certify_trajectory(
     dpi: DpiOpt = None,
     require: RequireOpt = None,
 ) -> None:
-    """Certify a task sample by sample: exit 0 certified, 1 not certified, 2 bad input.
+    """Certify a task sample by sample (exit 1 if not).
 
-    With --time-optimal the verdict is that of the retimed task.
+    Exit 0 certified, 1 not certified, 2 bad input. With --time-optimal the verdict is that of the retimed task.
     """
     _check_options(samples, rate, out)
     check_solver(solver)

@@ -33,7 +33,10 @@ def check_design_cmd(
         ),
     ] = None,
 ) -> None:
-    """Report mass properties, B(d) rank and actuation class, hover allocation and capability figures."""
+    """Check a design: actuation, hover, capability figures.
+
+    Mass properties, B(d) rank and actuation class, the hover allocation and the capability figures.
+    """
     given = list(require or [])
     thresholds = [r for r in given if is_threshold(r)]
     named = [r for r in given if not is_threshold(r)]

@@ -177,7 +177,10 @@ def compare_cmd(
     grid: Annotated[int, typer.Option("--grid", help="Time-optimal retiming: grid intervals N (2 to 20000).")] = 200,
     dpi: DpiOpt = None,
 ) -> None:
-    """Compare designs: every check-design figure, feasible-set volumes, hover margins and task results."""
+    """Compare designs side by side, figure by figure.
+
+    Every check-design figure, feasible-set volumes, hover margins and task results.
+    """
     if len(designs) < 2:
         raise bad_option("DESIGNS", f"give at least two designs to compare, got {len(designs)}")
     if len(set(designs)) != len(designs):

@@ -34,7 +34,8 @@ if TYPE_CHECKING:
 __all__ = ["feasible_app"]
 
 feasible_app = typer.Typer(
-    help="Feasible force and moment sets (paper Fig. 4): polytopes with a proven error bound, meshes, figures.",
+    help="Feasible force and moment sets, meshes and figures.\n\n"
+    "The sets of the paper's Fig. 4: polytopes with a proven error bound, meshes, figures.",
     no_args_is_help=True,
     rich_markup_mode=None,
 )

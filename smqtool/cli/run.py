@@ -151,8 +151,9 @@ def run_cmd(
     dpi: DpiOpt = None,
     require: RequireOpt = None,
 ) -> None:
-    """Check the design (hover must be feasible), certify the task, simulate it and write the report.
+    """Check the design, certify the task, simulate it.
 
+    The design must hover; the task must be certified; the run writes its report.
     Stops with exit code 1 at the first failed verdict (no hover at level attitude: one line,
     before any work; task not certified; simulation diverged or stopped); prints the report's
     path on success. The report holds all three steps' results.

@@ -193,7 +193,10 @@ def simulate_cmd(
     dpi: DpiOpt = None,
     require: RequireOpt = None,
 ) -> None:
-    """Closed-loop simulation with the S3Q/SmQ (Eq. (20)) or S2Q (Eq. (37)) controller; exit 1 if it diverges."""
+    """Fly a task in closed loop and write its report.
+
+    The S3Q/SmQ controller, Eq. (20), or the S2Q one, Eq. (37); exit 1 if the run diverges.
+    """
     if plant not in PLANTS:
         raise bad_option("--plant", f"unknown plant {plant!r} (one of: {', '.join(PLANTS)})")
     if duration is not None and not 0 < duration <= MAX_MAGNITUDE:

@@ -30,3 +30,15 @@ def test_subcommand_summaries_are_whole_sentences(group):
         assert not summary.endswith("..."), row
         assert summary.endswith(".") and not summary.endswith(("Fig.", "Eq.", "e.g.")), row
         assert summary.count("(") == summary.count(")"), row
+
+
+#: Top-level commands whose summaries the CLI modules own (``design`` is the studio's).
+OWN = ("allocate", "certify-trajectory", "check-design", "compare", "simulate", "run", "export", "feasible-set")
+
+
+def test_top_level_summaries_are_whole_sentences():
+    rows = dict(row.split(None, 1) for row in _listing(["--help"]) if row.split()[0] in OWN)
+    assert set(rows) == set(OWN)
+    for name, summary in rows.items():
+        assert not summary.endswith("...") and summary.endswith("."), (name, summary)
+        assert not summary.endswith(("Fig.", "Eq.", "e.g.")) and summary.count("(") == summary.count(")"), name
