@@ -36,10 +36,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from smqtool.allocation.batch import BatchAllocation, allocate_batch
+from smqtool.allocation.batch import BatchAllocation
 from smqtool.model.platform import Platform
 from smqtool.trajectory.feasibility import (
     actuated_wrench,
+    allocate_decided,
     dense_times,
     feasible_flags,
     local_beta,
@@ -200,7 +201,7 @@ def _explain_infeasible(
     slow = np.ones(m)
     static_ok = np.ones(m, dtype=bool)
     bad = np.flatnonzero(~a_feas)
-    st = allocate_batch(platform, W.U_static[bad], solver).feasible & ~un_static[bad]
+    st = allocate_decided(platform, W.U_static[bad], solver).feasible & ~un_static[bad]
     static_ok[bad] = st
     slow[bad[~st]] = np.inf
     slow[bad[un_dyn[bad]]] = np.inf
@@ -294,7 +295,7 @@ def certify(
     """
     times = task.times(samples, rate) if t is None else np.atleast_1d(np.asarray(t, dtype=float))
     W = actuated_wrench(platform, task, times)
-    a = allocate_batch(platform, W.U, solver)
+    a = allocate_decided(platform, W.U, solver)
     un_static, un_dyn = unactuated_flags(platform, W)
     feas = a.feasible & ~un_static & ~un_dyn
     use = np.where(feas, np.maximum(a.thrust_use.max(axis=1), a.tilt_use.max(axis=1)), np.inf)

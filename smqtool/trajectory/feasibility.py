@@ -35,9 +35,11 @@ BoolArray = NDArray[np.bool_]
 __all__ = [
     "DENSE_FACTOR",
     "DENSE_MIN_RATE",
+    "FALLBACK_SOLVER",
     "STATIC_RTOL",
     "UNACTUATED_TOL",
     "actuated_wrench",
+    "allocate_decided",
     "allocate_robust",
     "dense_times",
     "feasible_flags",
@@ -56,6 +58,8 @@ DENSE_FACTOR = 4
 DENSE_MIN_RATE = 200.0
 #: A moving sample's static part must lie inside 𝒰 by this much, relative (:func:`static_inside`).
 STATIC_RTOL = 1e-6
+#: Solver that decides a row the chosen one fails on (:func:`allocate_decided`, :func:`probe`).
+FALLBACK_SOLVER = "auto"
 _BETA_FLOOR = 1e-12  # beta below this (alpha > 1e6) counts as "only at rest"
 _LOCAL_ITERS = 14
 
@@ -106,7 +110,8 @@ def unactuated_flags(platform: Platform, W: RequiredWrench) -> tuple[BoolArray, 
 
 
 def probe(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
-    """Feasibility of probe wrenches (m, 6) for the bisections; a solver failure counts as infeasible.
+    """Feasibility of probe wrenches (m, 6) for the bisections; a row both the chosen solver and
+    FALLBACK_SOLVER fail on counts as infeasible.
 
     Bisection probes converge on the boundary of 𝒰, where the feasible set of
     (9)-(12) shrinks to a point and interior-point solvers may stop with a
@@ -134,10 +139,8 @@ def _probe_rows(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
     except SolverError:
         out = np.zeros(U.shape[0], dtype=bool)
         for k in range(U.shape[0]):
-            try:
-                out[k] = bool(allocate_batch(platform, U[k : k + 1], solver).feasible[0])
-            except SolverError:
-                out[k] = False
+            b = _row(platform, U[k : k + 1], solver)
+            out[k] = b is not None and bool(b.feasible[0])
         return out
 
 
@@ -200,30 +203,69 @@ def local_beta(
     return lo, ok, allocate_robust(platform, Us + lo[:, None] * Ud, solver)
 
 
+def _row(platform: Platform, Uk: FloatArray, solver: str) -> BatchAllocation | None:
+    """One row (1, 6) by ``solver``, else by FALLBACK_SOLVER; None when both fail."""
+    for name in dict.fromkeys((solver, FALLBACK_SOLVER)):
+        try:
+            return allocate_batch(platform, Uk, name)
+        except SolverError:
+            continue
+    return None
+
+
+def allocate_decided(platform: Platform, U: FloatArray, solver: str) -> BatchAllocation:
+    """allocate_batch; a row the chosen solver fails on is allocated by FALLBACK_SOLVER instead.
+
+    The reference SOCP (``solver="socp"``) can stop with a numerical error on a wrench just outside
+    𝒰 (on a design at the hover edge: a 1 mN lateral force at full lift); the default solver decides
+    it. The result's ``solver`` names both when the fall-back was used ("socp / dual+socp").
+
+    Raises
+    ------
+    SolverError
+        When both fail on a row (naming its wrench): could not decide.
+    """
+    try:
+        return allocate_batch(platform, U, solver)
+    except SolverError:
+        pass
+    parts = []
+    for k in range(U.shape[0]):
+        b = _row(platform, U[k : k + 1], solver)
+        if b is None:
+            names = f"{solver!r} and {FALLBACK_SOLVER!r}"
+            raise SolverError(f"allocation of U = {U[k].tolist()} failed with solvers {names}")
+        parts.append(b)
+    return _stack(U, parts)
+
+
 def allocate_robust(platform: Platform, U: FloatArray, solver: str) -> BatchAllocation:
-    """allocate_batch, falling back to one sample at a time; a sample whose solver fails is infeasible."""
+    """allocate_batch, else one sample at a time (then FALLBACK_SOLVER); a sample both fail on is infeasible."""
     try:
         return allocate_batch(platform, U, solver)
     except SolverError:
         parts = []
+        n = platform.n
         for k in range(U.shape[0]):
-            try:
-                parts.append(allocate_batch(platform, U[k : k + 1], solver))
-            except SolverError:
-                n = platform.n
+            b = _row(platform, U[k : k + 1], solver)
+            if b is None:
                 z = np.zeros((1, n))
-                parts.append(
-                    BatchAllocation(
-                        U[k : k + 1], np.zeros(1, bool), np.zeros((1, n, 3)), np.full(1, np.inf), z, z, z, solver
-                    )
+                b = BatchAllocation(
+                    U[k : k + 1], np.zeros(1, bool), np.zeros((1, n, 3)), np.full(1, np.inf), z, z, z, solver
                 )
-        return BatchAllocation(
-            U=U,
-            feasible=np.concatenate([b.feasible for b in parts]),
-            Lambda=np.concatenate([b.Lambda for b in parts]),
-            cost=np.concatenate([b.cost for b in parts]),
-            thrust_use=np.concatenate([b.thrust_use for b in parts]),
-            tilt_use=np.concatenate([b.tilt_use for b in parts]),
-            tilt=np.concatenate([b.tilt for b in parts]),
-            solver=parts[0].solver,
-        )
+            parts.append(b)
+        return _stack(U, parts)
+
+
+def _stack(U: FloatArray, parts: list[BatchAllocation]) -> BatchAllocation:
+    """One BatchAllocation of per-row ones; ``solver`` lists the distinct solvers used."""
+    return BatchAllocation(
+        U=U,
+        feasible=np.concatenate([b.feasible for b in parts]),
+        Lambda=np.concatenate([b.Lambda for b in parts]),
+        cost=np.concatenate([b.cost for b in parts]),
+        thrust_use=np.concatenate([b.thrust_use for b in parts]),
+        tilt_use=np.concatenate([b.tilt_use for b in parts]),
+        tilt=np.concatenate([b.tilt for b in parts]),
+        solver=" / ".join(dict.fromkeys(b.solver for b in parts)),
+    )

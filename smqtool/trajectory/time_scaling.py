@@ -37,7 +37,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.allocation.batch import allocate_batch
 from smqtool.errors import ArgumentError, SolverError
 from smqtool.model.platform import Platform
 from smqtool.trajectory.beta_max import min_beta_rays
@@ -45,6 +44,7 @@ from smqtool.trajectory.certify import Certification, certify
 from smqtool.trajectory.feasibility import (
     STATIC_RTOL,
     actuated_wrench,
+    allocate_decided,
     dense_times,
     feasible_flags,
     probe,
@@ -168,7 +168,7 @@ def _bracket(test: _BetaTest, times: FloatArray) -> tuple[float, float] | TimeSc
 def _feasible_static(platform: Platform, Us: FloatArray, solver: str) -> NDArray[np.bool_]:
     """allocate_batch(...).feasible of the static parts, each distinct one allocated once (one per attitude)."""
     uniq, inv = np.unique(Us, axis=0, return_inverse=True)
-    return np.asarray(allocate_batch(platform, uniq, solver).feasible, dtype=bool)[inv.reshape(-1)]
+    return np.asarray(allocate_decided(platform, uniq, solver).feasible, dtype=bool)[inv.reshape(-1)]
 
 
 def _impossible_at_rest(platform: Platform, W: RequiredWrench, solver: str) -> TimeScaling | None:

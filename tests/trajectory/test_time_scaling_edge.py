@@ -155,3 +155,27 @@ def test_probe_allocates_each_distinct_wrench_once_with_the_same_verdicts(monkey
     distinct = np.unique(W.U, axis=0).shape[0]
     assert distinct < W.U.shape[0] / 2 and rows[0] == distinct
     np.testing.assert_array_equal(got, F._probe_rows(p, W.U, "auto"))
+
+
+def test_a_reference_solver_failure_at_the_edge_is_decided_by_the_default_solver():
+    """--solver socp at the hover edge: Clarabel stops with NumericalError on U = [0, 1 mN, -22.66 N, 0, 0, 0]
+    (just outside 𝒰); certify and time_scale raised SolverError (exit 3). The default solver decides those rows."""
+    p = _platform(E.hover_edge())
+    tk = load_task("s3q-rectangle")
+    c = certify(p, tk, samples=241, solver="socp")
+    assert not c.certified and "socp" in c.allocation.solver and "dual" in c.allocation.solver
+    assert time_scale(p, tk, samples=241, solver="socp").status is ScaleStatus.IMPOSSIBLE
+
+
+def test_allocate_decided_says_could_not_decide_when_both_solvers_fail(monkeypatch):
+    import smqtool.trajectory.feasibility as F
+    from smqtool.errors import SolverError
+
+    def failing(platform, U, solver="auto"):
+        raise SolverError(f"forced failure of {solver}")
+
+    monkeypatch.setattr(F, "allocate_batch", failing)
+    p = _platform(E.hover_edge())
+    with pytest.raises(SolverError, match="'socp' and 'auto'"):
+        F.allocate_decided(p, np.zeros((2, 6)), "socp")
+    assert not F.probe(p, np.zeros((2, 6)), "socp").any()  # probes stay conservative
