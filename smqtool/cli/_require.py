@@ -1,10 +1,11 @@
 """``--require "FIGURE<op>VALUE"``: thresholds on any numeric figure of a command's ``--json`` output.
 
-A requirement is ``name<op>value`` with ``op`` one of ``>=``, ``<=``, ``>``, ``<``, ``==``; ``name`` is a
-key of the command's JSON document, nested keys joined by dots (``max_torque_Nm.yaw``) and list items by
-their index (``peak_thrust_use.0``). A malformed expression or an unknown figure is bad input
-(:class:`~smqtool.errors.ArgumentError` naming ``--require``, exit 2); a threshold that is not met is a
-failed verdict (exit 1), described as ``max_payload_kg = 1.299 (required >= 1.5)``.
+A requirement is ``name<op>value`` with ``op`` one of ``>=``, ``<=``, ``>``, ``<``, ``==``, ``!=``; ``value``
+is a number, or ``true``/``false`` for a yes/no figure (``fault_tolerant==true``; a yes/no figure counts
+as 1 or 0); ``name`` is a key of the command's JSON document, nested keys joined by dots
+(``max_torque_Nm.yaw``) and list items by their index (``peak_thrust_use.0``). A malformed expression or
+an unknown figure is bad input (:class:`~smqtool.errors.ArgumentError` naming ``--require``, exit 2); a
+threshold that is not met is a failed verdict (exit 1), described as ``max_payload_kg = 1.299 (required >= 1.5)``.
 """
 
 from __future__ import annotations
@@ -34,10 +35,13 @@ OPERATORS: dict[str, Callable[[float, float], bool]] = {
     ">=": operator.ge,
     "<=": operator.le,
     "==": operator.eq,
+    "!=": operator.ne,
     ">": operator.gt,
     "<": operator.lt,
 }
-_EXPR = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.\-]*)\s*(>=|<=|==|>|<)\s*([^\s<>=]+)\s*$")
+_EXPR = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.\-]*)\s*(>=|<=|==|!=|>|<)\s*([^\s<>=!]+)\s*$")
+#: Words accepted as threshold values of yes/no figures.
+_BOOLEANS = {"true": 1.0, "false": 0.0}
 
 
 @dataclass(frozen=True)
@@ -68,7 +72,7 @@ class Threshold:
 
 def is_threshold(expr: str) -> bool:
     """Whether ``expr`` is meant as a threshold (it contains a comparison operator), not a named requirement."""
-    return any(ch in expr for ch in "<>=")
+    return any(ch in expr for ch in "<>=!")
 
 
 def parse_requirement(expr: str, option: str = "--require") -> Threshold:
@@ -86,6 +90,8 @@ def parse_requirement(expr: str, option: str = "--require") -> Threshold:
             f"{expr!r} is not FIGURE<op>VALUE with op one of {', '.join(OPERATORS)} (e.g. 'max_payload_kg>=1.5')",
         )
     name, op, text = m.groups()
+    if text.lower() in _BOOLEANS:
+        return Threshold(name, op, _BOOLEANS[text.lower()])
     try:
         value = float(text)
     except ValueError:
@@ -140,8 +146,8 @@ def _lookup(figures: Mapping[str, Any], t: Threshold, option: str) -> float | No
         )
         raise ArgumentError(option, f"unknown figure {t.figure!r} ({hint})")
     v = figures[t.figure]
-    if v is not None and not _number(v):
-        raise ArgumentError(option, f"figure {t.figure!r} is not a number (it is {v!r})")
+    if v is not None and not (_number(v) or isinstance(v, bool)):
+        raise ArgumentError(option, f"figure {t.figure!r} is not a number or yes/no (it is {v!r})")
     return None if v is None else float(v)
 
 

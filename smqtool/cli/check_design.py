@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -32,10 +32,29 @@ def check_design_cmd(
             "(op: >= <= > < ==; nested keys with dots), e.g. 'max_payload_kg>=1.5'. Repeatable.",
         ),
     ] = None,
+    uncertainty: Annotated[
+        str | None,
+        typer.Option(
+            "--uncertainty",
+            help="Uncertainty file (or bundled name, e.g. s3q-payload-1kg): every figure also as its exact worst "
+            "case over the set, with the vertex that attains it (JSON: robust, robust.witness).",
+        ),
+    ] = None,
+    faults: Annotated[
+        int | None,
+        typer.Option(
+            "--faults",
+            min=1,
+            max=2,
+            help="Assess every failure of 1 (or 2) quadrotors: rank, hover, margin, payload, what is lost "
+            "(JSON: faults, fault_tolerant). Default: the uncertainty file's faults.count.",
+        ),
+    ] = None,
 ) -> None:
     """Check a design: actuation, hover, capability figures.
 
-    Mass properties, B(d) rank and actuation class, the hover allocation and the capability figures.
+    Mass properties, B(d) rank and actuation class, the hover allocation and the capability figures;
+    with --uncertainty their worst cases, with --faults what survives a failed quadrotor.
     """
     given = list(require or [])
     thresholds = [r for r in given if is_threshold(r)]
@@ -50,10 +69,21 @@ def check_design_cmd(
     for r in thresholds:
         parse_requirement(r)  # a malformed threshold: exit 2 before any work
     design_obj = load_design(design)  # validates before the solver stack is imported
+    unc = None
+    if uncertainty is not None:
+        from smqtool.robust.uncertainty_file import check_against, load_uncertainty
+
+        unc = load_uncertainty(uncertainty)
+        check_against(unc, design_obj.platform)
+        if not json_out:
+            err_console.print(f"uncertainty file: {safe(unc.source)}", highlight=False)
     from smqtool.wrenchset.assessment import assess_design
 
     rep = assess_design(design_obj)
     doc = rep.to_dict()
+    extra = _robust_parts(design_obj.platform, unc, faults if faults is not None else (unc.fault_count if unc else 0))
+    for part in extra:
+        doc |= part.to_json()
     failed_named = rep.failed_requirements(named)
     failed = [*failed_named, *check_requirements(doc, thresholds)]
     if json_out:
@@ -64,8 +94,47 @@ def check_design_cmd(
     else:
         from smqtool.report.design import design_tables
 
-        for part in design_tables(rep):
-            console.print(part)
+        for table in design_tables(rep):
+            console.print(table)
+        for part in extra:
+            console.print(part.table(rep))
     if failed:
         err_console.print(f"requirement not met: {safe('; '.join(failed))}", highlight=False)
         raise typer.Exit(EXIT_VERDICT)
+
+
+class _Part:
+    """A robust part of the report: its JSON keys and its table."""
+
+    def __init__(self, obj: Any) -> None:
+        self.obj = obj
+
+    def to_json(self) -> dict[str, Any]:
+        from smqtool.robust.faults import FaultAnalysis
+
+        if isinstance(self.obj, FaultAnalysis):
+            d = self.obj.to_dict()
+            return {"faults": d["cases"], "fault_tolerant": d["fault_tolerant"], "faults_summary": d}
+        return {"robust": self.obj.to_dict()}
+
+    def table(self, rep: Any) -> Any:
+        from smqtool.report.robust import fault_table, robust_table
+        from smqtool.robust.faults import FaultAnalysis
+
+        return fault_table(self.obj) if isinstance(self.obj, FaultAnalysis) else robust_table(rep, self.obj)
+
+
+def _robust_parts(platform: Any, unc: Any, count: int) -> list[_Part]:
+    """The worst-case figures (with an uncertainty file) and the failure cases (with a fault count)."""
+    parts = []
+    if unc is not None:
+        from smqtool.robust.figures import robust_capability
+
+        parts.append(_Part(robust_capability(platform, unc)))
+    if count:
+        from smqtool.robust.faults import analyse_faults
+
+        if count >= platform.n:
+            raise bad_option("--faults", f"{count} failures leave no quadrotor of the {platform.n} of {platform.name}")
+        parts.append(_Part(analyse_faults(platform, count)))
+    return parts

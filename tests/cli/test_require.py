@@ -61,7 +61,6 @@ def test_thresholds_against_an_independent_comparison(expr, failed):
         ("mass>=1", "unknown figure 'mass' (did you mean mass_kg?)"),
         ("zzz>=1", "unknown figure 'zzz'"),
         ("name>=1", "is not a number"),
-        ("ok>=1", "is not a number"),
         ("max_torque_Nm>=1", "unknown figure"),  # a group of figures, not one
     ],
 )
@@ -71,8 +70,17 @@ def test_malformed_or_unknown_is_an_argument_error_naming_require(expr, words):
     assert e.value.name == "--require" and words in e.value.problem and "\n" not in str(e.value)
 
 
+def test_yes_no_figures_compare_with_true_false_and_not_equal():
+    assert check_requirements(DOC, ["ok==true"]) == ([] if DOC["ok"] else ["ok = 0 (required == 1)"])
+    assert check_requirements(DOC, [f"ok!={str(DOC['ok']).lower()}"]) == [
+        f"ok = {int(DOC['ok'])} (required != {int(DOC['ok'])})"
+    ]
+    assert check_requirements({"n": 3}, ["n!=3"]) == ["n = 3 (required != 3)"]
+    assert check_requirements({"n": 3}, ["n!=2"]) == []
+
+
 def test_parse_requirement_reads_every_operator():
-    for op in (">=", "<=", ">", "<", "=="):
+    for op in (">=", "<=", ">", "<", "==", "!="):
         t = parse_requirement(f"a.b-c{op}1.5")
         assert (t.figure, t.op, t.value) == ("a.b-c", op, 1.5)
 

@@ -60,6 +60,8 @@ COMMANDS: tuple[Command, ...] = (
             Opt("<design>", "positional-design"),
             Opt("--json", "flag"),
             Opt("--require", "choice", ("full-actuation", "hover")),
+            Opt("--uncertainty", "in"),
+            Opt("--faults", "int"),
         ),
         weight=3,
     ),  # fmt: skip
