@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from smqtool.design.schema import MIN_DURATION
 from smqtool.design.tables import columns_csv_text, read_csv_rows
 from smqtool.errors import TaskError
 from smqtool.trajectory.path import PathCurve
@@ -155,7 +156,7 @@ class ProfileTrajectory:
         return Kinematics(tt, P.position, v, acc, np.zeros_like(acc), P.ypr, rate, racc)
 
 
-def build_profile(spec: ProfileSpec, path: PathCurve) -> ProfileTrajectory:
+def build_profile(spec: ProfileSpec, path: PathCurve, task_source: str = "") -> ProfileTrajectory:
     """Read the profile CSV; the motion runs along ``path``, the base task's geometric path.
 
     Parameters
@@ -163,10 +164,27 @@ def build_profile(spec: ProfileSpec, path: PathCurve) -> ProfileTrajectory:
     spec : ProfileSpec
     path : PathCurve
         The path of ``spec.base`` (:func:`~smqtool.trajectory.path.path_curve`).
+    task_source : str
+        Task file name for messages.
+
+    Raises
+    ------
+    TaskError
+        A flown duration ``time_scale * t_end`` under ``MIN_DURATION`` [s] (one line naming the task
+        file, the CSV and the duration, before any division by it), as for sampled tasks.
     """
     s, sd = read_profile_csv(spec.profile_csv)
     ds = np.diff(s)
-    sddot = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
     dt = 2.0 * ds / (sd[:-1] + sd[1:])
     t = np.concatenate([[0.0], np.cumsum(dt)])
+    flown = float(t[-1]) * spec.time_scale
+    if not flown >= MIN_DURATION:
+        scale = "" if spec.time_scale == 1.0 else f" x time_scale {spec.time_scale:.3g}"
+        raise TaskError(
+            task_source or str(spec.profile_csv),
+            "trajectory",
+            f"the speed profile {spec.profile_csv} lasts {flown:.3g} s ({float(t[-1]):.3g} s{scale}), "
+            f"too short: at least {MIN_DURATION:g} s",
+        )
+    sddot = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
     return ProfileTrajectory(spec, path, s, sd, sddot, t)

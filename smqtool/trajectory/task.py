@@ -165,7 +165,7 @@ def _trajectory(spec: TaskSpec) -> Primitive | SampledTrajectory | ProfileTrajec
         return build_sampled(tr, spec.attitude.ypr, spec.attitude.given, spec.source)
     if isinstance(tr, ProfileSpec):
         base = _trajectory(tr.base)
-        return build_profile(tr, path_curve(tr.base, base, base.start, base.duration))
+        return build_profile(tr, path_curve(tr.base, base, base.start, base.duration), spec.source)
     return build_primitive(tr, spec.attitude.ypr)
 
 
