@@ -70,6 +70,7 @@ _GLOBAL_RTOL = 1e-6  # relative width of the final beta bracket (bisection)
 # not above _BETA_CAP and "impossible" below the smallest one not below _BETA_FLOOR; rays use the same.
 _STATIC_BETA = 4.0 ** math.floor(math.log(_BETA_CAP, 4.0))
 _IMPOSSIBLE_BETA = 4.0 ** math.ceil(math.log(_BETA_FLOOR, 4.0))
+_NEAR = 64  # grid points around the limiting sample checked first by _certified
 #: Methods for min_t beta_max: certified rays (bisection where rays do not apply), or bisection only.
 METHODS = ("rays", "bisection")
 
@@ -116,11 +117,21 @@ class TimeScaling:
         return math.inf if self.alpha == 0 else 1.0 / self.alpha
 
 
-def _certified(platform: Platform, task: Task, samples: int, solver: str) -> bool:
-    """Verdict only (no explanation of infeasible samples): is every sample (and the dense grid) feasible?"""
+def _certified(platform: Platform, task: Task, samples: int, solver: str, near: float | None = None) -> bool:
+    """Verdict only (no explanation of infeasible samples): is every sample (and the dense grid) feasible?
+
+    With ``near`` (a time of ``task`` [s]), the _NEAR grid points closest to it are checked first, and
+    an infeasible one decides the verdict without the rest: the check of BELOW_FACTOR alpha, whose
+    limiting sample is infeasible, then costs a few allocations instead of the whole grid (with 50
+    quadrotors and the barrier solver, 35 s of CPU spent on infeasible wrenches). The answer is the same.
+    """
     times = task.times(samples=samples)
     dense = dense_times(task, times)
     grid = times if dense is None else dense  # the dense grid contains the samples' span at >= their density
+    if near is not None and grid.size > _NEAR:
+        first = np.sort(np.argsort(np.abs(grid - near), kind="stable")[:_NEAR])
+        if not np.all(feasible_flags(platform, actuated_wrench(platform, task, grid[first]), solver)):
+            return False
     return bool(np.all(feasible_flags(platform, actuated_wrench(platform, task, grid), solver)))
 
 
@@ -323,7 +334,7 @@ def _time_scale(
         return found
     lo, limiting = found
     alpha, retimed, check = _verified(platform, task, (1.0 + ALPHA_MARGIN) / math.sqrt(lo), n, solver)
-    below = _certified(platform, task.retimed(alpha * BELOW_FACTOR), n, solver)
+    below = _certified(platform, task.retimed(alpha * BELOW_FACTOR), n, solver, BELOW_FACTOR * alpha * times[limiting])
     verdict = "slower" if alpha > 1 else "faster"
     factor = alpha if alpha > 1 else 1 / alpha
     reason = (

@@ -63,6 +63,18 @@ _COMMANDS: list[tuple[str, list[str], dict[str, str]]] = [
     ("design sweep", ["design", "sweep", "{tmp}/sweep.yaml", "--out", "{tmp}/sw", "--workers", "0"], {}),
     ("design optimize", ["design", "optimize", "{tmp}/opt.yaml", "--out", "{tmp}/op", "--workers", "0"], {}),
 ]
+# every allocation solver (exit 2 where it cannot handle the design: barrier on rank 5)
+_COMMANDS += [
+    ("allocate", ["allocate", D, "--hover", "--json", "--solver", solver], {}) for solver in ("socp", "barrier", "dual")
+]
+_COMMANDS += [
+    (
+        "certify-trajectory",
+        ["certify-trajectory", D, "s3q-rectangle", "--time-scale", "--json", "--solver", solver, "--out", "{tmp}/c"],
+        {},
+    )
+    for solver in ("socp", "barrier", "dual")
+]
 
 
 def _thrust(text: str) -> float:
@@ -82,10 +94,14 @@ def _case(key: str, text: str, label: str, argv: list[str], extra: dict[str, str
         t = _thrust(text)
         files["opt.yaml"] = _OPTIMIZE.format(lo=repr(0.5 * t), hi=repr(t))
     what = label + "".join(f" {o}" for o in ("--time-scale", "--time-optimal") if o in argv)
+    names = ["d.yaml", "sweep.yaml", "opt.yaml", "short.yaml", "s3q-rectangle"]
+    if "--solver" in argv:  # a solver that cannot handle the design is refused by the option's name
+        what += " --solver " + argv[argv.index("--solver") + 1]
+        names.append("solver")
     return finish({
         "family": "edge", "group": G_EDGE, "command": label, "description": f"[edge] {key}: {what}", "argv": argv,
         "files": {n: text_spec(t) for n, t in files.items()}, "chmod": {}, "dirs": {"out": 0o755},
-        "expect_names": ["d.yaml", "sweep.yaml", "opt.yaml", "short.yaml", "s3q-rectangle"], "expect_fields": [],
+        "expect_names": names, "expect_fields": [],
         "forbid_exit": [3],
     })  # fmt: skip
 

@@ -179,3 +179,28 @@ def test_allocate_decided_says_could_not_decide_when_both_solvers_fail(monkeypat
     with pytest.raises(SolverError, match="'socp' and 'auto'"):
         F.allocate_decided(p, np.zeros((2, 6)), "socp")
     assert not F.probe(p, np.zeros((2, 6)), "socp").any()  # probes stay conservative
+
+
+def test_the_below_factor_check_stops_at_an_infeasible_point_near_the_limiting_sample(monkeypatch):
+    """The check that BELOW_FACTOR alpha does NOT certify looks near the limiting sample first (50 quadrotors
+    on a 0.1 mm circle with the barrier solver: 40 s of CPU on the whole grid's infeasible wrenches before)."""
+    import smqtool.trajectory.time_scaling as T
+
+    p = _platform(E.tiny_circle_50())
+    tk = load_task("s3q-rectangle")
+    rows: list[int] = []
+    orig = T.feasible_flags
+
+    def counting(platform, W, solver):
+        rows.append(W.U.shape[0])
+        return orig(platform, W, solver)
+
+    ts = time_scale(p, tk, samples=2401)
+    assert ts.status is ScaleStatus.SCALED and ts.below_certified is False
+    monkeypatch.setattr(T, "feasible_flags", counting)
+    below = tk.retimed(ts.alpha * BELOW_FACTOR)
+    assert T._certified(p, below, 2401, "auto", BELOW_FACTOR * ts.limiting_time * ts.alpha) is False
+    assert sum(rows) <= T._NEAR
+    # the same verdicts as the whole grid, also where it certifies
+    assert T._certified(p, below, 2401, "auto") is False
+    assert T._certified(p, tk.retimed(ts.alpha), 2401, "auto", ts.limiting_time * ts.alpha) is True
