@@ -8,7 +8,9 @@ Contract (every case):
   exception in-process, never a warning (RuntimeWarning or any other warning a user would see);
 * exit 2: stderr is exactly one line starting ``error:`` that names the file (or option) and,
   for a mutation of one field, that field (or its line number);
-* every JSON printed (``--json``) or written parses with a strict parser (no NaN/Infinity);
+* every JSON printed (``--json``) or written parses with a strict parser (no NaN/Infinity); the
+  one exception is the documented refusal of ``simulate``/``run`` on a design that cannot hover
+  (exit 1, one ``cannot hover at level attitude: ...`` line, nothing on stdout);
 * exit 2, 3 or 130: the case's folder (``--out`` and the working folder) is unchanged: no new
   file, no new folder; any exit: no temporary ``.part`` file left, no input file changed;
 * stdout tables show no ``nan``;
@@ -34,6 +36,8 @@ REFUSAL_CPU_S = 1.0
 _IGNORED_WARNINGS = {"DeprecationWarning", "PendingDeprecationWarning", "ImportWarning", "ResourceWarning"}
 _BUDGET_WORDS = re.compile(r"exceed|limit|budget|too (many|large|long|big)|out of memory", re.IGNORECASE)
 _LINE_COL = re.compile(r"\bline \d+")
+#: A verdict given as one line on stderr with nothing on stdout, also with --json (documented refusals).
+_REFUSED_VERDICT = re.compile(r"cannot hover at level attitude: [^\n]*\n?\Z")
 _NAN_TEXT = re.compile(r"(?<![A-Za-z_])nan(?![A-Za-z_])", re.IGNORECASE)
 
 
@@ -196,7 +200,9 @@ def _check_json(case: dict[str, Any], res: dict[str, Any]) -> list[Violation]:
     v: list[Violation] = []
     code = res.get("exit_code")
     out = res.get("stdout", "")
-    if "--json" in case["argv"] and (code in (0, 1) or (code == 3 and out.strip())) and not res.get("exception"):
+    if code == 1 and not out.strip() and _REFUSED_VERDICT.match(res.get("stderr", "")):
+        pass  # simulate/run refusing a design that cannot hover: one line, nothing on stdout (docs/reports.md)
+    elif "--json" in case["argv"] and (code in (0, 1) or (code == 3 and out.strip())) and not res.get("exception"):
         if res.get("stdout_len", len(out)) > len(out):
             pass  # truncated by the worker: too big to check here
         else:

@@ -97,3 +97,11 @@ def test_exit_3_is_flagged_only_where_the_case_forbids_it() -> None:
     edge = {**CASE, "family": "edge", "forbid_exit": [3]}
     assert "exit 3 on a well-formed edge design" in _symptoms(undecided, edge)
     assert check(edge, _res(exit_code=1, stderr="", stdout="{}")) == []
+
+
+def test_the_cannot_hover_refusal_is_the_only_exit_1_without_json() -> None:
+    sim = {**CASE, "command": "simulate", "argv": ["simulate", "{tmp}/d.yaml", "s3q-hover", "--json"]}
+    line = "cannot hover at level attitude: d's hover wrench G (weight 22.66 N) is outside its feasible set\n"
+    assert check(sim, _res(exit_code=1, stderr=line)) == []
+    assert "stdout of --json is not JSON" in _symptoms(_res(exit_code=1, stderr="something else\n"), sim)
+    assert "stdout of --json is not JSON" in _symptoms(_res(exit_code=1, stderr=line + "second line\n"), sim)
