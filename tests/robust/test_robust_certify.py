@@ -51,7 +51,8 @@ def _nominal_certified(p: Platform, task, params) -> bool:
 
 U = {
     "name": "u",
-    "payload": {"mass_kg": [0, 0.3], "com_m": {"min": [-0.05, -0.05, 0.0], "max": [0.05, 0.05, 0.1]}},
+    # 0.65 kg is just inside the edge: at 0.7 kg the robust certificate fails (test below)
+    "payload": {"mass_kg": [0, 0.65], "com_m": {"min": [-0.05, -0.05, 0.0], "max": [0.05, 0.05, 0.1]}},
     "mass_scale": [0.95, 1.05],
     "inertia_scale": [0.95, 1.05],
     "thrust_scale": [0.9, 1.0],
@@ -79,7 +80,7 @@ def test_certified_robustly_means_certified_at_random_parameters():
 def test_an_exact_not_certified_gives_a_witness_whose_design_fails_nominal_certification():
     p = load_design("s3q-prototype").platform
     task = load_task("s3q-rectangle")
-    u = parse_uncertainty({**U, "payload": {"mass_kg": [0, 0.9], "com_m": U["payload"]["com_m"]}}, "u.yaml")
+    u = parse_uncertainty({**U, "payload": {"mass_kg": [0, 0.7], "com_m": U["payload"]["com_m"]}}, "u.yaml")
     r = robust_certify(p, task, u, rate=20.0)
     assert not r.certified and r.exact and r.verdict == "not certified"
     w = r.witness
