@@ -93,3 +93,12 @@ def test_unit_filter_keeps_real_broken_references() -> None:
     assert not f.filter(rec)
     rec.args = ("smqtool.nothing.Here",)
     assert f.filter(rec)
+
+
+def test_build_outside_a_checkout_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(docs, "__file__", str(tmp_path / "site-packages" / "smqtool" / "docs.py"))
+    assert docs.main(["build", "--out", str(tmp_path / "site")]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: docs build: no mkdocs.yml")
+    assert not (tmp_path / "site").exists()
