@@ -218,13 +218,18 @@ def allocate_decided(platform: Platform, U: FloatArray, solver: str) -> BatchAll
 
     The reference SOCP (``solver="socp"``) can stop with a numerical error on a wrench just outside
     𝒰 (on a design at the hover edge: a 1 mN lateral force at full lift); the default solver decides
-    it. The result's ``solver`` names both when the fall-back was used ("socp / dual+socp").
+    it. The result's ``solver`` names both when the fall-back was used ("socp / dual+socp"). Repeated
+    rows are allocated once (as in :func:`probe`).
 
     Raises
     ------
     SolverError
         When both fail on a row (naming its wrench): could not decide.
     """
+    if U.shape[0] > 1:  # each distinct wrench once (see probe)
+        uniq, inv = np.unique(U, axis=0, return_inverse=True)
+        if uniq.shape[0] < U.shape[0]:
+            return _rows_of(allocate_decided(platform, uniq, solver), U, inv.reshape(-1))
     try:
         return allocate_batch(platform, U, solver)
     except SolverError:
@@ -255,6 +260,20 @@ def allocate_robust(platform: Platform, U: FloatArray, solver: str) -> BatchAllo
                 )
             parts.append(b)
         return _stack(U, parts)
+
+
+def _rows_of(b: BatchAllocation, U: FloatArray, idx: NDArray[np.intp]) -> BatchAllocation:
+    """The allocation of ``U`` (m, 6) from that of its distinct rows, ``U = b.U[idx]``."""
+    return BatchAllocation(
+        U=U,
+        feasible=b.feasible[idx],
+        Lambda=b.Lambda[idx],
+        cost=b.cost[idx],
+        thrust_use=b.thrust_use[idx],
+        tilt_use=b.tilt_use[idx],
+        tilt=b.tilt[idx],
+        solver=b.solver,
+    )
 
 
 def _stack(U: FloatArray, parts: list[BatchAllocation]) -> BatchAllocation:

@@ -204,3 +204,16 @@ def test_the_below_factor_check_stops_at_an_infeasible_point_near_the_limiting_s
     # the same verdicts as the whole grid, also where it certifies
     assert T._certified(p, below, 2401, "auto") is False
     assert T._certified(p, tk.retimed(ts.alpha), 2401, "auto", ts.limiting_time * ts.alpha) is True
+
+
+def test_allocate_decided_of_repeated_rows_is_the_row_by_row_allocation():
+    from smqtool.allocation.batch import allocate_batch
+    from smqtool.trajectory.feasibility import allocate_decided
+
+    p = _platform(E.line_50())
+    W = actuated_wrench(p, load_task("s3q-rectangle"), np.linspace(0.0, 24.0, 481))
+    assert np.unique(W.U, axis=0).shape[0] < W.U.shape[0] / 2
+    got, ref = allocate_decided(p, W.U, "auto"), allocate_batch(p, W.U, "auto")
+    for name in ("feasible", "Lambda", "cost", "thrust_use", "tilt_use", "tilt"):
+        np.testing.assert_allclose(getattr(got, name), getattr(ref, name), rtol=1e-9, atol=1e-12, err_msg=name)
+    np.testing.assert_array_equal(got.U, W.U)
