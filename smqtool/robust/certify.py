@@ -13,8 +13,10 @@ Everything but T is affine in p, so a sample is feasible for every p exactly whe
 every vertex (:mod:`smqtool.robust.vertices`). T is quadratic in rho and vanishes when the frame
 does not rotate (omega = omega_dot = 0: hover, translational tasks at a fixed attitude: **exact**).
 Where the task rotates and the set has a payload, T is bounded by a box (interval arithmetic over
-m and the box of rho) added as a torque disturbance: sound, but **conservative** (a "not certified"
-may be a false alarm); the result says which.
+m and the box of rho) added as a torque disturbance in F_O, where the torque-disturbance box is
+also bounded by a body-frame box: sound, but **conservative** (a "not certified" may be a false
+alarm); the result says which. A world-frame disturbance is rotated into F_O at every sample (a
+box's vertices map to the vertices of its image, so the exact case stays exact).
 
 Difference to the paper: none of this is in the paper; ``mass_scale`` scales mbar and
 ``inertia_scale`` the locked inertia Jbar (both of the platform without the payload).
@@ -151,24 +153,37 @@ def vertex_wrenches(
     exact = not (spin > ROTATION_TOL and u.payload_mass[1] > 0)
     if exact:
         verts = vertices(u)
-        T_half = np.zeros((times.size, 3))
-    else:  # every torque axis gets both signs, half-width tau_half + T_half(t)
+        T_half = D_half = np.zeros((times.size, 3))
+    else:  # body-frame boxes, every torque axis with both signs: the payload term, and the disturbance box
+        # (a world box seen in F_O lies in the body box of half-widths |R^T| tau_half)
         verts = vertices(replace(u, torque_half_width=np.ones(3)))
-        T_half = _payload_inertia_box(W, platform.x_c, u) + u.torque_half_width  # the box part is dynamic
+        T_half = _payload_inertia_box(W, platform.x_c, u)  # dynamic: scales as 1/alpha^2
+        world = u.disturbance_frame == "world"
+        D_half = (
+            np.einsum("mji,j->mi", np.abs(R), u.torque_half_width)
+            if world
+            else np.tile(u.torque_half_width, (times.size, 1))
+        )
     scales = sorted(set(u.inertia_scale))
+
+    def to_body(x: FloatArray) -> FloatArray:
+        """A disturbance vector (3,) of the file's frame in F_O at every sample, shape (m, 3)."""
+        if u.disturbance_frame == "world":
+            return np.asarray(np.einsum("mji,j->mi", R, x), dtype=float)
+        return np.broadcast_to(x, (times.size, 3))
 
     def each() -> Iterator[tuple[Vertex, float, FloatArray, FloatArray]]:
         for v in verts:
             q = v.payload_kg * (v.payload_com_m - platform.x_c)
             mass = v.mass_scale * platform.mbar + v.payload_kg
             f_dyn = mass * acc + np.cross(wd, q) + np.cross(w, np.cross(w, q))
-            f_st = -mass * g_b - v.force_N
-            tau = v.torque_Nm if exact else np.sign(v.torque_Nm) * T_half  # (3,) or (m, 3)
-            tau_st = tau if exact else np.sign(v.torque_Nm) * u.torque_half_width
-            tau_dyn = 0.0 if exact else tau - tau_st
+            f_st = -mass * g_b - to_body(v.force_N)
+            sign = np.sign(v.torque_Nm)  # a body-frame corner when not exact
+            tau_st = to_body(v.torque_Nm) if exact else sign * D_half  # (m, 3)
+            tau_dyn = 0.0 if exact else sign * T_half
             for sJ in scales:
                 Ud = np.column_stack([f_dyn, sJ * tau_J + np.cross(q, acc) - tau_dyn])
-                Us = np.column_stack([np.broadcast_to(f_st, f_dyn.shape), np.cross(q, -g_b) - tau_st]) - Fe
+                Us = np.column_stack([f_st, np.cross(q, -g_b) - tau_st]) - Fe
                 yield v, sJ, Us, Ud
 
     return each(), len(verts) * len(scales), exact

@@ -12,6 +12,7 @@ import dataclasses
 import os
 
 import numpy as np
+import pytest
 
 from smqtool.design import load_design
 from smqtool.model.platform import Frame, Platform
@@ -109,3 +110,32 @@ def test_a_disturbance_box_is_exact_and_its_vertices_count():
     u = parse_uncertainty({"name": "d", "disturbance": {"force_N": [1, 1, 1], "torque_Nm": [0.1, 0.1, 0.1]}}, "d")
     r = robust_certify(p, load_task("s3q-rectangle"), u, rate=20.0)
     assert r.exact and r.n_vertices == 64 and r.certified
+
+
+def _with_external(task, force, torque):
+    from smqtool.trajectory.spec import ExternalWrenchSpec
+
+    ew = ExternalWrenchSpec(force=np.asarray(force, dtype=float), torque=np.asarray(torque, dtype=float))
+    return build_task(dataclasses.replace(task.spec, external_wrench=ew))
+
+
+def test_robust_alpha_is_the_largest_vertex_alpha_by_nominal_time_scaling():
+    from smqtool.robust.time_scale import robust_time_scale
+    from smqtool.trajectory.time_scaling import time_scale
+
+    p = load_design("s3q-prototype").platform
+    task = load_task("s3q-rectangle")
+    nominal = time_scale(p, task, rate=20.0).alpha
+    none = robust_time_scale(p, task, parse_uncertainty({"name": "none"}, "n"), rate=20.0)
+    assert none.alpha == pytest.approx(nominal, rel=1e-9)  # no uncertainty: the nominal alpha
+    u = parse_uncertainty({"name": "d", "disturbance": {"force_N": [1.0, 1.5, 0.5], "torque_Nm": [0.1, 0.1, 0.1]}}, "d")
+    r = robust_time_scale(p, task, u, rate=20.0)
+    assert r.alpha > nominal and r.exact and r.check is not None and r.check.certified
+    # the witness vertex as the task's external wrench: the ordinary time scaling gives the same alpha
+    w = r.vertex
+    at_witness = time_scale(p, _with_external(task, w.force_N, w.torque_Nm), rate=20.0).alpha
+    assert r.alpha == pytest.approx(at_witness, rel=1e-6)
+    rng = np.random.default_rng(8)
+    for _ in range(8):  # and no disturbance of the box needs more
+        f, t = rng.uniform(-1, 1, 3) * u.force_half_width, rng.uniform(-1, 1, 3) * u.torque_half_width
+        assert time_scale(p, _with_external(task, f, t), rate=20.0).alpha <= r.alpha * (1 + 1e-9)
