@@ -32,7 +32,7 @@ from smqtool.model.platform import Platform
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded, hover_wrenches, vertices
-from smqtool.wrenchset.figures import AXES, min_lateral
+from smqtool.wrenchset.figures import AXES, LATERAL_SAMPLES, golden_minimum
 from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
 from smqtool.wrenchset.support import support
@@ -104,7 +104,10 @@ class RobustCapability:
 def _min_rays(
     shoot: FastRayShooter, starts: FloatArray, u: FloatArray, post: Callable[[float, int], float] | None = None
 ) -> tuple[float, int]:
-    """``min_v t_v`` (after ``post(t_v, v)``) over the starts (m, 6) along u, and its vertex (-inf: a start fails)."""
+    """``min_v t_v`` (after ``post(t_v, v)``) over the starts (m, 6) along u by one ray each (-inf: a start fails).
+
+    For shooters with free directions (the horizontal force), where a membership test would need them too.
+    """
     best, arg, w = math.inf, 0, None
     for k, S in enumerate(starts):
         br = shoot.bracket(S, u, start=w)
@@ -113,6 +116,37 @@ def _min_rays(
         t = post(t, k) if post is not None and t != -math.inf else t
         if t < best:
             best, arg = t, k
+    return best, arg
+
+
+def _min_over_vertices(
+    shoot: FastRayShooter, starts: FloatArray, u: FloatArray, offset: FloatArray | None = None, first: int = 0
+) -> tuple[float, int]:
+    """``min_v (t_v - c_v)`` over the starts (m, 6) along u, by few rays and batched membership tests.
+
+    Shoot the ray of one vertex (value ``b = t_k - c_k``); then every vertex's point
+    ``S_v + (b + c_v)(1 - 1e-9) u`` is tested with the fast batch allocator: if all are feasible, every
+    ``t_v >= (b + c_v)(1 - 1e-9)`` and b is the minimum (to 1e-9 relative, as the rays themselves);
+    otherwise the next ray is the failing vertex with the smallest upper bound from the last normal
+    (closed-form support function), which lowers b. Returns ``(b, k)``; ``(-inf, k)`` when a start
+    is infeasible. Exact, and one ray plus one batch instead of one ray per vertex.
+    """
+    P = shoot.platform
+    c = np.zeros(len(starts)) if offset is None else offset
+    best, arg, k, w = math.inf, first, first, None
+    for _ in range(len(starts)):
+        br = shoot.bracket(starts[k], u, start=w)
+        if br.lo == -math.inf:
+            return -math.inf, k
+        w = br.normal
+        if br.value - c[k] < best:
+            best, arg = br.value - c[k], k
+        test = starts + ((best + c) * (1.0 - 1e-9))[:, None] * u[None, :]
+        bad = np.flatnonzero(~allocate_batch(P, test).feasible)
+        if bad.size == 0:
+            return best, arg
+        ub = (float(support(P, w)) - starts[bad] @ w) - c[bad]  # w.u = 1: upper bounds of t_v - c_v
+        k = int(bad[int(np.argmin(ub))])
     return best, arg
 
 
@@ -158,7 +192,8 @@ def robust_capability(platform: Platform, u: Uncertainty) -> RobustCapability:
     lift = W.copy()
     lift[:, 2] += weight  # the hover wrench without its vertical weight
     figs: dict[str, RobustFigure] = {}
-    t, k = _min_rays(shoot, lift, _UP, post=lambda t, j: t / g - weight[j] / g)
+    t, k = _min_over_vertices(shoot, lift, _UP, offset=weight, first=int(np.argmax(weight)))
+    t = t / g if t != -math.inf else t
     figs["max_payload_kg"] = _figure(t, k, verts, "some vertex's moment or disturbance cannot be held at any lift")
     flat = lift.copy()
     flat[:, 2] = 0.0
@@ -184,18 +219,27 @@ def _hovering(
         for key in keys:
             figs[key] = RobustFigure(None, verts[k], "cannot hover at some vertex of the uncertainty set")
         return
-    clip = lambda t, j: max(t, 0.0)  # noqa: E731
     for key, a in (("north", 0.0), ("east", math.pi / 2)):
-        t, k = _min_rays(shoot, W, np.array([math.cos(a), math.sin(a), 0, 0, 0, 0]), post=clip)
-        figs[f"max_lateral_force_N.{key}"] = RobustFigure(t, verts[k])
+        t, k = _min_over_vertices(shoot, W, np.array([math.cos(a), math.sin(a), 0, 0, 0, 0]))
+        figs[f"max_lateral_force_N.{key}"] = RobustFigure(max(t, 0.0), verts[k])
     for j, ax in enumerate(AXES):
         e = np.eye(6)[3 + j]
-        tn, kn = _min_rays(shoot, W, -e, post=clip)
-        tp, kp = _min_rays(shoot, W, e, post=clip)
-        figs[f"max_torque_Nm.{ax}"] = RobustFigure(min(tn, tp), verts[kn if tn <= tp else kp])
-    # min over headings of min over vertices: per vertex the nominal routine, started at that vertex
-    best = (math.inf, 0)
-    for k in range(len(verts)):
-        val, _ = min_lateral(P, shoot, start=W[k])
-        best = min(best, (val, k))
-    figs["max_lateral_force_N.min_over_directions"] = RobustFigure(best[0], verts[best[1]])
+        tn, kn = _min_over_vertices(shoot, W, -e)
+        tp, kp = _min_over_vertices(shoot, W, e)
+        figs[f"max_torque_Nm.{ax}"] = RobustFigure(max(min(tn, tp), 0.0), verts[kn if tn <= tp else kp])
+    figs["max_lateral_force_N.min_over_directions"] = _min_lateral(shoot, W, verts)
+
+
+def _min_lateral(shoot: FastRayShooter, W: FloatArray, verts: list[Vertex]) -> RobustFigure:
+    """min over headings of min over vertices: the nominal sampling and golden-section search of
+    :func:`smqtool.wrenchset.figures.min_lateral`, each heading's value the minimum over vertices."""
+    last = [0]
+
+    def f(a: float) -> float:
+        t, k = _min_over_vertices(shoot, W, np.array([math.cos(a), math.sin(a), 0, 0, 0, 0]), first=last[0])
+        last[0] = k
+        return max(t, 0.0)
+
+    value, heading = golden_minimum(f, LATERAL_SAMPLES)
+    f(heading)
+    return RobustFigure(value, verts[last[0]])

@@ -55,7 +55,9 @@ _T = TypeVar("_T")
 #: A ray-shooter class: ``Shooter(platform, free)`` builds one (free: wrench directions left free).
 Shooter = Callable[[Platform, FloatArray | None], RayShooting]
 
-__all__ = ["AXES", "CANNOT_HOVER", "LATERAL_SAMPLES", "Capability", "Shooter", "capability", "min_lateral"]
+__all__ = [
+    "AXES", "CANNOT_HOVER", "LATERAL_SAMPLES", "Capability", "Shooter", "capability", "golden_minimum", "min_lateral",
+]  # fmt: skip
 
 #: Why the hovering figures of a design that cannot hover are None.
 CANNOT_HOVER = "cannot hover at level attitude (G is outside the feasible set)"
@@ -112,30 +114,16 @@ def _heading(a: float) -> FloatArray:
     return np.array([math.cos(a), math.sin(a), 0.0, 0.0, 0.0, 0.0])
 
 
-def min_lateral(
-    platform: Platform, shoot: RayShooting, samples: int = LATERAL_SAMPLES, start: FloatArray | None = None
-) -> tuple[float, float]:
-    """Minimum over horizontal headings of the hovering lateral force: (value [N], heading [rad]).
+def golden_minimum(f: Callable[[float], float], samples: int = LATERAL_SAMPLES) -> tuple[float, float]:
+    """Minimum of ``f`` over headings [rad]: ``samples`` even samples, then golden-section search to 1e-7 rad.
 
-    Samples ``samples`` headings (each ray warm-started from its neighbour's normal), then a
-    golden-section search to 1e-7 rad in the bracket of the best sample. ``start`` (6,) is the
-    wrench hovering needs (G by default; a vertex's hover wrench for the robust figures).
+    Returns ``(value, heading)``, the heading in [0, 2 pi). The search runs in the bracket of the best
+    sample (its two neighbours).
     """
-    G = platform.G() if start is None else start
     hs = np.linspace(0.0, 2 * np.pi, samples, endpoint=False)
-    vals = np.empty(samples)
-    normals = np.empty((samples, 6))
-    w = None
-    for k, a in enumerate(hs):
-        br = shoot.bracket(G, _heading(a), start=w)
-        vals[k], w = max(br.value, 0.0), br.normal
-        normals[k] = w
+    vals = np.array([f(float(a)) for a in hs])
     k = int(np.argmin(vals))
     step = float(hs[1] - hs[0])
-
-    def f(a: float) -> float:
-        return max(shoot.bracket(G, _heading(a), start=normals[k]).value, 0.0)
-
     lo, hi = hs[k] - step, hs[k] + step
     x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
     f1, f2 = f(x1), f(x2)
@@ -148,8 +136,27 @@ def min_lateral(
             lo, x1, f1 = x1, x2, f2
             x2 = lo + _GOLDEN * (hi - lo)
             f2 = f(x2)
-    best = min((vals[k], float(hs[k])), (f1, x1), (f2, x2))
-    return float(best[0]), float(best[1] % (2 * np.pi))
+    best = min((float(vals[k]), float(hs[k])), (f1, x1), (f2, x2))
+    return best[0], float(best[1] % (2 * np.pi))
+
+
+def min_lateral(
+    platform: Platform, shoot: RayShooting, samples: int = LATERAL_SAMPLES, start: FloatArray | None = None
+) -> tuple[float, float]:
+    """Minimum over horizontal headings of the hovering lateral force: (value [N], heading [rad]).
+
+    :func:`golden_minimum` of the ray length from ``start`` (6,), the wrench hovering needs (G by
+    default), each ray warm-started from the last one's normal.
+    """
+    G = platform.G() if start is None else start
+    last: list[FloatArray | None] = [None]
+
+    def f(a: float) -> float:
+        br = shoot.bracket(G, _heading(a), start=last[0])
+        last[0] = br.normal
+        return max(br.value, 0.0)
+
+    return golden_minimum(f, samples)
 
 
 def capability(platform: Platform, hover_Lambda: FloatArray | None, shooter: Shooter = FastRayShooter) -> Capability:
