@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
+from rich.console import Console, ConsoleDimensions
 from rich.markup import escape
 from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer's own copy of click
 from typer.core import TyperArgument, TyperCommand, TyperGroup
@@ -230,12 +230,29 @@ app = typer.Typer(
 )
 
 
+#: Width of output that is not a terminal (a pipe, a log file): wide enough that nothing is cut.
+PIPE_WIDTH = 1000
+
+
 class _Console(Console):
-    """A rich console that reports a closed pipe as :class:`BrokenPipeError` (rich alone exits 1)."""
+    """A rich console that reports a closed pipe as :class:`BrokenPipeError` (rich alone exits 1), and is
+    :data:`PIPE_WIDTH` wide when its stream is not a terminal (rich would cut tables at the terminal's or 80
+    columns in a log); ``COLUMNS`` still rules when set."""
 
     def on_broken_pipe(self) -> None:
         self.quiet = True
         raise BrokenPipeError
+
+    @property
+    def size(self) -> ConsoleDimensions:
+        dims = super().size
+        if self._width is None and "COLUMNS" not in os.environ and not self.is_terminal:
+            return ConsoleDimensions(PIPE_WIDTH, dims.height)
+        return dims
+
+    @size.setter
+    def size(self, new_size: tuple[int, int]) -> None:
+        Console.size.fset(self, new_size)  # type: ignore[attr-defined]
 
 
 console = _Console()

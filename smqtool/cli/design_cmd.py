@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, NoReturn
 
 import typer
 from rich.markup import escape
-from rich.table import Table
 
 from smqtool.cli import _common
 from smqtool.cli._common import (
@@ -28,6 +26,7 @@ from smqtool.cli._interrupt import Interrupt
 
 if TYPE_CHECKING:
     from smqtool.studio.optimize import OptimizeOutcome
+    from smqtool.studio.spec import SweepSpec
     from smqtool.studio.sweep import SweepOutcome
 
 design_app = typer.Typer(
@@ -41,11 +40,21 @@ SCHEDULER_ENV = "SMQTOOL_DASK_SCHEDULER"
 #: Default budget of ``design optimize`` (objective evaluations).
 OPTIMIZE_BUDGET = 5000
 
-SweepArg = Annotated[Path, typer.Argument(help="Sweep file (YAML, docs/studio.md), e.g. designs/sweeps/*.yaml.")]
+SweepArg = Annotated[
+    Path,
+    typer.Argument(
+        help="Sweep file (YAML, docs/studio.md), or the name of one in ./designs/sweeps/ or bundled "
+        "(e.g. polygon-payload)."
+    ),
+]
 OutOpt = Annotated[Path, typer.Option("--out", help="Output folder (created; a rerun resumes what is there).")]
 WorkersOpt = Annotated[
     int | None,
-    typer.Option("--workers", help="Dask LocalCluster worker processes (default: the machine's cores); 0: serial."),
+    typer.Option(
+        "--workers",
+        help="Dask LocalCluster worker processes; 0: serial. Default: serial, then one worker per core "
+        "if the work left is worth the cluster's start-up (docs/studio.md).",
+    ),
 ]
 SchedulerOpt = Annotated[
     str | None,
@@ -55,14 +64,24 @@ DpiOpt = _common.DpiOpt
 BudgetOpt = Annotated[int | None, typer.Option("--budget", help="Largest number of candidates (overrides the file).")]
 
 
-def _check_out(out: Path, workers: int | None, budget: int | None) -> int:
+def _check_out(out: Path, workers: int | None, budget: int | None) -> int | None:
+    """Check --out, --budget and --workers; returns the workers (None: automatic)."""
     check_output_folder(out)  # before the progress bar and any work (issue 14: read-only --out)
     if budget is not None and budget < 1:
         raise bad_option("--budget", f"must be >= 1, got {budget}")
-    n = (os.cpu_count() or 1) if workers is None else workers
-    if n < 0:
-        raise bad_option("--workers", f"must be >= 0 (0: serial, in this process), got {n}")
-    return n
+    if workers is not None and workers < 0:
+        raise bad_option("--workers", f"must be >= 0 (0: serial, in this process), got {workers}")
+    from smqtool.studio.backend import cores
+
+    n_cores = cores()
+    if workers is not None and workers > n_cores:
+        err_console.print(
+            f"warning: --workers {workers} is more than the {plural(n_cores, 'core')} of this machine: the extra "
+            "worker processes only add start-up time and memory (leave --workers out to let the command choose)",
+            highlight=False,
+            soft_wrap=True,
+        )
+    return workers
 
 
 def _write_report(outcome: SweepOutcome, out: Path, dpi: int | None = None) -> Path:
@@ -136,6 +155,52 @@ def _fmt(v: object) -> str:
     return f"{float(v):.4g}"  # type: ignore[arg-type]
 
 
+def _render_front(outcome: SweepOutcome) -> None:
+    from smqtool.report.studio import candidate_tables
+
+    spec = outcome.spec
+    by = {r.index: r for r in outcome.rows}
+    shown = list(dict.fromkeys([o.metric for o in spec.objectives] + [c.metric for c in spec.constraints]))
+    names = spec.parameter_names() + shown
+    idx = outcome.pareto[:10]
+    cells = [[f"{by[i].params[p]:g}" for p in spec.parameter_names()] + [_fmt(by[i].metrics.get(m)) for m in shown]
+             for i in idx]  # fmt: skip
+    more = f", the first {len(idx)} shown" if len(outcome.pareto) > len(idx) else ""
+    title = f"Pareto front ({plural(len(outcome.pareto), 'candidate')}, best first{more})"
+    for t in candidate_tables(console, title, names, [str(i) for i in idx], cells):
+        console.print(t)
+
+
+def _render_shortfall(outcome: SweepOutcome) -> None:
+    """No candidate meets the constraints: which failed for how many, and which candidate came closest."""
+    from smqtool.studio.sweep import shortfall
+
+    spec = outcome.spec
+    sf = shortfall(spec, outcome.rows)
+    n_ok = len(outcome.rows) - sum(k for _, k in sf.statuses)
+    console.print(
+        f"[red]no candidate meets every constraint[/red] ({n_ok} of {len(outcome.rows)} with status ok):",
+        highlight=False,
+    )
+    for status, k in sf.statuses:
+        console.print(f"  {plural(k, 'candidate')} {escape(status)} (no constraint can be met)", highlight=False)
+    for text, k in sf.failed:
+        console.print(f"  {escape(text)}: failed by {k} of the {n_ok} ok", highlight=False)
+    if sf.closest is None:
+        return
+    r = next(r for r in outcome.rows if r.index == sf.closest)
+    params = ", ".join(f"{k} = {v:g}" for k, v in r.params.items())
+    values = "; ".join(
+        f"{c.metric} = {_fmt(r.metrics.get(c.metric))} ({'met' if ok else 'needs ' + c.text})"
+        for c, ok in zip(spec.constraints, r.verdicts, strict=True)
+    )
+    console.print(
+        f"  closest: candidate {r.index} ({escape(params)}): {escape(values)}"
+        f" (total normalised violation {sf.closest_violation:.3g})",
+        highlight=False,
+    )
+
+
 def _render_sweep(outcome: SweepOutcome, report: Path) -> None:
     spec = outcome.spec
     rows = outcome.rows
@@ -146,26 +211,41 @@ def _render_sweep(outcome: SweepOutcome, report: Path) -> None:
     feas = sum(r.feasible for r in rows)
     extra = ", ".join(f"{n} {s}" for s, n in sorted(bad.items()))
     console.print(
-        f"[bold]{escape(spec.name)}[/bold]: {len(rows)} candidates ({outcome.evaluated} evaluated, "
-        f"{outcome.resumed} resumed); {feas} meet every constraint" + (f"; {escape(extra)}" if extra else "")
+        f"[bold]{escape(spec.name)}[/bold]: {plural(len(rows), 'candidate')} ({outcome.evaluated} evaluated, "
+        f"{outcome.resumed} resumed); {feas} {'meets' if feas == 1 else 'meet'} every constraint"
+        + (f"; {escape(extra)}" if extra else ""),
+        soft_wrap=True,
     )
-    by = {r.index: r for r in rows}
-    shown = list(dict.fromkeys([o.metric for o in spec.objectives] + [c.metric for c in spec.constraints]))
-    t = Table(title=f"Pareto front ({len(outcome.pareto)} candidates, best first)", title_justify="left")
-    for col in ["cand."] + spec.parameter_names() + shown:
-        t.add_column(escape(col), justify="right")
-    for i in outcome.pareto[:10]:
-        r = by[i]
-        t.add_row(
-            str(i), *[f"{r.params[p]:g}" for p in spec.parameter_names()], *[_fmt(r.metrics.get(m)) for m in shown]
-        )
-    console.print(t)
+    if outcome.pareto:
+        _render_front(outcome)
+    elif spec.constraints and not feas:
+        _render_shortfall(outcome)
     for what, p in list(outcome.files.items()) + [(f"best design {i}", p) for i, p in outcome.best]:
-        console.print(f"wrote {what}: {escape(str(p))}")
-    console.print(f"wrote report: {escape(str(report))}")
+        console.print(f"wrote {what}: {escape(str(p))}", soft_wrap=True)
+    console.print(f"wrote report: {escape(str(report))}", soft_wrap=True)
 
 
-@design_app.command("sweep", cls=SmqCommand)
+def _interrupted_sweep(spec: SweepSpec, out: Path, budget: int | None) -> NoReturn:
+    """The truth about what an interrupted sweep left in ``out`` (the derived outputs are removed)."""
+    from smqtool.studio.sweep import discard_derived, kept_rows
+
+    gone = discard_derived(out)
+    kept, total = kept_rows(spec, out, budget)
+    results = out / "results.csv"
+    if not results.exists():
+        _interrupted("interrupted before any candidate finished: nothing was written")
+    removed = f" ({', '.join(gone)} removed: they are written once every row is done)" if gone else ""
+    if kept < total:
+        _interrupted(
+            f"interrupted: {kept} of {total} rows are kept in {results}{removed}; rerun the same command to resume"
+        )
+    _interrupted(
+        f"interrupted while writing the outputs: all {total} rows are kept in {results}{removed}; rerun the same "
+        "command to write pareto.csv, best/ and report.html (nothing is evaluated again)"
+    )
+
+
+@design_app.command("sweep", cls=SmqCommand, short_help="Evaluate every candidate of a sweep file.")
 def sweep_cmd(
     sweep_file: SweepArg,
     out: OutOpt,
@@ -198,7 +278,7 @@ def sweep_cmd(
     plan(spec, budget)  # budget and sampling errors before any worker starts
     columns = (
         TextColumn("{task.description}"),
-        BarColumn(),
+        BarColumn(bar_width=20),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
         TextColumn("ETA"),
@@ -206,21 +286,23 @@ def sweep_cmd(
     )
     try:
         with open_backend(n, scheduler) as backend, Progress(*columns, console=err_console) as bar:
-            task = bar.add_task(f"candidates ({backend.description})", total=None)
+            task = bar.add_task(f"candidates ({backend.label})", total=None)
 
             def progress(done: int, total: int) -> None:
-                bar.update(task, completed=done, total=total)
+                bar.update(task, completed=done, total=total, description=f"candidates ({backend.label})")
 
             outcome = run_sweep(spec, out, backend, budget=budget, progress=progress)
+        report = _write_report(outcome, out, n_dpi)
     except KeyboardInterrupt:
-        _interrupted(f"interrupted: finished rows are kept in {out / 'results.csv'}; rerun the same command to resume")
-    report = _write_report(outcome, out, n_dpi)
+        _interrupted_sweep(spec, out, budget)
     print_inputs({"sweep": spec.source, "base design": spec.base})
+    console.print(f"evaluated: {escape(backend.description)}", highlight=False, soft_wrap=True)
     _render_sweep(outcome, report)
     raise typer.Exit(EXIT_OK if any(r.feasible for r in outcome.rows) else EXIT_VERDICT)
 
 
-def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None = None) -> dict[str, Path]:
+def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None, files: dict[str, Path]) -> None:
+    """Write the optimum's files into ``files`` as they are written (so an interrupted write can be undone)."""
     import numpy as np
 
     from smqtool._atomic import write_bytes_atomic
@@ -236,7 +318,7 @@ def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None = None) -> dic
         f"{params}\n{obj.sense} {obj.metric} = {o.result.metrics.get(obj.metric)}; "
         f"meets every constraint: {o.feasible}"
     )
-    files = {"optimum": write_design(out / f"{spec.name}-optimum.yaml", o.doc, head)}
+    files["optimum"] = write_design(out / f"{spec.name}-optimum.yaml", o.doc, head)
     names = spec.parameter_names()
     rows = [
         [str(h.generation), str(h.evaluations), "true" if h.feasible else "false"]
@@ -256,10 +338,9 @@ def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None = None) -> dic
         p.write_bytes(png)
 
     files["convergence plot"] = write_bytes_atomic(out / "convergence.png", save)
-    return files
 
 
-@design_app.command("optimize", cls=SmqCommand)
+@design_app.command("optimize", cls=SmqCommand, short_help="Optimise a sweep's bounded parameters.")
 def optimize_cmd(
     sweep_file: SweepArg,
     out: OutOpt,
@@ -282,8 +363,16 @@ def optimize_cmd(
     spec = read_spec(sweep_file)
     with err_console.status("differential evolution ..."), open_backend(n, scheduler) as backend:
         o = optimize(spec, backend, budget if budget is not None else spec.budget or OPTIMIZE_BUDGET)
-    files = _write_optimum(o, out, n_dpi)
+        evaluated = backend.description
+    files: dict[str, Path] = {}
+    try:
+        _write_optimum(o, out, n_dpi, files)
+    except KeyboardInterrupt:
+        for f in files.values():  # the boundary then says, truthfully, that no partial output was kept
+            f.unlink(missing_ok=True)
+        raise
     print_inputs({"sweep": spec.source, "base design": spec.base})
+    console.print(f"evaluated: {escape(evaluated)}", highlight=False, soft_wrap=True)
     obj = spec.objectives[0]
     verdict = "[green]meets every constraint[/green]" if o.feasible else "[red]does NOT meet the constraints[/red]"
     console.print(

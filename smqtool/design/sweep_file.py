@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import re
+from decimal import Decimal
 from pathlib import Path
 from typing import Any
 
@@ -134,7 +135,9 @@ def _parameter(r: Reader, name: str, node: Any, budget: int) -> dict[str, Any]:
         count = int(math.floor((stop - start) / step * (1 + 1e-12) + 1e-9)) + 1
         if count > budget:
             raise r.fail(sub, f"gives {count} values, more than the budget of {budget} candidates")
-        out["values"] = [start + k * step for k in range(count)]
+        # exact decimal steps from the shortest reprs: 0.1 + 5 x 0.1 is 0.6, not 0.6000000000000001
+        d0, ds = Decimal(repr(start)), Decimal(repr(step))
+        out["values"] = [float(d0 + k * ds) for k in range(count)]
         return out
     seq = r.sequence(m[kind], sub, min_len=2)
     if len(seq) != 2:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import html
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -17,7 +18,18 @@ from numpy.typing import NDArray
 
 from smqtool.report.figure_io import figure_png
 
-__all__ = ["figure_png", "plot_convergence", "plot_metrics_vs_parameters", "plot_pareto", "sweep_html"]
+if TYPE_CHECKING:
+    from rich.console import Console
+    from rich.table import Table
+
+__all__ = [
+    "candidate_tables",
+    "figure_png",
+    "plot_convergence",
+    "plot_metrics_vs_parameters",
+    "plot_pareto",
+    "sweep_html",
+]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -217,3 +229,51 @@ def sweep_figures(
             )
         )
     return figs
+
+
+def candidate_tables(
+    console: Console, title: str, names: Sequence[str], labels: Sequence[str], cells: Sequence[Sequence[str]]
+) -> list[Table]:
+    """Candidates as a rich table that fits ``console``'s width.
+
+    One row per candidate when that fits; otherwise transposed, one row per
+    column name (full names, nothing cut) and the candidates side by side, in
+    as many blocks as the width needs.
+
+    Parameters
+    ----------
+    console : rich Console
+        Where the tables will be printed (its width decides the layout).
+    title : str
+    names : sequence of str
+        Column names (the parameters and metrics).
+    labels : sequence of str
+        One label per candidate (e.g. its index).
+    cells : sequence of sequence of str
+        ``cells[i][j]``: candidate i, column j.
+    """
+    from rich.table import Table
+    from rich.text import Text
+
+    wide = Table(title=Text(title), title_justify="left")
+    for col in ["cand.", *names]:
+        wide.add_column(Text(col), justify="right", no_wrap=True)
+    for lab, row in zip(labels, cells, strict=True):
+        wide.add_row(Text(lab), *[Text(c) for c in row])
+    natural = console.measure(wide, options=console.options.update_width(10**5)).maximum
+    if natural <= console.width or not labels:
+        return [wide]
+    name_w = max(len(n) for n in [*names, "candidate"]) + 4
+    col_w = max(len(c) for c in [*labels, *(c for row in cells for c in row)]) + 3
+    per = max(1, (console.width - name_w - 1) // col_w)
+    out = []
+    for k in range(0, len(labels), per):
+        part = range(k, min(k + per, len(labels)))
+        t = Table(title=Text(title) if k == 0 else None, title_justify="left")
+        t.add_column("candidate", no_wrap=True)
+        for i in part:
+            t.add_column(Text(labels[i]), justify="right", no_wrap=True)
+        for j, n in enumerate(names):
+            t.add_row(Text(n), *[Text(cells[i][j]) for i in part])
+        out.append(t)
+    return out

@@ -3,8 +3,20 @@
 * ``workers=0``: serially in this process (no Dask).
 * ``workers=N >= 1``: a :class:`distributed.LocalCluster` of N single-threaded
   worker processes, started and closed here.
+* ``workers=None`` (automatic): serially at first; once :data:`PROBE_S` seconds
+  of work are done (or all of it), the remaining work is estimated from the
+  time per item so far, and a LocalCluster of one worker per core is started
+  only when it saves time: when ``remaining x (1 - 1/cores) > STARTUP_S``, the
+  measured start-up of a 2-worker cluster (docs/studio.md gives the crossover).
 * ``scheduler="tcp://host:port"``: an existing cluster (e.g. ``dask scheduler``
   plus ``dask worker`` on other machines); it is not closed here.
+
+Worker processes ignore Ctrl-C (:func:`_start_cluster`), so a Ctrl-C at the
+terminal, which reaches the whole process group, interrupts only this
+process; the cluster is then closed here and the workers end quietly. A
+Ctrl-C during the cluster's start-up interrupts once the cluster is up (and
+closed again); only one pressed while the worker processes are being
+created, a fraction of a second, is ignored.
 
 Results never depend on the backend: each candidate is evaluated on its own
 and the caller orders rows by candidate index.
@@ -13,29 +25,86 @@ and the caller orders rows by candidate index.
 from __future__ import annotations
 
 import logging
+import os
 import re
+import signal
 import socket
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
-from contextlib import contextmanager
-from dataclasses import dataclass
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from smqtool.errors import ArgumentError
 
-__all__ = ["Backend", "open_backend"]
+__all__ = ["PROBE_S", "STARTUP_S", "Backend", "cores", "open_backend"]
+
+#: [s] serial work done before the automatic backend decides whether to start worker processes.
+PROBE_S = 1.0
+#: [s] wall time to start a 2-worker LocalCluster and import the evaluation stack in it (measured, docs/studio.md).
+STARTUP_S = 5.0
+
+
+def cores() -> int:
+    """CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 @dataclass
 class Backend:
-    """A running backend: ``client`` is None for the serial one."""
+    """A running backend: ``client`` is None while evaluating serially.
+
+    ``auto`` holds the automatic backend's pending decision (module docstring): how many workers
+    it would start, and ``expected`` items of work the caller announced (:meth:`expect`).
+    """
 
     client: Any
     workers: int
     description: str
+    auto: dict[str, Any] | None = None
+    _stack: ExitStack | None = field(default=None, repr=False)
+
+    @property
+    def label(self) -> str:
+        """A short name for a progress bar: ``serial`` or ``N workers``."""
+        return "serial" if self.client is None else _workers(self.workers)
+
+    def expect(self, items: int) -> None:
+        """Announce how many items (``map`` calls in total) the run will evaluate (the automatic choice uses it)."""
+        if self.auto is not None:
+            self.auto["expected"] = items
+
+    def _decide(self, per_item: float, remaining: int) -> None:
+        """Start the LocalCluster when the remaining serial work exceeds its start-up cost (module docstring)."""
+        assert self.auto is not None and self._stack is not None
+        n = self.auto["workers"]
+        self.auto = None
+        if n >= 2 and per_item * remaining * (1.0 - 1.0 / n) > STARTUP_S:
+            self.client = self._stack.enter_context(_local_cluster(n))
+            self.workers = n
+            self.description = f"Dask LocalCluster of {_workers(n, 'worker process')}"
+        else:
+            self.description = "serial (in this process; too little work to gain from worker processes)"
+
+    def _probe(self, fn: Callable[[Any], Any], items: list[Any]) -> Iterator[Any]:
+        t0 = time.perf_counter()
+        for k, it in enumerate(items):
+            yield fn(it)
+            if time.perf_counter() - t0 >= PROBE_S or k + 1 == len(items):
+                self._decide((time.perf_counter() - t0) / (k + 1), len(items) - k - 1)
+                del items[: k + 1]
+                return
 
     def imap_unordered(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Any]:
         """``fn(item)`` for every item, yielded as they finish (serial: in order)."""
         items = list(items)
+        if self.auto is not None and items:
+            yield from self._probe(fn, items)
         if self.client is None:
             for it in items:
                 yield fn(it)
@@ -52,6 +121,14 @@ class Backend:
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> list[Any]:
         """``[fn(item) for item in items]`` in order (the ``workers`` map of differential evolution)."""
         items = list(items)
+        if self.auto is not None and items:
+            t0 = time.perf_counter()
+            out = [fn(it) for it in items]
+            expected = self.auto.get("expected", len(items))
+            self.auto["done"] = done = self.auto.get("done", 0) + len(items)
+            if time.perf_counter() - t0 >= PROBE_S or done >= expected:
+                self._decide((time.perf_counter() - t0) / len(items), max(0, expected - done))
+            return out
         if self.client is None:
             return [fn(it) for it in items]
         return list(self.client.gather(self.client.map(fn, items, pure=False)))
@@ -68,14 +145,94 @@ def _probe(address: str) -> None:
         raise ArgumentError("--scheduler", f"cannot connect to {address} ({exc.strerror or exc})") from None
 
 
+def _child_count() -> int | None:
+    """Child processes of this process started by multiprocessing's spawn (Linux ``/proc``; None elsewhere)."""
+    try:
+        tasks = os.listdir("/proc/self/task")
+        kids = [k for t in tasks for k in Path(f"/proc/self/task/{t}/children").read_text().split()]
+    except OSError:
+        return None
+    n = 0
+    for k in kids:
+        try:
+            n += b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes()
+        except OSError:
+            pass  # ended meanwhile
+    return n
+
+
+def _start_cluster(workers: int) -> Any:
+    """A LocalCluster whose worker processes ignore SIGINT from birth (module docstring).
+
+    SIGINT is set to SIG_IGN while the cluster creates its worker processes (they inherit the
+    disposition, and Python keeps an ignored SIGINT ignored), in a helper thread; as soon as the
+    processes exist the handler is back, and a Ctrl-C during the rest of the start-up raises
+    KeyboardInterrupt here once the cluster is up and closed again.
+    """
+    from distributed import LocalCluster
+
+    def build() -> None:
+        try:
+            box["cluster"] = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.CRITICAL,  # worker shutdown chatter (heartbeats to a closed scheduler)
+            )
+        except BaseException as exc:  # re-raised in the calling thread
+            box["error"] = exc
+
+    box: dict[str, Any] = {}
+    main = threading.current_thread() is threading.main_thread()
+    before = _child_count()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    builder = threading.Thread(target=build, name="smqtool-cluster-start", daemon=True)
+    builder.start()
+    try:
+        while builder.is_alive() and (before is None or (_child_count() or 0) < before + workers):
+            time.sleep(0.005)  # without /proc: SIGINT stays ignored for the whole start-up
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+    try:
+        while builder.is_alive():
+            builder.join(0.05)
+    except KeyboardInterrupt:
+        builder.join()
+        if "cluster" in box:
+            box["cluster"].close()
+        raise
+    if "error" in box:
+        raise box["error"]
+    return box["cluster"]
+
+
 @contextmanager
-def open_backend(workers: int, scheduler: str | None = None) -> Iterator[Backend]:
+def _local_cluster(workers: int) -> Iterator[Any]:
+    """A client of a new LocalCluster of ``workers`` processes that ignore Ctrl-C; closed at the end."""
+    from distributed import Client
+
+    cluster = _start_cluster(workers)
+    try:
+        client = Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()
+
+
+@contextmanager
+def open_backend(workers: int | None, scheduler: str | None = None) -> Iterator[Backend]:
     """Start (and finally close) a backend.
 
     Parameters
     ----------
-    workers : int
-        0: serial in-process; N >= 1: a LocalCluster of N processes (ignored with ``scheduler``).
+    workers : int or None
+        0: serial in-process; N >= 1: a LocalCluster of N processes (ignored with ``scheduler``);
+        None: automatic (module docstring).
     scheduler : str, optional
         Address of an existing Dask scheduler.
 
@@ -84,14 +241,14 @@ def open_backend(workers: int, scheduler: str | None = None) -> Iterator[Backend
     ArgumentError
         ``workers`` < 0, or the scheduler cannot be reached.
     """
-    if workers < 0:
+    if workers is not None and workers < 0:
         raise ArgumentError("--workers", f"must be >= 0 (0: serial, in this process), got {workers}")
     if scheduler is None and workers == 0:
         yield Backend(None, 1, "serial (in this process)")
         return
-    from distributed import Client, LocalCluster
-
     if scheduler is not None:
+        from distributed import Client
+
         _probe(scheduler)
         try:
             client = Client(scheduler, timeout="10s")
@@ -99,22 +256,19 @@ def open_backend(workers: int, scheduler: str | None = None) -> Iterator[Backend
             raise ArgumentError("--scheduler", f"cannot connect to {scheduler} ({exc})") from None
         try:
             n = max(1, len(client.scheduler_info().get("workers", {})))
-            yield Backend(client, n, f"Dask cluster at {scheduler} ({n} workers)")
+            yield Backend(client, n, f"Dask cluster at {scheduler} ({_workers(n)})")
         finally:
             client.close()
         return
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        silence_logs=logging.CRITICAL,  # worker shutdown chatter (heartbeats to a closed scheduler)
-    )
-    try:
-        client = Client(cluster)
-        try:
-            yield Backend(client, workers, f"Dask LocalCluster of {workers} worker processes")
-        finally:
-            client.close()
-    finally:
-        cluster.close()
+    if workers is None:
+        with ExitStack() as stack:
+            n = cores()
+            yield Backend(None, n, "serial (in this process) for now", {"workers": n}, stack)
+        return
+    with _local_cluster(workers) as client:
+        yield Backend(client, workers, f"Dask LocalCluster of {_workers(workers, 'worker process')}")
+
+
+def _workers(n: int, word: str = "worker") -> str:
+    plural = word + ("es" if word.endswith("s") else "s")
+    return f"{n} {word if n == 1 else plural}"

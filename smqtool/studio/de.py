@@ -85,7 +85,11 @@ def _trials(pop: FloatArray, best: int, lo: FloatArray, hi: FloatArray, rng: np.
     scale = rng.uniform(0.5, 1.0)
     trials = np.empty_like(pop)
     for i in range(n):
-        r0, r1 = rng.choice([j for j in range(n) if j != i], size=2, replace=False)
+        others = [j for j in range(n) if j != i]
+        if len(others) >= 2:
+            r0, r1 = rng.choice(others, size=2, replace=False)
+        else:  # a population of 1 or 2 (tiny test runs): the difference is 0 or the other member's
+            r0, r1 = rng.choice(n, size=2, replace=True)
         mutant = pop[best] + scale * (pop[r0] - pop[r1])
         cross = np.asarray(rng.random(d) < 0.7, dtype=bool)
         cross[rng.integers(d)] = True
@@ -116,7 +120,7 @@ def deb_minimize(
     integer : sequence of bool, length d
         Which coordinates are integers (rounded before evaluation).
     population : int
-        Members (a power of 2, >= 4: the Sobol sample).
+        Members (a power of 2: the Sobol sample; at least 4 for the scheme to be DE's).
     maxiter : int
         Generations after the initial population.
     tol : float

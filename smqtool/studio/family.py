@@ -47,14 +47,26 @@ def polygon_positions(n: int, circumradius: float) -> FloatArray:
 
 
 def _snap(x: FloatArray, scale: float) -> FloatArray:
-    """Rounding noise (``|x| < 1e-13 scale``, e.g. cos(pi/2) = 6e-17) set to exactly 0."""
-    return np.where(np.abs(x) < 1e-13 * scale, 0.0, x)
+    """Rounding noise (``|x| < 1e-13 scale``, e.g. cos(pi/2) = 6e-17) set to exactly 0; the rest :func:`tidy`."""
+    return tidy(np.where(np.abs(x) < 1e-13 * scale, 0.0, x))
+
+
+def tidy(x: FloatArray) -> FloatArray:
+    """Generated numbers rounded to 15 significant digits (``0.6000000000000001`` -> ``0.6``).
+
+    Applied to the numbers a candidate's generator computes (positions, joint axes, frame mass,
+    centre of mass and inertia), before the document is evaluated: the design file written
+    (``repr``, shortest round trip) is then short and is exactly the design that was evaluated.
+    A relative change of at most 5e-15 (half a unit of the 15th digit).
+    """
+    a = np.asarray(x, dtype=float)
+    return np.vectorize(lambda v: float(f"{v:.15g}"), otypes=[float])(a) if a.size else a
 
 
 def bar_positions(n: int, spacing: float) -> FloatArray:
     """n equally spaced points on the N axis (the bar axis e1 of an S2Q), centred on the origin; (n, 3), F_O [m]."""
     x = (np.arange(n) - (n - 1) / 2.0) * spacing
-    return np.column_stack([x, np.zeros(n), np.zeros(n)])
+    return tidy(np.column_stack([x, np.zeros(n), np.zeros(n)]))
 
 
 def _rod(m: float, a: FloatArray, b: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -98,7 +110,7 @@ def frame_from_model(model: FrameModel, positions: FloatArray, bar: bool) -> tup
         r = x - com
         J_tot += J + m * (float(r @ r) * np.eye(3) - np.outer(r, r))
     size = float(np.abs(positions).max()) or 1.0
-    return float(M), _snap(np.asarray(com, dtype=float), size), _snap(J_tot, float(np.abs(J_tot).max()))
+    return float(tidy(np.array(M))), _snap(np.asarray(com, dtype=float), size), _snap(J_tot, float(np.abs(J_tot).max()))
 
 
 def _set_path(doc: Any, path: str, value: float) -> None:
@@ -168,7 +180,7 @@ def _tilt(doc: dict[str, Any], degrees: float, outward: bool) -> None:
         nr = float(np.linalg.norm(r))
         radial = r / nr if nr > 1e-9 else np.zeros(3)
         axis = math.cos(t) * _E3 + (1.0 if outward else -1.0) * math.sin(t) * radial
-        q["joint_axis"] = [float(x) for x in axis]
+        q["joint_axis"] = [float(x) for x in tidy(axis)]
 
 
 def _quad_field(doc: dict[str, Any], key: str, value: float) -> None:
@@ -182,7 +194,9 @@ def _quad_field(doc: dict[str, Any], key: str, value: float) -> None:
 def _scale_inertia(node: Any, factor: float) -> Any:
     if isinstance(node, list):
         return [_scale_inertia(v, factor) for v in node]
-    return float(node) * factor if isinstance(node, (int, float)) and not isinstance(node, bool) else node
+    if isinstance(node, (int, float)) and not isinstance(node, bool):
+        return float(tidy(np.array(float(node) * factor)))
+    return node
 
 
 def candidate_doc(

@@ -157,7 +157,7 @@ def optimize(spec: SweepSpec, backend: Backend, budget: int) -> OptimizeOutcome:
     free, fixed = _variables(spec)
     opt = spec.optimizer
     d = len(free)
-    pop = max(4, 2 ** math.ceil(math.log2(opt["popsize"] * d)))  # a Sobol initial population is 2^k
+    pop = 2 ** math.ceil(math.log2(opt["popsize"] * d))  # a Sobol initial population is 2^k
     planned = pop * (opt["maxiter"] + 1)
     if planned > budget:
         raise BudgetError(
@@ -166,6 +166,7 @@ def optimize(spec: SweepSpec, backend: Backend, budget: int) -> OptimizeOutcome:
             f"budget of {budget}; raise it with --budget or lower optimizer.maxiter / popsize",
         )
     ev = _Evaluator(spec, settings_of(spec), tuple(free), fixed)
+    backend.expect(planned)
     history: list[GenerationRecord] = []
 
     def record(x: np.ndarray, key: RankKey) -> None:

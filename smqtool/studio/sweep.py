@@ -20,7 +20,7 @@ import numpy as np
 from smqtool.design.design_writer import write_design
 from smqtool.design.sweep_file import DEFAULT_BUDGET
 from smqtool.design.sweep_table import append_row, read_table, write_table
-from smqtool.errors import ArgumentError
+from smqtool.errors import ArgumentError, DesignError
 from smqtool.studio.backend import Backend
 from smqtool.studio.evaluate import Candidate, EvalSettings, evaluate_many
 from smqtool.studio.family import candidate_doc
@@ -29,7 +29,20 @@ from smqtool.studio.sampling import candidate_params
 from smqtool.studio.spec import SweepSpec
 from smqtool.studio.table import SweepRow, candidate_key, header, objective_vector, result_cells, row_from_cells
 
-__all__ = ["SweepOutcome", "plan", "run_sweep", "settings_of"]
+__all__ = [
+    "DERIVED",
+    "Shortfall",
+    "SweepOutcome",
+    "discard_derived",
+    "kept_rows",
+    "plan",
+    "run_sweep",
+    "settings_of",
+    "shortfall",
+]
+
+#: Outputs derived from the whole table, written once every row is done (removed when a run is interrupted).
+DERIVED = ("pareto.csv", "best", "report.html")
 
 Progress = Callable[[int, int], None]
 
@@ -114,6 +127,80 @@ def pareto_order(spec: SweepSpec, rows: list[SweepRow]) -> list[int]:
     F = np.array([f for _, f in feas], dtype=float).reshape(len(feas), len(spec.objectives))
     mask = pareto_mask(F) if spec.objectives else np.ones(len(feas), dtype=bool)
     return front_order(F[mask], [r.index for (r, _), keep in zip(feas, mask, strict=True) if keep])
+
+
+@dataclass(frozen=True)
+class Shortfall:
+    """Why no candidate meets the constraints.
+
+    Attributes
+    ----------
+    statuses : tuple of (str, int)
+        Candidates per status other than ``ok`` (they meet no constraint).
+    failed : tuple of (str, int)
+        Per constraint (its text): how many ``ok`` candidates fail it.
+    closest : int or None
+        The ``ok`` candidate with the smallest total normalised violation
+        (:meth:`~smqtool.studio.spec.Constraint.violation`; lowest index on a tie); None without ``ok`` rows.
+    closest_violation : float
+    """
+
+    statuses: tuple[tuple[str, int], ...]
+    failed: tuple[tuple[str, int], ...]
+    closest: int | None
+    closest_violation: float
+
+
+def shortfall(spec: SweepSpec, rows: list[SweepRow] | tuple[SweepRow, ...]) -> Shortfall:
+    """Which constraints the candidates fail, and which candidate comes closest (see :class:`Shortfall`)."""
+    statuses: dict[str, int] = {}
+    ok = [r for r in rows if r.status == "ok"]
+    for r in rows:
+        if r.status != "ok":
+            statuses[r.status] = statuses.get(r.status, 0) + 1
+    failed = tuple((c.text, sum(not r.verdicts[k] for r in ok)) for k, c in enumerate(spec.constraints))
+    best: tuple[float, int] | None = None
+    for r in ok:
+        v = sum(c.violation(r.metrics.get(c.metric)) for c in spec.constraints)
+        if best is None or v < best[0]:
+            best = (v, r.index)
+    return Shortfall(
+        tuple(sorted(statuses.items())),
+        failed,
+        None if best is None else best[1],
+        math.nan if best is None else best[0],
+    )
+
+
+def kept_rows(spec: SweepSpec, out: Path, budget: int | None = None) -> tuple[int, int]:
+    """Rows of ``out/results.csv`` that a rerun keeps, and the sweep's number of candidates."""
+    cands = plan(spec, budget)
+    fp = spec.fingerprint()
+    keys = {c.index: candidate_key(spec, fp, c.params) for c in cands}
+    try:
+        kept = _resume(spec, out / "results.csv", keys)
+    except (ArgumentError, DesignError):
+        kept = {}
+    return len(kept), len(cands)
+
+
+def discard_derived(out: Path) -> list[str]:
+    """Remove the derived outputs (:data:`DERIVED`) from ``out``; returns the names that were there."""
+    gone = []
+    for name in DERIVED:
+        p = out / name
+        if p.is_dir():
+            for f in p.glob("*.yaml"):
+                f.unlink(missing_ok=True)
+            try:
+                p.rmdir()
+            except OSError:
+                pass  # other files in best/: leave the folder
+            gone.append(name + "/")
+        elif p.exists():
+            p.unlink(missing_ok=True)
+            gone.append(name)
+    return gone
 
 
 def _write_best(

@@ -86,7 +86,7 @@ def test_sweep_writes_every_output_and_best_design_checks(tmp_path):
     assert r3.exit_code == 0 and "0 evaluated, 2 resumed" in r3.stdout
 
 
-def test_ctrl_c_exits_130_and_says_rows_are_kept(tmp_path, monkeypatch):
+def test_ctrl_c_before_any_row_says_nothing_was_written(tmp_path, monkeypatch):
     import smqtool.studio.sweep as sweep
 
     def interrupted(*a, **k):
@@ -97,7 +97,10 @@ def test_ctrl_c_exits_130_and_says_rows_are_kept(tmp_path, monkeypatch):
         app, ["design", "sweep", str(_file(tmp_path, SMALL)), "--out", str(tmp_path / "o"), "--workers", "0"]
     )
     assert r.exit_code == 130
-    assert "rerun the same command to resume" in r.stderr
+    assert [ln for ln in r.stderr.splitlines() if ln.startswith("interrupted")] == [
+        "interrupted before any candidate finished: nothing was written"
+    ]
+    assert not (tmp_path / "o").exists()
 
 
 def test_optimize_finds_the_lightest_quadrotors(tmp_path):
@@ -140,7 +143,7 @@ def test_scheduler_from_the_environment_gives_the_serial_table(tmp_path, monkeyp
         monkeypatch.setenv("SMQTOOL_DASK_SCHEDULER", cluster.scheduler_address)
         r = runner.invoke(app, ["design", "sweep", str(p), "--out", str(tmp_path / "dask")])
     assert r.exit_code == 0, r.output
-    assert "Dask cluster at" in r.stderr
+    assert "evaluated: Dask cluster at" in r.stdout
     assert (tmp_path / "dask" / "results.csv").read_text() == (tmp_path / "serial" / "results.csv").read_text()
 
 
