@@ -33,7 +33,7 @@ from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded, hover_wrenches, vertices
 from smqtool.wrenchset.figures import AXES, LATERAL_SAMPLES, golden_minimum
-from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
+from smqtool.wrenchset.margin import MARGIN_SAMPLES, lower_bound, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
 from smqtool.wrenchset.support import support
 
@@ -71,6 +71,8 @@ class RobustCapability:
     figures : dict of str to RobustFigure
         Keyed by the dotted ``check-design --json`` names (``max_payload_kg``,
         ``max_lateral_force_N.north``, ``max_torque_Nm.yaw``, ``hover_margin`` ...).
+    hover_margin_lower_bound : float
+        Certified lower bound of the robust hover margin [N] (the margin is a bracket, as nominally).
     """
 
     uncertainty: Uncertainty
@@ -78,6 +80,7 @@ class RobustCapability:
     n_vertices: int
     hover_feasible: bool
     figures: dict[str, RobustFigure]
+    hover_margin_lower_bound: float
 
     def to_dict(self) -> dict[str, Any]:
         """The ``robust`` object of ``check-design --json``: the nominal keys, plus ``witness`` and reasons."""
@@ -92,6 +95,7 @@ class RobustCapability:
             "vertices": self.n_vertices,
             "hover_feasible": self.hover_feasible,
             "hover_margin": v("hover_margin"),
+            "hover_margin_lower_bound": self.hover_margin_lower_bound,
             "max_payload_kg": v("max_payload_kg"),
             "max_lateral_force_N": {k: v(f"max_lateral_force_N.{k}") for k in ("north", "east", "min_over_directions")},
             "max_horizontal_force_N": v("max_horizontal_force_N"),
@@ -158,18 +162,27 @@ def _figure(value: float, k: int, verts: list[Vertex], missing: str) -> RobustFi
 
 def _hover_margin(
     P: Platform, W: FloatArray, feasible: np.ndarray, Lam: FloatArray, shoot: FastRayShooter
-) -> tuple[float, int]:
-    """Smallest margin over the vertices and its vertex index (module docstring)."""
+) -> tuple[float, float, int]:
+    """Smallest margin over the vertices as a bracket ``(value, certified lower bound, vertex)``.
+
+    Every vertex's margin is at most its smallest sampled support gap and at least the certified
+    bound of its allocation (:func:`smqtool.wrenchset.margin.lower_bound`); the vertices with the
+    smallest sampled gaps get the full bracket of :func:`wrench_margin_bracket`. Where some vertex
+    cannot hover: minus the largest projection distance (exact).
+    """
     if not feasible.all():  # the farthest infeasible vertex: minus its projection distance
         ms = [(wrench_margin_bracket(P, W[k], None).value, int(k)) for k in np.flatnonzero(~feasible)]
-        return min(ms)
+        m, k = min(ms)
+        return m, m, k
     D, Q = scaled_basis(P)
     Y = np.random.default_rng(0).standard_normal((MARGIN_SAMPLES, Q.shape[1]))
     Wu = ((Y / np.linalg.norm(Y, axis=1, keepdims=True)) @ Q.T) @ np.linalg.inv(D)
     gaps = np.asarray(support(P, Wu), dtype=float)[:, None] - Wu @ W.T  # (samples, vertices)
     order = np.argsort(gaps.min(axis=0))[:MARGIN_VERTICES]
     ms = [(wrench_margin_bracket(P, W[k], Lam[k], shooter=shoot).value, int(k)) for k in order]
-    return min(ms)
+    m, k = min(ms)
+    lower = min(min(lower_bound(P, Lam[j], D, Q) for j in range(len(W))), m)
+    return m, lower, k
 
 
 def robust_capability(platform: Platform, u: Uncertainty) -> RobustCapability:
@@ -202,9 +215,9 @@ def robust_capability(platform: Platform, u: Uncertainty) -> RobustCapability:
     batch = allocate_batch(P, W)
     hover = bool(batch.feasible.all())
     _hovering(P, W, verts, hover, batch.feasible, shoot, figs)
-    m, k = _hover_margin(P, W, batch.feasible, batch.Lambda, shoot)
+    m, lower, k = _hover_margin(P, W, batch.feasible, batch.Lambda, shoot)
     figs["hover_margin"] = RobustFigure(float(m), verts[k])
-    return RobustCapability(u, P, len(verts), hover, figs)
+    return RobustCapability(u, P, len(verts), hover, figs, float(lower))
 
 
 def _hovering(
