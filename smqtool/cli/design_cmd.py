@@ -129,7 +129,7 @@ def _write_report(outcome: SweepOutcome, out: Path, dpi: int | None = None) -> P
         ("candidates", f"{len(rows)} ({sum(r.status == 'ok' for r in rows)} ok, {int(feasible.sum())} feasible)"),
         ("constraints", "; ".join(c.text for c in spec.constraints) or "none"),
         ("objectives", "; ".join(f"{o.sense} {o.metric}" for o in spec.objectives) or "none"),
-        ("Pareto front", f"{len(outcome.pareto)} candidates"),
+        ("Pareto front", plural(len(outcome.pareto), "candidate")),
     ]
     page = sweep_html(f"Design sweep {spec.name}", summary, head, table, pngs)
     return write_text_atomic(out / "report.html", page)

@@ -79,15 +79,17 @@ PAYLOAD_265 = textwrap.dedent("""\
       - max_payload_kg >= 2.65
     objectives:
       - minimize: mass_kg
-    optimizer: {seed: 3, maxiter: 20, popsize: 6}
+    optimizer: {seed: SEED, maxiter: 20, popsize: 6}
     """)
 
 
-def test_payload_265_problem_is_solved(tmp_path):
-    """Only n = 6 with R below about 0.39 m carries 2.65 kg: ~3 % of the box; no member of the first population
-    is feasible. The constant 1e6 penalty stopped after 1 generation with exit 1 (issue 22)."""
+@pytest.mark.parametrize("seed", [0, 3])
+def test_payload_265_problem_is_solved(tmp_path, seed):
+    """Only n = 6 with R below about 0.39 m carries 2.65 kg: ~3 % of the box. Seed 0 is the issue's case: the
+    constant 1e6 penalty (scipy's DE) stopped "after 1 generations, 32 evaluations" with exit 1 (issue 22). With
+    seed 3 no member of the first population is feasible: the graded violation leads the search there."""
     f = tmp_path / "p.yaml"
-    f.write_text(PAYLOAD_265)
+    f.write_text(PAYLOAD_265.replace("SEED", str(seed)))
     out = tmp_path / "o"
     r = runner.invoke(app, ["design", "optimize", str(f), "--out", str(out), "--workers", "0"])
     assert r.exit_code == 0, r.output
@@ -95,7 +97,8 @@ def test_payload_265_problem_is_solved(tmp_path):
     head, *rows = (out / "history.csv").read_text().splitlines()
     assert head == "generation,evaluations,feasible,mass_kg,violation,polygon.n,polygon.circumradius_m"
     cells = [row.split(",") for row in rows]
-    assert cells[0][2] == "false"  # the initial population has no feasible member
+    if seed == 3:
+        assert cells[0][2] == "false"  # the initial population has no feasible member
     viol = [float(c[4]) for c in cells]
     assert viol == sorted(viol, reverse=True)  # the best member's violation never grows
     from smqtool.design.loader import load_design
