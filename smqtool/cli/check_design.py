@@ -57,26 +57,9 @@ def check_design_cmd(
     with --uncertainty their worst cases, with --faults what survives a failed quadrotor.
     """
     given = list(require or [])
-    thresholds = [r for r in given if is_threshold(r)]
-    named = [r for r in given if not is_threshold(r)]
-    for r in named:
-        if r not in REQUIREMENTS:
-            raise bad_option(
-                "--require",
-                f"unknown requirement {r!r} (one of: {', '.join(REQUIREMENTS)}, or FIGURE<op>VALUE such as "
-                "'max_payload_kg>=1.5')",
-            )
-    for r in thresholds:
-        parse_requirement(r)  # a malformed threshold: exit 2 before any work
+    named, thresholds = _requirements(given)
     design_obj = load_design(design)  # validates before the solver stack is imported
-    unc = None
-    if uncertainty is not None:
-        from smqtool.robust.uncertainty_file import check_against, load_uncertainty
-
-        unc = load_uncertainty(uncertainty)
-        check_against(unc, design_obj.platform)
-        if not json_out:
-            err_console.print(f"uncertainty file: {safe(unc.source)}", highlight=False)
+    unc = _uncertainty(uncertainty, design_obj.platform, json_out)
     from smqtool.wrenchset.assessment import assess_design
 
     rep = assess_design(design_obj)
@@ -101,6 +84,35 @@ def check_design_cmd(
     if failed:
         err_console.print(f"requirement not met: {safe('; '.join(failed))}", highlight=False)
         raise typer.Exit(EXIT_VERDICT)
+
+
+def _requirements(given: list[str]) -> tuple[list[str], list[str]]:
+    """``(named, thresholds)`` of the --require values, refused (exit 2) before any work when malformed."""
+    thresholds = [r for r in given if is_threshold(r)]
+    named = [r for r in given if not is_threshold(r)]
+    for r in named:
+        if r not in REQUIREMENTS:
+            raise bad_option(
+                "--require",
+                f"unknown requirement {r!r} (one of: {', '.join(REQUIREMENTS)}, or FIGURE<op>VALUE such as "
+                "'max_payload_kg>=1.5')",
+            )
+    for r in thresholds:
+        parse_requirement(r)
+    return named, thresholds
+
+
+def _uncertainty(name: str | None, platform: Any, json_out: bool) -> Any:
+    """The uncertainty file given (checked against the design: exit 2 naming its field), or None."""
+    if name is None:
+        return None
+    from smqtool.robust.uncertainty_file import check_against, load_uncertainty
+
+    unc = load_uncertainty(name)
+    check_against(unc, platform)
+    if not json_out:
+        err_console.print(f"uncertainty file: {safe(unc.source)}", highlight=False)
+    return unc
 
 
 class _Part:

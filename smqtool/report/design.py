@@ -98,7 +98,7 @@ def _hover_table(rep: DesignAssessment) -> Table:
 
 def _capability_table(rep: DesignAssessment) -> Table:
     m = rep.capability.margin
-    ct = PlainTable(title="Capability (level hover; definitions in the README)", title_justify="left")
+    ct = PlainTable(title="Capability (level hover; definitions in docs/check-design.md)", title_justify="left")
     ct.add_column("figure")
     ct.add_column("computed", justify="right")
     refs = {r.figure: r for r, _ in rep.reference_rows()}
