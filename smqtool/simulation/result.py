@@ -71,7 +71,7 @@ class TimeSeries:
     x, x_d : ndarray, shape (m, 3)
         Tracked point, actual (true state) and desired, F_W [m].
     ypr, ypr_d : ndarray, shape (m, 3)
-        Frame attitude and desired attitude as ZYX [yaw, pitch, roll] [rad].
+        Frame attitude and desired attitude as ZYX angles (yaw, pitch, roll) [rad].
     e_x : ndarray, shape (m, 3)
         Position error of the tracked point (true state), F_W [m].
     e_att : ndarray, shape (m,)
