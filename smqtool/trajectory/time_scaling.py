@@ -217,7 +217,12 @@ def _static_at_limit(
 
 
 def _verified(platform: Platform, task: Task, alpha: float, n: int, solver: str) -> tuple[float, Task, Certification]:
-    """Step alpha up (by ALPHA_MARGIN, at most 6 times) until the retimed task certifies."""
+    """Step alpha up until the retimed task certifies (at most 6 times).
+
+    Each step is ALPHA_MARGIN, or, when samples of the retimed task are infeasible, the largest local
+    slow-down they need (times 1 + ALPHA_MARGIN): a search that fell short (e.g. on a grid coarser than
+    the retimed task's dense check) is corrected in one step rather than refuted six times.
+    """
     for _ in range(6):
         retimed = task.retimed(alpha)
         try:
@@ -226,7 +231,13 @@ def _verified(platform: Platform, task: Task, alpha: float, n: int, solver: str)
             check = None  # a solver failure on the boundary: step away from it and retry
         if check is not None and check.certified:
             return alpha, retimed, check
-        alpha *= 1.0 + ALPHA_MARGIN
+        need = 1.0
+        if check is not None and check.n_infeasible:
+            slow = check.slowdown[~check.feasible]
+            if not np.all(np.isfinite(slow)):
+                break  # infeasible at any speed there: the search was wrong, stepping cannot help
+            need = float(slow.max())
+        alpha *= max(need, 1.0) * (1.0 + ALPHA_MARGIN)
     raise SolverError(f"task {task.name} retimed by alpha = {alpha:.6g} did not certify (bisection inconsistent)")
 
 

@@ -217,3 +217,25 @@ def test_allocate_decided_of_repeated_rows_is_the_row_by_row_allocation():
     for name in ("feasible", "Lambda", "cost", "thrust_use", "tilt_use", "tilt"):
         np.testing.assert_allclose(getattr(got, name), getattr(ref, name), rtol=1e-9, atol=1e-12, err_msg=name)
     np.testing.assert_array_equal(got.U, W.U)
+
+
+def test_a_search_that_fell_short_is_corrected_by_the_local_slowdown(monkeypatch):
+    """If min_t beta_max came out 4x too large (alpha half the true one), stepping by ALPHA_MARGIN six times
+    ended in SolverError ('bisection inconsistent'); a step by the retimed task's largest local slow-down
+    reaches a certified alpha within ALPHA_MARGIN-ish of the true one."""
+    import smqtool.trajectory.time_scaling as T
+    from smqtool.design.loader import load_design
+
+    p = load_design("s3q-prototype").platform
+    tk = load_task("s3q-hover-aggressive")
+    ref = time_scale(p, tk, samples=200)
+    orig = T._by_rays
+
+    def short(*args):
+        lo, k = orig(*args)
+        return 4.0 * lo, k
+
+    monkeypatch.setattr(T, "_by_rays", short)
+    ts = time_scale(p, tk, samples=200)
+    assert ts.status is ScaleStatus.SCALED and ts.check is not None and ts.check.certified
+    assert ref.alpha <= ts.alpha <= ref.alpha * 1.01
