@@ -6,8 +6,11 @@
 * ``workers=None`` (automatic): serially at first; once :data:`PROBE_S` seconds
   of work are done (or all of it), the remaining work is estimated from the
   time per item so far, and a LocalCluster of one worker per core is started
-  only when it saves time: when ``remaining x (1 - 1/cores) > STARTUP_S``, the
-  measured start-up of a 2-worker cluster (docs/studio.md gives the crossover).
+  only when it saves time: when ``remaining x (1 - 1/s) > STARTUP_S``, with
+  ``STARTUP_S`` the measured fixed cost of a 2-worker cluster and ``s`` the
+  expected speed-up, the cores not busy with other work (:func:`speedup`; a
+  loaded machine gains nothing from more processes). docs/studio.md gives the
+  crossover.
 * ``scheduler="tcp://host:port"``: an existing cluster (e.g. ``dask scheduler``
   plus ``dask worker`` on other machines); it is not closed here.
 
@@ -39,11 +42,11 @@ from typing import Any
 
 from smqtool.errors import ArgumentError
 
-__all__ = ["PROBE_S", "STARTUP_S", "Backend", "cores", "open_backend"]
+__all__ = ["PROBE_S", "STARTUP_S", "Backend", "cores", "open_backend", "speedup"]
 
 #: [s] serial work done before the automatic backend decides whether to start worker processes.
 PROBE_S = 1.0
-#: [s] wall time to start a 2-worker LocalCluster and import the evaluation stack in it (measured, docs/studio.md).
+#: [s] fixed wall-time cost of a 2-worker LocalCluster: start, imports in the workers, close (measured, docs/studio.md).
 STARTUP_S = 5.0
 
 
@@ -53,6 +56,15 @@ def cores() -> int:
         return len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         return os.cpu_count() or 1
+
+
+def speedup(workers: int) -> float:
+    """Expected speed-up of ``workers`` processes: the cores not busy with other work (load average), >= 1."""
+    try:
+        others = max(0.0, os.getloadavg()[0] - 1.0)  # this process counts 1
+    except (AttributeError, OSError):
+        others = 0.0
+    return max(1.0, min(float(workers), cores() - others))
 
 
 @dataclass
@@ -84,7 +96,7 @@ class Backend:
         assert self.auto is not None and self._stack is not None
         n = self.auto["workers"]
         self.auto = None
-        if n >= 2 and per_item * remaining * (1.0 - 1.0 / n) > STARTUP_S:
+        if n >= 2 and per_item * remaining * (1.0 - 1.0 / speedup(n)) > STARTUP_S:
             self.client = self._stack.enter_context(_local_cluster(n))
             self.workers = n
             self.description = f"Dask LocalCluster of {_workers(n, 'worker process')}"

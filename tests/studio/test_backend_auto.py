@@ -20,6 +20,7 @@ def fake_cluster(monkeypatch):
 
     monkeypatch.setattr(backend, "_local_cluster", fake)
     monkeypatch.setattr(backend, "cores", lambda: 2)
+    monkeypatch.setattr(backend.os, "getloadavg", lambda: (1.0, 1.0, 1.0))  # an idle machine (this process)
     return started
 
 
@@ -61,3 +62,12 @@ def test_crossover_rule(fake_cluster, monkeypatch):
         with open_backend(None) as b:
             b._decide(per_item, remaining)
         assert bool(fake_cluster) is starts, (per_item, remaining)
+
+
+def test_a_loaded_machine_stays_serial(fake_cluster, monkeypatch):
+    """Load average 5 on 2 cores (measured on the shared machine: 2 workers lost at every size there)."""
+    monkeypatch.setattr(backend.os, "getloadavg", lambda: (5.0, 5.0, 5.0))
+    assert backend.speedup(2) == 1.0
+    with open_backend(None) as b:
+        b._decide(0.013, 10_000)  # 130 s of serial work
+    assert fake_cluster == [] and b.client is None
