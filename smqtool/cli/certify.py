@@ -271,7 +271,12 @@ def certify_trajectory(
     rate: Annotated[float | None, typer.Option("--rate", help=f"Sample rate [Hz] (default {DEFAULT_RATE:g}).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")] = False,
     out: Annotated[
-        Path | None, typer.Option("--out", help="Write the CSV, the utilisation plot and the wrench-orbit figure here.")
+        Path | None,
+        typer.Option(
+            "--out",
+            help="Write the CSV, the utilisation plot, the wrench-orbit figure (PNG) and the orbit's interactive "
+            "3-D page (HTML, offline) here.",
+        ),
     ] = None,
     time_scale: Annotated[
         bool, typer.Option("--time-scale", help="Find the smallest uniform time scale alpha; write the retimed task.")

@@ -27,6 +27,7 @@ if TYPE_CHECKING:
     from smqtool.model.platform import Platform
     from smqtool.report.compare import Comparison, Row
     from smqtool.trajectory.task import Task
+    from smqtool.wrenchset.force_moment_sets import FeasibleSets
 
 #: Support directions per set for the feasible-set volumes, and refinement rounds.
 DEFAULT_DIRECTIONS = 400
@@ -35,11 +36,8 @@ _REFINE = 2
 _OUTLINE_POINTS = 180
 
 
-def _volumes(p: Platform, directions: int) -> dict[str, tuple[float | None, str]]:
+def _volumes(sets: FeasibleSets) -> dict[str, tuple[float | None, str]]:
     """Inner-polytope volumes of U_f and U_tau [N^3, (N m)^3] (None + note for a flat set)."""
-    from smqtool.wrenchset.force_moment_sets import feasible_sets
-
-    sets = feasible_sets(p, directions=directions, refine=_REFINE)
     out: dict[str, tuple[float | None, str]] = {}
     for key, approx in (("force_set_volume_N3", sets.force), ("moment_set_volume_Nm3", sets.moment)):
         if approx.dimension == 3:
@@ -95,23 +93,28 @@ def _task_figures(p: Platform, tk: Task, grid: int) -> dict[str, tuple[float | b
     }
 
 
-def build_comparison(designs: list[str], tasks: list[str], directions: int, grid: int) -> tuple[Comparison, list[Any]]:
-    """Compute every row of the comparison; also returns the platforms (for the set figure)."""
+def build_comparison(
+    designs: list[str], tasks: list[str], directions: int, grid: int
+) -> tuple[Comparison, list[Any], list[FeasibleSets]]:
+    """Compute every row of the comparison; also returns the platforms and their feasible sets (for the figures)."""
     from smqtool.design.loader import load_design
     from smqtool.report.compare import FIGURE_ROWS, TASK_ROWS, Comparison, Row
     from smqtool.trajectory.task import load_task
     from smqtool.wrenchset.assessment import assess_design
+    from smqtool.wrenchset.force_moment_sets import feasible_sets
 
     loaded = [load_design(d) for d in designs]
     tks = [load_task(t) for t in tasks]
     per: list[dict[str, tuple[Any, str]]] = []
+    all_sets = []
     for d in loaded:
         a = assess_design(d, hover="fast")
         figs = a.figures()
         vals: dict[str, tuple[Any, str]] = {
             k: (figs.get(k), "" if k in figs else "n/a (cannot hover)") for k, _, _ in FIGURE_ROWS
         }
-        vals.update(_volumes(d.platform, directions))
+        all_sets.append(feasible_sets(d.platform, directions=directions, refine=_REFINE))
+        vals.update(_volumes(all_sets[-1]))
         for tk in tks:
             for k, v in _task_figures(d.platform, tk, grid).items():
                 vals[f"task.{tk.name}.{k}"] = v
@@ -123,18 +126,22 @@ def build_comparison(designs: list[str], tasks: list[str], directions: int, grid
         rows.append(Row(key, label, better, tuple(v[key][0] for v in per), tuple(v[key][1] for v in per)))
     names = tuple(d.platform.name for d in loaded)
     cmp = Comparison(names, tuple(str(d.path) for d in loaded), tuple(tk.name for tk in tks), tuple(rows))
-    return cmp, [d.platform for d in loaded]
+    return cmp, [d.platform for d in loaded], all_sets
 
 
-def write_report(cmp: Comparison, platforms: list[Any], out: Path, dpi: int | None = None) -> dict[str, str]:
+def write_report(
+    cmp: Comparison, platforms: list[Any], out: Path, dpi: int | None = None, sets: list[FeasibleSets] | None = None
+) -> dict[str, str]:
     """Write ``compare.html``, ``compare.json``, ``sets.png`` and one bar chart per numeric figure into ``out``.
 
-    Figures at ``dpi`` (default 90). Returns every file written: ``html``, ``json``, ``sets``
-    and ``bar <row key>`` (``bar-<row key>.png``) -> path.
+    Figures at ``dpi`` (default 90). With ``sets`` (one per design), ``compare.html`` also holds the
+    sets overlaid in rotatable 3-D, a legend toggle per design (:func:`smqtool.report.interactive.compare_view`).
+    Returns every file written: ``html``, ``json``, ``sets`` and ``bar <row key>`` (``bar-<row key>.png``) -> path.
     """
     from smqtool._atomic import write_text_atomic
     from smqtool.report.compare import compare_doc, compare_html, plot_bars, plot_set_outlines
     from smqtool.report.figure_io import save_figure
+    from smqtool.report.interactive import compare_view
     from smqtool.report.serialize import dumps
 
     out.mkdir(parents=True, exist_ok=True)
@@ -146,7 +153,8 @@ def write_report(cmp: Comparison, platforms: list[Any], out: Path, dpi: int | No
             bars[row.key] = name
     save_figure(plot_set_outlines(cmp.designs, [_outlines(p) for p in platforms]), out / "sets.png", dpi=dpi or 90)
     write_text_atomic(out / "compare.json", dumps(compare_doc(cmp)) + "\n")
-    html_path = write_text_atomic(out / "compare.html", compare_html(cmp, bars, "sets.png"))
+    view = compare_view(cmp.designs, sets) if sets is not None else None
+    html_path = write_text_atomic(out / "compare.html", compare_html(cmp, bars, "sets.png", view))
     files = {"html": str(html_path), "json": str(out / "compare.json"), "sets": str(out / "sets.png")}
     return files | {f"bar {key}": str(out / name) for key, name in bars.items()}
 
@@ -167,7 +175,8 @@ def compare_cmd(
         Path | None,
         typer.Option(
             "--out",
-            help="Write here: compare.html (the table and every figure), compare.json, sets.png (the force and "
+            help="Write here: compare.html (the table, every figure and the sets overlaid in rotatable 3-D, one "
+            "legend toggle per design; one file with plotly.js inline), compare.json, sets.png (the force and "
             "moment sets) and bar-<row key>.png, one bar chart per numeric row; the command lists every file.",
         ),
     ] = None,
@@ -195,10 +204,10 @@ def compare_cmd(
     n_dpi = parse_dpi(dpi)
     if out is not None:
         check_output_folder(out)
-    cmp, platforms = build_comparison(list(designs), list(task or []), directions, grid)
+    cmp, platforms, sets = build_comparison(list(designs), list(task or []), directions, grid)
     from smqtool.report.compare import compare_doc, compare_table
 
-    files = write_report(cmp, platforms, out, n_dpi) if out is not None else {}
+    files = write_report(cmp, platforms, out, n_dpi, sets) if out is not None else {}
     if json_out:
         doc = compare_doc(cmp)
         doc["outputs"] = files

@@ -46,7 +46,8 @@ SLICES = ("none", "hover")
 METHODS = ("closed-form", "socp")
 MESH_FORMATS = ("stl", "ply", "obj", "glb")
 TABLE_FORMATS = ("csv", "json")
-FIG_SUFFIXES = (".png", ".pdf", ".svg")
+#: Static figures (matplotlib) and the interactive page (plotly, ``--format html``).
+FIG_SUFFIXES = (".png", ".pdf", ".svg", ".html")
 FIG_FORMATS = tuple(x[1:] for x in FIG_SUFFIXES)
 #: Strided wrench samples drawn by ``plot --wrenches`` (:data:`smqtool.report.feasible_plot.WRENCH_POINTS`,
 #: kept here so that --help needs no matplotlib import; a test checks they agree).
@@ -107,6 +108,7 @@ def figure_path(out: Path, fig_format: str | None) -> Path:
 
     ``OUT`` is a folder (the figure is ``feasible-sets.<F>`` in it), unless it ends in a figure suffix and is not
     an existing folder: then it is the figure file itself (the option's former meaning), in the format of its suffix.
+    The format ``html`` is the interactive page (rotatable meshes, :func:`smqtool.report.interactive.wrench_view`).
     """
     if fig_format is not None:
         _choice("--format", fig_format, FIG_FORMATS)
@@ -272,7 +274,7 @@ def plot_cmd(
         typer.Option(
             "--out",
             help=f"Output folder: the figure is {FIGURE_NAME}.<format> in it. (Also accepted, as before: a figure "
-            "file name ending in .png, .pdf or .svg that is not an existing folder.)",
+            "file name ending in .png, .pdf, .svg or .html that is not an existing folder.)",
         ),
     ],
     directions: DirectionsOpt = "1000",
@@ -290,7 +292,12 @@ def plot_cmd(
     ] = None,
     dpi: DpiOpt = "100",
     fig_format: Annotated[
-        str | None, typer.Option("--format", help="Figure format: png, pdf or svg (default png).")
+        str | None,
+        typer.Option(
+            "--format",
+            help="Figure format: png, pdf or svg (default png); html: an interactive page (rotatable 3-D meshes of "
+            "the inner and outer bounds, G, the wrenches with hover text), one file that works offline.",
+        ),
     ] = None,
 ) -> None:
     """Plot the sets in 3-D and in sections, wrenches overlaid.
@@ -319,20 +326,33 @@ def plot_cmd(
 
         batch = allocate_batch(d.platform, samples.U)
         drawn = decimate_samples(samples, batch.feasible)
-    from smqtool.report.feasible_plot import plot_feasible_sets
-    from smqtool.report.figure_io import save_figure
+    if figure.suffix.lower() == ".html":
+        path = _write_page(d.platform, sets, figure, None if samples is None else (samples.t, batch))
+    else:
+        from smqtool.report.feasible_plot import plot_feasible_sets
+        from smqtool.report.figure_io import save_figure
 
-    fig = (
-        plot_feasible_sets(sets)
-        if drawn is None
-        else plot_feasible_sets(sets, drawn.samples, drawn.inside, note=drawn.note)
-    )
-    path = save_figure(fig, figure, dpi=n_dpi)
+        fig = (
+            plot_feasible_sets(sets)
+            if drawn is None
+            else plot_feasible_sets(sets, drawn.samples, drawn.inside, note=drawn.note)
+        )
+        path = save_figure(fig, figure, dpi=n_dpi)
     print_inputs({"design": d.path} | ({"wrench": wrenches} if wrenches is not None else {}))
     msg = f"wrote {path}"
     if samples is not None and drawn is not None:
         msg += f" ({int(batch.feasible.sum())} of {len(batch.feasible)} wrench samples feasible"
         if batch.undecided.any():
             msg += f", {int(batch.undecided.sum())} undecided, drawn as infeasible"
-        msg += ")" if drawn.note is None else f"; {drawn.note})"
+        msg += ")" if drawn.note is None or path.suffix == ".html" else f"; {drawn.note})"
     console.print(safe(msg), soft_wrap=True)
+
+
+def _write_page(platform: Platform, sets: FeasibleSets, path: Path, allocated: tuple[Any, Any] | None) -> Path:
+    """The interactive page of ``plot --format html``: the sets' meshes, G and the allocated wrenches, atomically."""
+    from smqtool._atomic import write_text_atomic
+    from smqtool.report.interactive import allocation_orbit, html_page, wrench_view
+
+    orbit = None if allocated is None else allocation_orbit(platform, allocated[0], allocated[1])
+    title = f"{sets.design}: feasible force and moment sets ({sets.slice} slice, {sets.method})"
+    return write_text_atomic(path, html_page(title, [(title, wrench_view(sets, orbit, title=title))]))

@@ -1,5 +1,10 @@
 """Files written by ``certify-trajectory --out``: the per-sample CSV, the utilisation plot, the wrench orbit.
 
+The orbit is written twice: as a static figure (``<task>-orbit.png``, for papers) and as an
+interactive page (``<task>-orbit.html``: the force and moment orbits inside the rotatable sets,
+each sample coloured by its utilisation, hover text with t and the limiting quadrotor, infeasible
+samples as red crosses; :func:`smqtool.report.interactive.wrench_view`).
+
 The plots are functions of the data that return a matplotlib ``Figure`` (object
 API with the Agg canvas, never pyplot: headless, no global state);
 :func:`write_certification_outputs` saves them with the CSV, atomically (temporary
@@ -21,11 +26,12 @@ from smqtool.model.platform import Platform
 from smqtool.report._display import trace_style
 from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import save_figure
+from smqtool.report.interactive import certification_orbit, html_page, wrench_view
 from smqtool.trajectory.certify import Certification
 from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
-__all__ = ["csv_header", "write_certification_csv", "plot_utilisation", "write_certification_outputs"]
+__all__ = ["csv_header", "orbit_page", "plot_utilisation", "write_certification_csv", "write_certification_outputs"]
 
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 
@@ -112,6 +118,14 @@ def plot_utilisation(platform: Platform, cert: Certification) -> Figure:
     return fig
 
 
+def orbit_page(platform: Platform, cert: Certification, sets: FeasibleSets) -> str:
+    """The interactive page of ``<task>-orbit.html``: the task's wrench orbit inside the sets (one file, offline)."""
+    verdict = "certified" if cert.certified else f"NOT certified ({cert.n_infeasible} infeasible samples)"
+    title = f"{cert.task} on {cert.design}: {verdict}"
+    view = wrench_view(sets, certification_orbit(platform, cert), title=f"{title}: wrench orbit inside the sets")
+    return html_page(title, [("Task wrench orbit inside the feasible force and moment sets", view)])
+
+
 def write_certification_outputs(
     out_dir: Path, platform: Platform, cert: Certification, sets: FeasibleSets | None = None, dpi: int | None = None
 ) -> dict[str, Path]:
@@ -121,17 +135,19 @@ def write_certification_outputs(
     ``<task>-utilisation.png`` (:func:`plot_utilisation`) and, when ``sets`` is
     given, ``<task>-orbit.png``: the wrench orbit U_d(t) over the feasible force
     and moment sets in the manner of Fig. 4 (feasible samples as dots,
-    infeasible ones as red crosses; :func:`smqtool.report.feasible_plot.plot_feasible_sets`).
+    infeasible ones as red crosses; :func:`smqtool.report.feasible_plot.plot_feasible_sets`),
+    and ``<task>-orbit.html``, the same orbit in rotatable 3-D (:func:`orbit_page`).
     ``dpi`` sets the raster resolution of both figures (default: 110 and 100).
 
     Returns
     -------
     dict
-        ``{"csv": path, "plot": path[, "orbit": path]}``.
+        ``{"csv": path, "plot": path[, "orbit": path, "orbit_html": path]}``.
     """
     paths = {"csv": out_dir / f"{cert.task}-certify.csv", "plot": out_dir / f"{cert.task}-utilisation.png"}
     if sets is not None:
         paths["orbit"] = out_dir / f"{cert.task}-orbit.png"
+        paths["orbit_html"] = out_dir / f"{cert.task}-orbit.html"
     with atomic_path(paths["csv"]) as tmp_csv, atomic_path(paths["plot"]) as tmp_png:
         _write_csv(tmp_csv, platform, cert)
         save_figure(plot_utilisation(platform, cert), tmp_png, dpi=dpi or 110)
@@ -139,4 +155,6 @@ def write_certification_outputs(
             with atomic_path(paths["orbit"]) as tmp_orbit:
                 orbit = WrenchSamples(t=cert.t, U=cert.wrench.U, source=cert.task)
                 save_figure(plot_feasible_sets(sets, orbit, inside=cert.feasible), tmp_orbit, dpi=dpi or 100)
+                with atomic_path(paths["orbit_html"]) as tmp_html:
+                    tmp_html.write_text(orbit_page(platform, cert, sets), encoding="utf-8")
     return paths

@@ -23,6 +23,7 @@ from smqtool.report.design import PlainTable
 from smqtool.report.serialize import num
 
 if TYPE_CHECKING:
+    import plotly.graph_objects as go
     from matplotlib.figure import Figure
 
 FloatArray = NDArray[np.float64]
@@ -222,8 +223,16 @@ def plot_set_outlines(names: Sequence[str], outlines: Sequence[dict[str, FloatAr
     return fig
 
 
-def compare_html(cmp: Comparison, bar_files: dict[str, str], sets_file: str | None) -> str:
-    """A self-contained HTML page (images referenced by relative file name): the table, bars, sets."""
+def compare_html(
+    cmp: Comparison, bar_files: dict[str, str], sets_file: str | None, view: go.Figure | None = None
+) -> str:
+    """An HTML page (images referenced by relative file name): the table, bars, sets.
+
+    ``view`` (:func:`smqtool.report.interactive.compare_view`) is embedded as an interactive 3-D view of
+    the sets, with plotly.js inline (the page then needs no network).
+    """
+    from smqtool.report.interactive import plotly_script, view_div
+
     esc = html.escape
     head = "".join(f"<th>{esc(d)}</th>" for d in cmp.designs)
     body = []
@@ -236,13 +245,16 @@ def compare_html(cmp: Comparison, bar_files: dict[str, str], sets_file: str | No
         body.append(f"<tr><td>{esc(row.label)}</td><td>{esc(row.better)}</td>{cells}</tr>")
     imgs = "".join(f"<figure><img src='{esc(f)}' alt='{esc(k)}'></figure>" for k, f in bar_files.items())
     sets = f"<h2>Force and moment sets</h2><img src='{esc(sets_file)}' alt='sets'>" if sets_file else ""
+    if view is not None:
+        sets = f"<h2>Force and moment sets in 3-D (click a design in the legend to hide it)</h2>" \
+               f"{view_div(view, 'view-sets')}{sets}"  # fmt: skip
     srcs = "".join(f"<li>{esc(d)}: {esc(s)}</li>" for d, s in zip(cmp.designs, cmp.sources, strict=True))
     return (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>smqtool compare</title><style>"
         "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
         "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}td:first-child{text-align:left}"
-        "td.best{background:#cfc;font-weight:bold}figure{display:inline-block;margin:4px}"
-        "</style></head><body><h1>Design comparison</h1>"
+        "td.best{background:#cfc;font-weight:bold}figure{display:inline-block;margin:4px}img{max-width:100%}"
+        f"</style>{plotly_script() if view is not None else ''}</head><body><h1>Design comparison</h1>"
         f"<ul>{srcs}</ul><p>Best value per row highlighted; the 'better' column says which direction wins.</p>"
         f"<table><tr><th>figure</th><th>better</th>{head}</tr>{''.join(body)}</table>"
         f"<h2>Figures</h2>{imgs}{sets}</body></html>"

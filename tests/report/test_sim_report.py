@@ -41,8 +41,8 @@ def test_files_are_returned_not_written(synthetic, monkeypatch, tmp_path):
     files = simulation_files(res, platform, sets)
     assert list(files) == [FILES["metrics"], FILES["timeseries"], FILES["report"]]
     assert list(tmp_path.iterdir()) == []
-    assert files["report.html"].count("data:image/png;base64,") == 4
-    assert simulation_files(res, platform)["report.html"].count("data:image/png;base64,") == 3
+    assert files["report.html"].count(' src="data:image/png;base64,') == 4
+    assert simulation_files(res, platform)["report.html"].count(' src="data:image/png;base64,') == 3
     rows = files["timeseries.csv"].splitlines()
     assert rows[0].split(",") == timeseries_header(res.quadrotor_names)
     assert len(rows) == 1 + res.series.t.size
@@ -155,7 +155,7 @@ def test_multibody_runs_add_stop_columns_and_a_section(synthetic):
     assert float(rows[12][-5]) == 0.25
     html = files["report.html"]
     assert "<h2>Multibody effects</h2>" in html and "cannot show torque passed" in html
-    assert html.count("data:image/png;base64,") == 4  # + the joint-stop figure
+    assert html.count(' src="data:image/png;base64,') == 4  # + the joint-stop figure
     _, rigid = synthetic()
     assert "Multibody effects" not in simulation_files(rigid, platform)["report.html"]
     assert "_on_stop" not in simulation_files(rigid, platform)["timeseries.csv"].splitlines()[0]
