@@ -47,11 +47,21 @@ def test_the_two_commands_are_unchanged() -> None:
     assert INSTALL_TEST in ci, ".ci/run no longer runs the README's test command"
 
 
+#: Numbers of the old README that changed since because the product changed, each with the reason
+#: (the page that now holds the new figure says what it is).
+REMEASURED = {
+    "8.333": "yaw torque of the sweep's best design: candidate 15, not 17, since the Pareto tie rule (docs/design.md)",
+    "2.243": "certified margin bound of that design, 5.716 for candidate 15 (docs/design.md)",
+    "10 deg": "the sweep example's answer no longer names a tilt: the three tilts tie (docs/design.md)",
+    "20 deg": "the sweep example's answer no longer names a tilt: the three tilts tie (docs/design.md)",
+}
+
+
 def test_no_measured_number_is_lost() -> None:
     old = _numbers(OLD.read_text(encoding="utf-8"))
     assert len(old) > 200, "the fixture or the pattern is broken"
     now = _numbers(_docs_text())
-    lost = sorted(old - now)
+    lost = sorted(old - now - set(REMEASURED))
     assert not lost, f"numbers of the old README found nowhere in README.md or docs/: {lost[:40]}"
 
 
