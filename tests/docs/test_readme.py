@@ -54,6 +54,12 @@ REMEASURED = {
     "2.243": "certified margin bound of that design, 5.716 for candidate 15 (docs/design.md)",
     "10 deg": "the sweep example's answer no longer names a tilt: the three tilts tie (docs/design.md)",
     "20 deg": "the sweep example's answer no longer names a tilt: the three tilts tie (docs/design.md)",
+    "0.300378": "design optimize's optimum, re-run with the Deb's-rules optimiser: 0.300713 (docs/design.md)",
+    "14.9912": "design optimize's optimum, re-run with the Deb's-rules optimiser: 12.6614 (docs/design.md)",
+}
+#: Lines of the old README rewritten since because the behaviour they describe changed.
+REWRITTEN = {
+    "`--workers N` (default: the machine's cores) starts a local cluster of N worker",  # automatic backend
 }
 
 
@@ -83,5 +89,5 @@ def test_old_readme_tables_and_json_keys_moved() -> None:
     old = OLD.read_text(encoding="utf-8").splitlines()
     text = _docs_text()
     rows = [ln for ln in old if ln.startswith("| ") or ln.startswith("`") and "` " in ln]
-    missing = [ln for ln in rows if ln.replace("](docs/", "](") not in text]
+    missing = [ln for ln in rows if ln.replace("](docs/", "](") not in text and ln not in REWRITTEN]
     assert not missing, f"lines of the old README found nowhere: {missing[:10]}"
