@@ -201,6 +201,76 @@ def test_function_sizes() -> None:
     assert not bad, "functions over 80 lines:\n" + "\n".join(bad)
 
 
+#: Underscored names that are public API (namedtuple's methods, ``os._exit``): not another module's privates.
+PUBLIC_UNDERSCORED = {"_replace", "_asdict", "_fields", "_make", "_field_defaults"}
+#: Accesses allowed where they are (module: attribute expressions), each with its reason or its owner to fix.
+PRIVATE_READ_ALLOWED = {
+    # os._exit is the standard library's documented immediate exit (no clean-up), not a private attribute.
+    "smqtool/__main__.py": {"os._exit"},
+    "smqtool/cli/_interrupt.py": {"os._exit"},
+}
+
+
+def _defined_names(tree: ast.AST) -> set[str]:
+    """Names a module defines: functions, classes, assigned names, imports, and ``self.`` / ``cls.`` attributes."""
+    names: set[str] = set()
+    for n in ast.walk(tree):
+        if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            names.add(n.name)
+        elif isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store):
+            names.add(n.id)
+        elif isinstance(n, ast.alias):
+            names.add((n.asname or n.name).split(".")[-1])
+        elif (
+            isinstance(n, ast.Attribute)
+            and isinstance(n.ctx, ast.Store)
+            and isinstance(n.value, ast.Name)
+            and n.value.id in ("self", "cls")
+        ):
+            names.add(n.attr)
+    return names
+
+
+def _foreign_private_accesses(path: Path) -> list[str]:
+    """``X._name`` reads and writes in ``path`` where X is not self/cls and the module does not define ``_name``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    own = _defined_names(tree)
+    allowed = PRIVATE_READ_ALLOWED.get(path.relative_to(ROOT).as_posix(), set())
+    out = []
+    for n in ast.walk(tree):
+        if not isinstance(n, ast.Attribute) or not n.attr.startswith("_"):
+            continue
+        if (n.attr.startswith("__") and n.attr.endswith("__")) or n.attr in PUBLIC_UNDERSCORED or n.attr in own:
+            continue
+        if isinstance(n.value, ast.Name) and n.value.id in ("self", "cls"):
+            continue
+        if ast.unparse(n) not in allowed:
+            out.append(f"{path.relative_to(ROOT)}:{n.lineno} {ast.unparse(n)}")
+    return out
+
+
+def test_no_module_reads_another_modules_private_attributes() -> None:
+    """A module uses another module's objects through their public names (records, methods), not ``obj._name``."""
+    bad = [hit for path in _modules() for hit in _foreign_private_accesses(path)]
+    assert not bad, "private attributes of another module:\n" + "\n".join(bad)
+
+
+def test_the_private_attribute_check_can_fail(tmp_path: Path) -> None:
+    """The rule flags a foreign private read and write, and passes self/cls, its own names, dunders."""
+    mod = tmp_path / "m.py"
+    mod.write_text(
+        "class A:\n    def __init__(self):\n        self._mine = 1\n    def f(self, o):\n"
+        "        o._theirs = self._mine + o._mine + o.__dict__.__len__()\n        return o._other\n"
+    )
+    global ROOT
+    old, ROOT = ROOT, tmp_path
+    try:
+        hits = _foreign_private_accesses(mod)
+    finally:
+        ROOT = old
+    assert hits == ["m.py:5 o._theirs", "m.py:6 o._other"]
+
+
 @pytest.mark.parametrize("where", ["smqtool", "tests", "README.md", "docs"])
 def test_no_reference_outside_the_repository(where: str) -> None:
     """The product carries its own documentation: nothing cites files a clone does not have."""

@@ -238,7 +238,7 @@ class BarrierAllocator(CompiledAllocator):
     def _polish(self, Uv: FloatArray, r: AllocationResult, why: str) -> AllocationResult | None:
         """The SOCP answer polished to a verified KKT point that meets the tolerances, or None."""
         out = np.empty(self._width)
-        if not K.polish_point(Uv, self.D, self.n, np.ascontiguousarray(r._Lambda.ravel()), out):
+        if not K.polish_point(Uv, self.D, self.n, np.ascontiguousarray(r.Lambda_stored.ravel()), out):
             return None
         e = self._lay.extra
         self._warm = out[e + self.k : e + 2 * self.k]  # zeros: no interior point from a polish

@@ -44,6 +44,7 @@ from smqtool.allocation.barrier import BarrierAllocator
 from smqtool.allocation.closed_form import ClosedFormAllocator, closed_form_eligible
 from smqtool.allocation.dual import DualAllocator
 from smqtool.allocation.kernels import core
+from smqtool.allocation.kernels.record import AllocatorData
 from smqtool.allocation.result import AllocationResult, AllocationStatus
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.errors import ArgumentError
@@ -77,11 +78,17 @@ def _threads_for(m: int) -> Iterator[None]:
 
 
 class Allocator(Protocol):
-    """Anything with a ``solve(U) -> AllocationResult`` method and a ``name``."""
+    """Anything with a ``solve(U) -> AllocationResult`` method, a ``name`` and a ``kernel_data()`` record.
+
+    ``kernel_data()`` gives the :class:`~smqtool.allocation.kernels.record.AllocatorData` the compiled
+    closed loop runs (:func:`~smqtool.allocation.kernels.record.no_kernel` for an allocator without one).
+    """
 
     name: str
 
     def solve(self, U: ArrayLike) -> AllocationResult: ...
+
+    def kernel_data(self) -> AllocatorData: ...
 
 
 @dataclass(frozen=True)

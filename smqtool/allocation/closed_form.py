@@ -51,6 +51,7 @@ from smqtool.allocation.compiled import CompiledAllocator
 from smqtool.allocation.kernels import closed_form as K
 from smqtool.allocation.kernels import core
 from smqtool.allocation.kernels.layout import CF_EXTRA
+from smqtool.allocation.kernels.record import AllocatorData, closed_form_data
 from smqtool.allocation.result import AllocationResult
 from smqtool.errors import ArgumentError
 from smqtool.model.platform import Platform
@@ -127,6 +128,10 @@ class ClosedFormAllocator(CompiledAllocator):
             Wrong shape, NaN or infinite entries.
         """
         return super().solve(U)
+
+    def kernel_data(self) -> AllocatorData:
+        """The record of the closed form's kernel in the compiled closed loop."""
+        return closed_form_data(self.n, self._geo, self._lim, self._ell, self._width)
 
     def _run_one(self, Uv: FloatArray, out: FloatArray) -> int:
         return K.cf_one(Uv, self._geo, self._lim, self._ell, out)

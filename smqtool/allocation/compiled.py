@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 from smqtool.allocation.kernels import core
 from smqtool.allocation.kernels.dual_newton import project
 from smqtool.allocation.kernels.layout import Offsets, offsets
+from smqtool.allocation.kernels.record import AllocatorData, no_kernel
 from smqtool.allocation.result import AllocationResult, AllocationStatus, check_wrench, fill_row, meets_tolerance
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.errors import SolverError
@@ -76,6 +77,10 @@ class CompiledAllocator(ABC):
         self._cos, self._sin = np.cos(platform.joint_range), np.sin(platform.joint_range)
 
     # ---- to be supplied by the subclasses ----------------------------------------------------
+    def kernel_data(self) -> AllocatorData:
+        """The record of this allocator's kernel in the compiled closed loop (none by default: Python solves)."""
+        return no_kernel(self.n)
+
     @abstractmethod
     def _run_one(self, Uv: FloatArray, out: FloatArray) -> int:
         """Run the kernel on one wrench, filling the row ``out``; return its status code."""
@@ -165,7 +170,7 @@ class CompiledAllocator(ABC):
                     active.append(f"{names[i]}:thrust")
                 if tail[2 + 2 * i]:
                     active.append(f"{names[i]}:joint")
-        return AllocationResult._trusted(
+        return AllocationResult.trusted(
             U,
             reason,
             solver=self.name,
@@ -211,7 +216,7 @@ class CompiledAllocator(ABC):
         ``EQ_TOL max(1, |U|_inf)`` unless B is ill-conditioned. None when it does not.
         """
         p = self.platform
-        L = np.array(r._Lambda, dtype=float)
+        L = np.array(r.Lambda_stored, dtype=float)
         x, J = np.empty(3), np.empty((3, 3))
         for i in range(self.n):
             project(L[i, 0], L[i, 1], L[i, 2], p.p[i], self._cos[i], self._sin[i], p.max_thrust[i], x, J)
@@ -269,5 +274,5 @@ def relabel_socp(
         tilt_use=f.tilt_use,
         active=f.active,
         violation=f.violation,
-        _Lambda=f._Lambda,
+        _Lambda=f.Lambda_stored,
     )

@@ -73,6 +73,7 @@ from smqtool.allocation.kernels import core
 from smqtool.allocation.kernels import dual as K
 from smqtool.allocation.kernels.dual_newton import OFF_RANGE_TOL
 from smqtool.allocation.kernels.layout import DUAL_INFO
+from smqtool.allocation.kernels.record import AllocatorData, dual_data
 from smqtool.allocation.result import AllocationResult, AllocationStatus
 from smqtool.model.platform import Platform
 
@@ -154,6 +155,10 @@ class DualAllocator(CompiledAllocator):
         self.tol = float(tol)
         self.D, self.sc, self.T, self.N = pack_dual(platform)
         self._zmap = np.linalg.pinv(self.T.T)  # Clarabel's multipliers y -> kernel dual z = zmap y / sc
+
+    def kernel_data(self) -> AllocatorData:
+        """The record of the dual's kernel in the compiled closed loop (cold starts, as :meth:`solve`)."""
+        return dual_data(self.D, self.n, self.tol, DUAL_CERT_TOL, self._width)
 
     def _run_one(self, Uv: FloatArray, out: FloatArray) -> int:
         return K.dual_one(Uv, self.D, self.n, self.tol, DUAL_CERT_TOL, False, out)

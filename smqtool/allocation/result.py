@@ -155,6 +155,15 @@ class AllocationResult:
         return f"{self.status.value} ({self.reason})" if self.reason else self.status.value
 
     @property
+    def Lambda_stored(self) -> FloatArray:
+        """The stored thrust vectors (n, 3), F_O [N], whatever the status (the allocators' own hand-overs).
+
+        :attr:`Lambda` is the checked read (it raises unless the result is feasible); this one is for
+        the allocators, which relabel or polish a result before anyone reads it.
+        """
+        return self._Lambda
+
+    @property
     def Lambda(self) -> FloatArray:
         """Thrust vectors Lambda_i, shape (n, 3), F_O [N].
 
@@ -204,7 +213,7 @@ class AllocationResult:
         return doc
 
     @classmethod
-    def _trusted(cls, U: FloatArray, reason: str, **fields: Any) -> AllocationResult:
+    def trusted(cls, U: FloatArray, reason: str, **fields: Any) -> AllocationResult:
         """Internal fast constructor for the compiled solvers (about 1.5 us cheaper than ``__init__``).
 
         Skips the frozen-dataclass ``__setattr__`` path; the caller passes every

@@ -28,6 +28,7 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from smqtool.allocation.kernels.core import beyond_thrust
+from smqtool.allocation.kernels.record import AllocatorData, no_kernel
 from smqtool.allocation.result import (
     VIOLATION_TOL,
     AllocationResult,
@@ -128,6 +129,10 @@ class ClarabelAllocator:
         #: Multipliers y (6,) of (10) from the last solve that returned an allocation (zeros before):
         #: the KKT point satisfies ``Lambda + B^T y + (cone terms) = 0``.
         self.last_multipliers = np.zeros(6)
+
+    def kernel_data(self) -> AllocatorData:
+        """No kernel in the compiled closed loop: every command comes to :meth:`solve`."""
+        return no_kernel(self.platform.n)
 
     def solve(self, U: ArrayLike) -> AllocationResult:
         """Allocate one wrench U, shape (6,), F_O at x_c [N, N m].

@@ -16,6 +16,7 @@ import cvxpy as cp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from smqtool.allocation.kernels.record import AllocatorData, no_kernel
 from smqtool.allocation.result import (
     VIOLATION_TOL,
     AllocationResult,
@@ -76,6 +77,10 @@ class SocpAllocator:
         elastic = [cp.SOC(self._s, platform.B @ self._lam + self._U), *cone_constraints(platform, self._lam)]
         self._elastic = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(self._lam) / _ELASTIC_RHO + self._s), elastic)
         self._bounds = thrust_bounds(platform)
+
+    def kernel_data(self) -> AllocatorData:
+        """No kernel in the compiled closed loop: every command comes to :meth:`solve`."""
+        return no_kernel(self.platform.n)
 
     def solve(self, U: ArrayLike) -> AllocationResult:
         """Allocate one wrench.

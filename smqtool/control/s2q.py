@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.control.records import LAW_S2Q, ControllerData, controller_data
 from smqtool.control.se3 import ControlOutput, Gains, desired_twist
 from smqtool.control.signals import FrameState, ReferenceSample
 from smqtool.errors import DesignError
@@ -75,6 +76,10 @@ class S2QController:
         Sb[3:, 3:] = hat(r)
         self._SbDa = Sb @ self.pd.Delta_a
         self._M = platform.M
+
+    def kernel_data(self) -> ControllerData:
+        """The record of this law in the compiled closed loop (:mod:`smqtool.control.records`)."""
+        return controller_data(LAW_S2Q, self.platform, self.gains, self.d_e, self.packed())
 
     def packed(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """The constant matrices of the compiled law (:func:`smqtool.control._s2q_kernel.s2q_control`), contiguous.

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.control._se3_kernel import se3_control
+from smqtool.control.records import LAW_SE3, ControllerData, controller_data
 from smqtool.control.signals import FrameState, ReferenceSample
 from smqtool.geometry.so3 import cross3, hat, vee3
 from smqtool.model.platform import Platform
@@ -147,6 +148,10 @@ class SE3Controller:
         self._eta = np.diag(np.asarray(gains.eta, dtype=float))
         self._Sde = hat(self.d_e)
         self._eta_diag = np.asarray(gains.eta, dtype=float)
+
+    def kernel_data(self) -> ControllerData:
+        """The record of this law in the compiled closed loop (:mod:`smqtool.control.records`)."""
+        return controller_data(LAW_SE3, self.platform, self.gains, self.d_e)
 
     def potential(self, x_c: FloatArray, R: FloatArray, xd: FloatArray, Rd: FloatArray) -> float:
         """Phi = 1/2 k_x |e_x|^2 + k_r 1/2 tr(eta - eta R_d^T R) [J]."""

@@ -16,6 +16,8 @@ at the start of every integration step the environment applies
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
@@ -26,15 +28,54 @@ from smqtool.trajectory.task import Task
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["EVENT_WIDTH", "env_wrench", "pack_environment"]
+__all__ = ["EVENT_WIDTH", "EnvData", "EnvParams", "env_wrench", "pack_environment"]
 
 #: One packed event row: start, end [s], world frame (1.0) or body (0.0), force (3) [N], torque (3) [N m], arm (3) [m].
 EVENT_WIDTH = 12
+#: Columns of an event row (the force, torque and arm start there).
+EV_START, EV_END, EV_WORLD, EV_FORCE, EV_TORQUE, EV_ARM = 0, 1, 2, 3, 6, 9
+
+
+class EnvParams(NamedTuple):
+    """The environment's settings beside its events.
+
+    Attributes
+    ----------
+    active : bool
+        Any part applies (else the wrench is zero and nothing is read).
+    a_ou, b_ou : float
+        The OU factors ``exp(-h/tau)`` and ``sqrt(1 - a^2)``.
+    force_std, torque_std : float
+        OU stds [N, N m].
+    roll_damping : float
+        b_u [N m s] (zero without a bar).
+    r_bar : ndarray, shape (3,)
+        Unit bar direction, F_O (zeros without a bar).
+    ou : bool
+        A disturbance std is non-zero (six normals are read per step).
+    """
+
+    active: bool
+    a_ou: float
+    b_ou: float
+    force_std: float
+    torque_std: float
+    roll_damping: float
+    r_bar: FloatArray
+    ou: bool
+
+
+class EnvData(NamedTuple):
+    """The environment of :func:`env_wrench`: ``events`` (m, EVENT_WIDTH), ``par``, the OU state ``dist`` (6,)."""
+
+    events: FloatArray
+    par: EnvParams
+    dist: FloatArray
 
 
 def pack_environment(
     platform: Platform, task: Task, scenario: ScenarioSpec, r_bar: FloatArray | None, h: float
-) -> tuple[FloatArray, FloatArray]:
+) -> tuple[FloatArray, EnvParams]:
     """The environment of one run as arrays for :func:`env_wrench`.
 
     Parameters
@@ -50,10 +91,7 @@ def pack_environment(
     -------
     events : ndarray, shape (m, EVENT_WIDTH)
         Scenario events, then the task's wrench (window (-inf, inf)) if it has one.
-    par : ndarray, shape (10,)
-        ``[active, a_ou, b_ou, force_std, torque_std, roll_damping, r_bar (3), ou]``: active (1.0) when any
-        part applies, the OU factors ``exp(-h/tau)`` and ``sqrt(1 - a^2)``, the stds [N, N m], b_u [N m s],
-        and ou (1.0) when a disturbance std is non-zero.
+    par : EnvParams
     """
     rows = []
     for e in scenario.events:
@@ -71,11 +109,9 @@ def pack_environment(
     ou = bool(scenario.force_std or scenario.torque_std)
     damp = scenario.roll_damping if r_bar is not None else 0.0
     active = bool(events.shape[0] or ou or damp)
-    rb = np.zeros(3) if r_bar is None else r_bar
-    par = np.array(
-        [float(active), a_ou, float(np.sqrt(1 - a_ou * a_ou)), scenario.force_std, scenario.torque_std, damp, *rb,
-         float(ou)], dtype=np.float64,
-    )  # fmt: skip
+    rb = np.ascontiguousarray(np.zeros(3) if r_bar is None else r_bar, dtype=np.float64)
+    par = EnvParams(active, a_ou, float(np.sqrt(1 - a_ou * a_ou)), float(scenario.force_std),
+                    float(scenario.torque_std), float(damp), rb, ou)  # fmt: skip
     return events, par
 
 
@@ -85,7 +121,7 @@ def env_wrench(
     R: FloatArray,
     w: FloatArray,
     events: FloatArray,
-    par: FloatArray,
+    par: EnvParams,
     dist: FloatArray,
     normals: FloatArray,
     at: int,
@@ -104,9 +140,9 @@ def env_wrench(
     events, par : ndarray
         From :func:`pack_environment`.
     dist : ndarray, shape (6,)
-        OU state: force (F_W) [N], torque (F_O) [N m]; advanced in place when ``par[9]``.
+        OU state: force (F_W) [N], torque (F_O) [N m]; advanced in place when ``par.ou``.
     normals : ndarray, shape (k,)
-        Pre-drawn standard normals; six are read from ``at`` when ``par[9]`` (force, then torque).
+        Pre-drawn standard normals; six are read from ``at`` when ``par.ou`` (force, then torque).
     at : int
         Index of the next unread normal.
     Fe : ndarray, shape (6,)
@@ -116,26 +152,27 @@ def env_wrench(
         Fe[i] = 0.0
     f = np.empty(3)
     tau = np.empty(3)
+    F, T, A = EV_FORCE, EV_TORQUE, EV_ARM
     for k in range(events.shape[0]):
         e = events[k]
-        if not (e[0] <= t < e[1]):
+        if not (e[EV_START] <= t < e[EV_END]):
             continue
-        if e[2] != 0.0:
+        if e[EV_WORLD] != 0.0:
             for i in range(3):
-                f[i] = R[0, i] * e[3] + R[1, i] * e[4] + R[2, i] * e[5]
-                tau[i] = R[0, i] * e[6] + R[1, i] * e[7] + R[2, i] * e[8]
+                f[i] = R[0, i] * e[F] + R[1, i] * e[F + 1] + R[2, i] * e[F + 2]
+                tau[i] = R[0, i] * e[T] + R[1, i] * e[T + 1] + R[2, i] * e[T + 2]
         else:
             for i in range(3):
-                f[i] = e[3 + i]
-                tau[i] = e[6 + i]
+                f[i] = e[F + i]
+                tau[i] = e[T + i]
         Fe[0] += f[0]
         Fe[1] += f[1]
         Fe[2] += f[2]
-        Fe[3] += tau[0] + (e[10] * f[2] - e[11] * f[1])
-        Fe[4] += tau[1] + (e[11] * f[0] - e[9] * f[2])
-        Fe[5] += tau[2] + (e[9] * f[1] - e[10] * f[0])
-    if par[9] != 0.0:
-        a, bf, bt = par[1], par[2] * par[3], par[2] * par[4]
+        Fe[3] += tau[0] + (e[A + 1] * f[2] - e[A + 2] * f[1])
+        Fe[4] += tau[1] + (e[A + 2] * f[0] - e[A] * f[2])
+        Fe[5] += tau[2] + (e[A] * f[1] - e[A + 1] * f[0])
+    if par.ou:
+        a, bf, bt = par.a_ou, par.b_ou * par.force_std, par.b_ou * par.torque_std
         for i in range(3):
             dist[i] = a * dist[i] + bf * normals[at + i]
             dist[3 + i] = a * dist[3 + i] + bt * normals[at + 3 + i]
@@ -143,8 +180,9 @@ def env_wrench(
         for i in range(3):
             Fe[i] += R[0, i] * dist[0] + R[1, i] * dist[1] + R[2, i] * dist[2]
             Fe[3 + i] += dist[3 + i]
-    if par[5] != 0.0:
-        s = par[5] * (w[0] * par[6] + w[1] * par[7] + w[2] * par[8])
+    if par.roll_damping != 0.0:
+        rb = par.r_bar
+        s = par.roll_damping * (w[0] * rb[0] + w[1] * rb[1] + w[2] * rb[2])
         for i in range(3):
-            Fe[3 + i] -= s * par[6 + i]
+            Fe[3 + i] -= s * rb[i]
     return at

@@ -17,27 +17,17 @@ of an S3Q run on the rigid plant). The variants are copies of the plain template
 :func:`_run_loop` and :func:`_integrate_steps` with their own globals and names
 (:func:`~smqtool.simulation._step_variants.specialise`), so each one caches on disk in its own file.
 
-Tuples (contiguous float64 arrays unless noted; arrays are updated in place)
---------------------------------------------------------------------------
-plant
-    ``(x (3,), R (3, 3), v (3,), w (3,), h, sub, m, J (3, 3), Jinv (3, 3), g, B (6, 3n), actuators, t (m,))``:
-    the true state (F_W position [m], attitude, F_O velocities), step [s], steps per control step,
-    true mass [kg] and inertia [kg m^2], gravity [m/s^2], the mapping B, whether the quadrotor bank
-    runs (``quadrotors``), the control times [s].
-bank
-    ``(R (n, 3, 3), w (n, 3), thrust (n,), J, Jinv (n, 3, 3), lambda_bar, p, phi, bandwidth, damping, lag,
-    stops (n,), sat (1,))``: :class:`~smqtool.simulation.quadrotors.QuadrotorBank`'s state and settings;
-    ``stops`` / ``sat`` count joint-stop and saturated steps.
-env
-    ``(events, par, dist)`` of :func:`~smqtool.simulation._env_kernel.env_wrench`.
-sensor
-    ``(hist (D + 1, 18), noise (5,), normals (k,), cursor (1,) int64)`` of
-    :func:`~smqtool.simulation._sensor_kernel.measure`; ``cursor`` the next unread normal.
-log
-    ``(R (m, 3, 3), x (m, 3), V (m,), diss (m,), U (m, 6), Lambda (m, n, 3), saturated (m,) bool)``.
-work
-    ``(Lambda (n, 3), U (6,), meas, row, Fe (6,))``: the held command, the last commanded wrench,
-    the measured state, the allocation row, the external wrench.
+Records (:mod:`smqtool.simulation._kernel_records`; arrays are updated in place)
+-------------------------------------------------------------------------------
+``plant`` :class:`~smqtool.simulation.plant.PlantData`, ``bank`` :class:`~smqtool.simulation.plant.BankData`,
+``env`` :class:`~smqtool.simulation._env_kernel.EnvData`, ``sensor``
+:class:`~smqtool.simulation._kernel_records.SensorData`, ``ctrl``
+:class:`~smqtool.control.records.ControllerData`, ``ref``
+:class:`~smqtool.simulation._kernel_records.ReferenceData`, ``alloc``
+:class:`~smqtool.allocation.kernels.record.AllocatorData`, ``log``
+:class:`~smqtool.simulation._kernel_records.LogData`, ``work``
+:class:`~smqtool.simulation._kernel_records.LoopWork`, ``limits``
+:class:`~smqtool.simulation._kernel_records.Limits`.
 """
 
 from __future__ import annotations
@@ -65,7 +55,7 @@ DONE, DIVERGED, NEED_ALLOCATION, NEED_NORMALS, PAUSE = 0, 1, 2, 3, 4
 @nb.njit(cache=True)
 def _thrust_vectors(bank: Any, R: np.ndarray, out: np.ndarray) -> None:
     """The bank's actual thrust vectors lambda_i R_o^T R_i e3 into out (n, 3), F_O [N]."""
-    Rq, thrust = bank[0], bank[2]
+    Rq, thrust = bank.R, bank.thrust
     for i in range(Rq.shape[0]):
         for a in range(3):
             out[i, a] = thrust[i] * (R[0, a] * Rq[i, 0, 2] + R[1, a] * Rq[i, 1, 2] + R[2, a] * Rq[i, 2, 2])
@@ -96,25 +86,27 @@ def _diverged(xe: np.ndarray, xd: np.ndarray, R: np.ndarray, Rd: np.ndarray, pos
 
 def _integrate_steps(k: int, plant: Any, bank: Any, env: Any, sensor: Any, Lam: np.ndarray, Fe: np.ndarray) -> None:
     """The plant's ``sub`` integration steps after control step k with Lam (n, 3) [N] held (template)."""
-    x, R, v, w, h, sub, m, J, Jinv, g, B, _, t = plant
-    Rq, wq, thrust, Jq, Jqinv, lbar, p, phi, wn, zeta, lag, stops, sat = bank
-    events, par, dist = env
-    hist, _, normals, cursor = sensor
+    x, R, v, w, h, sub, m, J, Jinv, g, B, t = plant.x, plant.R, plant.v, plant.w, plant.h, plant.sub, plant.m, \
+        plant.J, plant.Jinv, plant.g, plant.B, plant.t  # fmt: skip
+    b, stops = bank, bank.stops
+    events, par, dist = env.events, env.par, env.dist
+    hist, normals, cursor = sensor.hist, sensor.normals, sensor.cursor
     z3 = np.zeros(3)
     f, tau = z3, z3
     U = _applied(B, Lam)
     thr = np.empty_like(Lam)
     xs, Rs, vs, ws = x.copy(), R.copy(), v.copy(), w.copy()
     for jj in range(sub):
-        if par[0] != 0.0:
+        if par.active:
             cursor[0] = env_wrench(t[k] + jj * h, Rs, ws, events, par, dist, normals, cursor[0], Fe)
             f, tau = Fe[:3].copy(), Fe[3:].copy()
         if _QUADS:
             _thrust_vectors(bank, Rs, thr)
             U = _applied(B, thr)
-            s, st = quad_bank_step(Rq, wq, thrust, Jq, Jqinv, Lam, Rs, lbar, p, phi, wn, zeta, lag, h)
+            s, st = quad_bank_step(b.R, b.w, b.thrust, b.J, b.Jinv, Lam, Rs, b.lambda_bar, b.p, b.phi, b.bandwidth,
+                                   b.damping, b.lag, h)  # fmt: skip
             if s:
-                sat[0] += 1.0
+                b.sat[0] += 1.0
             stops += st
         xs, Rs, vs, ws = rigid_step(xs, Rs, vs, ws, h, m, J, Jinv, g, U, z3, f, tau, z3)
         if hist.shape[0] > 1:
@@ -130,7 +122,7 @@ def _run_loop(
     k_stop: int,
     resume: bool,
     need: int,
-    limits: tuple[float, float],
+    limits: Any,
     plant: Any,
     bank: Any,
     env: Any,
@@ -153,10 +145,8 @@ def _run_loop(
         Step k's command was allocated in Python (after NEED_ALLOCATION): ``work``'s Lambda holds it.
     need : int
         Normals one control step reads (measurement noise, then the OU steps).
-    limits : tuple of float
-        Divergence limits: (|e_x|^2 [m^2], cos of the attitude error [-]).
-    plant, bank, env, sensor, ctrl, ref, alloc, log, work : tuple
-        Module docstring (ctrl, ref, alloc: :mod:`smqtool.simulation._step_kernel`).
+    limits, plant, bank, env, sensor, ctrl, ref, alloc, log, work : NamedTuple
+        The records of the module docstring.
 
     Returns
     -------
@@ -165,37 +155,36 @@ def _run_loop(
         in ``work``'s U needs Python), NEED_NORMALS (refill before step k), PAUSE (before step k).
     k : int
     """
-    x, R, v, w, h, sub, m, J, Jinv, g, B, _, t = plant
-    hist, noise, normals, cursor = sensor
-    lR, lx, lV, ldiss, lU, lL, lsat = log
-    Lam, U, meas, row, Fe = work
+    x, R, v, w, sub = plant.x, plant.R, plant.v, plant.w, plant.sub
+    cursor, normals = sensor.cursor, sensor.normals
+    Lam, U, row, Fe = work.Lambda, work.U, work.row, work.Fe
     n = Lam.shape[0]
-    rx, rR = ref[0], ref[3]
-    d_e = ctrl[1]
-    n_ctrl = t.shape[0]
+    rx, rR = ref.x, ref.R
+    d_e = ctrl.d_e
+    n_ctrl = plant.t.shape[0]
     while True:
         if not resume:
             if k >= k_stop:
                 return PAUSE, k
             if cursor[0] + need > normals.shape[0]:
                 return NEED_NORMALS, k
-            st, cursor[0], V, diss = _step(k, k * sub, (x, R, v, w), hist, noise, normals, cursor[0], ctrl, ref,
-                                           alloc, meas, U, row)  # fmt: skip
-            lV[k], ldiss[k] = V, diss
-            copy_vec(lU[k], U)
+            st, cursor[0], V, diss = _step(k, k * sub, (x, R, v, w), sensor, cursor[0], ctrl, ref, alloc,
+                                           work.meas, U, row)  # fmt: skip
+            log.V[k], log.diss[k] = V, diss
+            copy_vec(log.U[k], U)
             if st != OPTIMAL:
                 return NEED_ALLOCATION, k
             row_lambda(row, Lam)
-            lsat[k] = row_saturated(row, n)
+            log.saturated[k] = row_saturated(row, n)
         resume = False
-        copy_mat(lR[k], R)
+        copy_mat(log.R[k], R)
         xe = x + R @ d_e
-        copy_vec(lx[k], xe)
+        copy_vec(log.x[k], xe)
         if _QUADS:
-            _thrust_vectors(bank, R, lL[k])
+            _thrust_vectors(bank, R, log.Lambda[k])
         else:
-            copy_mat(lL[k], Lam)
-        if _diverged(xe, rx[k], R, rR[k], limits[0], limits[1]):
+            copy_mat(log.Lambda[k], Lam)
+        if _diverged(xe, rx[k], R, rR[k], limits.pos2, limits.cos_att):
             return DIVERGED, k
         if k == n_ctrl - 1:
             return DONE, k
@@ -218,7 +207,7 @@ def _integrate_for(quads: bool) -> Any:
 
 @cache
 def loop_for(law: int, alloc: int, quads: bool) -> Any:
-    """The compiled loop for control-law kind ``law`` (``ctrl[0]``), allocator kind ``alloc`` (``alloc[0]``)
+    """The compiled loop for control-law kind ``law`` (``ctrl.kind``), allocator kind ``alloc`` (``alloc.kind``)
     and plant (``quads``: the quadrotor bank runs); numba compiles it on its first call.
 
     Call it as ``loop_for(...)(k, k_stop, resume, need, limits, plant, bank, env, sensor, ctrl, ref, alloc,

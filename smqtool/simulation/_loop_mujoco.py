@@ -26,10 +26,18 @@ from numpy.typing import NDArray
 
 from smqtool.control.signals import FrameState
 from smqtool.errors import ArgumentError
-from smqtool.simulation._env_kernel import pack_environment
-from smqtool.simulation._loop_compiled import BLOCK_STEPS, pack_alloc, pack_ctrl, pack_ref, pack_sensor
-from smqtool.simulation._mujoco_step_kernel import mujoco_substep, period_for
-from smqtool.simulation._setup import DIVERGE_ATTITUDE_RAD, DIVERGE_POSITION_M, Log, Policy, Setup
+from smqtool.simulation._env_kernel import EnvData, pack_environment
+from smqtool.simulation._kernel_records import limits, log_data, meas_work, reference_data, sensor_data
+from smqtool.simulation._loop_compiled import BLOCK_STEPS
+from smqtool.simulation._mujoco_step_kernel import (
+    MujocoAttitude,
+    MujocoRecord,
+    PeriodWork,
+    SubstepWork,
+    mujoco_substep,
+    period_for,
+)  # fmt: skip
+from smqtool.simulation._setup import Log, Policy, Setup
 from smqtool.simulation._step_kernel import OPTIMAL
 from smqtool.simulation.mujoco_loop import MujocoLoopPlant
 
@@ -58,34 +66,34 @@ def control_loop_mujoco(
     loop leaves them.
     """
     sc, rng, n, sim = c.scenario, c.rng, c.platform.n, plant.sim
-    mjm = sim._mj
+    mjm, lay = sim.mujoco, plant.layout
     m, d = sim.model, sim.data
     # the reference loop's first draws: the OU states (Environment.__init__)
     dist = np.concatenate([rng.standard_normal(3) * sc.force_std, rng.standard_normal(3) * sc.torque_std])
     events, par = pack_environment(c.platform, c.task, sc, c.r_bar, c.h)
-    hist, noise, need_meas = pack_sensor(c, s0)
-    need = need_meas + (6 * c.sub if par[9] else 0)
-    ctrl, ref = pack_ctrl(c), pack_ref(c)
-    alloc, row = pack_alloc(c)
-    se = log.series
-    ltup = (log.R, se["x"], se["V"], se["dissipation"], se["U_cmd"], se["Lambda"], log.saturated)
+    sensor, need_meas = sensor_data(c, s0, np.empty(0))
+    need = need_meas + (6 * c.sub if par.ou else 0)
+    ctrl, ref = c.ctrl.kernel_data(), reference_data(c)
+    alloc = c.allocator.kernel_data()
+    ldata = log_data(log)
     x, R, v, w = np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3)
     Lam, U, Fe, W = np.zeros((n, 3)), np.zeros(6), np.zeros(6), np.zeros(6)
-    pwork = (x, R, v, w, (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3)), U, row, Lam)
-    swork = (x, R, v, w, Fe, W)
-    fid = int(sim._frame)
-    limits = np.array([DIVERGE_POSITION_M**2, float(np.cos(DIVERGE_ATTITUDE_RAD))])
-    rec = (fid, sim._x_c, plant._body_ids.astype(np.int64), plant._thrust_ids.astype(np.int64), limits)
+    pwork = PeriodWork(x, R, v, w, meas_work(), U, np.empty(alloc.width), Lam)
+    swork = SubstepWork(x, R, v, w, Fe, W)
+    fid = int(lay.frame)
+    rec = MujocoRecord(fid, lay.x_c, plant.body_ids.astype(np.int64), plant.thrust_ids.astype(np.int64), limits())
     pmj = (d.xmat, d.qpos, d.qvel, d.actuator_force)
     smj = (d.xmat, d.cvel, d.qpos, d.qvel, d.ctrl, d.xfrc_applied)
-    att = (sim._ids, fid, Lam, sim._lam_bar, sim._J, sim._gains, sim._x_c)
-    env = (events, par, dist)
+    att = MujocoAttitude(lay.ids, fid, Lam, lay.lam_bar, lay.J, lay.gains, lay.x_c)
+    env = EnvData(events, par, dist)
     normals = rng.standard_normal(need * BLOCK_STEPS)
-    sensor = (hist, noise, normals)
-    kernel = period_for(int(ctrl[0]), int(alloc[0]))
-    period = _entry(kernel, 0, c.sub, pmj, rec, sensor, 0, ctrl, ref, alloc, ltup, pwork)
+    sensor = sensor._replace(normals=normals)
+    kernel = period_for(ctrl.kind, alloc.kind)
+    period = _entry(kernel, 0, c.sub, pmj, rec, sensor, 0, ctrl, ref, alloc, ldata, pwork)
     scratch = (d.xmat, d.cvel, d.qpos, d.qvel, d.ctrl.copy(), d.xfrc_applied.copy())  # the warm-up writes these
-    substep = _entry(mujoco_substep, 0.0, 0, scratch, att, (events, par, dist.copy()), normals, 0, hist, swork)
+    substep = _entry(mujoco_substep, 0.0, 0, scratch, att, EnvData(events, par, dist.copy()), normals, 0,
+                     sensor.hist, swork)  # fmt: skip
+    hist = sensor.hist
     step1, step2, kin = mjm.mj_step1, mjm.mj_step2, mjm.mj_kinematics
     policy = Policy(c)
     t_ctrl, h, sub, n_ctrl = c.t_ctrl, c.h, c.sub, c.t_ctrl.size
@@ -97,8 +105,8 @@ def control_loop_mujoco(
     for k in range(n_ctrl):
         if at + need > normals.shape[0]:
             normals = np.concatenate([normals[at:], rng.standard_normal(need * BLOCK_STEPS)])
-            sensor, at = (hist, noise, normals), 0
-        st, at, bad = period(k, sub, pmj, rec, sensor, at, ctrl, ref, alloc, ltup, pwork)
+            sensor, at = sensor._replace(normals=normals), 0
+        st, at, bad = period(k, sub, pmj, rec, sensor, at, ctrl, ref, alloc, ldata, pwork)
         if st != OPTIMAL:
             L, stop = policy(k, U.copy(), log)
             if L is None:

@@ -15,7 +15,10 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["attitude_controls"]
+__all__ = ["GAIN_BANDWIDTH", "GAIN_DAMPING", "attitude_controls"]
+
+#: Entries of the attitude loops' ``gains`` (2,): natural frequency [rad/s], damping ratio.
+GAIN_BANDWIDTH, GAIN_DAMPING = 0, 1
 
 
 @nb.njit(cache=True)
@@ -90,7 +93,7 @@ def attitude_controls(
     n = ids.shape[0]
     fb = frame_id
     Ro = xmat[fb]  # row-major (9,)
-    wn, z = gains[0], gains[1]
+    wn, z = gains[GAIN_BANDWIDTH], gains[GAIN_DAMPING]
     Rc = np.empty((3, 3))
     E = np.empty((3, 3))
     wi = np.empty(3)

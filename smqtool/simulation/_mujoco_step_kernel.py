@@ -26,7 +26,7 @@ the control-rate records) and, per MuJoCo step, ``mj_step1`` -> one :func:`mujoc
 from __future__ import annotations
 
 from functools import cache
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -42,7 +42,62 @@ from smqtool.simulation._step_variants import STEPS, specialise, step_index
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["frame_state", "mujoco_substep", "period_for"]
+__all__ = ["MujocoAttitude", "MujocoRecord", "PeriodWork", "SubstepWork", "frame_state", "mujoco_substep",
+           "period_for"]  # fmt: skip
+
+
+class MujocoAttitude(NamedTuple):
+    """The attitude loops of :func:`~smqtool.simulation._mujoco_kernel.attitude_controls`: MuJoCo's ``ids``
+    (n, 5) int64 and ``frame`` body, the held thrust vectors ``Lambda`` (n, 3) F_O [N], ``lam_bar`` (n,) [N],
+    the quadrotors' ``J`` (n, 3, 3) [kg m^2], ``gains`` (2,) (bandwidth [rad/s], damping), ``x_c`` (3,) F_O [m]
+    (:class:`~smqtool.simulation.mujoco_plant.MujocoKernelData` with the loop's Lambda)."""
+
+    ids: IntArray
+    frame: int
+    Lambda: FloatArray
+    lam_bar: FloatArray
+    J: FloatArray
+    gains: FloatArray
+    x_c: FloatArray
+
+
+class MujocoRecord(NamedTuple):
+    """What the control-rate records read: the ``frame`` body, the system CoM ``x_c`` (3,) F_O [m], the
+    quadrotor bodies ``body_ids`` and thrust actuators ``thrust_ids`` (n,) int64, the divergence ``limits``
+    (:class:`~smqtool.simulation._kernel_records.Limits`)."""
+
+    frame: int
+    x_c: FloatArray
+    body_ids: IntArray
+    thrust_ids: IntArray
+    limits: Any
+
+
+class PeriodWork(NamedTuple):
+    """The control period's work arrays: the true state x, R, v, w, the measured state ``meas``
+    (:class:`~smqtool.simulation._kernel_records.MeasWork`), the command ``U`` (6,), the allocation ``row``,
+    the held thrust vectors ``Lambda`` (n, 3) [N] (written when OPTIMAL)."""
+
+    x: FloatArray
+    R: FloatArray
+    v: FloatArray
+    w: FloatArray
+    meas: Any
+    U: FloatArray
+    row: FloatArray
+    Lambda: FloatArray
+
+
+class SubstepWork(NamedTuple):
+    """A MuJoCo step's work arrays: the frame state x, R, v, w, the external wrench ``Fe`` (6,) F_O and ``W``
+    (6,) F_W [N, N m]."""
+
+    x: FloatArray
+    R: FloatArray
+    v: FloatArray
+    w: FloatArray
+    Fe: FloatArray
+    W: FloatArray
 
 
 @nb.njit(cache=True)
@@ -84,17 +139,16 @@ def mujoco_substep(
         Index of the step in the run (its start state is the state after i steps).
     mj : tuple
         ``(xmat (nbody, 9), cvel (nbody, 6), qpos, qvel, ctrl (nu,), xfrc (nbody, 6))``: MjData's arrays.
-    att : tuple
-        ``(ids (n, 5) int64, frame_id, Lambda (n, 3) F_O [N], lambda_bar (n,), J (n, 3, 3), gains (2,),
-        x_c (3,))`` of :func:`~smqtool.simulation._mujoco_kernel.attitude_controls`.
-    env : tuple
-        ``(events, par, dist)`` of :func:`~smqtool.simulation._env_kernel.env_wrench`.
+    att : MujocoAttitude
+        The attitude loops.
+    env : EnvData
+        The environment of :func:`~smqtool.simulation._env_kernel.env_wrench`.
     normals : ndarray, shape (k,)
         Pre-drawn standard normals; ``at`` the next unread one.
     hist : ndarray, shape (D + 1, 18)
         Delay ring buffer (:mod:`smqtool.simulation._sensor_kernel`).
-    work : tuple
-        ``(x, R, v, w, Fe (6,), W (6,))`` work arrays.
+    work : SubstepWork
+        Work arrays.
 
     Returns
     -------
@@ -102,18 +156,17 @@ def mujoco_substep(
         The next unread normal.
     """
     xmat, cvel, qpos, qvel, ctrl, xfrc = mj
-    ids, fid, L, lam_bar, J, gains, x_c = att
-    events, par, dist = env
-    x, R, v, w, Fe, W = work
+    fid, x_c = att.frame, att.x_c
+    x, R, v, w, Fe, W = work.x, work.R, work.v, work.w, work.Fe, work.W
     frame_state(xmat, qpos, qvel, fid, x_c, x, R, v, w)
     if i > 0 and hist.shape[0] > 1:
         push_state(hist, i, x, R, v, w)
-    if par[0] != 0.0:
-        at = env_wrench(t, R, w, events, par, dist, normals, at, Fe)
+    if env.par.active:
+        at = env_wrench(t, R, w, env.events, env.par, env.dist, normals, at, Fe)
         for a in range(3):  # F_O -> F_W
             W[a] = R[a, 0] * Fe[0] + R[a, 1] * Fe[1] + R[a, 2] * Fe[2]
             W[3 + a] = R[a, 0] * Fe[3] + R[a, 1] * Fe[4] + R[a, 2] * Fe[5]
-    attitude_controls(xmat, cvel, ctrl, xfrc, ids, fid, L, lam_bar, J, gains, W, x_c)
+    attitude_controls(xmat, cvel, ctrl, xfrc, att.ids, fid, att.Lambda, att.lam_bar, att.J, att.gains, W, x_c)
     return at
 
 
@@ -121,24 +174,24 @@ def mujoco_substep(
 def _record(k: int, mj: Any, rec: Any, ref: Any, d_e: FloatArray, log: Any, x: FloatArray, R: FloatArray) -> bool:
     """Log the true state of control step k (attitude, tool point, actual thrust vectors); True if diverged."""
     xmat, _, _, force = mj
-    _, _, body_ids, thrust_ids, limits = rec
-    lR, lx, _, _, _, lL, _ = log
-    copy_mat(lR[k], R)
+    body_ids, thrust_ids, limits = rec.body_ids, rec.thrust_ids, rec.limits
+    lL = log.Lambda
+    copy_mat(log.R[k], R)
     xe = x + R @ d_e
-    copy_vec(lx[k], xe)
+    copy_vec(log.x[k], xe)
     for q in range(body_ids.shape[0]):  # actual thrust vectors lambda_i R_o^T R_i e3, F_O [N]
         b = xmat[body_ids[q]]
         lam = force[thrust_ids[q]]
         for a in range(3):
             lL[k, q, a] = lam * (b[2] * R[0, a] + b[5] * R[1, a] + b[8] * R[2, a])
-    e = xe - ref[0][k]
-    Rd = ref[3][k]
+    e = xe - ref.x[k]
+    Rd = ref.R[k]
     tr = 0.0
     for a in range(3):
         for c in range(3):
             tr += Rd[a, c] * R[a, c]
-    bad = not np.all(np.isfinite(e)) or e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > limits[0]
-    return bad or tr < 1.0 + 2.0 * limits[1]
+    bad = not np.all(np.isfinite(e)) or e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > limits.pos2
+    return bad or tr < 1.0 + 2.0 * limits.cos_att
 
 
 def _control_period(
@@ -153,20 +206,15 @@ def _control_period(
         Control step; MuJoCo steps per control step.
     mj : tuple
         ``(xmat, qpos, qvel, actuator_force)``: MjData's arrays, kinematics of the current ``qpos``.
-    rec : tuple
-        ``(fid, x_c (3,), body_ids (n,) int64, thrust_ids (n,) int64, limits (2,))``: frame body, system
-        CoM x_c^o F_O [m], quadrotor bodies and thrust actuators, divergence limits
-        (|e_x|^2 [m^2], cos of the attitude error).
-    sensor : tuple
-        ``(hist, noise, normals)`` of :func:`~smqtool.simulation._sensor_kernel.measure`; ``at`` the next
-        unread normal.
-    ctrl, ref, alloc : tuple
-        :mod:`smqtool.simulation._step_kernel`.
-    log : tuple
-        ``(R (m, 3, 3), x (m, 3), V (m,), diss (m,), U (m, 6), Lambda (m, n, 3), saturated (m,) bool)``.
-    work : tuple
-        ``(x, R, v, w, meas, U (6,), row, Lambda (n, 3))``: the true state, the measured state, the command,
-        the allocation row, the held thrust vectors (written when OPTIMAL).
+    rec : MujocoRecord
+        What the records read.
+    sensor : SensorData
+        The sensor (its ``cursor`` is unused: ``at`` is the next unread normal).
+    ctrl, ref, alloc, log : NamedTuple
+        :class:`~smqtool.control.records.ControllerData`, :class:`~smqtool.simulation._kernel_records.ReferenceData`,
+        :class:`~smqtool.allocation.kernels.record.AllocatorData`, :class:`~smqtool.simulation._kernel_records.LogData`.
+    work : PeriodWork
+        Work arrays.
 
     Returns
     -------
@@ -178,18 +226,16 @@ def _control_period(
         Whether the logged state is past the divergence limits.
     """
     xmat, qpos, qvel, _ = mj
-    fid, x_c = rec[0], rec[1]
-    hist, noise, normals = sensor
-    x, R, v, w, meas, U, row, Lam = work
-    frame_state(xmat, qpos, qvel, fid, x_c, x, R, v, w)
-    st, at, V, diss = _step(k, k * sub, (x, R, v, w), hist, noise, normals, at, ctrl, ref, alloc, meas, U, row)
+    x, R, v, w, U, row, Lam = work.x, work.R, work.v, work.w, work.U, work.row, work.Lambda
+    frame_state(xmat, qpos, qvel, rec.frame, rec.x_c, x, R, v, w)
+    st, at, V, diss = _step(k, k * sub, (x, R, v, w), sensor, at, ctrl, ref, alloc, work.meas, U, row)
     n = Lam.shape[0]
-    log[2][k], log[3][k] = V, diss
-    copy_vec(log[4][k], U)
+    log.V[k], log.diss[k] = V, diss
+    copy_vec(log.U[k], U)
     if st == OPTIMAL:
         row_lambda(row, Lam)
-        log[6][k] = row_saturated(row, n)
-    return st, at, _record(k, mj, rec, ref, ctrl[1], log, x, R)
+        log.saturated[k] = row_saturated(row, n)
+    return st, at, _record(k, mj, rec, ref, ctrl.d_e, log, x, R)
 
 
 _step: Any = None  # the template's control step (placeholder; each variant has its own, :func:`period_for`)
@@ -198,7 +244,7 @@ _step: Any = None  # the template's control step (placeholder; each variant has 
 @cache
 def period_for(law: int, alloc: int) -> Any:
     """The compiled control period (``_control_period``, whose docstring has the arguments) for control-law
-    kind ``law`` (``ctrl[0]``) and allocator kind ``alloc`` (``alloc[0]``); numba compiles it on its first call.
+    kind ``law`` (``ctrl.kind``) and allocator kind ``alloc`` (``alloc.kind``); numba compiles it on its first call.
 
     Like the rigid plant's loops (:func:`~smqtool.simulation._loop_kernel.loop_for`), a run compiles
     only its own law and allocator kernel.

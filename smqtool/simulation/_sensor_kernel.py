@@ -13,6 +13,8 @@ v_c (3, F_O) [m/s], omega_o (3, F_O) [rad/s]. The ring buffer ``hist``
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
@@ -21,7 +23,18 @@ from smqtool.geometry._nb import copy_mat, expm_so3_nb
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["measure", "push_state", "unpack_state"]
+__all__ = ["SensorNoise", "measure", "push_state", "unpack_state"]
+
+
+class SensorNoise(NamedTuple):
+    """The measurement noise: ``on`` (twelve normals are read per measurement), and the stds of the
+    position [m], attitude (rotation vector) [rad], velocity [m/s] and rate [rad/s]."""
+
+    on: bool
+    position: float
+    attitude: float
+    velocity: float
+    rate: float
 
 
 @nb.njit(cache=True)
@@ -51,7 +64,7 @@ def unpack_state(row: FloatArray, x: FloatArray, R: FloatArray, v: FloatArray, w
 def measure(
     hist: FloatArray,
     j: int,
-    noise: FloatArray,
+    noise: SensorNoise,
     normals: FloatArray,
     at: int,
     x: FloatArray,
@@ -68,9 +81,8 @@ def measure(
         must already hold the true state.
     j : int
         Integration steps done.
-    noise : ndarray, shape (5,)
-        ``[noisy, position [m], attitude [rad], velocity [m/s], rate [rad/s]]``; twelve normals are
-        read when ``noisy`` is non-zero.
+    noise : SensorNoise
+        The noise stds; twelve normals are read when ``noise.on``.
     normals : ndarray, shape (k,)
         Pre-drawn standard normals.
     at : int
@@ -81,14 +93,14 @@ def measure(
     D = hist.shape[0] - 1
     if D > 0:
         unpack_state(hist[max(0, j - D) % (D + 1)], x, R, v, w)
-    if noise[0] == 0.0:
+    if not noise.on:
         return at
     rv = np.empty(3)
     for a in range(3):
-        x[a] = x[a] + noise[1] * normals[at + a]
-        rv[a] = noise[2] * normals[at + 3 + a]
-        v[a] = v[a] + noise[3] * normals[at + 6 + a]
-        w[a] = w[a] + noise[4] * normals[at + 9 + a]
+        x[a] = x[a] + noise.position * normals[at + a]
+        rv[a] = noise.attitude * normals[at + 3 + a]
+        v[a] = v[a] + noise.velocity * normals[at + 6 + a]
+        w[a] = w[a] + noise.rate * normals[at + 9 + a]
     # the matrix product as numpy's (same BLAS call): the reference loop's rounding, not just its maths
     copy_mat(R, R @ expm_so3_nb(rv))
     return at + 12

@@ -60,7 +60,6 @@ class Setup:
     task_wrench: bool
     m_true: float
     J_true: FloatArray
-    J_inv: FloatArray
     allocator: Allocator
     rng: np.random.Generator
     r_bar: FloatArray | None
@@ -121,12 +120,27 @@ def prepare(platform: Platform, task: Task, scenario: ScenarioSpec, plant: str, 
     r_bar = (d[-1] - d[0]) / np.linalg.norm(d[-1] - d[0]) if act.rank == 5 else None
     a_ou = float(np.exp(-h / scenario.correlation_time))
     return Setup(
-        platform, task, scenario, h, sub, t_ctrl, ref, d_e, ctrl, controller_name, F_e_ff,
-        bool(np.any(np.abs(F_e_ff) > 1e-12)), task.spec.external_wrench is not None,
-        platform.mbar * scenario.mass_scale, J_true, np.asarray(np.linalg.inv(J_true), dtype=np.float64),
-        make_allocator(platform, solver), np.random.default_rng(scenario.seed), r_bar, a_ou,
-        float(np.sqrt(1 - a_ou * a_ou)),
-    )  # fmt: skip
+        platform=platform,
+        task=task,
+        scenario=scenario,
+        h=h,
+        sub=sub,
+        t_ctrl=t_ctrl,
+        ref=ref,
+        d_e=d_e,
+        ctrl=ctrl,
+        controller_name=controller_name,
+        F_e_ff=F_e_ff,
+        has_ff=bool(np.any(np.abs(F_e_ff) > 1e-12)),
+        task_wrench=task.spec.external_wrench is not None,
+        m_true=platform.mbar * scenario.mass_scale,
+        J_true=J_true,
+        allocator=make_allocator(platform, solver),
+        rng=np.random.default_rng(scenario.seed),
+        r_bar=r_bar,
+        a_ou=a_ou,
+        b_ou=float(np.sqrt(1 - a_ou * a_ou)),
+    )
 
 
 def initial_state(c: Setup) -> FrameState:

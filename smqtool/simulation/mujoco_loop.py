@@ -71,16 +71,17 @@ class MujocoLoopPlant:
         self._on_time = np.zeros(n)
         self._on_steps = np.zeros(n, dtype=int)
         self._peak = np.zeros(n)
-        # private layout of MujocoPlant (same package): body/actuator ids and hinge qpos addresses
-        self._body_ids = np.array(self.sim._ids[:, 0])
-        self._thrust_ids = np.array(self.sim._ids[:, 1])
-        self._hinge_q = np.array(self.sim._hinge_q)
+        # MujocoPlant's layout: body/actuator ids and hinge qpos addresses
+        self.layout = self.sim.kernel_data()
+        self.body_ids = np.array(self.layout.ids[:, 0])
+        self.thrust_ids = np.array(self.layout.ids[:, 1])
+        self._hinge_q = np.array(self.layout.hinge_q)
         self._k, self._dt = 1, self._h
-        self._xc_nonzero = bool(np.any(self.sim._x_c))
+        self._xc_nonzero = bool(np.any(self.layout.x_c))
         # MjData's arrays are fixed views (reset works in place): look them up once
         d = self.sim.data
         self._xmat, self._qpos, self._qvel, self._force = d.xmat, d.qpos, d.qvel, d.actuator_force
-        self._kinematics = self.sim._mj.mj_kinematics
+        self._kinematics = self.sim.mujoco.mj_kinematics
         self._off = np.zeros(n, dtype=bool)
         self._no_torque = np.zeros((n, 3))
         self._now: MujocoState = self.sim.state()
@@ -123,15 +124,14 @@ class MujocoLoopPlant:
         if L.shape != (self.platform.n, 3) or not math.isfinite(L.sum()):
             raise ArgumentError("Lambda", f"must be finite, shape ({self.platform.n}, 3), got {L.shape}")
         # MujocoPlant.advance holds its _L and _wrench; its step() would also rebuild the full state every call.
-        sim._L = L
         if wrench is None and hook is None:
-            sim._wrench = _Z6
+            sim.hold(L, _Z6)
             sim.advance(k)
         else:
             s = self._now.frame
             for j in range(k):
                 W = _Z6 if wrench is None else wrench(t + j * self._h, s)
-                sim._wrench = np.concatenate([s.R @ W[:3], s.R @ W[3:]])
+                sim.hold(L, np.concatenate([s.R @ W[:3], s.R @ W[3:]]))
                 sim.advance(1)
                 s = self._frame_state()
                 if hook is not None:
@@ -152,9 +152,9 @@ class MujocoLoopPlant:
         """
         d = self.sim.data
         ne = d.nefc
-        if not (ne and (d.efc_type[:ne] == self.sim._cnstr_limit_tendon).any()):
+        if not (ne and (d.efc_type[:ne] == self.layout.limit_tendon).any()):
             return None
-        on, torque = self.sim._stop_torques(self._xmat[self.sim._frame].reshape(3, 3).copy())
+        on, torque = self.sim.stop_torques(self._xmat[self.layout.frame].reshape(3, 3).copy())
         tau = np.linalg.norm(torque, axis=1)
         if steps and on.any():
             self._on_steps += on * steps
@@ -170,12 +170,12 @@ class MujocoLoopPlant:
         """The frame state now (``mj_kinematics`` on the current positions), as :meth:`MujocoPlant.state`."""
         sim = self.sim
         self._kinematics(sim.model, sim.data)
-        Ro = self._xmat[sim._frame].reshape(3, 3).copy()
+        Ro = self._xmat[self.layout.frame].reshape(3, 3).copy()
         qv = self._qvel
         w = qv[3:6].copy()
         if not self._xc_nonzero:
             return FrameState(self._qpos[0:3].copy(), Ro, Ro.T @ qv[0:3], w)
-        xc = sim._x_c
+        xc = self.layout.x_c
         wxc = np.array([w[1] * xc[2] - w[2] * xc[1], w[2] * xc[0] - w[0] * xc[2], w[0] * xc[1] - w[1] * xc[0]])
         return FrameState(self._qpos[0:3] + Ro @ xc, Ro, Ro.T @ qv[0:3] + wxc, w)
 
@@ -184,13 +184,13 @@ class MujocoLoopPlant:
         sim = self.sim
         d = sim.data
         fs = self._frame_state()
-        z = self._xmat[self._body_ids][:, 2::3]  # each quadrotor's body z axis, F_W
-        thrust = self._force[self._thrust_ids][:, None] * (z @ fs.R)
+        z = self._xmat[self.body_ids][:, 2::3]  # each quadrotor's body z axis, F_W
+        thrust = self._force[self.thrust_ids][:, None] * (z @ fs.R)
         q = self._qpos[self._hinge_q]
         tilt = np.arccos(np.cos(q[:, 0]) * np.cos(q[:, 1]))  # a product of cosines needs no clip
         ne = d.nefc
-        if ne and (d.efc_type[:ne] == sim._cnstr_limit_tendon).any():
-            on, torque = sim._stop_torques(fs.R)
+        if ne and (d.efc_type[:ne] == self.layout.limit_tendon).any():
+            on, torque = sim.stop_torques(fs.R)
         else:
             on, torque = self._off, self._no_torque
         return MujocoState(float(d.time), fs, thrust, tilt, on, torque)

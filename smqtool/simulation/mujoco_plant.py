@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,12 +31,46 @@ from numpy.typing import ArrayLike, NDArray
 from smqtool.control.signals import FrameState
 from smqtool.errors import ArgumentError, InfeasibleError
 from smqtool.model.platform import Platform
-from smqtool.simulation._mujoco_kernel import attitude_controls
+from smqtool.simulation._mujoco_kernel import GAIN_BANDWIDTH, GAIN_DAMPING, attitude_controls
 from smqtool.simulation.mjcf import hinge_angles, hover_thrusts, mjcf_names, neutral_rotation, platform_to_mjcf
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["INSTALL_HINT", "FrameState", "MujocoPlant", "MujocoState", "import_mujoco"]
+__all__ = ["INSTALL_HINT", "FrameState", "MujocoKernelData", "MujocoPlant", "MujocoState", "import_mujoco"]
+
+
+class MujocoKernelData(NamedTuple):
+    """The model's layout and the attitude loops' settings, for compiled loops around MuJoCo's step.
+
+    Attributes
+    ----------
+    ids : ndarray, shape (n, 5), int64
+        Per quadrotor: its body, then its thrust, tau_x, tau_y, tau_z actuators.
+    frame : int
+        The frame's body id.
+    hinge_q : ndarray, shape (n, 3), int
+        qpos addresses of each joint's tilt_x, tilt_y and yaw hinges.
+    lam_bar : ndarray, shape (n,)
+        Thrust bounds [N].
+    J : ndarray, shape (n, 3, 3)
+        Quadrotor inertias [kg m^2] (the attitude loops' model).
+    gains : ndarray, shape (2,)
+        Attitude-loop natural frequency [rad/s] and damping ratio (entries ``GAIN_BANDWIDTH``,
+        ``GAIN_DAMPING`` of :mod:`smqtool.simulation._mujoco_kernel`).
+    x_c : ndarray, shape (3,)
+        System CoM in the frame's body frame, F_O [m].
+    limit_tendon : int
+        MuJoCo's constraint type of a tendon limit (a joint on its stop).
+    """
+
+    ids: NDArray[np.int64]
+    frame: int
+    hinge_q: NDArray[np.int64]
+    lam_bar: FloatArray
+    J: FloatArray
+    gains: FloatArray
+    x_c: FloatArray
+    limit_tendon: int
 
 
 #: How to install the MuJoCo plant's dependency: the ``mujoco`` extra (pyproject.toml), or the package itself.
@@ -125,7 +159,8 @@ class MujocoPlant:
         self._lookup(mj, mjcf_names(platform))
         self._J = np.ascontiguousarray([q.inertia for q in platform.quadrotors], dtype=float)
         self._Rn = np.array([neutral_rotation(q.joint_axis) for q in platform.quadrotors])
-        self._gains = np.array([bandwidth, damping], dtype=float)
+        self._gains = np.empty(2)
+        self._gains[GAIN_BANDWIDTH], self._gains[GAIN_DAMPING] = bandwidth, damping
         self._lam_bar = np.ascontiguousarray(platform.max_thrust, dtype=float)
         self._x_c = np.ascontiguousarray(platform.x_c, dtype=float)
         self._L = np.zeros((platform.n, 3))
@@ -168,6 +203,20 @@ class MujocoPlant:
     def timestep(self) -> float:
         """MuJoCo step [s]."""
         return float(self.model.opt.timestep)
+
+    @property
+    def mujoco(self) -> Any:
+        """The ``mujoco`` module this plant steps with."""
+        return self._mj
+
+    def kernel_data(self) -> MujocoKernelData:
+        """The model's layout and the attitude loops' settings (the arrays :meth:`advance` uses)."""
+        return MujocoKernelData(self._ids, self._frame, self._hinge_q, self._lam_bar, self._J, self._gains,
+                                self._x_c, self._cnstr_limit_tendon)  # fmt: skip
+
+    def hold(self, Lambda: FloatArray, wrench: FloatArray) -> None:
+        """Hold Lambda (n, 3), F_O [N], and the external wrench (6,), F_W [N, N m], for :meth:`advance` (unchecked)."""
+        self._L, self._wrench = Lambda, wrench
 
     def reset(self, state: FrameState | None = None, Lambda: ArrayLike | None = None, yaw: ArrayLike = 0.0) -> None:
         """Start at rest relative to the frame, quadrotors along Lambda, thrusts (and lag states) at |Lambda|.
@@ -282,11 +331,14 @@ class MujocoPlant:
         thrust = lam[:, None] * (Ri[:, :, 2] @ Ro)
         q = d.qpos[self._hinge_q]
         tilt = np.arccos(np.clip(np.cos(q[:, 0]) * np.cos(q[:, 1]), -1.0, 1.0))
-        on_stop, torque = self._stop_torques(Ro)
+        on_stop, torque = self.stop_torques(Ro)
         return MujocoState(float(d.time), fs, thrust, tilt, on_stop, torque)
 
-    def _stop_torques(self, Ro: FloatArray) -> tuple[NDArray[np.bool_], FloatArray]:
-        """Per joint: on the stop?, and the stop's torque on the quadrotor, F_O [N m]."""
+    def stop_torques(self, Ro: FloatArray) -> tuple[NDArray[np.bool_], FloatArray]:
+        """Per joint: on the stop?, and the stop's torque on the quadrotor, F_O [N m], for frame attitude Ro.
+
+        Reads the last step's constraint forces.
+        """
         d = self.data
         n = self.platform.n
         Q = np.zeros((n, 2))

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,7 +32,10 @@ from smqtool.simulation.rigid import rigid_step
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["FrameState", "JointStops", "Plant", "QuadrotorsPlant", "RigidPlant", "StepHook", "WrenchFn", "substeps"]
+__all__ = [
+    "BankData", "FrameState", "JointStops", "Plant", "PlantData", "QuadrotorsPlant", "RigidPlant", "StepHook",
+    "WrenchFn", "substeps",
+]  # fmt: skip
 
 #: External wrench at time t [s] for the state at the start of an integration step: (6,), F_O at x_c [N, N m].
 WrenchFn = Callable[[float, FrameState], FloatArray]
@@ -59,6 +62,68 @@ class JointStops:
     steps: list[int]
     time_on_stop_s: list[float] | None = None
     peak_torque_Nm: list[float] | None = None
+
+
+class PlantData(NamedTuple):
+    """The ``rigid`` / ``quadrotors`` plant in the compiled loop (:mod:`smqtool.simulation._loop_kernel`).
+
+    Attributes
+    ----------
+    x, R, v, w : ndarray
+        The true state, updated in place: x_c^w (3,) F_W [m], R_o (3, 3), v_c (3,), omega_o (3,) F_O.
+    h : float
+        Integration step [s].
+    sub : int
+        Integration steps per control step.
+    m : float
+        True mass [kg].
+    J, Jinv : ndarray, shape (3, 3)
+        True locked inertia and its inverse, F_O [kg m^2].
+    g : float
+        Gravity [m/s^2].
+    B : ndarray, shape (6, 3n)
+        The mapping of Eq. (6).
+    actuators : bool
+        The quadrotor bank runs (``quadrotors``).
+    t : ndarray, shape (m,)
+        Control times [s].
+    """
+
+    x: FloatArray
+    R: FloatArray
+    v: FloatArray
+    w: FloatArray
+    h: float
+    sub: int
+    m: float
+    J: FloatArray
+    Jinv: FloatArray
+    g: float
+    B: FloatArray
+    actuators: bool
+    t: FloatArray
+
+
+class BankData(NamedTuple):
+    """The quadrotor bank in the compiled loop (:class:`~smqtool.simulation.quadrotors.QuadrotorBank`; zeros
+    for the ``rigid`` plant): state ``R`` (n, 3, 3), ``w`` (n, 3), ``thrust`` (n,), updated in place; the
+    quadrotors' inertias ``J``, ``Jinv`` (n, 3, 3); ``lambda_bar`` (n,) [N], ``p`` (n, 3), ``phi`` (n,) [rad];
+    the attitude loop's ``bandwidth`` [rad/s] and ``damping``, the thrust ``lag`` [s]; the counts ``stops``
+    (n,) of joint-stop steps and ``sat`` (1,) of saturated steps."""
+
+    R: FloatArray
+    w: FloatArray
+    thrust: FloatArray
+    J: FloatArray
+    Jinv: FloatArray
+    lambda_bar: FloatArray
+    p: FloatArray
+    phi: FloatArray
+    bandwidth: float
+    damping: float
+    lag: float
+    stops: FloatArray
+    sat: FloatArray
 
 
 class Plant(Protocol):
@@ -159,6 +224,28 @@ class RigidPlant:
         """No stop torques modelled."""
         return None
 
+    def kernel_data(self, sub: int, t: FloatArray) -> tuple[PlantData, BankData]:
+        """This plant's records for the compiled loop: its state (copies), ``sub`` steps per control step
+        at the control times t (m,) [s], and the bank (zeros here)."""
+        s = self._s
+        x, R, v, w = (np.array(a, dtype=np.float64) for a in (s.x, s.R, s.v, s.w))
+        p = self.platform
+        B = np.ascontiguousarray(p.B, dtype=np.float64)
+        tc = np.ascontiguousarray(t, dtype=np.float64)
+        data = PlantData(x, R, v, w, self._h, sub, self._m, self._J, self._Jinv, float(p.gravity), B,
+                         self._actuators, tc)  # fmt: skip
+        return data, self._bank_data()
+
+    def _bank_data(self) -> BankData:
+        n = self.platform.n
+        z = np.zeros(n)
+        return BankData(np.zeros((n, 3, 3)), np.zeros((n, 3)), z, np.zeros((n, 3, 3)), np.zeros((n, 3, 3)), z,
+                        np.zeros((n, 3)), z, 0.0, 0.0, 1.0, np.zeros(n), np.zeros(1))  # fmt: skip
+
+    def take_kernel_state(self, data: PlantData, bank: BankData) -> None:
+        """Leave the plant on the compiled loop's final state (``data``, ``bank`` from :meth:`kernel_data`)."""
+        self._s = FrameState(data.x.copy(), data.R.copy(), data.v.copy(), data.w.copy())
+
     def _applied(self, Lambda: FloatArray, R: FloatArray) -> FloatArray:
         """Control wrench U (6,), F_O [N, N m], during the next step (before it)."""
         return np.asarray(-self._B @ Lambda.reshape(-1), dtype=np.float64)
@@ -235,6 +322,20 @@ class QuadrotorsPlant(RigidPlant):
     def joint_stops(self) -> JointStops:
         """Steps on the (kinematic) stops; no torque is modelled."""
         return JointStops(self.bank.stop_steps.tolist())
+
+    def _bank_data(self) -> BankData:
+        b, p = self.bank, self.platform
+        Jq = np.array([q.inertia for q in p.quadrotors])
+        lag = float(b.thrust_lag)
+        return BankData(b.R, b.w, b.thrust, Jq, np.linalg.inv(Jq), p.max_thrust, p.p, p.joint_range,
+                        float(b.bandwidth), float(b.damping), lag, np.zeros(p.n), np.zeros(1))  # fmt: skip
+
+    def take_kernel_state(self, data: PlantData, bank: BankData) -> None:
+        """As :meth:`RigidPlant.take_kernel_state`, with the bank's joint-stop and saturation counts (its state
+        arrays are the bank's own, updated in place)."""
+        super().take_kernel_state(data, bank)
+        self.bank.stop_steps += bank.stops.astype(int)
+        self.bank.saturated_steps += int(bank.sat[0])
 
     def _applied(self, Lambda: FloatArray, R: FloatArray) -> FloatArray:
         return np.asarray(-self._B @ self.bank.thrust_vectors(R).reshape(-1), dtype=np.float64)

@@ -17,6 +17,7 @@ import sys
 import numpy as np
 import pytest
 
+from smqtool.allocation.kernels.record import ALLOC_CLOSED_FORM, ALLOC_DUAL, ALLOC_PYTHON
 from smqtool.control.se3 import Gains
 from smqtool.control.signals import FrameState
 from smqtool.design import load_design
@@ -26,7 +27,6 @@ from smqtool.simulation import _loop_python, simulate
 from smqtool.simulation._env_kernel import env_wrench, pack_environment
 from smqtool.simulation._loop_kernel import loop_for
 from smqtool.simulation._setup import prepare
-from smqtool.simulation._step_kernel import ALLOC_CLOSED_FORM, ALLOC_DUAL, ALLOC_PYTHON
 from smqtool.simulation._step_variants import LAW_S2Q, LAW_SE3, STEPS, step_index
 from smqtool.simulation.runner import gains_for
 from smqtool.simulation.scenario_file import load_scenario
@@ -147,7 +147,7 @@ def test_env_kernel_matches_the_python_environment():
         assert env_wrench(t, R, w, events, par, dist, normals, 0, Fe) == 6
         np.testing.assert_allclose(Fe, want, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(dist, np.concatenate([env.dist_f, env.dist_t]), rtol=1e-14, atol=1e-15)
-    assert np.any(Fe[3:] != 0.0) and par[0] == 1.0 and events.shape[0] == 3
+    assert np.any(Fe[3:] != 0.0) and par.active and events.shape[0] == 3
 
 
 def test_one_normal_stream_whatever_the_block_size():

@@ -294,7 +294,7 @@ def test_stop_torque_reaches_the_free_frame():
     m, d = plant.model, plant.data
     mujoco.mj_forward(m, d)
     Ro = d.xmat[plant._frame].reshape(3, 3).copy()
-    on, tau_stop = plant._stop_torques(Ro)
+    on, tau_stop = plant.stop_torques(Ro)
     assert on.all() and np.abs(tau_stop).max() > 0.05
     w, wdot = d.qvel[3:6], d.qacc[3:6]
     Ri = d.xmat[plant._ids[:, 0]].reshape(-1, 3, 3)
