@@ -1,7 +1,7 @@
 """Fixtures of the browser tests: headless Chromium (skipped without it) and one report of each kind.
 
 The reports are made by the commands themselves, from short runs (``--duration 1``, few
-support directions), once per session. Set ``SMQTOOL_SCREENSHOT_DIR`` to a folder to have the
+support directions), once per module. Set ``SMQTOOL_SCREENSHOT_DIR`` to a folder to have the
 tests save one screenshot per report kind there (``interactive-<kind>.png``; the committed ones
 in ``docs/img/`` are made so: ``SMQTOOL_SCREENSHOT_DIR=docs/img python -m pytest tests/browser``).
 """
@@ -45,9 +45,9 @@ def chromium() -> str:
     return path
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser(chromium: str) -> Iterator[Browser]:
-    """One headless Chromium for the whole session, 1280 x 800, warmed up.
+    """One headless Chromium for the module's tests, 1280 x 800, warmed up (closed after them).
 
     The warm-up page creates a WebGL context, so that the software rasteriser's start (about 2 s on
     a loaded machine, once per browser) is not counted as the first report's opening time.
@@ -57,7 +57,7 @@ def browser(chromium: str) -> Iterator[Browser]:
         yield b
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def reports(chromium: str, tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, float]]:
     """Every report kind, written by its command: kind -> (page, CPU time the command took [s])."""
     runner = CliRunner()
