@@ -23,7 +23,9 @@ def _dpi(data: bytes | Path) -> float:
 
 
 def _embedded(html: Path) -> list[bytes]:
-    return [base64.b64decode(m) for m in re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", html.read_text())]
+    """The report's own figures: <img> elements with an inline PNG (not the data URIs inside plotly.js)."""
+    pattern = r"<img[^>]*\ssrc=\"data:image/png;base64,([A-Za-z0-9+/=]+)\""
+    return [base64.b64decode(m) for m in re.findall(pattern, html.read_text())]
 
 
 def test_certify_out_and_time_optimal_figures_at_the_dpi_asked(tmp_path):
