@@ -381,15 +381,11 @@ _LAZY_JS = """document.addEventListener('DOMContentLoaded', function () {
 def plotly_script() -> str:
     """plotly.js inline and the views' drawing script, as ``<script>`` elements (once per page, in its head).
 
-    The page then needs no network. plotly.js holds three attribution links (plotly.com, OpenStreetMap,
-    MapLibre: map traces, which no report draws) as ``href="https://...`` inside JavaScript string
-    literals; they are written with the escape ``\\x68`` for "h" (the same strings), so that the report's
-    text holds no ``href="http`` at all and a check for links to outside resources reads it as it is.
+    The page then needs no network (plotly.js's own attribution links, inside its code, are never loaded).
     """
     from plotly.offline import get_plotlyjs
 
-    js = get_plotlyjs().replace('href="http', 'href="\\x68ttp')
-    return f'<script type="text/javascript">{js}</script><script>{_LAZY_JS}</script>'
+    return f'<script type="text/javascript">{get_plotlyjs()}</script><script>{_LAZY_JS}</script>'
 
 
 def view_div(fig: go.Figure, div_id: str) -> str:

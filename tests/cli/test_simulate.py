@@ -1,6 +1,7 @@
 """``smqtool simulate``: outputs, JSON metrics, divergence handling, bad options."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -28,8 +29,9 @@ def test_simulate_writes_report_metrics_and_timeseries(tmp_path):
     assert m["status"] == "completed" and m["plant"] == "rigid"
     assert json.loads((out / "metrics.json").read_text()) == m
     html = (out / "report.html").read_text()
-    assert html.count("data:image/png;base64,") >= 4  # self-contained: every figure embedded
-    assert "<script src" not in html and 'href="http' not in html
+    markup = re.sub(r"<script[^>]*>.*?</script>", "", html, flags=re.S)  # the page, without inline code
+    assert len(re.findall(r'<img[^>]*src="data:image/png;base64,', markup)) >= 4  # every figure embedded
+    assert not re.search(r'<(script|link|img|iframe)[^>]*(src|href)="(https?:)?//', markup)  # nothing loaded
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "t_s" and "q1_thrust_use" in header
     rows = (out / "timeseries.csv").read_text().splitlines()
