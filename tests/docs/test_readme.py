@@ -60,6 +60,12 @@ REMEASURED = {
 #: Lines of the old README rewritten since because the behaviour they describe changed.
 REWRITTEN = {
     "`--workers N` (default: the machine's cores) starts a local cluster of N worker",  # automatic backend
+    # the outputs of compare --out and certify-trajectory --out gained their interactive 3-D views
+    "| `--out DIR` | write `compare.html` (the table, one bar chart per figure, the force and moment sets of all "
+    "designs on shared axes), `compare.json`, `bar-<figure>.png` and `sets.png` into DIR (atomic writes); the command "
+    "lists every file it writes, and `outputs` in `--json` has `html`, `json`, `sets` and one `bar <row key>` per chart |",
+    "| `--out DIR` | write `<task>-certify.csv`, `<task>-utilisation.png` and `<task>-orbit.png` into DIR (all or "
+    "none, atomically) |",
 }
 
 
