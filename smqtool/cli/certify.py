@@ -294,6 +294,14 @@ def certify_trajectory(
     max_accel: MaxAccelOpt = None,
     dpi: DpiOpt = None,
     require: RequireOpt = None,
+    uncertainty: Annotated[
+        str | None,
+        typer.Option(
+            "--uncertainty",
+            help="Uncertainty file (or bundled name): certify for every parameter of the set (exact, or labelled "
+            "conservative); with --time-scale also the robust alpha. The verdict is then the robust one.",
+        ),
+    ] = None,
 ) -> None:
     """Certify a task sample by sample (exit 1 if not).
 
@@ -336,6 +344,9 @@ def certify_trajectory(
     outputs = {k: str(dest / Path(v).name) for k, v in outputs.items()}
 
     doc = _document(platform, tk, cert, ts, run, outputs)
+    robust = _robust(platform, tk, uncertainty, samples, rate, time_scale) if uncertainty is not None else None
+    if robust is not None:
+        doc["robust"] = robust
     failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed
     if not json_out:
         print_inputs({"design": loaded.path, "task": tk.spec.source})
@@ -343,4 +354,35 @@ def certify_trajectory(
     if failed:
         err_console.print(f"requirement not met: {safe('; '.join(failed))}", highlight=False)
     verdict = run.certified if run is not None else cert.certified
+    if robust is not None:
+        verdict = robust["certified"]
+        if not json_out:
+            console.print(_robust_line(robust), highlight=False)
     raise typer.Exit(EXIT_OK if verdict and not failed else EXIT_VERDICT)
+
+
+def _robust(platform: Any, tk: Any, name: str, samples: int | None, rate: float | None, alpha: bool) -> dict:
+    """The robust certificate (and, with --time-scale, the robust alpha) as the JSON's ``robust`` object."""
+    from smqtool.robust.certify import robust_certify
+    from smqtool.robust.time_scale import robust_time_scale
+    from smqtool.robust.uncertainty_file import load_uncertainty
+
+    u = load_uncertainty(name)
+    doc = robust_certify(platform, tk, u, samples=samples, rate=rate).to_dict()
+    doc["uncertainty_file"] = u.source
+    if alpha:
+        doc["time_scale"] = robust_time_scale(platform, tk, u, samples=samples, rate=rate).to_dict()
+    return doc
+
+
+def _robust_line(r: dict) -> str:
+    """One line: the robust verdict, its witness, and the robust alpha."""
+    text = f"robust ({r['uncertainty']}, {r['vertices']} vertices): {r['verdict']}"
+    w = r["witness"]
+    if w is not None:
+        where = f"payload {w['payload_kg']:g} kg at {w['payload_com_m']}"
+        text += f"; witness: {where}, t = {w['time_s']:.3f} s, {w['quadrotor']} ({w['reason']})"
+    ts = r.get("time_scale")
+    if ts is not None:
+        text += f"; robust alpha = {ts['alpha']:.6g}" if ts["alpha"] is not None else f"; no alpha: {ts['reason']}"
+    return text

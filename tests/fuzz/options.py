@@ -140,6 +140,7 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--max-accel", "float"),
             Opt("--dpi", "int"),
             Opt("--require", "choice", ("infeasible_samples<=0", "worst_sample.value<=1")),
+            Opt("--uncertainty", "in"),
         ),
         weight=10,
     ),  # fmt: skip
