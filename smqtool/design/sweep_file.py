@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from smqtool.design.loader import load_yaml, resolve_design_path
-from smqtool.design.locate import resolve_named_file, sweeps_dir
+from smqtool.design.locate import designs_dir, resolve_named_file, sweeps_dir
 from smqtool.design.schema import Reader, join
 from smqtool.errors import DesignError
 
@@ -66,6 +66,7 @@ _TOP_OPTIONAL = (
     "objectives",
     "best",
     "optimizer",
+    "uncertainty",
 )
 
 
@@ -234,6 +235,16 @@ def _tasks(r: Reader, node: Any, base_dir: Path | None) -> dict[str, str]:
     return out
 
 
+def _uncertainty(r: Reader, node: Any, base_dir: Path | None) -> str:
+    """The uncertainty file of the robust metrics: a path (relative to the sweep file) or a bundled name."""
+    name = r.string(node, "uncertainty")
+    f = Path(name) if base_dir is None or Path(name).is_absolute() else base_dir / name
+    try:
+        return str(resolve_named_file(f if f.is_file() else name, designs_dir() / "uncertainty", "uncertainty file"))
+    except DesignError as exc:
+        raise r.fail("uncertainty", exc.problem) from None
+
+
 def parse_sweep(doc: Any, source: str, base_dir: Path | None = None) -> dict[str, Any]:
     """Validate a parsed sweep document.
 
@@ -290,6 +301,7 @@ def parse_sweep(doc: Any, source: str, base_dir: Path | None = None) -> dict[str
         seed = int(_bounded(r, s.get("seed", 0), "sampling.seed", 0, 2**32 - 1, True))
         out["sampling"] = {"method": method, "samples": samples, "seed": seed}
     out["tasks"] = _tasks(r, top["tasks"], base_dir) if "tasks" in top else {}
+    out["uncertainty"] = _uncertainty(r, top["uncertainty"], base_dir) if "uncertainty" in top else None
     out["task_options"] = _task_options(r, top.get("task_options", {}))
     mets = r.sequence(top.get("metrics", []), "metrics")
     out["metrics"] = [

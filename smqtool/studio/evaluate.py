@@ -20,7 +20,8 @@ import numpy as np
 from smqtool.design.loader import Design, parse_design
 from smqtool.errors import DesignError, InfeasibleError, SmqError
 from smqtool.studio.assess import design_figures
-from smqtool.studio.metrics import SET_METRICS, task_metric
+from smqtool.studio.metrics import ROBUST_TASK_METRICS, SET_METRICS, task_metric
+from smqtool.studio.robust_metrics import fault_values, robust_task_value, robust_values
 from smqtool.studio.spec import TaskOptions
 from smqtool.trajectory import Task, load_task
 from smqtool.trajectory.certify import certify
@@ -58,6 +59,7 @@ class EvalSettings:
     require: tuple[str, ...]
     tasks: dict[str, str]
     task_options: TaskOptions
+    uncertainty: str | None = None
 
 
 @dataclass(frozen=True)
@@ -115,9 +117,14 @@ def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
             solid = s.dimension == 3  # a flat (or lower-dimensional) set has zero volume
             out[f"sets.{block}.volume"] = float(s.inner.measure) if solid else 0.0
             out[f"sets.{block}.volume_outer"] = float(s.outer.measure) if solid else 0.0
+    out |= robust_values(design, settings.metrics, settings.uncertainty)
+    out |= fault_values(design, settings.metrics, settings.uncertainty)
     for m in settings.metrics:
         tm = task_metric(m)
-        if tm is not None:
+        if tm is not None and tm[1] in ROBUST_TASK_METRICS and settings.uncertainty is not None:
+            task = _task(settings.tasks[tm[0]])
+            out[m] = robust_task_value(design, task, tm[1], settings.uncertainty, settings.task_options.rate_hz)
+        elif tm is not None:
             out[m] = _task_value(design, _task(settings.tasks[tm[0]]), tm[1], settings.task_options)
     return out
 

@@ -18,7 +18,16 @@ from smqtool.design.files import bundled_names, resolve_named_file, tasks_dir
 from smqtool.design.loader import load_yaml
 from smqtool.design.sweep_file import load_sweep
 from smqtool.errors import DesignError
-from smqtool.studio.metrics import CHECK_METRICS, DEFAULT_METRICS, SET_METRICS, TASK_METRICS, task_metric
+from smqtool.studio.metrics import (
+    CHECK_METRICS,
+    DEFAULT_METRICS,
+    FAULT_METRICS,
+    ROBUST_METRICS,
+    ROBUST_TASK_METRICS,
+    SET_METRICS,
+    TASK_METRICS,
+    task_metric,
+)
 
 __all__ = ["Constraint", "FrameModel", "Objective", "Parameter", "SweepSpec", "TaskOptions", "build_spec", "read_spec"]
 
@@ -136,6 +145,8 @@ class SweepSpec:
     optimizer: dict[str, Any]
     best: int
     extra: dict[str, Any] = field(default_factory=dict)
+    #: The uncertainty file of the robust metrics (a path), or None.
+    uncertainty: str | None = None
 
     def parameter_names(self) -> list[str]:
         return [p.name for p in self.parameters]
@@ -151,6 +162,7 @@ class SweepSpec:
                 "tasks": task_text,
                 "options": vars(self.task_options),
                 "metrics": self.metrics,
+                "uncertainty": None if self.uncertainty is None else Path(self.uncertainty).read_text(encoding="utf-8"),
             },
             sort_keys=True,
             default=str,
@@ -176,14 +188,19 @@ def _task_files(m: dict[str, Any], names: list[tuple[str, str]]) -> dict[str, st
 
 
 def _check_metric(m: dict[str, Any], name: str, fld: str, tasks: list[tuple[str, str]]) -> None:
-    if name in CHECK_METRICS or name in SET_METRICS:
+    if name in CHECK_METRICS or name in SET_METRICS or name in FAULT_METRICS:
         return
     tm = task_metric(name)
+    if (name in ROBUST_METRICS or (tm is not None and tm[1] in ROBUST_TASK_METRICS)) and not m.get("uncertainty"):
+        raise _fail(m, fld, f"metric {name!r} needs an uncertainty file: add 'uncertainty: FILE' to the sweep file")
+    if name in ROBUST_METRICS:
+        return
     if tm is not None:
         tasks.append((tm[0], fld))
         return
     hint = "a check-design --json figure (e.g. mass_kg, max_payload_kg, hover_margin), "
-    hint += f"{', '.join(SET_METRICS[:2])}, or tasks.<task>.{{{','.join(TASK_METRICS)}}}"
+    hint += f"{', '.join(SET_METRICS[:2])}, robust.<figure>, fault_tolerant, faults.<figure>.min, "
+    hint += f"or tasks.<task>.{{{','.join(TASK_METRICS)}}}"
     raise _fail(m, fld, f"unknown metric {name!r} (use {hint})")
 
 
@@ -280,6 +297,7 @@ def build_spec(m: dict[str, Any]) -> SweepSpec:
         objectives=tuple(Objective(o["sense"], o["metric"], o["field"]) for o in m["objectives"]),
         optimizer=m["optimizer"],
         best=m["best"],
+        uncertainty=m.get("uncertainty"),
     )
 
 
