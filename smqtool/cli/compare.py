@@ -93,12 +93,39 @@ def _task_figures(p: Platform, tk: Task, grid: int) -> dict[str, tuple[float | b
     }
 
 
+def _robust_rows(design: Any, uncertainty: str | None, faults: int) -> dict[str, tuple[Any, str]]:
+    """The worst-case and failure rows of one design, by the studio's metric functions (one path)."""
+    from smqtool.report.compare import FAULT_ROWS, ROBUST_ROWS
+    from smqtool.robust.faults import analyse_faults
+    from smqtool.studio.robust_metrics import robust_values
+
+    out: dict[str, tuple[Any, str]] = {}
+    if uncertainty is not None:
+        vals = robust_values(design, tuple(k for k, _, _ in ROBUST_ROWS), uncertainty)
+        out |= {k: (v, "" if v is not None else "n/a (cannot hover at some vertex)") for k, v in vals.items()}
+    if faults:
+        fa = analyse_faults(design.platform, faults)
+        worst = fa.worst()
+        for key, _, _ in FAULT_ROWS:
+            v = fa.fault_tolerant if key == "fault_tolerant" else worst[key.split(".")[1]]["min"]
+            out[key] = (v, "" if v is not None else "n/a (cannot hover after some failure)")
+    return out
+
+
 def build_comparison(
-    designs: list[str], tasks: list[str], directions: int, grid: int
+    designs: list[str],
+    tasks: list[str],
+    directions: int,
+    grid: int,
+    uncertainty: str | None = None,
+    faults: int = 0,
 ) -> tuple[Comparison, list[Any], list[FeasibleSets]]:
-    """Compute every row of the comparison; also returns the platforms and their feasible sets (for the figures)."""
+    """Compute every row of the comparison; also returns the platforms and their feasible sets (for the figures).
+
+    ``uncertainty`` (a file) adds the worst-case rows, ``faults`` (1 or 2) the failure rows.
+    """
     from smqtool.design.loader import load_design
-    from smqtool.report.compare import FIGURE_ROWS, TASK_ROWS, Comparison, Row
+    from smqtool.report.compare import FAULT_ROWS, FIGURE_ROWS, ROBUST_ROWS, TASK_ROWS, Comparison, Row
     from smqtool.trajectory.task import load_task
     from smqtool.wrenchset.assessment import assess_design
     from smqtool.wrenchset.force_moment_sets import feasible_sets
@@ -118,9 +145,12 @@ def build_comparison(
         for tk in tks:
             for k, v in _task_figures(d.platform, tk, grid).items():
                 vals[f"task.{tk.name}.{k}"] = v
+        vals.update(_robust_rows(d, uncertainty, faults))
         per.append(vals)
     rows: list[Row] = []
     keys = [(k, lab, b) for k, lab, b in FIGURE_ROWS]
+    keys += list(ROBUST_ROWS) if uncertainty is not None else []
+    keys += list(FAULT_ROWS) if faults else []
     keys += [(f"task.{tk.name}.{k}", f"{tk.name}: {lab}", b) for tk in tks for k, lab, b in TASK_ROWS]
     for key, label, better in keys:
         rows.append(Row(key, label, better, tuple(v[key][0] for v in per), tuple(v[key][1] for v in per)))
@@ -185,6 +215,13 @@ def compare_cmd(
     ] = DEFAULT_DIRECTIONS,
     grid: Annotated[int, typer.Option("--grid", help="Time-optimal retiming: grid intervals N (2 to 20000).")] = 200,
     dpi: DpiOpt = None,
+    uncertainty: Annotated[
+        str | None,
+        typer.Option("--uncertainty", help="Uncertainty file (or bundled name): add the worst-case rows."),
+    ] = None,
+    faults: Annotated[
+        int | None, typer.Option("--faults", min=1, max=2, help="Add the worst-failure rows (1 or 2 at once).")
+    ] = None,
 ) -> None:
     """Compare designs side by side, figure by figure.
 
@@ -204,7 +241,12 @@ def compare_cmd(
     n_dpi = parse_dpi(dpi)
     if out is not None:
         check_output_folder(out)
-    cmp, platforms, sets = build_comparison(list(designs), list(task or []), directions, grid)
+    unc = None
+    if uncertainty is not None:
+        from smqtool.robust.uncertainty_file import load_uncertainty
+
+        unc = load_uncertainty(uncertainty).source  # a bad file: exit 2 before any work
+    cmp, platforms, sets = build_comparison(list(designs), list(task or []), directions, grid, unc, faults or 0)
     from smqtool.report.compare import compare_doc, compare_table
 
     files = write_report(cmp, platforms, out, n_dpi, sets) if out is not None else {}

@@ -49,6 +49,25 @@ FIGURE_ROWS: tuple[tuple[str, str, str], ...] = (
     ("force_set_volume_N3", "force set U_f volume, inner polytope [N^3]", "larger"),
     ("moment_set_volume_Nm3", "moment set U_tau volume, inner polytope [(N m)^3]", "larger"),
 )
+#: Rows of compare --uncertainty (the worst case over the set, check-design --uncertainty).
+ROBUST_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("robust.hover_feasible", "worst case: hovers at every vertex", "larger"),
+    ("robust.max_payload_kg", "worst case: max payload at CoM [kg]", "larger"),
+    (
+        "robust.max_lateral_force_N.min_over_directions",
+        "worst case: max lateral force, min over directions [N]",
+        "larger",
+    ),
+    ("robust.max_torque_Nm.yaw", "worst case: max pure torque, yaw [N m]", "larger"),
+    ("robust.hover_margin", "worst case: hover margin [N]", "larger"),
+)
+#: Rows of compare --faults (the worst failure case, check-design --faults).
+FAULT_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("fault_tolerant", "fault tolerant (full actuation and hover after any failure)", "larger"),
+    ("faults.rank.min", "worst failure: rank B(d)", "larger"),
+    ("faults.hover_margin.min", "worst failure: hover margin [N]", "larger"),
+    ("faults.max_payload_kg.min", "worst failure: max payload at CoM [kg]", "larger"),
+)
 #: Task rows per task: (suffix, label, better).
 TASK_ROWS: tuple[tuple[str, str, str], ...] = (
     ("certified", "certified", "larger"),

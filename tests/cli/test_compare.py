@@ -106,3 +106,18 @@ def test_real_subprocess_json():
     rows = {r["key"]: r for r in d["rows"]}
     assert rows["rank"]["values"] == {"s2q-prototype": 5, "collinear-3q": 5}
     assert all(isinstance(v, int) for v in rows["rank"]["values"].values())
+
+
+def test_compare_uncertainty_and_faults_rows_equal_check_design():
+    r = runner.invoke(app, ["compare", "s3q-prototype", "s6q-hexagon", "--uncertainty", "s3q-payload-1kg",
+                            "--faults", "1", "--directions", "16", "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    rows = {row["key"]: row for row in json.loads(r.stdout)["rows"]}
+    for name in ("s3q-prototype", "s6q-hexagon"):
+        cd = runner.invoke(app, ["check-design", name, "--uncertainty", "s3q-payload-1kg", "--faults", "1", "--json"])
+        doc = json.loads(cd.stdout)
+        assert rows["robust.max_payload_kg"]["values"][name] == doc["robust"]["max_payload_kg"]
+        assert rows["robust.hover_margin"]["values"][name] == doc["robust"]["hover_margin"]
+        assert rows["fault_tolerant"]["values"][name] == doc["fault_tolerant"]
+        worst = doc["faults_summary"]["worst"]["hover_margin"]["min"]
+        assert rows["faults.hover_margin.min"]["values"][name] == worst

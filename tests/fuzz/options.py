@@ -202,6 +202,8 @@ COMMANDS: tuple[Command, ...] = (
             Opt("--directions", "int"),
             Opt("--grid", "int"),
             Opt("--dpi", "int"),
+            Opt("--uncertainty", "in"),
+            Opt("--faults", "int"),
         ),
         weight=1,
     ),  # fmt: skip
