@@ -53,9 +53,9 @@ DONE, DIVERGED, NEED_ALLOCATION, NEED_NORMALS, PAUSE = 0, 1, 2, 3, 4
 
 
 @nb.njit(cache=True)
-def _thrust_vectors(bank: Any, R: np.ndarray, out: np.ndarray) -> None:
-    """The bank's actual thrust vectors lambda_i R_o^T R_i e3 into out (n, 3), F_O [N]."""
-    Rq, thrust = bank.R, bank.thrust
+def _thrust_vectors(Rq: np.ndarray, thrust: np.ndarray, R: np.ndarray, out: np.ndarray) -> None:
+    """The bank's actual thrust vectors lambda_i R_o^T R_i e3 into out (n, 3), F_O [N], from the quadrotors'
+    attitudes Rq (n, 3, 3) and thrusts (n,) [N]."""
     for i in range(Rq.shape[0]):
         for a in range(3):
             out[i, a] = thrust[i] * (R[0, a] * Rq[i, 0, 2] + R[1, a] * Rq[i, 1, 2] + R[2, a] * Rq[i, 2, 2])
@@ -88,7 +88,10 @@ def _integrate_steps(k: int, plant: Any, bank: Any, env: Any, sensor: Any, Lam: 
     """The plant's ``sub`` integration steps after control step k with Lam (n, 3) [N] held (template)."""
     x, R, v, w, h, sub, m, J, Jinv, g, B, t = plant.x, plant.R, plant.v, plant.w, plant.h, plant.sub, plant.m, \
         plant.J, plant.Jinv, plant.g, plant.B, plant.t  # fmt: skip
-    b, stops = bank, bank.stops
+    # read the records once (each attribute read of an array counts a reference; not per step)
+    Rq, wq, thrust, Jq, Jqinv, lbar, p, phi = bank.R, bank.w, bank.thrust, bank.J, bank.Jinv, bank.lambda_bar, \
+        bank.p, bank.phi  # fmt: skip
+    wn, zeta, lag, stops, sat = bank.bandwidth, bank.damping, bank.lag, bank.stops, bank.sat
     events, par, dist = env.events, env.par, env.dist
     hist, normals, cursor = sensor.hist, sensor.normals, sensor.cursor
     z3 = np.zeros(3)
@@ -101,12 +104,11 @@ def _integrate_steps(k: int, plant: Any, bank: Any, env: Any, sensor: Any, Lam: 
             cursor[0] = env_wrench(t[k] + jj * h, Rs, ws, events, par, dist, normals, cursor[0], Fe)
             f, tau = Fe[:3].copy(), Fe[3:].copy()
         if _QUADS:
-            _thrust_vectors(bank, Rs, thr)
+            _thrust_vectors(Rq, thrust, Rs, thr)
             U = _applied(B, thr)
-            s, st = quad_bank_step(b.R, b.w, b.thrust, b.J, b.Jinv, Lam, Rs, b.lambda_bar, b.p, b.phi, b.bandwidth,
-                                   b.damping, b.lag, h)  # fmt: skip
+            s, st = quad_bank_step(Rq, wq, thrust, Jq, Jqinv, Lam, Rs, lbar, p, phi, wn, zeta, lag, h)
             if s:
-                b.sat[0] += 1.0
+                sat[0] += 1.0
             stops += st
         xs, Rs, vs, ws = rigid_step(xs, Rs, vs, ws, h, m, J, Jinv, g, U, z3, f, tau, z3)
         if hist.shape[0] > 1:
@@ -155,9 +157,11 @@ def _run_loop(
         in ``work``'s U needs Python), NEED_NORMALS (refill before step k), PAUSE (before step k).
     k : int
     """
+    # read the records once (each attribute read of an array counts a reference; not per step)
     x, R, v, w, sub = plant.x, plant.R, plant.v, plant.w, plant.sub
     cursor, normals = sensor.cursor, sensor.normals
-    Lam, U, row, Fe = work.Lambda, work.U, work.row, work.Fe
+    lR, lx, lV, ldiss, lU, lL, lsat = log.R, log.x, log.V, log.diss, log.U, log.Lambda, log.saturated
+    Lam, U, meas, row, Fe = work.Lambda, work.U, work.meas, work.row, work.Fe
     n = Lam.shape[0]
     rx, rR = ref.x, ref.R
     d_e = ctrl.d_e
@@ -168,22 +172,22 @@ def _run_loop(
                 return PAUSE, k
             if cursor[0] + need > normals.shape[0]:
                 return NEED_NORMALS, k
-            st, cursor[0], V, diss = _step(k, k * sub, (x, R, v, w), sensor, cursor[0], ctrl, ref, alloc,
-                                           work.meas, U, row)  # fmt: skip
-            log.V[k], log.diss[k] = V, diss
-            copy_vec(log.U[k], U)
+            st, cursor[0], V, diss = _step(k, k * sub, (x, R, v, w), sensor, cursor[0], ctrl, ref, alloc, meas, U,
+                                           row)  # fmt: skip
+            lV[k], ldiss[k] = V, diss
+            copy_vec(lU[k], U)
             if st != OPTIMAL:
                 return NEED_ALLOCATION, k
             row_lambda(row, Lam)
-            log.saturated[k] = row_saturated(row, n)
+            lsat[k] = row_saturated(row, n)
         resume = False
-        copy_mat(log.R[k], R)
+        copy_mat(lR[k], R)
         xe = x + R @ d_e
-        copy_vec(log.x[k], xe)
+        copy_vec(lx[k], xe)
         if _QUADS:
-            _thrust_vectors(bank, R, log.Lambda[k])
+            _thrust_vectors(bank.R, bank.thrust, R, lL[k])
         else:
-            copy_mat(log.Lambda[k], Lam)
+            copy_mat(lL[k], Lam)
         if _diverged(xe, rx[k], R, rR[k], limits.pos2, limits.cos_att):
             return DIVERGED, k
         if k == n_ctrl - 1:

@@ -50,7 +50,7 @@ def _entry(kernel: Any, *args: Any) -> Callable[..., Any]:
     """The compiled kernel for these argument types, called without numba's per-call type dispatch.
 
     The dispatcher compiles (or loads from the cache) on this first call; its entry point then takes
-    the same arguments (same types) and skips resolving the types of every nested tuple on each call.
+    the same arguments (same types) and skips resolving the types of every nested record on each call.
     """
     kernel(*args)
     compiled = kernel.overloads.get(tuple(kernel.typeof_pyval(a) for a in args))
