@@ -29,22 +29,10 @@ if TYPE_CHECKING:
     from smqtool.trajectory.task import Task
     from smqtool.wrenchset.force_moment_sets import FeasibleSets
 
-#: Support directions per set for the feasible-set volumes, and refinement rounds.
-DEFAULT_DIRECTIONS = 400
-_REFINE = 2
+#: Support directions per set for the feasible-set volumes: the studio's (studio/design_metrics.py).
+DEFAULT_DIRECTIONS = 1000
 #: Boundary points per outline in the set figure.
 _OUTLINE_POINTS = 180
-
-
-def _volumes(sets: FeasibleSets) -> dict[str, tuple[float | None, str]]:
-    """Inner-polytope volumes of U_f and U_tau [N^3, (N m)^3] (None + note for a flat set)."""
-    out: dict[str, tuple[float | None, str]] = {}
-    for key, approx in (("force_set_volume_N3", sets.force), ("moment_set_volume_Nm3", sets.moment)):
-        if approx.dimension == 3:
-            out[key] = (float(approx.inner.measure), "")
-        else:
-            out[key] = (None, f"flat set ({approx.measure_name} {approx.inner.measure:.4g})")
-    return out
 
 
 def _outlines(p: Platform) -> dict[str, np.ndarray]:
@@ -65,32 +53,17 @@ def _outlines(p: Platform) -> dict[str, np.ndarray]:
 
 
 def _task_figures(p: Platform, tk: Task, grid: int) -> dict[str, tuple[float | bool | None, str]]:
-    """Certified?, uniform time scale alpha and time-optimal duration of one task on one design.
+    """Certified?, alpha and time-optimal duration of one task: the studio's task metrics (one path, one default)."""
+    from smqtool.studio.design_metrics import task_value
+    from smqtool.studio.spec import TaskOptions
 
-    As ``certify-trajectory`` with its defaults: samples at DEFAULT_RATE Hz; the time-optimal
-    retiming on ``grid`` intervals with the default safety margin (lambda_bar and phi shrunk by 10 %).
-    """
-    from smqtool.errors import InfeasibleError, TaskError
-    from smqtool.trajectory.certify import certify
-    from smqtool.trajectory.path_dynamics import geometric_path
-    from smqtool.trajectory.time_optimal import DEFAULT_SAFETY
-    from smqtool.trajectory.time_scaling import time_scale
-    from smqtool.trajectory.topp import ToppLimits, time_optimal
-
-    cert = certify(p, tk, rate=DEFAULT_RATE)
-    ts = time_scale(p, tk, rate=DEFAULT_RATE)
-    try:
-        dur: float | None = float(time_optimal(p, geometric_path(tk), grid, ToppLimits(safety=DEFAULT_SAFETY)).duration)
-        note = ""
-    except TaskError:
-        dur, note = None, "n/a (no path to retime)"
-    except InfeasibleError:
-        dur, note = None, "n/a (no retiming exists)"
-    return {
-        "certified": (bool(cert.certified), ""),
-        "alpha": (float(ts.alpha), ts.status.value if ts.alpha in (0.0, float("inf")) else ""),
-        "time_optimal_duration_s": (dur, note),
-    }
+    opt = TaskOptions(rate_hz=DEFAULT_RATE, grid=grid)
+    out: dict[str, tuple[float | bool | None, str]] = {}
+    for q in ("certified", "alpha", "time_optimal_s"):
+        v = task_value(p, tk, q, opt)
+        note = "n/a (no path to retime)" if v is None else ("inf: impossible" if v == float("inf") else "")
+        out[q] = (v, note)
+    return out
 
 
 def _robust_rows(design: Any, uncertainty: str | None, faults: int) -> dict[str, tuple[Any, str]]:
@@ -126,9 +99,9 @@ def build_comparison(
     """
     from smqtool.design.loader import load_design
     from smqtool.report.compare import FAULT_ROWS, FIGURE_ROWS, ROBUST_ROWS, TASK_ROWS, Comparison, Row
+    from smqtool.studio.design_metrics import metric_sets, set_volumes
     from smqtool.trajectory.task import load_task
     from smqtool.wrenchset.assessment import assess_design
-    from smqtool.wrenchset.force_moment_sets import feasible_sets
 
     loaded = [load_design(d) for d in designs]
     tks = [load_task(t) for t in tasks]
@@ -140,18 +113,18 @@ def build_comparison(
         vals: dict[str, tuple[Any, str]] = {
             k: (figs.get(k), "" if k in figs else "n/a (cannot hover)") for k, _, _ in FIGURE_ROWS
         }
-        all_sets.append(feasible_sets(d.platform, directions=directions, refine=_REFINE))
-        vals.update(_volumes(all_sets[-1]))
+        all_sets.append(metric_sets(d.platform, directions))
+        vals.update({k: (v, "" if v else "flat set (volume 0)") for k, v in set_volumes(all_sets[-1]).items()})
         for tk in tks:
             for k, v in _task_figures(d.platform, tk, grid).items():
-                vals[f"task.{tk.name}.{k}"] = v
+                vals[f"tasks.{tk.name}.{k}"] = v
         vals.update(_robust_rows(d, uncertainty, faults))
         per.append(vals)
     rows: list[Row] = []
     keys = [(k, lab, b) for k, lab, b in FIGURE_ROWS]
     keys += list(ROBUST_ROWS) if uncertainty is not None else []
     keys += list(FAULT_ROWS) if faults else []
-    keys += [(f"task.{tk.name}.{k}", f"{tk.name}: {lab}", b) for tk in tks for k, lab, b in TASK_ROWS]
+    keys += [(f"tasks.{tk.name}.{k}", f"{tk.name}: {lab}", b) for tk in tks for k, lab, b in TASK_ROWS]
     for key, label, better in keys:
         rows.append(Row(key, label, better, tuple(v[key][0] for v in per), tuple(v[key][1] for v in per)))
     names = tuple(d.platform.name for d in loaded)

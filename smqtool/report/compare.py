@@ -46,8 +46,8 @@ FIGURE_ROWS: tuple[tuple[str, str, str], ...] = (
     ("max_torque_Nm.yaw", "max pure torque, yaw [N m]", "larger"),
     ("hover_margin", "hover margin (converged minimum) [N]", "larger"),
     ("hover_margin_lower_bound", "hover margin, certified lower bound [N]", "larger"),
-    ("force_set_volume_N3", "force set U_f volume, inner polytope [N^3]", "larger"),
-    ("moment_set_volume_Nm3", "moment set U_tau volume, inner polytope [(N m)^3]", "larger"),
+    ("sets.force.volume", "force set U_f volume, inner polytope [N^3]", "larger"),
+    ("sets.moment.volume", "moment set U_tau volume, inner polytope [(N m)^3]", "larger"),
 )
 #: Rows of compare --uncertainty (the worst case over the set, check-design --uncertainty).
 ROBUST_ROWS: tuple[tuple[str, str, str], ...] = (
@@ -72,7 +72,7 @@ FAULT_ROWS: tuple[tuple[str, str, str], ...] = (
 TASK_ROWS: tuple[tuple[str, str, str], ...] = (
     ("certified", "certified", "larger"),
     ("alpha", "uniform time scale alpha (smaller = faster)", "smaller"),
-    ("time_optimal_duration_s", "time-optimal duration [s]", "smaller"),
+    ("time_optimal_s", "time-optimal duration [s]", "smaller"),
 )
 
 

@@ -11,21 +11,19 @@ from __future__ import annotations
 
 import enum
 import functools
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from smqtool.design.loader import Design, parse_design
-from smqtool.errors import DesignError, InfeasibleError, SmqError
+from smqtool.errors import DesignError, SmqError
 from smqtool.studio.assess import design_figures
+from smqtool.studio.design_metrics import metric_sets, set_volumes, task_value
 from smqtool.studio.metrics import ROBUST_TASK_METRICS, SET_METRICS, task_metric
 from smqtool.studio.robust_metrics import fault_values, robust_task_value, robust_values
 from smqtool.studio.spec import TaskOptions
 from smqtool.trajectory import Task, load_task
-from smqtool.trajectory.certify import certify
-from smqtool.trajectory.time_scaling import time_scale
 
 __all__ = ["Candidate", "CandidateResult", "CandidateStatus", "EvalSettings", "evaluate", "evaluate_many"]
 
@@ -81,22 +79,6 @@ def _task(path: str) -> Task:
     return load_task(path)
 
 
-def _task_value(design: Design, task: Task, quantity: str, opt: TaskOptions) -> Value:
-    p = design.platform
-    if quantity == "certified":
-        return bool(certify(p, task, rate=opt.rate_hz).certified)
-    if quantity == "alpha":
-        return float(time_scale(p, task, rate=opt.rate_hz).alpha)
-    # cvxpy (through the time-optimal solver) is a heavy import: only when a time_optimal_s metric is asked for
-    from smqtool.trajectory.path_dynamics import geometric_path
-    from smqtool.trajectory.topp import ToppLimits, time_optimal
-
-    try:
-        return float(time_optimal(p, geometric_path(task), opt.grid, ToppLimits(safety=opt.safety), mvc=False).duration)
-    except InfeasibleError:
-        return math.inf
-
-
 def _requirements(figs: dict[str, Value], require: tuple[str, ...]) -> tuple[CandidateStatus, str]:
     if "full-actuation" in require and not figs.get("fully_actuated"):
         return CandidateStatus.UNDERACTUATED, f"rank {figs.get('rank')} when 6 was required (full-actuation)"
@@ -108,15 +90,7 @@ def _requirements(figs: dict[str, Value], require: tuple[str, ...]) -> tuple[Can
 def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
     out: dict[str, Value] = {}
     if any(m in SET_METRICS for m in settings.metrics):
-        # the set builder imports cvxpy (heavy): only when a set volume is asked for
-        from smqtool.wrenchset.force_moment_sets import feasible_sets
-
-        fs = feasible_sets(design.platform)
-        for block in ("force", "moment"):
-            s = fs.set(block)
-            solid = s.dimension == 3  # a flat (or lower-dimensional) set has zero volume
-            out[f"sets.{block}.volume"] = float(s.inner.measure) if solid else 0.0
-            out[f"sets.{block}.volume_outer"] = float(s.outer.measure) if solid else 0.0
+        out |= set_volumes(metric_sets(design.platform))  # compare's volumes too (studio/design_metrics.py)
     out |= robust_values(design, settings.metrics, settings.uncertainty)
     out |= fault_values(design, settings.metrics, settings.uncertainty)
     for m in settings.metrics:
@@ -125,7 +99,7 @@ def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
             task = _task(settings.tasks[tm[0]])
             out[m] = robust_task_value(design, task, tm[1], settings.uncertainty, settings.task_options.rate_hz)
         elif tm is not None:
-            out[m] = _task_value(design, _task(settings.tasks[tm[0]]), tm[1], settings.task_options)
+            out[m] = task_value(design.platform, _task(settings.tasks[tm[0]]), tm[1], settings.task_options)
     return out
 
 

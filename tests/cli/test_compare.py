@@ -27,14 +27,14 @@ def test_json_rows_have_stable_keys_and_best_marks(doc):
     assert doc["designs"] == ["s3q-prototype", "s3q-tilted"]
     rows = {r["key"]: r for r in doc["rows"]}
     for key in ("max_payload_kg", "max_torque_Nm.yaw", "hover_margin", "hover_margin_lower_bound",
-                "force_set_volume_N3", "moment_set_volume_Nm3", "task.s3q-rectangle.certified",
-                "task.s3q-rectangle.alpha", "task.s3q-rectangle.time_optimal_duration_s"):  # fmt: skip
+                "sets.force.volume", "sets.moment.volume", "tasks.s3q-rectangle.certified",
+                "tasks.s3q-rectangle.alpha", "tasks.s3q-rectangle.time_optimal_s"):  # fmt: skip
         assert key in rows, key
         assert set(rows[key]) == {"key", "label", "better", "values", "notes", "best"}
     yaw = rows["max_torque_Nm.yaw"]
     assert yaw["better"] == "larger"
     assert yaw["best"] == ["s3q-tilted"] and yaw["values"]["s3q-tilted"] > yaw["values"]["s3q-prototype"]
-    assert rows["task.s3q-rectangle.alpha"]["better"] == "smaller"
+    assert rows["tasks.s3q-rectangle.alpha"]["better"] == "smaller"
 
 
 def test_values_agree_with_check_design(doc):

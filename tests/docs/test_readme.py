@@ -66,6 +66,15 @@ REWRITTEN = {
     "lists every file it writes, and `outputs` in `--json` has `html`, `json`, `sets` and one `bar <row key>` per chart |",
     "| `--out DIR` | write `<task>-certify.csv`, `<task>-utilisation.png` and `<task>-orbit.png` into DIR (all or "
     "none, atomically) |",
+    # compare's rows took the sweeps' names and defaults (one design-metrics path, issue 23)
+    "| `--directions N` | support directions per set for the feasible-set volumes (8 to 50000, default 400; 2 "
+    "refinement rounds) |",
+    "| `force_set_volume_N3`, `moment_set_volume_Nm3` (volume of the inner polytope of U_f, U_tau, a certified lower "
+    "bound of the volume; `null` with a note for a flat set) | larger |",
+    "| `task.<task>.certified` | larger (yes beats no) |",
+    "| `task.<task>.alpha` (smallest certified uniform time scale; 0 = any speed) | smaller |",
+    "| `task.<task>.time_optimal_duration_s` (duration of the time-optimal retiming with the default safety margin "
+    "0.1; `null` with a note for a task without a path, e.g. hover) | smaller |",
 }
 
 
