@@ -320,7 +320,7 @@ def simulate(
 
 
 def compare(
-    designs: Sequence[str | Path], tasks: Sequence[str | Path] = (), *, directions: int = 400, grid: int = 200
+    designs: Sequence[str | Path], tasks: Sequence[str | Path] = (), *, directions: int = 1000, grid: int = 200
 ) -> Comparison:
     """Designs side by side, figure by figure and task by task (``smqtool compare``).
 
