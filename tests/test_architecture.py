@@ -32,7 +32,7 @@ LAYERS = [
     "cli",
 ]
 #: Top-level modules below every layer (imported from anywhere).
-BASE = {"errors", "_atomic", "_version", "_jit"}
+BASE = {"errors", "_atomic", "_version", "_jit", "registry"}
 MAX_MODULE_LINES = 450
 MAX_FUNCTION_LINES = 80
 

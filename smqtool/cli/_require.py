@@ -11,14 +11,11 @@ threshold that is not met is a failed verdict (exit 1), described as ``max_paylo
 from __future__ import annotations
 
 import difflib
-import math
-import operator
-import re
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from smqtool.errors import ArgumentError
+from smqtool.registry import OPERATORS, Threshold, flatten, parse_threshold
 
 __all__ = [
     "OPERATORS",
@@ -30,75 +27,23 @@ __all__ = [
     "parse_requirements",
 ]
 
-#: Comparison operators accepted, longest first (so that ``>=`` is not read as ``>``).
-OPERATORS: dict[str, Callable[[float, float], bool]] = {
-    ">=": operator.ge,
-    "<=": operator.le,
-    "==": operator.eq,
-    "!=": operator.ne,
-    ">": operator.gt,
-    "<": operator.lt,
-}
-_EXPR = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.\-]*)\s*(>=|<=|==|!=|>|<)\s*([^\s<>=!]+)\s*$")
-#: Words accepted as threshold values of yes/no figures.
-_BOOLEANS = {"true": 1.0, "false": 0.0}
-
-
-@dataclass(frozen=True)
-class Threshold:
-    """One parsed ``--require`` threshold.
-
-    Attributes
-    ----------
-    figure : str
-        Dotted key of the figure in the command's JSON document.
-    op : str
-        One of :data:`OPERATORS`.
-    value : float
-        The threshold, in the figure's unit.
-    """
-
-    figure: str
-    op: str
-    value: float
-
-    def met(self, x: float) -> bool:
-        """Whether the figure's value ``x`` meets the threshold."""
-        return OPERATORS[self.op](x, self.value)
-
-    def __str__(self) -> str:
-        return f"{self.figure}{self.op}{self.value:g}"
-
-
 def is_threshold(expr: str) -> bool:
     """Whether ``expr`` is meant as a threshold (it contains a comparison operator), not a named requirement."""
     return any(ch in expr for ch in "<>=!")
 
 
 def parse_requirement(expr: str, option: str = "--require") -> Threshold:
-    """Parse ``name<op>value``.
+    """Parse ``name<op>value`` (:func:`smqtool.registry.parse_threshold`).
 
     Raises
     ------
     ArgumentError
-        (named ``option``) the expression is not ``name<op>value`` with a finite number as value.
+        (named ``option``) the expression is not ``name<op>value`` with a finite number or true/false as value.
     """
-    m = _EXPR.match(expr)
-    if m is None:
-        raise ArgumentError(
-            option,
-            f"{expr!r} is not FIGURE<op>VALUE with op one of {', '.join(OPERATORS)} (e.g. 'max_payload_kg>=1.5')",
-        )
-    name, op, text = m.groups()
-    if text.lower() in _BOOLEANS:
-        return Threshold(name, op, _BOOLEANS[text.lower()])
-    try:
-        value = float(text)
-    except ValueError:
-        raise ArgumentError(option, f"{expr!r}: the threshold {text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ArgumentError(option, f"{expr!r}: the threshold must be a finite number")
-    return Threshold(name, op, value)
+    t = parse_threshold(expr)
+    if isinstance(t, str):
+        raise ArgumentError(option, t)
+    return t
 
 
 def parse_requirements(exprs: Sequence[str] | None, option: str = "--require") -> list[str]:
@@ -111,23 +56,8 @@ def parse_requirements(exprs: Sequence[str] | None, option: str = "--require") -
     return list(exprs or [])
 
 
-def flatten_figures(doc: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Leaves of a JSON document by dotted key (list items by index); mappings and lists are opened."""
-    out: dict[str, Any] = {}
-    for key, value in doc.items():
-        _flatten(value, f"{prefix}{key}", out)
-    return out
-
-
-def _flatten(value: Any, key: str, out: dict[str, Any]) -> None:
-    if isinstance(value, Mapping):
-        for k, v in value.items():
-            _flatten(v, f"{key}.{k}", out)
-    elif isinstance(value, list | tuple):
-        for i, v in enumerate(value):
-            _flatten(v, f"{key}.{i}", out)
-    else:
-        out[key] = value
+#: The one flattener of JSON documents (lists by index), under its earlier name here.
+flatten_figures = flatten
 
 
 def _number(value: Any) -> bool:

@@ -263,6 +263,28 @@ MaxAccelOpt = Annotated[
 ]
 
 
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--out",
+        help="Write the CSV, the utilisation plot, the wrench-orbit figure (PNG) and the orbit's interactive "
+        "3-D page (HTML, offline) here.",
+    ),
+]
+TimeOptimalOpt = Annotated[
+    bool,
+    typer.Option("--time-optimal", help="Retime along the path time-optimally; write and certify the retimed task."),
+]
+UncertaintyOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--uncertainty",
+        help="Uncertainty file (or bundled name): certify for every parameter of the set (exact, or labelled "
+        "conservative); with --time-scale also the robust alpha. The verdict is then the robust one.",
+    ),
+]
+
+
 @app.command("certify-trajectory", cls=SmqCommand)
 def certify_trajectory(
     design: Annotated[str, typer.Argument(help="Design file or bundled design name.")],
@@ -270,38 +292,19 @@ def certify_trajectory(
     samples: Annotated[int | None, typer.Option("--samples", help="Number of samples N (>= 2).")] = None,
     rate: Annotated[float | None, typer.Option("--rate", help=f"Sample rate [Hz] (default {DEFAULT_RATE:g}).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")] = False,
-    out: Annotated[
-        Path | None,
-        typer.Option(
-            "--out",
-            help="Write the CSV, the utilisation plot, the wrench-orbit figure (PNG) and the orbit's interactive "
-            "3-D page (HTML, offline) here.",
-        ),
-    ] = None,
+    out: OutOpt = None,
     time_scale: Annotated[
         bool, typer.Option("--time-scale", help="Find the smallest uniform time scale alpha; write the retimed task.")
     ] = False,
     solver: Annotated[str, typer.Option("--solver", help="Allocation solver (see smqtool allocate).")] = "auto",
-    time_optimal: Annotated[
-        bool,
-        typer.Option(
-            "--time-optimal", help="Retime along the path time-optimally; write and certify the retimed task."
-        ),
-    ] = False,
+    time_optimal: TimeOptimalOpt = False,
     grid: GridOpt = 200,
     safety: SafetyOpt = 0.1,
     max_speed: MaxSpeedOpt = None,
     max_accel: MaxAccelOpt = None,
     dpi: DpiOpt = None,
     require: RequireOpt = None,
-    uncertainty: Annotated[
-        str | None,
-        typer.Option(
-            "--uncertainty",
-            help="Uncertainty file (or bundled name): certify for every parameter of the set (exact, or labelled "
-            "conservative); with --time-scale also the robust alpha. The verdict is then the robust one.",
-        ),
-    ] = None,
+    uncertainty: UncertaintyOpt = None,
 ) -> None:
     """Certify a task sample by sample (exit 1 if not).
 

@@ -9,10 +9,7 @@ import typer
 from smqtool.cli._common import EXIT_VERDICT, SmqCommand, app, bad_option, console, err_console, print_json, safe
 from smqtool.cli._require import check_requirements, is_threshold, parse_requirement
 from smqtool.design.loader import load_design
-
-#: Names accepted by ``--require`` (kept here so that --help needs no solver import;
-#: equal to :data:`smqtool.wrenchset.assessment.REQUIREMENTS`, checked by a test).
-REQUIREMENTS = ("full-actuation", "hover")
+from smqtool.registry import REQUIREMENTS  # noqa: E402  (names accepted by --require; no solver import)
 
 
 @app.command("check-design", cls=SmqCommand)

@@ -21,6 +21,7 @@ from smqtool.design.locate import bundled_names, designs_dir, resolve_named_file
 from smqtool.design.schema import Reader, join, printable
 from smqtool.errors import DesignError
 from smqtool.model.platform import Frame, Platform, Quadrotor
+from smqtool.registry import FIGURES
 
 __all__ = [
     "REFERENCE_FIGURES",
@@ -33,18 +34,9 @@ __all__ = [
     "resolve_design_path",
 ]
 
-#: Figures a ``reference`` entry may be compared against (keys of ``check-design --json``).
-REFERENCE_FIGURES = (
-    "mass_kg",
-    "max_payload_kg",
-    "max_lateral_force_N.north",
-    "max_lateral_force_N.east",
-    "max_lateral_force_N.min_over_directions",
-    "max_horizontal_force_N",
-    "max_torque_Nm.roll",
-    "max_torque_Nm.pitch",
-    "max_torque_Nm.yaw",
-    "hover_margin",
+#: Figures a ``reference`` entry may be compared against: the registry's capability figures.
+REFERENCE_FIGURES = tuple(
+    f.key for f in FIGURES if f.key not in ("hover_margin_lower_bound", "rank", "condition_number")
 )
 
 _QUAD_KEYS = ("mass", "inertia", "joint_axis", "joint_range_deg", "max_thrust", "joint_offset", "joint_friction")

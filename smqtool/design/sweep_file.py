@@ -23,6 +23,7 @@ from smqtool.design.loader import load_yaml, resolve_design_path
 from smqtool.design.locate import designs_dir, resolve_named_file, sweeps_dir
 from smqtool.design.schema import Reader, join
 from smqtool.errors import DesignError
+from smqtool.registry import OPERATORS, REQUIREMENTS, Threshold, parse_threshold
 
 __all__ = ["PARAMETERS", "MAX_BUDGET", "DEFAULT_BUDGET", "load_sweep", "parse_sweep"]
 
@@ -45,12 +46,8 @@ DESIGN_SCALAR_BOUND = 1.0e6
 #: Default and largest candidate budget.
 DEFAULT_BUDGET = 2000
 MAX_BUDGET = 1_000_000
-REQUIREMENTS = ("full-actuation", "hover")
 SAMPLING_METHODS = ("random", "sobol")
-_OPS = (">=", "<=", "==", "!=", ">", "<")
 _METRIC_RE = r"[A-Za-z_][A-Za-z0-9_.\-\[\]]*"
-_CMP = re.compile(rf"^\s*({_METRIC_RE})\s*(>=|<=|==|!=|>|<)\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*$")
-_BARE = re.compile(rf"^\s*(not\s+)?({_METRIC_RE})\s*$")
 _DESIGN_PATH = re.compile(r"^design\.[A-Za-z_][A-Za-z0-9_]*(?:\[\d+\]|\.[A-Za-z_][A-Za-z0-9_]*)*$")
 _TOP_REQUIRED = ("name", "base", "parameters")
 _TOP_OPTIONAL = (
@@ -153,16 +150,15 @@ def _parameter(r: Reader, name: str, node: Any, budget: int) -> dict[str, Any]:
 
 def _condition(r: Reader, node: Any, path: str) -> dict[str, Any]:
     text = r.string(node, path)
-    m = _CMP.match(text)
-    if m:
-        value = float(m.group(3))
-        if not math.isfinite(value) or abs(value) > 1.0e12:
-            raise r.fail(path, f"threshold must be finite and within +-1e12, got {m.group(3)}")
-        return {"text": text.strip(), "field": path, "metric": m.group(1), "op": m.group(2), "value": value}
-    b = _BARE.match(text)
-    if b:
-        return {"text": text.strip(), "field": path, "metric": b.group(2), "op": "false" if b.group(1) else "true"}
-    ops = " ".join(_OPS)
+    t = parse_threshold(text)  # the grammar of --require (smqtool.registry)
+    if isinstance(t, Threshold):
+        if abs(t.value) > 1.0e12:
+            raise r.fail(path, f"threshold must be finite and within +-1e12, got {t.value:g}")
+        return {"text": text.strip(), "field": path, "metric": t.figure, "op": t.op, "value": t.value}
+    b = parse_threshold(text, bare=True)
+    if isinstance(b, Threshold):  # a bare yes/no metric: 'METRIC' or 'not METRIC'
+        return {"text": text.strip(), "field": path, "metric": b.figure, "op": "true" if b.value else "false"}
+    ops = " ".join(OPERATORS)
     raise r.fail(path, f"cannot read constraint {text!r} (write 'METRIC OP NUMBER' with OP one of {ops}, or 'METRIC')")
 
 

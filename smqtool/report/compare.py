@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 from rich.table import Table
 
+from smqtool.registry import figure
 from smqtool.report._display import trace_style
 from smqtool.report.design import PlainTable
 from smqtool.report.serialize import num
@@ -32,23 +33,17 @@ __all__ = ["FIGURE_ROWS", "Comparison", "Row", "best_index", "compare_doc", "com
            "plot_bars", "plot_set_outlines"]  # fmt: skip
 
 #: Design rows: (key, label, better) with better "larger" or "smaller" (the direction that wins).
-FIGURE_ROWS: tuple[tuple[str, str, str], ...] = (
-    ("mass_kg", "total mass [kg]", "smaller"),
-    ("rank", "rank B(d)", "larger"),
-    ("condition_number", "condition number of B(d)", "smaller"),
-    ("max_payload_kg", "max payload at CoM [kg]", "larger"),
-    ("max_lateral_force_N.north", "max lateral force, North [N]", "larger"),
-    ("max_lateral_force_N.east", "max lateral force, East [N]", "larger"),
-    ("max_lateral_force_N.min_over_directions", "max lateral force, min over directions [N]", "larger"),
-    ("max_horizontal_force_N", "max horizontal force, any vertical force [N]", "larger"),
-    ("max_torque_Nm.roll", "max pure torque, roll [N m]", "larger"),
-    ("max_torque_Nm.pitch", "max pure torque, pitch [N m]", "larger"),
-    ("max_torque_Nm.yaw", "max pure torque, yaw [N m]", "larger"),
-    ("hover_margin", "hover margin (converged minimum) [N]", "larger"),
-    ("hover_margin_lower_bound", "hover margin, certified lower bound [N]", "larger"),
+FIGURE_ROWS: tuple[tuple[str, str, str], ...] = tuple(
+    (key, figure(key).label, figure(key).better)
+    for key in (
+        "mass_kg", "rank", "condition_number", "max_payload_kg", "max_lateral_force_N.north",
+        "max_lateral_force_N.east", "max_lateral_force_N.min_over_directions", "max_horizontal_force_N",
+        "max_torque_Nm.roll", "max_torque_Nm.pitch", "max_torque_Nm.yaw", "hover_margin", "hover_margin_lower_bound",
+    )
+) + (
     ("sets.force.volume", "force set U_f volume, inner polytope [N^3]", "larger"),
     ("sets.moment.volume", "moment set U_tau volume, inner polytope [(N m)^3]", "larger"),
-)
+)  # fmt: skip
 #: Rows of compare --uncertainty (the worst case over the set, check-design --uncertainty).
 ROBUST_ROWS: tuple[tuple[str, str, str], ...] = (
     ("robust.hover_feasible", "worst case: hovers at every vertex", "larger"),

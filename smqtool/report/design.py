@@ -14,22 +14,13 @@ from rich.markup import escape
 from rich.table import Table
 
 from smqtool.model.actuation import RANK_RTOL
-from smqtool.wrenchset.assessment import REQUIREMENTS, DesignAssessment
+from smqtool.registry import REQUIREMENTS, labels
+from smqtool.wrenchset.assessment import DesignAssessment
 
 __all__ = ["REQUIREMENTS", "PlainTable", "design_tables", "fmt_vector"]
 
-#: Row labels of the capability table, by figure key.
-LABELS = {
-    "mass_kg": "total mass [kg]",
-    "max_payload_kg": "max payload at CoM [kg]",
-    "max_lateral_force_N.north": "max lateral force, North [N]",
-    "max_lateral_force_N.east": "max lateral force, East [N]",
-    "max_lateral_force_N.min_over_directions": "max lateral force, min over directions [N]",
-    "max_horizontal_force_N": "max horizontal force, any vertical force [N]",
-    "max_torque_Nm.roll": "max pure torque, roll (N axis) [N m]",
-    "max_torque_Nm.pitch": "max pure torque, pitch (E axis) [N m]",
-    "max_torque_Nm.yaw": "max pure torque, yaw (D axis) [N m]",
-}
+#: Row labels of the capability table, by figure key (the figure registry's).
+LABELS = labels()
 
 
 def fmt_vector(v: Sequence[float] | np.ndarray, nd: int = 3) -> str:

@@ -36,12 +36,11 @@ from smqtool.design.loader import Design, ReferenceFigure
 from smqtool.errors import ArgumentError, SolverError
 from smqtool.model.actuation import RANK_RTOL, ActuationAnalysis
 from smqtool.model.platform import Platform
+from smqtool.registry import REQUIREMENTS, flatten
 from smqtool.wrenchset.figures import AXES, CANNOT_HOVER, Capability, capability
 
-__all__ = ["HOVER_SOLVERS", "REQUIREMENTS", "DesignAssessment", "assess_design", "flatten"]
+__all__ = ["HOVER_SOLVERS", "REQUIREMENTS", "DesignAssessment", "assess_design", "flatten"]  # the last two: registry
 
-#: Requirements :meth:`DesignAssessment.failed_requirements` understands.
-REQUIREMENTS = ("full-actuation", "hover")
 #: Values of ``hover=`` (module docstring).
 HOVER_SOLVERS = ("socp", "fast")
 
@@ -93,7 +92,8 @@ class DesignAssessment:
         not exist for this design (the hovering figures of a design that cannot hover are
         absent, never NaN): check ``hover.feasible``.
         """
-        return {k: v for k, v in flatten(self.to_dict()).items() if isinstance(v, bool | int | float)}
+        flat = flatten(_without_lists(self.to_dict()))
+        return {k: v for k, v in flat.items() if isinstance(v, bool | int | float)}
 
     def failed_requirements(self, required: list[str]) -> list[str]:
         """The subset of ``required`` (names in :data:`REQUIREMENTS`) this design fails."""
@@ -171,16 +171,9 @@ class DesignAssessment:
         }
 
 
-def flatten(doc: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Nested mapping -> ``{"a.b": value}`` (lists and None kept as values)."""
-    out: dict[str, Any] = {}
-    for k, v in doc.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
+def _without_lists(doc: dict[str, Any]) -> dict[str, Any]:
+    """The document without its lists (per-quadrotor values, vectors): the scalar figures stay."""
+    return {k: _without_lists(v) if isinstance(v, dict) else v for k, v in doc.items() if not isinstance(v, list)}
 
 
 def _hover(platform: Platform, hover: str) -> AllocationResult:

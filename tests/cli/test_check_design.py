@@ -111,11 +111,14 @@ def test_unknown_bundled_name_exits_2_one_line():
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "s9q" in r.stderr
 
 
-def test_requirement_names_match_the_library():
-    from smqtool.cli.check_design import REQUIREMENTS as CLI_REQS
-    from smqtool.wrenchset.assessment import REQUIREMENTS
+def test_every_registered_requirement_is_understood_by_the_library():
+    from smqtool.design import load_design
+    from smqtool.registry import REQUIREMENTS
+    from smqtool.wrenchset.assessment import assess_design
 
-    assert CLI_REQS == REQUIREMENTS
+    s2q = assess_design(load_design("s2q-prototype"))
+    assert REQUIREMENTS == ("full-actuation", "hover")
+    assert s2q.failed_requirements(list(REQUIREMENTS)) == ["full-actuation"]  # rank 5, hovers
 
 
 def test_json_has_the_margin_bracket(s3q_json):
