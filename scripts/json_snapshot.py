@@ -82,7 +82,7 @@ def strip_paths(obj):
 
 
 #: Keys whose values are measured wall-clock figures: they differ from run to run.
-TIMING_KEYS = {"real_time_factor", "wall_time_s", "runtime_s", "solve_time_s"}
+TIMING_KEYS = {"real_time_factor", "wall_time_s", "runtime_s", "solve_time_s", "compile_time_s"}
 #: Keys added to ``metrics.json`` after the baseline (issue 12): ``outcome`` and ``warnings`` are new, and
 #: ``provenance`` holds the run's time and command line (different every run): not reported as new, not compared.
 ADDED_KEYS = {"outcome", "warnings", "provenance"}
