@@ -63,7 +63,8 @@ REWRITTEN = {
     # the outputs of compare --out and certify-trajectory --out gained their interactive 3-D views
     "| `--out DIR` | write `compare.html` (the table, one bar chart per figure, the force and moment sets of all "
     "designs on shared axes), `compare.json`, `bar-<figure>.png` and `sets.png` into DIR (atomic writes); the command "
-    "lists every file it writes, and `outputs` in `--json` has `html`, `json`, `sets` and one `bar <row key>` per chart |",
+    "lists every file it writes, and `outputs` in `--json` has `html`, `json`, `sets` and one `bar <row key>` per "
+    "chart |",
     "| `--out DIR` | write `<task>-certify.csv`, `<task>-utilisation.png` and `<task>-orbit.png` into DIR (all or "
     "none, atomically) |",
     # compare's rows took the sweeps' names and defaults (one design-metrics path, issue 23)
