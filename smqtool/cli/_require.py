@@ -27,6 +27,7 @@ __all__ = [
     "parse_requirements",
 ]
 
+
 def is_threshold(expr: str) -> bool:
     """Whether ``expr`` is meant as a threshold (it contains a comparison operator), not a named requirement."""
     return any(ch in expr for ch in "<>=!")
