@@ -10,7 +10,9 @@ convex set, so beta is feasible for every p exactly when it is feasible at every
 ``min_v min_t beta_max`` over all vertex-sample rows is bracketed by the certified ray shooting of
 :func:`smqtool.trajectory.beta_max.min_beta_rays`; the retimed task is then certified robustly from
 scratch at alpha (stepping alpha up by ``ALPHA_MARGIN`` at most 6 times), and must not certify at
-``BELOW_FACTOR * alpha``.
+``BELOW_FACTOR * alpha``. A row whose static part is within the nominal rule's 1e-6 of the set's
+limit while the task moves there is "impossible", as for the nominal time scale
+(:func:`smqtool.trajectory.feasibility.static_inside`).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded
 from smqtool.trajectory.beta_max import min_beta_rays
-from smqtool.trajectory.feasibility import dense_times
+from smqtool.trajectory.feasibility import dense_times, static_inside
 from smqtool.trajectory.task import Task
 from smqtool.trajectory.time_scaling import ALPHA_MARGIN, BELOW_FACTOR
 
@@ -117,6 +119,11 @@ def robust_time_scale(
     active = np.flatnonzero(np.abs(Ud).max(axis=1) > 1e-9 * scale)
     if active.size == 0:
         return RobustTimeScale(None, "the task does not move: any speed is feasible", None, None, exact, None)
+    edge = ~static_inside(P, Us[active], "auto")  # the nominal rule (docs/conventions.md §7.3): no room to move
+    if edge.any():
+        v, t = where(int(active[int(np.flatnonzero(edge)[0])]))
+        why = f"at t = {t:.3f} s the task moves while a vertex's static part is at the limit of the set: impossible"
+        return RobustTimeScale(None, why, v, t, exact, None)
     br = min_beta_rays(P, np.ascontiguousarray(Us[active]), np.ascontiguousarray(Ud[active]), "auto")
     if br is None:
         raise SolverError("robust time scaling: the rays did not apply (a degenerate vertex set)")

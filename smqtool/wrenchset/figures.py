@@ -192,6 +192,8 @@ def capability(platform: Platform, hover_Lambda: FloatArray | None, shooter: Sho
 
     t_up = figure("max_payload_kg", lambda: shoot(np.zeros(6), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])))
     payload = t_up / platform.gravity - platform.mbar
+    if hover_Lambda is not None:  # the hover allocation itself certifies a lift of at least the weight
+        payload = max(payload, 0.0)
     horizontal = figure("max_horizontal_force_N", lambda: max(side(np.zeros(6), _heading(0.0)), 0.0))
     margin = wrench_margin_bracket(platform, G, hover_Lambda, shooter=shoot)
     if hover_Lambda is None:

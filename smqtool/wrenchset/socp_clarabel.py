@@ -237,6 +237,9 @@ class Projector:
         p = self.platform
         d, sc = self._d, self._sc
         U0v = np.asarray(U0, dtype=float).reshape(6)
+        far = self._far(U0v)
+        if far is not None:
+            return far
         z0 = U0v / d / sc
         b = self._b.copy()
         b[:6] = -z0
@@ -257,6 +260,23 @@ class Projector:
                 f"{upper * sc:.9g}] N (Clarabel status {status!r})"
             )
         return Projection(lower * sc, upper * sc, zs * d * sc, w, status)
+
+    def _far(self, U0: FloatArray) -> Projection | None:
+        """The bracket of a wrench far beyond the whole set, without a solve (physical units, no overflow).
+
+        U lies in the ball of radius ``R = sum_i lambda_bar_i |D^-1 B_i|`` about 0 (0 in U, scaled
+        metric), so the distance is in ``[|D^-1 U0| - R, |D^-1 U0|]``; when ``R <= 1e-9 |D^-1 U0|``
+        that is the answer to 1e-9 relative, where an interior-point solve in normalised units
+        would meet only its round-off (a thrust bound of 1e-300 N).
+        """
+        p = self.platform
+        z = U0 / self._d
+        nz = float(np.linalg.norm(z))
+        Bn = p.B / self._d[:, None]
+        R = sum(float(p.max_thrust[i]) * float(np.linalg.norm(Bn[:, 3 * i : 3 * i + 3], 2)) for i in range(p.n))
+        if not R <= 1e-9 * nz:
+            return None
+        return Projection(nz - R, nz, np.zeros(6), z / nz, "far: no solve")
 
     def _separating(self, z0: FloatArray, zs: FloatArray, dist: float, y: FloatArray) -> tuple[FloatArray, float]:
         """The better of two separating hyperplanes: ``(unit normal, w.z0 - h_Z(w))`` (normalised units).

@@ -139,3 +139,15 @@ def test_robust_alpha_is_the_largest_vertex_alpha_by_nominal_time_scaling():
     for _ in range(8):  # and no disturbance of the box needs more
         f, t = rng.uniform(-1, 1, 3) * u.force_half_width, rng.uniform(-1, 1, 3) * u.torque_half_width
         assert time_scale(p, _with_external(task, f, t), rate=20.0).alpha <= r.alpha * (1 + 1e-9)
+
+
+def test_robust_alpha_at_the_hover_edge_is_impossible_like_the_nominal_one(tmp_path):
+    from smqtool.robust.time_scale import robust_time_scale
+    from smqtool.trajectory.time_scaling import time_scale
+    from tests.edge_designs import write_edge_designs
+
+    p = load_design(write_edge_designs(tmp_path)["hover-edge"]).platform
+    task = load_task("s3q-rectangle")
+    nominal = time_scale(p, task, rate=20.0)
+    r = robust_time_scale(p, task, parse_uncertainty({"name": "none"}, "n"), rate=20.0)
+    assert nominal.alpha == float("inf") and r.alpha is None and "impossible" in r.reason

@@ -136,6 +136,7 @@ def test_every_figure_of_the_edge_designs_matches_the_socp_ray_shooter(name, tmp
         hovering += [t for pair in c.torque_Nm.values() for t in pair]
         assert max(abs(v) for v in hovering) <= RTOL * sc
         assert abs(c.max_payload_kg) * p.gravity <= RTOL * sc
+        assert c.max_payload_kg >= 0.0  # it hovers: the hover allocation certifies a lift of the weight
         return
     pairs, _ = figure_pairs(p)
     sc = float(np.max(p.max_thrust))
@@ -220,3 +221,13 @@ def test_when_the_reference_fails_too_the_error_names_the_figure_and_the_status(
     monkeypatch.setattr(ClarabelRay, "bracket", failing)
     with pytest.raises(SolverError, match=r"^figure max_payload_kg: .*'NumericalError'"):
         assess_design(p)
+
+
+def test_a_vanishing_thrust_bound_still_gets_its_figures():
+    """max_thrust 1e-300 N: the projection SOCP would meet only round-off; the far-away bracket answers."""
+    d = np.c_[np.cos(np.radians([0.0, 120.0, 240.0])), np.sin(np.radians([0.0, 120.0, 240.0])), np.zeros(3)]
+    p = make_platform(d / np.sqrt(3.0), max_thrust=1e-300)
+    c = assess_design(p).capability
+    weight = p.mbar * p.gravity
+    assert c.margin.value == pytest.approx(-weight, rel=1e-9)  # G is |G| away from a set of size 1e-300
+    assert c.max_payload_kg == pytest.approx(-p.mbar, rel=1e-9)
