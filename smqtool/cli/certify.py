@@ -121,10 +121,7 @@ def _render(c: Certification, ts: TimeScaling | None, outputs: dict[str, str]) -
     elif math.isinf(w.value) and not c.static_feasible[w.index]:
         console.print(f"worst sample: t = {w.time:.3f} s is infeasible even at rest (static part G - F_e)")
     elif math.isinf(w.value):
-        console.print(
-            f"worst sample: t = {w.time:.3f} s stays infeasible even 10^6 times slower "
-            "(no allocation found along the slow-down)"
-        )
+        console.print(f"worst sample: t = {w.time:.3f} s: {escape(w.reason)}")
     else:
         console.print(
             f"worst sample: t = {w.time:.3f} s is infeasible; it alone needs {w.value:.3f}x slower, "
