@@ -109,7 +109,7 @@ def simulation_figures(out: Path, quick: bool) -> list[Figure]:
 
 def sweep_figures(out: Path, quick: bool) -> list[Figure]:
     """A design sweep's Pareto front (the figure ``design sweep`` writes into its report)."""
-    from smqtool.report.studio import sweep_figures as studio_figures
+    from smqtool.report.studio import outcome_figures
     from smqtool.studio import open_backend, read_spec, run_sweep
 
     spec = read_spec("capability-sobol")
@@ -119,18 +119,7 @@ def sweep_figures(out: Path, quick: bool) -> list[Figure]:
         outcome = run_sweep(spec, Path(tmp) / "sweep", backend, budget=budget)
     rows = outcome.rows
     front = np.array([r.index in set(outcome.pareto) for r in rows], dtype=bool)
-    feasible = np.array([r.feasible for r in rows], dtype=bool)
-    shown = [o.metric for o in spec.objectives]
-    figs = studio_figures(
-        spec.parameter_names(),
-        [r.params for r in rows],
-        shown,
-        [r.metrics for r in rows],
-        [(o.sense, o.metric) for o in spec.objectives],
-        feasible,
-        front,
-        spec.name,
-    )
+    figs = outcome_figures(outcome, [o.metric for o in spec.objectives])
     _save(figs[0][1], out / "sweep-capability-sobol-pareto.png", dpi=60)
     cap = f"`capability-sobol`, {len(rows)} candidates: the Pareto front ({int(front.sum())} on it)"
     return [

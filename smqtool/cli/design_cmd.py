@@ -85,30 +85,19 @@ def _check_out(out: Path, workers: int | None, budget: int | None) -> int | None
 
 
 def _write_report(outcome: SweepOutcome, out: Path, dpi: int | None = None) -> Path:
-    import numpy as np
 
     from smqtool._atomic import write_text_atomic
     from smqtool.design.loader import load_design
     from smqtool.report.feasible_plot import plot_feasible_sets
-    from smqtool.report.studio import figure_png, sweep_figures, sweep_html
+    from smqtool.report.studio import figure_png, outcome_figures, sweep_html
     from smqtool.wrenchset.force_moment_sets import feasible_sets
 
     spec = outcome.spec
-    rows = outcome.rows
-    front = np.array([r.index in set(outcome.pareto) for r in rows], dtype=bool)
-    feasible = np.array([r.feasible for r in rows], dtype=bool)
     shown = [o.metric for o in spec.objectives] + [c.metric for c in spec.constraints]
     shown = list(dict.fromkeys(m for m in shown + ["mass_kg", "max_payload_kg", "hover_margin"] if m in spec.metrics))
-    figs = sweep_figures(
-        spec.parameter_names(),
-        [r.params for r in rows],
-        shown,
-        [r.metrics for r in rows],
-        [(o.sense, o.metric) for o in spec.objectives],
-        feasible,
-        front,
-        spec.name,
-    )
+    figs = outcome_figures(outcome, shown)
+    rows = outcome.rows
+    feasible = [r.feasible for r in rows]
     pngs = [(cap, figure_png(f, dpi=dpi or 90)) for cap, f in figs]
     for idx, path in outcome.best:
         fig = plot_feasible_sets(feasible_sets(load_design(path).platform))
@@ -126,7 +115,7 @@ def _write_report(outcome: SweepOutcome, out: Path, dpi: int | None = None) -> P
     summary = [
         ("sweep file", spec.source),
         ("base design", str(spec.base)),
-        ("candidates", f"{len(rows)} ({sum(r.status == 'ok' for r in rows)} ok, {int(feasible.sum())} feasible)"),
+        ("candidates", f"{len(rows)} ({sum(r.status == 'ok' for r in rows)} ok, {sum(feasible)} feasible)"),
         ("constraints", "; ".join(c.text for c in spec.constraints) or "none"),
         ("objectives", "; ".join(f"{o.sense} {o.metric}" for o in spec.objectives) or "none"),
         ("Pareto front", plural(len(outcome.pareto), "candidate")),

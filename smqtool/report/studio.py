@@ -22,9 +22,12 @@ if TYPE_CHECKING:
     from rich.console import Console
     from rich.table import Table
 
+    from smqtool.studio.sweep import SweepOutcome
+
 __all__ = [
     "candidate_tables",
     "figure_png",
+    "outcome_figures",
     "plot_convergence",
     "plot_metrics_vs_parameters",
     "plot_pareto",
@@ -277,3 +280,21 @@ def candidate_tables(
             t.add_row(Text(n), *[Text(cells[i][j]) for i in part])
         out.append(t)
     return out
+
+
+def outcome_figures(outcome: SweepOutcome, shown: Sequence[str]) -> list[tuple[str, Figure]]:
+    """:func:`sweep_figures` of a finished sweep (its rows, feasibility and Pareto front), ``shown`` metrics."""
+    rows = outcome.rows
+    front = np.array([r.index in set(outcome.pareto) for r in rows], dtype=bool)
+    feasible = np.array([r.feasible for r in rows], dtype=bool)
+    spec = outcome.spec
+    return sweep_figures(
+        spec.parameter_names(),
+        [r.params for r in rows],
+        list(shown),
+        [r.metrics for r in rows],
+        [(o.sense, o.metric) for o in spec.objectives],
+        feasible,
+        front,
+        spec.name,
+    )
