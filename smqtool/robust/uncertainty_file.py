@@ -83,6 +83,8 @@ def _payload(r: Reader, node: Any, kw: dict[str, Any]) -> None:
 def _thrust(r: Reader, node: Any) -> dict[str, Interval]:
     if isinstance(node, list):
         return {"*": _interval(r, node, "thrust_scale", SCALE_MIN, SCALE_MAX)}
+    if not isinstance(node, Mapping):
+        raise r.fail("thrust_scale", "must be an interval [lo, hi], or quadrotor names mapped to intervals")
     per = r.mapping(node, "thrust_scale", required=(), optional=tuple(k for k in node if isinstance(k, str)))
     if not per:
         raise r.fail("thrust_scale", "is empty: give an interval, or one per quadrotor name")

@@ -228,3 +228,14 @@ def sweep_case(rnd: random.Random) -> dict[str, Any]:
         "family": "sweep", "command": "design sweep", "description": f"sweep.yaml: {label}", "argv": argv,
         "files": {"sweep.yaml": spec}, "expect_names": ["sweep.yaml"], "expect_fields": fields, "newline_input": nl,
     })  # fmt: skip
+
+
+def uncertainty_case(rnd: random.Random) -> dict[str, Any]:
+    """A mutated uncertainty file (the bundled one with every key) through ``check-design --uncertainty``."""
+    src = DESIGNS / "uncertainty" / "field-conditions.yaml"
+    spec, label, fields, nl = mutated_yaml(rnd, src, "u.yaml")
+    argv = ["check-design", "s3q-prototype", "--uncertainty", "{tmp}/u.yaml", "--json"]
+    return finish({
+        "family": "uncertainty", "command": "check-design", "description": label, "argv": argv,
+        "files": {"u.yaml": spec}, "expect_names": ["u.yaml"], "expect_fields": fields, "newline_input": nl,
+    })  # fmt: skip

@@ -1,4 +1,4 @@
-"""Mutated input files (designs, tasks, task CSVs, wrench CSVs, scenarios, gains) against the contract."""
+"""Mutated input files (designs, tasks, task CSVs, wrench CSVs, scenarios, gains, sweeps, uncertainty files)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from tests.fuzz.cases import (
     seeded,
     sweep_case,
     task_case,
+    uncertainty_case,
     wrench_csv_case,
 )
 from tests.fuzz.session import FuzzSession, failure_message, generate
@@ -29,6 +30,7 @@ FAMILIES = {
     "scenario-simulate": (seeded(scenario_case), 45),
     "gains-simulate": (seeded(gains_case), 15),
     "sweep-design-sweep": (seeded(sweep_case), 10),
+    "uncertainty-check-design": (seeded(uncertainty_case), 30),
 }
 
 

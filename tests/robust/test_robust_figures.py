@@ -111,6 +111,7 @@ def test_bundled_uncertainty_files_load_and_bad_ones_name_the_field():
         ({"faults": {"count": 3}}, "faults.count"),
         ({"disturbance": {"force_N": [-1, 0, 0]}}, "disturbance.force_N[0]"),
         ({"bogus": 1}, "bogus"),
+        ({"thrust_scale": 1e308}, "thrust_scale"),  # found by the fuzz suite: a TypeError before
     ]
     for doc, field in bad:
         with pytest.raises(DesignError) as e:
