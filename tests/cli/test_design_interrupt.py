@@ -35,6 +35,11 @@ SMALL = textwrap.dedent("""\
     """)
 
 
+#: Candidates of the interrupted sweep: enough that 6 s after the workers start it is still running on an idle
+#: machine (400 finished before the signal once, in CI).
+N_CANDIDATES = 1000
+
+
 def _rows(path: Path) -> int:
     lines = path.read_text().splitlines()
     return len(lines) - 1
@@ -130,7 +135,7 @@ def _workers_in_group(pgid: int) -> int:
 @pytest.mark.parametrize("after", [0.3, 6.0], ids=["during-start-up", "mid-sweep"])
 def test_sigint_to_the_process_group_of_a_dask_sweep(tmp_path, after):
     """SIGINT ``after`` s once both worker processes exist (0.3 s: they are still importing, the cluster is not up)."""
-    f = _sweep_file(tmp_path, 400)
+    f = _sweep_file(tmp_path, N_CANDIDATES)
     out = tmp_path / "out"
     env = dict(os.environ, SMQTOOL_COMPILE_NOTICE="0", COLUMNS="200")
     cmd = [sys.executable, "-m", "smqtool", "design", "sweep", str(f), "--out", str(out), "--workers", "2"]
@@ -146,10 +151,15 @@ def test_sigint_to_the_process_group_of_a_dask_sweep(tmp_path, after):
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err  # the workers die quietly
     lines = [ln for ln in err.splitlines() if ln.startswith("interrupted")]
     assert len(lines) == 1, err
-    m = re.match(r"interrupted: (\d+) of 400 rows are kept in (\S+); rerun the same command to resume$", lines[0])
+    kept = rf"interrupted: (\d+) of {N_CANDIDATES} rows are kept in (\S+); rerun the same command to resume$"
+    m = re.match(kept, lines[0])
+    done = re.match(rf"interrupted while writing the outputs: all {N_CANDIDATES} rows are kept in (\S+) ", lines[0])
     if m:
         assert Path(m.group(2)) == out / "results.csv" and _rows(out / "results.csv") == int(m.group(1))
         assert sorted(x.name for x in out.iterdir()) == ["results.csv"]
+    elif done:  # a fast machine finished every row before the signal: it came during the final writing
+        assert Path(done.group(1)) == out / "results.csv" and _rows(out / "results.csv") == N_CANDIDATES
+        assert sorted(x.name for x in out.iterdir()) == ["results.csv"]  # pareto.csv, best/ removed, as it says
     else:  # before any row finished (the cluster was still starting)
         assert lines[0] in (
             "interrupted before any candidate finished: nothing was written",
