@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.errors import BudgetError
 from smqtool.model.platform import Platform
 from smqtool.robust.spec import Uncertainty
 
@@ -111,7 +112,9 @@ def vertices(u: Uncertainty) -> list[Vertex]:
         for f in _corners(u.force_half_width)
         for t in _corners(u.torque_half_width)
     ]
-    return out[:MAX_VERTICES]
+    if len(out) > MAX_VERTICES:  # cannot happen with a file's keys (2 x 16 x 64 at most): a guard, not a cut
+        raise BudgetError("uncertainty", f"{len(out)} vertices exceed the budget of {MAX_VERTICES}")
+    return out
 
 
 def hover_wrenches(platform: Platform, verts: list[Vertex]) -> FloatArray:

@@ -20,20 +20,7 @@ from smqtool.cli import app
 
 runner = CliRunner()
 
-SMALL = textwrap.dedent("""\
-    name: small
-    base: s3q-prototype
-    frame_model: {hub_mass_kg: 0.15, arm_mass_kg_per_m: 0.35}
-    parameters:
-      polygon.n: {values: [3, 4]}
-      polygon.side_m: {values: [0.9]}
-    constraints:
-      - max_payload_kg >= 1.0
-    objectives:
-      - minimize: mass_kg
-    best: 1
-    """)
-
+from tests.cli.test_design_cmd import SMALL  # noqa: E402  (the same small sweep file)
 
 #: Candidates of the interrupted sweep: enough that 6 s after the workers start it is still running on an idle
 #: machine (400 finished before the signal once, in CI).
