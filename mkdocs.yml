@@ -76,7 +76,7 @@ nav:
       - Development: development.md
   - API reference:
       - Overview (smqtool): api/index.md
-      - smqtool.design: api/design.md
+      - smqtool.io: api/io.md
       - smqtool.allocation: api/allocation.md
       - smqtool.wrenchset: api/wrenchset.md
       - smqtool.trajectory: api/trajectory.md

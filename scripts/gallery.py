@@ -43,7 +43,7 @@ def _save(fig: object, path: Path, dpi: int) -> None:
 
 def sets_figures(out: Path, quick: bool) -> list[Figure]:
     """Feasible force and moment sets (Fig. 4 style) of the bundled designs."""
-    from smqtool.design import bundled_designs, load_design
+    from smqtool.io import bundled_designs, load_design
     from smqtool.report.feasible_plot import plot_feasible_sets
     from smqtool.wrenchset import feasible_sets
 
@@ -64,10 +64,10 @@ def sets_figures(out: Path, quick: bool) -> list[Figure]:
 def certification_figures(out: Path, quick: bool) -> list[Figure]:
     """A certified task: its wrench orbit inside the sets and the per-quadrotor utilisation."""
     from smqtool.cli.certify import DEFAULT_RATE
-    from smqtool.design import load_design
+    from smqtool.io import load_design
     from smqtool.report.certify_plot import write_certification_outputs
     from smqtool.trajectory.certify import certify
-    from smqtool.trajectory.task import load_task
+    from smqtool.trajectory.tasks.task import load_task
     from smqtool.wrenchset import feasible_sets
 
     task = "s3q-hover" if quick else "s3q-rectangle"
@@ -87,11 +87,11 @@ def certification_figures(out: Path, quick: bool) -> list[Figure]:
 
 def simulation_figures(out: Path, quick: bool) -> list[Figure]:
     """A closed-loop simulation: tracking and the commanded wrench orbit."""
-    from smqtool.design import load_design
-    from smqtool.report.sim_figures import tracking_figure, wrench_orbit_figure
+    from smqtool.io import load_design
+    from smqtool.report.simulation.figures import tracking_figure, wrench_orbit_figure
     from smqtool.simulation import simulate
-    from smqtool.simulation.scenario_file import load_scenario
-    from smqtool.trajectory.task import load_task
+    from smqtool.simulation.scenario.reader import load_scenario
+    from smqtool.trajectory.tasks.task import load_task
     from smqtool.wrenchset import feasible_sets
 
     task, scenario = ("s3q-hover", "s3q-hover-lab") if quick else ("s3q-rectangle", "s3q-rectangle-lab")

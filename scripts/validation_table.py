@@ -19,10 +19,10 @@ import sys
 import time
 from pathlib import Path
 
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.simulation import simulate
-from smqtool.simulation.scenario_file import load_scenario
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.scenario.reader import load_scenario
+from smqtool.trajectory.tasks.task import load_task
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "designs" / "scenarios"
 PLANTS = ("rigid", "quadrotors", "mujoco")

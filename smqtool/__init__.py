@@ -13,7 +13,7 @@ This module is the curated Python API, the same answers as the commands::
     c = smqtool.certify(d, "s3q-rectangle")    # certify-trajectory
     r = smqtool.simulate(d, "s3q-hover", "s3q-hover-lab")
 
-Every function takes a design as a :class:`~smqtool.design.Design`, a
+Every function takes a design as a :class:`~smqtool.io.Design`, a
 :class:`~smqtool.model.platform.Platform`, or a bundled name / file path, and a task as a
 :class:`~smqtool.trajectory.Task` or a name / path. The result types are frozen dataclasses,
 importable from here too (``smqtool.Certification``, ...). Everything is imported lazily, on first
@@ -37,16 +37,16 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
     from smqtool.allocation import AllocationResult
-    from smqtool.design import Design
+    from smqtool.io import Design
     from smqtool.model.platform import Platform
     from smqtool.report.compare import Comparison
     from smqtool.simulation import SimulationResult
-    from smqtool.simulation.spec import ScenarioSpec
+    from smqtool.simulation.scenario.spec import ScenarioSpec
     from smqtool.studio import SweepOutcome
     from smqtool.trajectory import Task
     from smqtool.trajectory.certify import Certification
     from smqtool.trajectory.time_scaling import TimeScaling
-    from smqtool.trajectory.topp import ToppResult
+    from smqtool.trajectory.topp.reachability import ToppResult
     from smqtool.wrenchset import FeasibleSets
     from smqtool.wrenchset.assessment import DesignAssessment
 
@@ -57,17 +57,17 @@ DEFAULT_RATE = 100.0
 
 #: Result and input types, imported on first access: name -> module.
 _TYPES = {
-    "Design": "smqtool.design",
+    "Design": "smqtool.io",
     "Platform": "smqtool.model.platform",
     "Task": "smqtool.trajectory",
-    "ScenarioSpec": "smqtool.simulation.spec",
+    "ScenarioSpec": "smqtool.simulation.scenario.spec",
     "DesignAssessment": "smqtool.wrenchset.assessment",
     "FeasibleSets": "smqtool.wrenchset",
     "AllocationResult": "smqtool.allocation",
     "Certification": "smqtool.trajectory.certify",
     "TimeScaling": "smqtool.trajectory.time_scaling",
-    "ToppLimits": "smqtool.trajectory.topp",
-    "ToppResult": "smqtool.trajectory.topp",
+    "ToppLimits": "smqtool.trajectory.topp.reachability",
+    "ToppResult": "smqtool.trajectory.topp.reachability",
     "SimulationResult": "smqtool.simulation",
     "Comparison": "smqtool.report.compare",
     "SweepOutcome": "smqtool.studio",
@@ -115,7 +115,7 @@ def __dir__() -> list[str]:
 
 def _platform(design: Design | Platform | str | Path) -> Platform:
     """The platform of a Design, a Platform itself, or the design a name/path names."""
-    from smqtool.design import Design
+    from smqtool.io import Design
     from smqtool.model.platform import Platform
 
     if isinstance(design, Platform):
@@ -141,7 +141,7 @@ def load_design(spec: str | Path) -> Design:
     DesignError
         The file is missing, malformed or impossible (the message names the field).
     """
-    from smqtool.design import load_design as _load
+    from smqtool.io import load_design as _load
 
     return _load(spec)
 
@@ -274,9 +274,9 @@ def time_optimal(
     InfeasibleError
         No retiming exists.
     """
-    from smqtool.trajectory.path_dynamics import geometric_path
-    from smqtool.trajectory.topp import ToppLimits
-    from smqtool.trajectory.topp import time_optimal as _topp
+    from smqtool.trajectory.topp.path_dynamics import geometric_path
+    from smqtool.trajectory.topp.reachability import ToppLimits
+    from smqtool.trajectory.topp.reachability import time_optimal as _topp
 
     limits = ToppLimits(safety=safety, max_speed=max_speed, max_accel=max_accel)
     limits.validate()
@@ -309,8 +309,8 @@ def simulate(
         ``.metrics`` (the ``metrics.json`` figures) and ``.series`` (the time series).
     """
     from smqtool.simulation import simulate as _sim
-    from smqtool.simulation.scenario_file import load_scenario
-    from smqtool.simulation.spec import ScenarioSpec
+    from smqtool.simulation.scenario.reader import load_scenario
+    from smqtool.simulation.scenario.spec import ScenarioSpec
 
     if scenario is None:
         sc = ScenarioSpec()

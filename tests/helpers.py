@@ -49,9 +49,9 @@ def make_platform(
 
 def run_both_engines(design: str, task: Any, scenario: Any, plant: str = "rigid", **kw: Any) -> tuple[Any, Any]:
     """The same run with ``engine="python"`` (the reference loop) and ``engine="compiled"``."""
-    from smqtool.design import load_design
+    from smqtool.io import load_design
     from smqtool.simulation import simulate
-    from smqtool.trajectory.task import load_task
+    from smqtool.trajectory.tasks.task import load_task
 
     p = load_design(design).platform
     t = load_task(task) if isinstance(task, str) else task

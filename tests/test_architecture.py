@@ -20,19 +20,21 @@ PKG = ROOT / "smqtool"
 LAYERS = [
     "geometry",
     "model",
-    "design",
+    "io",
     "allocation",
     "wrenchset",
     "trajectory",
     "robust",
+    "planning",
     "control",
     "simulation",
+    "campaign",
     "studio",
     "report",
     "cli",
 ]
 #: Top-level modules below every layer (imported from anywhere).
-BASE = {"errors", "_atomic", "_version", "_jit", "registry"}
+BASE = {"errors", "_atomic", "_version", "_jit", "registry", "parallel"}
 MAX_MODULE_LINES = 450
 MAX_FUNCTION_LINES = 80
 
@@ -156,15 +158,28 @@ def test_no_import_loops_between_modules() -> None:
 _CSV = re.compile(r"\b(loadtxt|savetxt|genfromtxt|read_csv|to_csv)\b|^\s*import csv\b|^\s*from csv\b", re.M)
 
 
-def test_only_design_touches_yaml_and_csv() -> None:
+def test_only_io_touches_yaml_and_csv() -> None:
     bad = []
     for path in _modules():
-        if path.relative_to(PKG).parts[0] == "design":
+        if path.relative_to(PKG).parts[0] == "io":
             continue
         text = path.read_text(encoding="utf-8")
         if re.search(r"^\s*(import yaml|from yaml)\b", text, re.M) or _CSV.search(text):
             bad.append(str(path.relative_to(ROOT)))
-    assert not bad, "YAML/CSV outside design/: " + ", ".join(bad)
+    assert not bad, "YAML/CSV outside io/: " + ", ".join(bad)
+
+
+MAX_MODULES_PER_PACKAGE = 16
+
+
+def test_no_package_is_a_flat_warehouse() -> None:
+    """A package holds at most about 15 modules at one level; a bigger wing gets subpackages."""
+    big = []
+    for pkg in [PKG, *(p for p in PKG.rglob("*") if p.is_dir() and (p / "__init__.py").exists())]:
+        n = sum(1 for m in pkg.glob("*.py") if m.name != "__init__.py")
+        if pkg != PKG and n > MAX_MODULES_PER_PACKAGE:
+            big.append(f"{pkg.relative_to(ROOT)} ({n})")
+    assert not big, "packages with too many modules at one level: " + ", ".join(big)
 
 
 def test_module_sizes() -> None:

@@ -266,7 +266,7 @@ def print_inputs(files: Mapping[str, object] | Iterable[tuple[str, object]]) -> 
     ----------
     files : Mapping or iterable of (str, path) pairs
         Role (``design``, ``task``, ``scenario``, ``gains``, ``sweep`` ...) -> the file used (a name given on the
-        command line resolves to ``./designs/...`` or the bundled copy, :mod:`smqtool.design.locate`).
+        command line resolves to ``./designs/...`` or the bundled copy, :mod:`smqtool.io.locate`).
     """
     for role, path in files.items() if isinstance(files, Mapping) else files:
         console.print(f"{safe(role)} file: {safe(str(path))}", highlight=False, soft_wrap=True)

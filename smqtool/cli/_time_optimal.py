@@ -1,6 +1,6 @@
 """``certify-trajectory --time-optimal``: option checks, the speed-profile figure, JSON and printing.
 
-The run itself (retime, write, check) is :func:`smqtool.trajectory.time_optimal.run_time_optimal`.
+The run itself (retime, write, check) is :func:`smqtool.trajectory.topp.run.run_time_optimal`.
 """
 
 from __future__ import annotations
@@ -11,14 +11,14 @@ from typing import TYPE_CHECKING, Any
 from rich.markup import escape
 
 from smqtool.cli._common import bad_option, console
-from smqtool.design.schema import MAX_MAGNITUDE
+from smqtool.io.schema import MAX_MAGNITUDE
 from smqtool.report.serialize import num
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
-    from smqtool.trajectory.task import Task
-    from smqtool.trajectory.time_optimal import TimeOptimalRun
+    from smqtool.trajectory.tasks.task import Task
     from smqtool.trajectory.time_scaling import TimeScaling
+    from smqtool.trajectory.topp.run import TimeOptimalRun
 
 
 #: Smallest --max-speed [m/s] / --max-accel [m/s^2] (below it the retimed profile stalls numerically).
@@ -27,7 +27,7 @@ MIN_LIMIT = 1.0e-2
 
 def validate_options(grid: int, safety: float, max_speed: float | None, max_accel: float | None) -> None:
     """Reject impossible option values (exit 2)."""
-    from smqtool.trajectory.topp import MAX_GRID
+    from smqtool.trajectory.topp.reachability import MAX_GRID
 
     if not 2 <= grid <= MAX_GRID:
         raise bad_option("--grid", f"must be in [2, {MAX_GRID:,}] (grid intervals), got {grid}")
@@ -57,8 +57,8 @@ def run(
     """
     from smqtool.report.figure_io import save_figure
     from smqtool.report.topp_plot import plot_speed_profile
-    from smqtool.trajectory.time_optimal import run_time_optimal
-    from smqtool.trajectory.topp import ToppLimits
+    from smqtool.trajectory.topp.reachability import ToppLimits
+    from smqtool.trajectory.topp.run import run_time_optimal
 
     limits = ToppLimits(safety=safety, max_speed=max_speed, max_accel=max_accel)
     r = run_time_optimal(platform, task, folder, limits, uniform, grid)

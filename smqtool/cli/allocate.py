@@ -20,7 +20,7 @@ from smqtool.cli._common import (
     print_json,
     safe,
 )
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 
 #: Accepted --solver values (kept here so that --help needs no solver import; checked against the library).
 

@@ -35,9 +35,9 @@ from smqtool.report.serialize import num
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
     from smqtool.trajectory.certify import Certification
-    from smqtool.trajectory.task import Task
-    from smqtool.trajectory.time_optimal import TimeOptimalRun
+    from smqtool.trajectory.tasks.task import Task
     from smqtool.trajectory.time_scaling import TimeScaling
+    from smqtool.trajectory.topp.run import TimeOptimalRun
 
 #: Sample rate used when neither --samples nor --rate is given [Hz].
 DEFAULT_RATE = 100.0
@@ -187,7 +187,7 @@ def _write_outputs(
         run, run_outputs = topt.run(platform, tk, folder, *topt_args, ts, dpi=dpi)
     if with_report:
         from smqtool.report.certify_plot import write_certification_outputs
-        from smqtool.wrenchset.force_moment_sets import feasible_sets
+        from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
         written = write_certification_outputs(folder, platform, cert, feasible_sets(platform), dpi=dpi)
         outputs |= {k: str(v) for k, v in written.items()}
@@ -200,7 +200,7 @@ def _write_outputs(
 
 def _write_time_scaled(platform: Platform, tk: Task, ts: TimeScaling, folder: Path) -> str:
     """Write ``<task>-retimed.yaml`` (the task retimed by alpha) into ``folder``; returns its path."""
-    from smqtool.trajectory.task_writer import write_task
+    from smqtool.trajectory.tasks.writer import write_task
 
     assert ts.retimed is not None
     header = (
@@ -319,10 +319,10 @@ def certify_trajectory(
     if samples is None and rate is None:
         rate = DEFAULT_RATE
 
-    from smqtool.design.loader import load_design
     from smqtool.errors import ArgumentError
+    from smqtool.io.loader import load_design
     from smqtool.trajectory.certify import certify
-    from smqtool.trajectory.task import load_task
+    from smqtool.trajectory.tasks.task import load_task
     from smqtool.trajectory.time_scaling import time_scale as find_time_scale
 
     loaded = load_design(design)

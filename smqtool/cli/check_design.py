@@ -8,7 +8,7 @@ import typer
 
 from smqtool.cli._common import EXIT_VERDICT, SmqCommand, app, bad_option, console, err_console, print_json, safe
 from smqtool.cli._require import check_requirements, is_threshold, parse_requirement
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.registry import REQUIREMENTS  # noqa: E402  (names accepted by --require; no solver import)
 
 

@@ -26,8 +26,8 @@ if TYPE_CHECKING:
 
     from smqtool.model.platform import Platform
     from smqtool.report.compare import Comparison, Row
-    from smqtool.trajectory.task import Task
-    from smqtool.wrenchset.force_moment_sets import FeasibleSets
+    from smqtool.trajectory.tasks.task import Task
+    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
 #: Support directions per set for the feasible-set volumes: the studio's (studio/design_metrics.py).
 DEFAULT_DIRECTIONS = 1000
@@ -97,10 +97,10 @@ def build_comparison(
 
     ``uncertainty`` (a file) adds the worst-case rows, ``faults`` (1 or 2) the failure rows.
     """
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
     from smqtool.report.compare import FAULT_ROWS, FIGURE_ROWS, ROBUST_ROWS, TASK_ROWS, Comparison, Row
     from smqtool.studio.design_metrics import metric_sets, set_volumes
-    from smqtool.trajectory.task import load_task
+    from smqtool.trajectory.tasks.task import load_task
     from smqtool.wrenchset.assessment import assess_design
 
     loaded = [load_design(d) for d in designs]
@@ -204,8 +204,8 @@ def compare_cmd(
         raise bad_option("DESIGNS", f"give at least two designs to compare, got {len(designs)}")
     if len(set(designs)) != len(designs):
         raise bad_option("DESIGNS", "a design is given twice")
-    from smqtool.trajectory.topp import MAX_GRID
-    from smqtool.wrenchset.force_moment_sets import MAX_DIRECTIONS
+    from smqtool.trajectory.topp.reachability import MAX_GRID
+    from smqtool.wrenchset.polytopes.force_moment_sets import MAX_DIRECTIONS
 
     if not 8 <= directions <= MAX_DIRECTIONS:
         raise bad_option("--directions", f"must be in [8, {MAX_DIRECTIONS}], got {directions}")
@@ -228,7 +228,7 @@ def compare_cmd(
         doc["outputs"] = files
         print_json(doc)
     else:
-        from smqtool.trajectory.task_file import resolve_task_path
+        from smqtool.trajectory.tasks.reader import resolve_task_path
 
         print_inputs([("design", src) for src in cmp.sources] + [("task", resolve_task_path(t)) for t in task or []])
         console.print(compare_table(cmp))

@@ -71,7 +71,7 @@ def _check_out(out: Path, workers: int | None, budget: int | None) -> int | None
         raise bad_option("--budget", f"must be >= 1, got {budget}")
     if workers is not None and workers < 0:
         raise bad_option("--workers", f"must be >= 0 (0: serial, in this process), got {workers}")
-    from smqtool.studio.backend import cores
+    from smqtool.parallel import cores
 
     n_cores = cores()
     if workers is not None and workers > n_cores:
@@ -87,10 +87,10 @@ def _check_out(out: Path, workers: int | None, budget: int | None) -> int | None
 def _write_report(outcome: SweepOutcome, out: Path, dpi: int | None = None) -> Path:
 
     from smqtool._atomic import write_text_atomic
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
     from smqtool.report.feasible_plot import plot_feasible_sets
     from smqtool.report.studio import figure_png, outcome_figures, sweep_html
-    from smqtool.wrenchset.force_moment_sets import feasible_sets
+    from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
     spec = outcome.spec
     shown = [o.metric for o in spec.objectives] + [c.metric for c in spec.constraints]
@@ -259,7 +259,7 @@ def sweep_cmd(
         TimeRemainingColumn,
     )
 
-    from smqtool.studio.backend import open_backend
+    from smqtool.parallel import open_backend
     from smqtool.studio.spec import read_spec
     from smqtool.studio.sweep import plan, run_sweep
 
@@ -295,8 +295,8 @@ def _write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None, files: dict[s
     import numpy as np
 
     from smqtool._atomic import write_bytes_atomic
-    from smqtool.design.design_writer import write_design
-    from smqtool.design.sweep_table import write_table
+    from smqtool.io.design_writer import write_design
+    from smqtool.io.sweep_table import write_table
     from smqtool.report.studio import figure_png, plot_convergence
 
     spec = o.spec
@@ -345,7 +345,7 @@ def optimize_cmd(
     """
     n = _check_out(out, workers, budget)
     n_dpi = _common.parse_dpi(dpi)
-    from smqtool.studio.backend import open_backend
+    from smqtool.parallel import open_backend
     from smqtool.studio.optimize import optimize
     from smqtool.studio.spec import read_spec
 

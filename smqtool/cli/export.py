@@ -9,8 +9,8 @@ from typing import Annotated
 import typer
 
 from smqtool.cli._common import SmqCommand, app, bad_option, check_output_file, console, print_inputs
-from smqtool.design.loader import load_design
 from smqtool.errors import ArgumentError
+from smqtool.io.loader import load_design
 
 __all__ = ["export_app"]
 
@@ -92,7 +92,7 @@ def mjcf(
         solref_stop=_number("--solref-stop", solref_stop, lo=0.0, lo_open=True),
         timestep=_number("--timestep", timestep, lo=0.0, lo_open=True),
     )
-    from smqtool.simulation.mjcf import export_mjcf  # here: keeps --help free of the solver imports
+    from smqtool.simulation.plants.mjcf import export_mjcf  # here: keeps --help free of the solver imports
 
     loaded = load_design(design)
     platform = loaded.platform

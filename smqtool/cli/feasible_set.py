@@ -29,7 +29,7 @@ from smqtool.errors import BudgetError
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
-    from smqtool.wrenchset.force_moment_sets import FeasibleSets
+    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
 __all__ = ["feasible_app"]
 
@@ -90,7 +90,7 @@ def _resolution(directions: str, refine: str) -> tuple[int, int]:
         raise bad_option("--directions", f"must be a positive integer (got {n})")
     if n < 8:
         raise bad_option("--directions", f"must be at least 8 (got {n})")
-    from smqtool.wrenchset.force_moment_sets import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
+    from smqtool.wrenchset.polytopes.force_moment_sets import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
 
     if n > MAX_DIRECTIONS:
         raise BudgetError(
@@ -147,7 +147,7 @@ def _progress(active: bool, total: int) -> Iterator[Callable[[str, int], None] |
 
 
 def _build(platform: Platform, directions: int, refine: int, slice_: str, method: str) -> FeasibleSets:
-    from smqtool.wrenchset.force_moment_sets import expected_solves, feasible_sets
+    from smqtool.wrenchset.polytopes.force_moment_sets import expected_solves, feasible_sets
 
     with _progress(slice_ == "hover" or method == "socp", expected_solves(directions)) as cb:
         return feasible_sets(platform, directions=directions, refine=refine, slice=slice_, method=method, progress=cb)
@@ -155,7 +155,7 @@ def _build(platform: Platform, directions: int, refine: int, slice_: str, method
 
 def summary(platform: Platform, sets: FeasibleSets, source: str, refine: int) -> dict[str, Any]:
     """The ``compute --json`` document (stable keys, README "feasible-set")."""
-    from smqtool.wrenchset.export import set_to_dict
+    from smqtool.wrenchset.polytopes.export import set_to_dict
     from smqtool.wrenchset.queries import summarise
 
     rep = summarise(platform, sets)
@@ -250,13 +250,13 @@ def compute_cmd(
     n_dir, n_ref = _resolution(directions, refine)
     if out is not None:
         check_output_folder(out)
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
 
     d = load_design(design)
     sets = _build(d.platform, n_dir, n_ref, slice_, method)
     doc = summary(d.platform, sets, str(d.path), n_ref)
     if out is not None:
-        from smqtool.wrenchset.export import export_sets
+        from smqtool.wrenchset.polytopes.export import export_sets
 
         doc["files"] = [str(p) for p in export_sets(sets, out, mesh_format, table_format)]
     if json_out:
@@ -311,7 +311,7 @@ def plot_cmd(
     figure = figure_path(out, fig_format)
     n_dpi = parse_dpi(dpi)
     assert n_dpi is not None
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
     from smqtool.wrenchset.wrench_file import load_wrench_csv
 
     if wrenches is not None and wrenches.is_dir():

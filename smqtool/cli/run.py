@@ -26,17 +26,17 @@ from smqtool.cli._common import (
 )
 from smqtool.cli._require import check_requirements, parse_requirement
 from smqtool.cli.simulate import PLANTS, default_out_dir, refuse_without_hover
-from smqtool.design.schema import MAX_MAGNITUDE
+from smqtool.io.schema import MAX_MAGNITUDE
 
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from smqtool.design.loader import Design
+    from smqtool.io.loader import Design
     from smqtool.report.provenance import Provenance
     from smqtool.simulation.result import SimulationResult
-    from smqtool.simulation.spec import ScenarioSpec
+    from smqtool.simulation.scenario.spec import ScenarioSpec
     from smqtool.trajectory.certify import Certification
-    from smqtool.trajectory.task import Task
+    from smqtool.trajectory.tasks.task import Task
     from smqtool.wrenchset.assessment import DesignAssessment
 
 
@@ -57,9 +57,9 @@ def _inputs(
     design: str, task: str, scenario: str | None, gains: Path | None, duration: float | None
 ) -> tuple[Design, Task, ScenarioSpec, dict[str, Any]]:
     """Load the design, task and scenario (gains and duration applied); the files used, by role."""
-    from smqtool.design.loader import load_design
-    from smqtool.simulation.scenario_file import ScenarioSpec, load_gains, load_scenario
-    from smqtool.trajectory.task import load_task
+    from smqtool.io.loader import load_design
+    from smqtool.simulation.scenario.reader import ScenarioSpec, load_gains, load_scenario
+    from smqtool.trajectory.tasks.task import load_task
 
     d = load_design(design)
     tk = load_task(task)
@@ -186,9 +186,9 @@ def run_cmd(
     if not cert.certified:
         _stop(doc, json_out, "the task is not feasible as given (try certify-trajectory --time-scale)")
     from smqtool.report.provenance import collect_provenance
-    from smqtool.report.sim_report import metrics_doc
-    from smqtool.report.sim_tables import metrics_table, outcome_markup
-    from smqtool.simulation.runner import simulate
+    from smqtool.report.simulation.outputs import metrics_doc
+    from smqtool.report.simulation.tables import metrics_table, outcome_markup
+    from smqtool.simulation.loop.runner import simulate
 
     res = simulate(p, tk, sc, plant=plant, solver=solver)
     prov = collect_provenance(used, sys.argv)
@@ -209,7 +209,7 @@ def run_cmd(
 
 
 def _print_check(show: Callable[..., None], rep: DesignAssessment) -> None:
-    from smqtool.report.sim_tables import sig
+    from smqtool.report.simulation.tables import sig
 
     a, c, p = rep.actuation, rep.capability, rep.platform
     show(
@@ -221,7 +221,7 @@ def _print_check(show: Callable[..., None], rep: DesignAssessment) -> None:
 
 
 def _print_cert(show: Callable[..., None], cert: Certification) -> None:
-    from smqtool.report.sim_tables import sig
+    from smqtool.report.simulation.tables import sig
 
     w = cert.worst
     show(
@@ -243,8 +243,8 @@ def _write(
     """The report files (with the check-design and certification results and the provenance), all or none."""
     from smqtool._atomic import write_folder_atomic
     from smqtool.report.preflight import preflight_sections
-    from smqtool.report.sim_report import FILES, simulation_files
-    from smqtool.wrenchset.force_moment_sets import feasible_sets
+    from smqtool.report.simulation.outputs import FILES, simulation_files
+    from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
     files = simulation_files(res, d.platform, feasible_sets(d.platform), provenance=prov,
                              preflight=preflight_sections(rep, cert), dpi=dpi)  # fmt: skip

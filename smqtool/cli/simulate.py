@@ -27,16 +27,16 @@ from smqtool.cli._common import (
     safe,
 )
 from smqtool.cli._require import check_requirements, parse_requirements
-from smqtool.design.schema import MAX_MAGNITUDE
+from smqtool.io.schema import MAX_MAGNITUDE
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
-    from smqtool.design.loader import Design
+    from smqtool.io.loader import Design
     from smqtool.model.platform import Platform
     from smqtool.simulation.result import Metrics, SimulationResult
-    from smqtool.simulation.spec import ScenarioSpec
-    from smqtool.trajectory.task import Task
+    from smqtool.simulation.scenario.spec import ScenarioSpec
+    from smqtool.trajectory.tasks.task import Task
 
 PLANTS = ("rigid", "quadrotors", "mujoco")
 
@@ -75,8 +75,8 @@ def write_outputs(
     """
     from smqtool._atomic import write_folder_atomic
     from smqtool.report.provenance import collect_provenance
-    from smqtool.report.sim_report import FILES, simulation_files
-    from smqtool.wrenchset.force_moment_sets import feasible_sets
+    from smqtool.report.simulation.outputs import FILES, simulation_files
+    from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
     sets = feasible_sets(platform) if with_sets else None
     prov = collect_provenance(inputs, sys.argv) if inputs is not None else None  # input files: version, hashes
@@ -160,9 +160,9 @@ def _load(
     """The design, the task and the scenario (with ``--gains`` and ``--duration`` applied)."""
     from dataclasses import replace
 
-    from smqtool.design.loader import load_design
-    from smqtool.simulation.scenario_file import ScenarioSpec, load_gains, load_scenario
-    from smqtool.trajectory.task import load_task
+    from smqtool.io.loader import load_design
+    from smqtool.simulation.scenario.reader import ScenarioSpec, load_gains, load_scenario
+    from smqtool.trajectory.tasks.task import load_task
 
     d = load_design(design)
     tk = load_task(task)
@@ -208,7 +208,7 @@ def simulate_cmd(
         check_output_folder(out)
     d, tk, sc = _load(design, task, scenario, gains, duration)
     refuse_without_hover(d.platform)
-    from smqtool.simulation.runner import simulate
+    from smqtool.simulation.loop.runner import simulate
 
     out_dir = out or default_out_dir("simulate", plant, d.platform.name, tk.name)
     check_output_folder(out_dir)
@@ -237,7 +237,7 @@ def simulate_cmd(
 
 def _render(m: Metrics, report: Path, names: tuple[str, ...] | None = None, compile_s: float = 0.0) -> None:
     """The metrics tables (units, 3-4 significant digits, the outcome in colour; compile time apart), the report."""
-    from smqtool.report.sim_tables import metrics_table
+    from smqtool.report.simulation.tables import metrics_table
 
     for table in metrics_table(m, names, compile_s):
         console.print(table)

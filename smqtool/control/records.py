@@ -2,7 +2,7 @@
 
 Built by :meth:`SE3Controller.kernel_data <smqtool.control.se3.SE3Controller.kernel_data>` and
 :meth:`S2QController.kernel_data <smqtool.control.s2q.S2QController.kernel_data>`, read by the
-control step of :mod:`smqtool.simulation._step_variants` (numba reads a
+control step of :mod:`smqtool.simulation.kernels.step_variants` (numba reads a
 :class:`typing.NamedTuple`'s attributes as it reads a tuple's items).
 """
 

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 from smqtool.control.signals import ReferenceSample
 from smqtool.model.platform import Platform
 from smqtool.trajectory.inverse_dynamics import attitude_kinematics, bar_alignment, check_task_for_platform
-from smqtool.trajectory.task import Task
+from smqtool.trajectory.tasks.task import Task
 
 FloatArray = NDArray[np.float64]
 

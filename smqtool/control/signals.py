@@ -1,6 +1,6 @@
 """What a tracking controller reads at one control instant: the (measured) frame state and the reference sample.
 
-Both are small frozen dataclasses; plants (:mod:`smqtool.simulation.plant`)
+Both are small frozen dataclasses; plants (:mod:`smqtool.simulation.plants.base`)
 return the same :class:`FrameState`, so a measurement and a plant state are
 interchangeable.
 """

@@ -21,14 +21,14 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from smqtool._atomic import atomic_path
-from smqtool.design.tables import rows_csv_text
+from smqtool.io.tables import rows_csv_text
 from smqtool.model.platform import Platform
-from smqtool.report._display import trace_style
 from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import save_figure
 from smqtool.report.interactive import certification_orbit, html_page, wrench_view
+from smqtool.report.simulation.display import trace_style
 from smqtool.trajectory.certify import Certification
-from smqtool.wrenchset.force_moment_sets import FeasibleSets
+from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
 __all__ = ["csv_header", "orbit_page", "plot_utilisation", "write_certification_csv", "write_certification_outputs"]

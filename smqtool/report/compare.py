@@ -19,9 +19,9 @@ from numpy.typing import NDArray
 from rich.table import Table
 
 from smqtool.registry import figure
-from smqtool.report._display import trace_style
 from smqtool.report.design import PlainTable
 from smqtool.report.serialize import num
+from smqtool.report.simulation.display import trace_style
 
 if TYPE_CHECKING:
     import plotly.graph_objects as go

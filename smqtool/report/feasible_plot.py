@@ -40,9 +40,9 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from mpl_toolkits.mplot3d.axes3d import Axes3D
 from numpy.typing import NDArray
 
-from smqtool.report._display import sample_index
-from smqtool.wrenchset.force_moment_sets import FeasibleSets
-from smqtool.wrenchset.polytope import Polytope, SetApproximation
+from smqtool.report.simulation.display import sample_index
+from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
+from smqtool.wrenchset.polytopes.polytope import Polytope, SetApproximation
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
 FloatArray = NDArray[np.float64]
@@ -267,7 +267,7 @@ def plot_feasible_sets(
     saturated: NDArray[np.bool_] | None = None,
     note: str | None = None,
 ) -> Figure:
-    """The Fig.-4 style figure of ``sets`` (computed by :func:`smqtool.wrenchset.force_moment_sets`).
+    """The Fig.-4 style figure of ``sets`` (computed by :func:`smqtool.wrenchset.polytopes.force_moment_sets`).
 
     Parameters
     ----------

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.report._display import sample_index
+from smqtool.report.simulation.display import sample_index
 
 if TYPE_CHECKING:
     import plotly.graph_objects as go
@@ -37,8 +37,8 @@ if TYPE_CHECKING:
     from smqtool.model.platform import Platform
     from smqtool.simulation.result import SimulationResult
     from smqtool.trajectory.certify import Certification
-    from smqtool.wrenchset.force_moment_sets import FeasibleSets
-    from smqtool.wrenchset.polytope import SetApproximation
+    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
+    from smqtool.wrenchset.polytopes.polytope import SetApproximation
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -281,7 +281,7 @@ def wrench_view(sets: FeasibleSets, orbit: WrenchOrbit | None = None, title: str
     Parameters
     ----------
     sets : FeasibleSets
-        From :func:`smqtool.wrenchset.force_moment_sets.feasible_sets`; its inner and outer polytopes are
+        From :func:`smqtool.wrenchset.polytopes.force_moment_sets.feasible_sets`; its inner and outer polytopes are
         drawn (the true set lies between them, within the Hausdorff bound in the scene's title).
     orbit : WrenchOrbit, optional
         Samples drawn as points coloured by utilisation, infeasible ones as red crosses (at most

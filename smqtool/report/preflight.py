@@ -2,7 +2,7 @@
 
 The figures come from :func:`smqtool.wrenchset.assessment.assess_design` and
 :func:`smqtool.trajectory.certify.certify`; this module only lays them out, as
-:class:`~smqtool.report.sim_tables.TableSection` values that the simulation
+:class:`~smqtool.report.simulation.tables.TableSection` values that the simulation
 report shows before its metrics (units in the column headers, 3-4 significant
 digits).
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from smqtool.report.sim_tables import TableSection, sig
+from smqtool.report.simulation.tables import TableSection, sig
 from smqtool.trajectory.certify import Certification
 from smqtool.wrenchset.assessment import DesignAssessment
 

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from smqtool.trajectory.topp import X_CAP, ToppResult
+from smqtool.trajectory.topp.reachability import X_CAP, ToppResult
 
 __all__ = ["plot_speed_profile"]
 

@@ -40,8 +40,8 @@ from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded, vertices
 from smqtool.trajectory.feasibility import dense_times
 from smqtool.trajectory.inverse_dynamics import RequiredWrench, external_wrench_body, required_wrench
-from smqtool.trajectory.task import Task
-from smqtool.wrenchset.socp_clarabel import Projector
+from smqtool.trajectory.tasks.task import Task
+from smqtool.wrenchset.reference.clarabel_socp import Projector
 
 FloatArray = NDArray[np.float64]
 

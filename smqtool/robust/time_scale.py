@@ -33,7 +33,7 @@ from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded
 from smqtool.trajectory.beta_max import min_beta_rays
 from smqtool.trajectory.feasibility import dense_times, static_inside
-from smqtool.trajectory.task import Task
+from smqtool.trajectory.tasks.task import Task
 from smqtool.trajectory.time_scaling import ALPHA_MARGIN, BELOW_FACTOR
 
 FloatArray = NDArray[np.float64]

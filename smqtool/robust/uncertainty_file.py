@@ -1,6 +1,6 @@
 """Uncertainty files: build a :class:`~smqtool.robust.spec.Uncertainty` from the strict YAML mapping.
 
-:mod:`smqtool.design` finds and parses the file (strict YAML: unknown and duplicate keys,
+:mod:`smqtool.io` finds and parses the file (strict YAML: unknown and duplicate keys,
 non-finite and out-of-range numbers are refused with the file and the field); this module
 checks the schema. Every key but ``name`` is optional. Schema::
 
@@ -25,10 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from smqtool.design.loader import load_yaml
-from smqtool.design.locate import bundled_names, designs_dir, resolve_named_file
-from smqtool.design.schema import Reader, join
 from smqtool.errors import DesignError
+from smqtool.io.loader import load_yaml
+from smqtool.io.locate import bundled_names, designs_dir, resolve_named_file
+from smqtool.io.schema import Reader, join
 from smqtool.model.platform import Platform
 from smqtool.robust.spec import Interval, Uncertainty
 

@@ -3,12 +3,12 @@
 Layer between simulation and report: builds candidate designs from a base
 design and parameters (:mod:`~smqtool.studio.family`), evaluates them
 (:mod:`~smqtool.studio.evaluate`) serially or on Dask
-(:mod:`~smqtool.studio.backend`), keeps the results table and its Pareto front
+(:mod:`~smqtool.parallel`), keeps the results table and its Pareto front
 (:mod:`~smqtool.studio.sweep`) or runs differential evolution
 (:mod:`~smqtool.studio.optimize`).
 """
 
-from smqtool.studio.backend import Backend, open_backend
+from smqtool.parallel import Backend, open_backend
 from smqtool.studio.evaluate import Candidate, CandidateResult, CandidateStatus, evaluate
 from smqtool.studio.optimize import OptimizeOutcome, optimize
 from smqtool.studio.pareto import pareto_mask

@@ -10,7 +10,7 @@ studio's hot path; the capability figures do not depend on it.
 
 from __future__ import annotations
 
-from smqtool.design.loader import Design
+from smqtool.io.loader import Design
 from smqtool.studio.metrics import CHECK_METRICS
 from smqtool.wrenchset.assessment import assess_design
 

@@ -4,7 +4,7 @@
 figure they share has one value and one name:
 
 * ``sets.force.volume`` [N^3], ``sets.moment.volume`` [(N m)^3]: the inner (certified) polytope of
-  the projections U_f and U_tau, from :func:`smqtool.wrenchset.force_moment_sets.feasible_sets` with
+  the projections U_f and U_tau, from :func:`smqtool.wrenchset.polytopes.force_moment_sets.feasible_sets` with
   :data:`SET_DIRECTIONS` support directions and :data:`SET_REFINE` refinement rounds;
   ``..._outer`` the outer bound; a flat set has volume 0;
 * ``tasks.<t>.certified`` (bool), ``tasks.<t>.alpha`` (the smallest uniform time scale; 0: any speed,
@@ -29,7 +29,7 @@ from smqtool.trajectory.certify import certify
 from smqtool.trajectory.time_scaling import time_scale
 
 if TYPE_CHECKING:
-    from smqtool.wrenchset.force_moment_sets import FeasibleSets
+    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
 __all__ = ["SET_DIRECTIONS", "SET_REFINE", "metric_sets", "set_volumes", "task_value"]
 
@@ -42,7 +42,9 @@ Value = float | bool | int | None
 
 def metric_sets(platform: Platform, directions: int = SET_DIRECTIONS) -> FeasibleSets:
     """The feasible force and moment sets the volumes are measured on."""
-    from smqtool.wrenchset.force_moment_sets import feasible_sets  # cvxpy (heavy): only when volumes are asked for
+    from smqtool.wrenchset.polytopes.force_moment_sets import (
+        feasible_sets,  # cvxpy (heavy): only when volumes are asked for
+    )
 
     return feasible_sets(platform, directions=directions, refine=SET_REFINE)
 
@@ -65,8 +67,8 @@ def task_value(platform: Platform, task: Task, quantity: str, opt: TaskOptions) 
     if quantity == "alpha":
         return float(time_scale(platform, task, rate=opt.rate_hz).alpha)
     # cvxpy (through the time-optimal solver) is a heavy import: only when a time_optimal_s metric is asked for
-    from smqtool.trajectory.path_dynamics import geometric_path
-    from smqtool.trajectory.topp import ToppLimits, time_optimal
+    from smqtool.trajectory.topp.path_dynamics import geometric_path
+    from smqtool.trajectory.topp.reachability import ToppLimits, time_optimal
 
     try:
         path = geometric_path(task)

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from smqtool.design.loader import Design, parse_design
 from smqtool.errors import DesignError, SmqError
+from smqtool.io.loader import Design, parse_design
 from smqtool.studio.assess import design_figures
 from smqtool.studio.design_metrics import metric_sets, set_volumes, task_value
 from smqtool.studio.metrics import ROBUST_TASK_METRICS, SET_METRICS, task_metric

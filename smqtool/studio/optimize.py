@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from smqtool.errors import BudgetError, DesignError
-from smqtool.studio.backend import Backend
+from smqtool.parallel import Backend
 from smqtool.studio.de import RankKey, deb_minimize
 from smqtool.studio.evaluate import Candidate, CandidateResult, CandidateStatus, EvalSettings, evaluate
 from smqtool.studio.family import candidate_doc

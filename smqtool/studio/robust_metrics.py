@@ -12,7 +12,7 @@ from __future__ import annotations
 import functools
 import math
 
-from smqtool.design.loader import Design
+from smqtool.io.loader import Design
 from smqtool.robust.certify import robust_certify
 from smqtool.robust.faults import analyse_faults
 from smqtool.robust.figures import robust_capability

@@ -1,4 +1,4 @@
-"""The sweep specification (built from the mapping :func:`smqtool.design.sweep_file.load_sweep` returns).
+"""The sweep specification (built from the mapping :func:`smqtool.io.sweep_file.load_sweep` returns).
 
 Checks what the file reader cannot: metric names, ``design.<path>`` parameters
 against the base design, and consistent geometry parameters. Every problem is a
@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from smqtool.design.files import bundled_names, resolve_named_file, tasks_dir
-from smqtool.design.loader import load_yaml
-from smqtool.design.sweep_file import load_sweep
 from smqtool.errors import DesignError
+from smqtool.io.files import bundled_names, resolve_named_file, tasks_dir
+from smqtool.io.loader import load_yaml
+from smqtool.io.sweep_file import load_sweep
 from smqtool.studio.metrics import (
     CHECK_METRICS,
     DEFAULT_METRICS,

@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from smqtool.design.design_writer import write_design
-from smqtool.design.sweep_file import DEFAULT_BUDGET
-from smqtool.design.sweep_table import append_row, read_table, write_table
 from smqtool.errors import ArgumentError, DesignError
-from smqtool.studio.backend import Backend
+from smqtool.io.design_writer import write_design
+from smqtool.io.sweep_file import DEFAULT_BUDGET
+from smqtool.io.sweep_table import append_row, read_table, write_table
+from smqtool.parallel import Backend
 from smqtool.studio.evaluate import Candidate, EvalSettings, evaluate_many
 from smqtool.studio.family import candidate_doc
 from smqtool.studio.pareto import front_order, pareto_mask

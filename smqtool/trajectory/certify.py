@@ -49,7 +49,7 @@ from smqtool.trajectory.feasibility import (
 )
 from smqtool.trajectory.inverse_dynamics import RequiredWrench
 from smqtool.trajectory.status import Limit, Measure
-from smqtool.trajectory.task import Task
+from smqtool.trajectory.tasks.task import Task
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

@@ -27,7 +27,7 @@ from smqtool.errors import SolverError
 from smqtool.model.decomposition import PassiveDecomposition
 from smqtool.model.platform import Platform
 from smqtool.trajectory.inverse_dynamics import RequiredWrench, required_wrench
-from smqtool.trajectory.task import MAX_SAMPLES, Task
+from smqtool.trajectory.tasks.task import MAX_SAMPLES, Task
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

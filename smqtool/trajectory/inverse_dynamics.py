@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from smqtool.errors import TaskError
 from smqtool.geometry.so3 import exp_so3, hat
 from smqtool.model.platform import Platform
-from smqtool.trajectory.task import Task
+from smqtool.trajectory.tasks.task import Task
 
 FloatArray = NDArray[np.float64]
 

@@ -8,7 +8,7 @@ for people. How "infeasible" is said (one way per question):
   needs a wrench along an unactuated direction, Eq. (16));
 * uniform time scaling: :class:`ScaleStatus` ``IMPOSSIBLE`` (no time scale
   certifies the task);
-* time-optimal retiming: no result at all -- :func:`~smqtool.trajectory.topp.time_optimal`
+* time-optimal retiming: no result at all -- :func:`~smqtool.trajectory.topp.reachability.time_optimal`
   raises :class:`~smqtool.errors.InfeasibleError` (there is no profile to
   return); :class:`StageStatus` only records how well each stage was solved.
 """

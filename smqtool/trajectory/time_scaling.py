@@ -53,7 +53,7 @@ from smqtool.trajectory.feasibility import (
 )
 from smqtool.trajectory.inverse_dynamics import RequiredWrench
 from smqtool.trajectory.status import ScaleStatus
-from smqtool.trajectory.task import Task
+from smqtool.trajectory.tasks.task import Task
 
 FloatArray = NDArray[np.float64]
 

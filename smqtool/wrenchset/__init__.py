@@ -1,6 +1,6 @@
 """The feasible control set U: support functions, ray shooting, capability figures, margins.
 
-Modules that need cvxpy (the SOCP references ``capability_socp``, ``socp_support``,
+Modules that need cvxpy (the SOCP references in ``reference/``, the polytopes,
 ``queries``) are imported lazily, so that the check-design hot path
 (``assessment``, ``figures``, ``rays``, ``margin``, ``support``) does not pay for cvxpy.
 One capability path: :func:`capability` with a ray shooter (fast by default;
@@ -44,15 +44,15 @@ __all__ = [
 ]
 
 _LAZY = {
-    "RayShooter": "capability_socp",
-    "reference_capability": "capability_socp",
-    "hover_margin": "capability_socp",
-    "SocpSupport": "socp_support",
-    "FeasibleSets": "force_moment_sets",
-    "feasible_sets": "force_moment_sets",
-    "Polytope": "polytope",
-    "SetApproximation": "polytope",
-    "approximate_set": "polytope",
+    "RayShooter": "reference.cvxpy_rays",
+    "reference_capability": "reference.cvxpy_rays",
+    "hover_margin": "reference.cvxpy_rays",
+    "SocpSupport": "reference.cvxpy_support",
+    "FeasibleSets": "polytopes.force_moment_sets",
+    "feasible_sets": "polytopes.force_moment_sets",
+    "Polytope": "polytopes.polytope",
+    "SetApproximation": "polytopes.polytope",
+    "approximate_set": "polytopes.polytope",
     "block_margin": "queries",
     "classify": "queries",
     "contains": "queries",

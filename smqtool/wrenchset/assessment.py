@@ -32,8 +32,8 @@ import numpy as np
 
 from smqtool.allocation import allocate
 from smqtool.allocation.result import AllocationResult, AllocationStatus
-from smqtool.design.loader import Design, ReferenceFigure
 from smqtool.errors import ArgumentError, SolverError
+from smqtool.io.loader import Design, ReferenceFigure
 from smqtool.model.actuation import RANK_RTOL, ActuationAnalysis
 from smqtool.model.platform import Platform
 from smqtool.registry import REQUIREMENTS, flatten
@@ -70,7 +70,7 @@ class DesignAssessment:
     capability: Capability
 
     def reference_figures(self) -> dict[str, float | None]:
-        """Figures comparable to literature, keyed like :data:`smqtool.design.loader.REFERENCE_FIGURES`."""
+        """Figures comparable to literature, keyed like :data:`smqtool.io.loader.REFERENCE_FIGURES`."""
         c = self.capability
         return {
             "mass_kg": self.platform.mbar,

@@ -4,7 +4,7 @@
 (:class:`smqtool.wrenchset.rays.RayShooting`): with the default
 :class:`~smqtool.wrenchset.rays.FastRayShooter` it is the hot path of ``check-design``, ``compare``
 and the studio (no SOCP solver); with the cvxpy
-:class:`~smqtool.wrenchset.capability_socp.RayShooter` it is the reference the tests check it
+:class:`~smqtool.wrenchset.reference.cvxpy_rays.RayShooter` it is the reference the tests check it
 against.
 
 Definitions (README, "check-design figures"); all at level attitude R_o = I,
@@ -23,9 +23,9 @@ wrenches in F_O at the system CoM x_c:
 
 Every ray length is the certified lower bound of a bracket closed to 1e-10
 relative (:mod:`smqtool.wrenchset.rays`); the cvxpy reference
-:func:`smqtool.wrenchset.capability_socp.capability` computes the same figures by SOCP.
+:func:`smqtool.wrenchset.reference.cvxpy_rays.capability` computes the same figures by SOCP.
 A ray whose bracket the fast continuation cannot close is handed to the reference SOCP
-(:class:`smqtool.wrenchset.socp_clarabel.ClarabelRay`); ``Capability.reference_solver``
+(:class:`smqtool.wrenchset.reference.clarabel_socp.ClarabelRay`); ``Capability.reference_solver``
 names the figures that needed it.
 
 A design that cannot hover at level attitude (G outside U) still has every figure that does

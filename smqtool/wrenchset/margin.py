@@ -31,7 +31,7 @@ margin is taken inside its (scaled) actuated subspace.
 
 **Outside U** (U0 has no allocation) the margin is minus the distance from z0 to the set,
 a convex problem solved exactly: the projection SOCP of
-:class:`smqtool.wrenchset.socp_clarabel.Projector`. ``value`` (= ``lower``) is minus the
+:class:`smqtool.wrenchset.reference.clarabel_socp.Projector`. ``value`` (= ``lower``) is minus the
 distance of the nearest feasible point found (accurate to the solver's tolerance, 1e-10 of
 the force scale), and ``stationarity`` the gap to the separating hyperplane's bound (0 at the
 exact projection). No sampling is involved, so the sign of the margin always agrees with the
@@ -53,7 +53,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.rays import FastRayShooter, RayShooting
-from smqtool.wrenchset.socp_clarabel import Projector
+from smqtool.wrenchset.reference.clarabel_socp import Projector
 from smqtool.wrenchset.support import support
 
 FloatArray = NDArray[np.float64]

@@ -29,9 +29,9 @@ from scipy.spatial import ConvexHull
 from smqtool.allocation import allocate
 from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.model.platform import Platform
-from smqtool.wrenchset.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.margin import MARGIN_SAMPLES, Margin, scaled_basis, wrench_margin_bracket
-from smqtool.wrenchset.polytope import SetApproximation, distance_to_hull, distance_to_polygon
+from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
+from smqtool.wrenchset.polytopes.polytope import SetApproximation, distance_to_hull, distance_to_polygon
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

@@ -5,7 +5,7 @@ sector that produce a wrench on the ray) and a certified upper bound (a
 supporting hyperplane of U, evaluated with the closed-form support function
 of :mod:`smqtool.wrenchset.support`), closed to ``GAP_TOL`` relative by the
 compiled smoothed-dual Newton continuation of :mod:`smqtool.wrenchset._ray_kernel`.
-The cvxpy SOCP :class:`smqtool.wrenchset.capability_socp.RayShooter` is the
+The cvxpy SOCP :class:`smqtool.wrenchset.reference.cvxpy_rays.RayShooter` is the
 reference it is tested against.
 
 The kernel works in **normalised units** (wrenches ``D^-1 U / sc``, ``D = diag(1, 1, 1, L, L, L)``
@@ -15,7 +15,7 @@ length, mass or gravity gives the same iterations to round-off.
 
 The fast path never gives up alone. A warm start that does not close its bracket is retried
 cold; a cold start that does not close it hands the ray to the reference SOCP
-(:class:`smqtool.wrenchset.socp_clarabel.ClarabelRay`), whose bracket must close to 1e-6
+(:class:`smqtool.wrenchset.reference.clarabel_socp.ClarabelRay`), whose bracket must close to 1e-6
 relative. A start U0 on the boundary with the ray pointing out of the set (t* = 0: no point
 strictly on the ray for the continuation to find, and no interior for the SOCP) is decided
 by the continuation's upper bound, extrapolated along the direction its normals grow in
@@ -38,7 +38,7 @@ from smqtool.errors import SolverError
 from smqtool.model.platform import Platform
 from smqtool.wrenchset._ray_kernel import bracket as _bracket
 from smqtool.wrenchset._ray_kernel import exact_phi
-from smqtool.wrenchset.socp_clarabel import ClarabelRay, normalisation
+from smqtool.wrenchset.reference.clarabel_socp import ClarabelRay, normalisation
 
 FloatArray = NDArray[np.float64]
 
@@ -113,7 +113,7 @@ class RayShooting(Protocol):
     """What the capability figures and margins need of a ray shooter (fast or SOCP).
 
     Implementations: :class:`FastRayShooter` (the hot path) and
-    :class:`smqtool.wrenchset.capability_socp.RayShooter` (the cvxpy reference); both are built
+    :class:`smqtool.wrenchset.reference.cvxpy_rays.RayShooter` (the cvxpy reference); both are built
     as ``Shooter(platform, free=None)``.
     """
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.design.tables import read_number_rows
+from smqtool.io.tables import read_number_rows
 
 FloatArray = NDArray[np.float64]
 
@@ -44,7 +44,7 @@ class WrenchSamples:
 
 
 def load_wrench_csv(path: str | Path) -> WrenchSamples:
-    """Read a wrench CSV file (module docstring; the table is read by :mod:`smqtool.design.tables`).
+    """Read a wrench CSV file (module docstring; the table is read by :mod:`smqtool.io.tables`).
 
     Raises
     ------

@@ -12,8 +12,8 @@ import pytest
 from smqtool.allocation import allocate, allocate_batch, make_allocator
 from smqtool.allocation.barrier import BarrierAllocator
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError
+from smqtool.io import load_design
 from smqtool.wrenchset.support import support
 from tests.allocation.conftest import (
     assert_all_infeasible,

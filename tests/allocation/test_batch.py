@@ -5,8 +5,8 @@ import pytest
 
 from smqtool.allocation import SOLVERS, BatchAllocation, allocate, allocate_batch, choose_solver, make_allocator
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import bundled_designs, load_design
 from smqtool.errors import ArgumentError
+from smqtool.io import bundled_designs, load_design
 from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
 
 AUTO = {

@@ -6,8 +6,8 @@ import pytest
 from smqtool.allocation import allocate, allocate_batch, choose_solver
 from smqtool.allocation.closed_form import RANGE_ATOL, ClosedFormAllocator, closed_form_eligible
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError
+from smqtool.io import load_design
 from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
 from tests.helpers import make_platform
 

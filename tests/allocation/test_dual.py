@@ -18,8 +18,8 @@ from smqtool.allocation.kernels import core
 from smqtool.allocation.kernels import dual as DK
 from smqtool.allocation.kernels import dual_newton as DN
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError
+from smqtool.io import load_design
 from smqtool.wrenchset.support import sector_support, support, support_point
 from tests.allocation.conftest import (
     assert_all_infeasible,

@@ -12,7 +12,7 @@ import pytest
 from smqtool.allocation.dual import DUAL_CERT_TOL, DualAllocator
 from smqtool.allocation.kernels import core
 from smqtool.allocation.kernels import dual as DK
-from smqtool.design import load_design
+from smqtool.io import load_design
 
 
 @pytest.mark.parametrize("name", ["s3q-prototype", "s6q-hexagon", "s4q-square"])
@@ -54,7 +54,7 @@ import numpy as np
 from smqtool.allocation.dual import DUAL_CERT_TOL, DualAllocator
 from smqtool.allocation.kernels import core
 from smqtool.allocation.kernels import dual as DK
-from smqtool.design import load_design
+from smqtool.io import load_design
 p = load_design("s3q-prototype").platform
 a = DualAllocator(p)
 W = np.tile(p.G(), (4, 1))

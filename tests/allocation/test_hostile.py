@@ -12,8 +12,8 @@ import pytest
 
 from smqtool.allocation import AllocationStatus, allocate, allocate_batch
 from smqtool.allocation.closed_form import closed_form_eligible
-from smqtool.design import bundled_designs, load_design
 from smqtool.errors import ArgumentError
+from smqtool.io import bundled_designs, load_design
 from tests.allocation.hostile import KINDS, bad_rows, check_batch, hostile_wrenches
 from tests.helpers import make_platform
 

@@ -12,7 +12,7 @@ from smqtool.allocation.kernels import closed_form as CF
 from smqtool.allocation.kernels import dual as DK
 from smqtool.allocation.kernels.record import ALLOC_CLOSED_FORM, ALLOC_DUAL, ALLOC_PYTHON, AllocatorData
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
-from smqtool.design import load_design
+from smqtool.io import load_design
 
 
 def test_dual_record_runs_the_dual_kernel_as_solve_does():

@@ -7,7 +7,7 @@ import pytest
 from smqtool.allocation import AllocationStatus, make_allocator
 from smqtool.allocation.kernels.layout import barrier_extra, offsets
 from smqtool.allocation.result import AllocationResult
-from smqtool.design import load_design
+from smqtool.io import load_design
 from tests.allocation.conftest import feasible_wrenches
 
 

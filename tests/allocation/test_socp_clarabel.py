@@ -5,7 +5,7 @@ import pytest
 
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import bundled_designs, load_design
+from smqtool.io import bundled_designs, load_design
 from tests.allocation.conftest import feasible_wrenches, infeasible_wrenches, rel_err
 
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import bundled_designs, load_design
 from smqtool.errors import InfeasibleError
+from smqtool.io import bundled_designs, load_design
 
 SYMMETRIC = ["s3q-prototype", "s2q-prototype", "s4q-square", "collinear-3q"]
 

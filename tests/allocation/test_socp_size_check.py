@@ -11,7 +11,7 @@ from smqtool.allocation import allocate
 from smqtool.allocation.result import AllocationStatus
 from smqtool.allocation.socp_clarabel import ClarabelAllocator, beyond_thrust_reason, thrust_bounds
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
+from smqtool.io import load_design
 
 HUGE = [np.full(6, 1e308), np.array([1e308, 0, 0, 0, 0, 0]), np.array([0, 0, 0, 0, 0, -1e300])]
 

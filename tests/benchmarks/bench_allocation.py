@@ -27,7 +27,7 @@ from smqtool.allocation import allocate_batch, make_allocator
 from smqtool.allocation.barrier import BarrierAllocator
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.model.actuation import analyse_actuation
 from tests.allocation.conftest import feasible_wrenches
 

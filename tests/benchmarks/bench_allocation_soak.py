@@ -21,7 +21,7 @@ import numpy as np
 
 from smqtool.allocation import allocate_batch
 from smqtool.allocation.closed_form import closed_form_eligible
-from smqtool.design import bundled_designs, load_design
+from smqtool.io import bundled_designs, load_design
 from tests.allocation.hostile import KINDS, bad_rows, check_batch, hostile_wrenches
 
 

@@ -6,7 +6,7 @@ bundled design and a few seeded random ones, measured in the same run:
 - ``fast``: :func:`smqtool.wrenchset.assessment.assess_design` with ``hover="fast"``
   (every check-design figure: actuation, hover allocation, payload, lateral and
   horizontal forces, torques, hover-margin bracket), no cvxpy call;
-- ``cvxpy``: :func:`smqtool.wrenchset.capability_socp.reference_capability` (the same capability
+- ``cvxpy``: :func:`smqtool.wrenchset.reference.cvxpy_rays.reference_capability` (the same capability
   path with the cvxpy SOCP ray shooter) plus the cvxpy SOCP hover allocation: the old check-design path.
 
 Reported: median wall time per candidate, CPU time (``time.process_time``) per
@@ -19,9 +19,9 @@ import statistics
 import time
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import bundled_designs, load_design
+from smqtool.io import bundled_designs, load_design
 from smqtool.wrenchset.assessment import assess_design
-from smqtool.wrenchset.capability_socp import reference_capability as capability
+from smqtool.wrenchset.reference.cvxpy_rays import reference_capability as capability
 from tests.wrenchset.test_rays import _random_platform
 
 REPEAT = 7

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.trajectory.certify import certify
 from smqtool.trajectory.inverse_dynamics import required_wrench
-from smqtool.trajectory.task import load_task
+from smqtool.trajectory.tasks.task import load_task
 from smqtool.trajectory.time_scaling import METHODS, _time_scale
 
 M = 10_000

@@ -12,11 +12,11 @@ import time
 
 import numpy as np
 
-from smqtool.design import load_design
-from smqtool.design.loader import bundled_designs
-from smqtool.wrenchset.force_moment_sets import DEFAULT_DIRECTIONS, DEFAULT_REFINE, feasible_sets, set_oracle
-from smqtool.wrenchset.polytope import approximate_set
-from smqtool.wrenchset.socp_support import SocpSupport
+from smqtool.io import load_design
+from smqtool.io.loader import bundled_designs
+from smqtool.wrenchset.polytopes.force_moment_sets import DEFAULT_DIRECTIONS, DEFAULT_REFINE, feasible_sets, set_oracle
+from smqtool.wrenchset.polytopes.polytope import approximate_set
+from smqtool.wrenchset.reference.cvxpy_support import SocpSupport
 from smqtool.wrenchset.support import support, support_point
 
 

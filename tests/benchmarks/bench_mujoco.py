@@ -17,17 +17,17 @@ import time
 import numpy as np
 import pytest
 
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 
 mujoco = pytest.importorskip("mujoco")
 
 from smqtool.simulation import simulate  # noqa: E402
-from smqtool.simulation._mujoco_kernel import attitude_controls  # noqa: E402
-from smqtool.simulation.mujoco_loop import MujocoLoopPlant  # noqa: E402
-from smqtool.simulation.mujoco_plant import MujocoPlant  # noqa: E402
-from smqtool.simulation.scenario_file import load_scenario  # noqa: E402
-from smqtool.simulation.spec import ScenarioSpec  # noqa: E402
-from smqtool.trajectory.task import load_task  # noqa: E402
+from smqtool.simulation.kernels.mujoco_controls import attitude_controls  # noqa: E402
+from smqtool.simulation.plants.mujoco_adapter import MujocoLoopPlant  # noqa: E402
+from smqtool.simulation.plants.mujoco_plant import MujocoPlant  # noqa: E402
+from smqtool.simulation.scenario.reader import load_scenario  # noqa: E402
+from smqtool.simulation.scenario.spec import ScenarioSpec  # noqa: E402
+from smqtool.trajectory.tasks.task import load_task  # noqa: E402
 
 STEPS = 20_000
 REPEATS = 5

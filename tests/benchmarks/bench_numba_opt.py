@@ -37,10 +37,10 @@ CHILD = textwrap.dedent(
     import dataclasses, json, time
     import numpy as np
     from smqtool.allocation import make_allocator
-    from smqtool.design import load_design
+    from smqtool.io import load_design
     from smqtool.simulation import simulate
-    from smqtool.simulation.scenario_file import load_scenario
-    from smqtool.trajectory.task import load_task
+    from smqtool.simulation.scenario.reader import load_scenario
+    from smqtool.trajectory.tasks.task import load_task
 
     p = load_design("s3q-prototype").platform
     task = load_task("s3q-rectangle")

@@ -13,19 +13,19 @@ from __future__ import annotations
 
 import time
 
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.report.figure_io import figure_png
-from smqtool.report.sim_report import (
+from smqtool.report.simulation.outputs import (
     actuator_figure,
     lyapunov_figure,
     simulation_files,
     tracking_figure,
     wrench_orbit_figure,
 )
-from smqtool.simulation.runner import simulate
-from smqtool.simulation.spec import ScenarioSpec
-from smqtool.trajectory.task import load_task
-from smqtool.wrenchset.force_moment_sets import feasible_sets
+from smqtool.simulation.loop.runner import simulate
+from smqtool.simulation.scenario.spec import ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
+from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
 
 def _best(f, n: int = 3) -> float:

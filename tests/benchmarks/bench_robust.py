@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import time
 
-from smqtool.design import bundled_designs, load_design
+from smqtool.io import bundled_designs, load_design
 from smqtool.robust.certify import robust_certify
 from smqtool.robust.figures import robust_capability
 from smqtool.robust.uncertainty_file import load_uncertainty, parse_uncertainty
 from smqtool.trajectory.certify import certify
-from smqtool.trajectory.task import load_task
+from smqtool.trajectory.tasks.task import load_task
 from smqtool.wrenchset.assessment import assess_design
 
 BOX64 = {"name": "box64", "disturbance": {"force_N": [1, 1, 0.5], "torque_Nm": [0.1, 0.1, 0.1]}}

@@ -18,10 +18,10 @@ from __future__ import annotations
 import dataclasses
 import time
 
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.simulation import simulate
-from smqtool.simulation.scenario_file import load_scenario
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.scenario.reader import load_scenario
+from smqtool.trajectory.tasks.task import load_task
 
 DURATION = 20.0
 TARGET = {"rigid": 150.0, "quadrotors": 40.0}

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from smqtool.design.loader import designs_dir
-from smqtool.studio.backend import open_backend
+from smqtool.io.loader import designs_dir
+from smqtool.parallel import open_backend
 from smqtool.studio.spec import read_spec
 from smqtool.studio.sweep import run_sweep
 
@@ -49,7 +49,7 @@ def _timed(spec, out: Path, workers: int) -> tuple[float, float, float, int]:
 
 def _warm() -> None:
     """Import the evaluation stack and compile its kernels on a worker (not part of the figure)."""
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
     from smqtool.studio.assess import design_figures
 
     design_figures(load_design("s3q-prototype"))

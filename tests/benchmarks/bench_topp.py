@@ -12,12 +12,12 @@ import time
 import numpy as np
 import pytest
 
-from smqtool.design.loader import load_design
-from smqtool.trajectory.path_dynamics import geometric_path
-from smqtool.trajectory.task import load_task
+from smqtool.io.loader import load_design
+from smqtool.trajectory.tasks.task import load_task
 from smqtool.trajectory.time_scaling import time_scale
-from smqtool.trajectory.topp import time_optimal
-from smqtool.trajectory.topp_compare import run_toppra, wrench_polytopes
+from smqtool.trajectory.topp.path_dynamics import geometric_path
+from smqtool.trajectory.topp.reachability import time_optimal
+from smqtool.trajectory.topp.toppra_compare import run_toppra, wrench_polytopes
 
 
 @pytest.mark.parametrize("task", ["s3q-rectangle-aggressive", "s3q-rectangle"])

@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design import load_design
+from smqtool.io import load_design
 
 runner = CliRunner()
 

@@ -112,7 +112,7 @@ def test_unknown_bundled_name_exits_2_one_line():
 
 
 def test_every_registered_requirement_is_understood_by_the_library():
-    from smqtool.design import load_design
+    from smqtool.io import load_design
     from smqtool.registry import REQUIREMENTS
     from smqtool.wrenchset.assessment import assess_design
 

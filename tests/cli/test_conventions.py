@@ -121,7 +121,7 @@ def _out_cases(tmp_path):
 
 def test_unusable_out_is_one_line_exit_2_and_nothing_is_written(tmp_path, monkeypatch):
     calls = []
-    import smqtool.design.loader as loader
+    import smqtool.io.loader as loader
 
     real = loader.load_design
     monkeypatch.setattr(loader, "load_design", lambda *a, **k: calls.append(a) or real(*a, **k))

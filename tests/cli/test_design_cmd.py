@@ -123,7 +123,7 @@ def test_optimize_finds_the_lightest_quadrotors(tmp_path):
     scores = [float(x.split(",")[3]) for x in rows]
     assert scores == sorted(scores) and len(rows) >= 1  # the best (maximised) payload never gets worse
     assert (out / "convergence.png").stat().st_size > 1000
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
 
     p = load_design(out / "opt-optimum.yaml").platform
     assert p.quadrotors[0].mass < 0.45  # payload falls with quadrotor mass: the optimum is near the lower bound
@@ -132,7 +132,7 @@ def test_optimize_finds_the_lightest_quadrotors(tmp_path):
 def test_scheduler_from_the_environment_gives_the_serial_table(tmp_path, monkeypatch):
     from distributed import LocalCluster
 
-    from smqtool.studio.backend import open_backend
+    from smqtool.parallel import open_backend
     from smqtool.studio.spec import read_spec
     from smqtool.studio.sweep import run_sweep
 

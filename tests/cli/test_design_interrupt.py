@@ -84,7 +84,7 @@ def test_ctrl_c_while_writing_the_optimum_keeps_nothing(tmp_path, monkeypatch):
 
 
 def _sweep_file(tmp_path: Path, samples: int) -> Path:
-    from smqtool.design.locate import sweeps_dir
+    from smqtool.io.locate import sweeps_dir
 
     text = (sweeps_dir() / "capability-sobol.yaml").read_text().replace("samples: 1000", f"samples: {samples}")
     f = tmp_path / "sobol.yaml"

@@ -5,8 +5,8 @@ import textwrap
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design.locate import sweeps_dir
-from smqtool.design.sweep_file import load_sweep
+from smqtool.io.locate import sweeps_dir
+from smqtool.io.sweep_file import load_sweep
 
 runner = CliRunner()
 

@@ -85,7 +85,7 @@ def test_terminal_tables_fit_80_columns_without_cutting_names():
 
 
 def test_workers_beyond_the_cores_warn(tmp_path, monkeypatch):
-    import smqtool.studio.backend as backend
+    import smqtool.parallel as backend
 
     monkeypatch.setattr(backend, "cores", lambda: 2)
     f = tmp_path / "s.yaml"

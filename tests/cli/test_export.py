@@ -10,8 +10,8 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design.loader import load_design
-from smqtool.simulation.mjcf import platform_to_mjcf
+from smqtool.io.loader import load_design
+from smqtool.simulation.plants.mjcf import platform_to_mjcf
 
 runner = CliRunner()
 

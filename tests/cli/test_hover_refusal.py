@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from smqtool.design import load_design
+from smqtool.io import load_design
 
 ROOT = Path(__file__).parents[2]
 

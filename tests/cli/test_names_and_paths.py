@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design.locate import designs_dir
+from smqtool.io.locate import designs_dir
 
 runner = CliRunner()
 SMQ = [sys.executable, "-m", "smqtool"]

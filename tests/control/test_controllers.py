@@ -6,8 +6,8 @@ import pytest
 from smqtool.control._s2q_kernel import s2q_control
 from smqtool.control.s2q import S2QController
 from smqtool.control.se3 import Gains, SE3Controller, desired_twist
-from smqtool.design import load_design
 from smqtool.geometry.so3 import exp_so3
+from smqtool.io import load_design
 from smqtool.model.decomposition import PassiveDecomposition
 
 

@@ -7,7 +7,7 @@ import numpy as np
 from smqtool.control.records import LAW_S2Q, LAW_SE3, ControllerData
 from smqtool.control.s2q import S2QController
 from smqtool.control.se3 import Gains, SE3Controller
-from smqtool.design import load_design
+from smqtool.io import load_design
 
 
 def test_se3_record_holds_the_model_and_gains():

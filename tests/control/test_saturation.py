@@ -8,7 +8,7 @@ import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
 from smqtool.control.saturation import NearestFeasible
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.wrenchset.support import support
 
 

@@ -61,7 +61,7 @@ def test_import_is_cheap_and_lazy() -> None:
 
 
 def test_assess_as_in_the_issue() -> None:
-    from smqtool.design import load_design
+    from smqtool.io import load_design
     from smqtool.wrenchset.assessment import assess_design
 
     a = smqtool.assess(smqtool.load_design("s3q-prototype"))

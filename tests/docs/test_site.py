@@ -22,7 +22,7 @@ def test_site_builds_strict(tmp_path: Path) -> None:
     api = (site / "api" / "trajectory.html").read_text(encoding="utf-8")
     for obj in ("smqtool.trajectory.certify.certify", "smqtool.trajectory.time_scaling.time_scale"):
         assert f'id="{obj}"' in api, f"{obj} not rendered by mkdocstrings"
-    for page in ("design", "allocation", "wrenchset", "simulation", "studio", "robust"):
+    for page in ("io", "allocation", "wrenchset", "simulation", "studio", "robust"):
         assert f'id="smqtool.{page}"' in (site / "api" / f"{page}.html").read_text(encoding="utf-8")
     assert 'id="smqtool.assess"' in (site / "api" / "index.html").read_text(encoding="utf-8")
     gallery = (site / "gallery.html").read_text(encoding="utf-8")

@@ -65,9 +65,9 @@ def _exit_codes(doc: dict[str, Any]) -> list[str]:
 GROUPS: list[tuple[str, Callable[[str], bool]]] = [
     ("product does not import (code mid-change)", lambda k: k.startswith("product does not import")),
     (
-        "G1 integer too large for a float (OverflowError in design/schema.py:number)",
+        "G1 integer too large for a float (OverflowError in io/schema.py:number)",
         lambda k: (
-            "OverflowError at smqtool/design/schema.py" in k
+            "OverflowError at smqtool/io/schema.py" in k
             or ("10**400" in k and k.startswith(("traceback printed", "stdout of --json")))
         ),
     ),
@@ -135,13 +135,13 @@ GROUPS: list[tuple[str, Callable[[str], bool]]] = [
         ),
     ),
     (
-        "G3 finite huge value: RuntimeWarnings in design/model/allocation/wrenchset",
+        "G3 finite huge value: RuntimeWarnings in io/model/allocation/wrenchset",
         lambda k: (
             ("Warning" in k.split(" | ")[0] or "warning printed" in k)
             and any(
                 w in k
                 for w in (
-                    "smqtool/design/",
+                    "smqtool/io/",
                     "smqtool/model/",
                     "smqtool/allocation/",
                     "smqtool/wrenchset/",

@@ -38,7 +38,7 @@ def test_each_broken_promise_is_flagged() -> None:
             exception={
                 "type": "OverflowError",
                 "message": "x",
-                "frames": [["/r/smqtool/design/schema.py", "number", 3]],
+                "frames": [["/r/smqtool/io/schema.py", "number", 3]],
             },
         )  # fmt: skip
     )
@@ -73,12 +73,12 @@ def test_strict_json_rejects_non_finite_constants() -> None:
 
 
 def test_frames_and_dumps_are_located_in_the_product() -> None:
-    frames = [["/x/click/core.py", "invoke", 1], ["/w/smqtool/design/schema.py", "number", 9],
+    frames = [["/x/click/core.py", "invoke", 1], ["/w/smqtool/io/schema.py", "number", 9],
               ["/usr/lib/python3.11/json/decoder.py", "decode", 2]]  # fmt: skip
-    assert innermost_product_frame(frames) == "smqtool/design/schema.py:number"
-    dump = ('Current thread 0x0001 (most recent call first):\n  File "/w/smqtool/trajectory/task.py", line 12 in '
+    assert innermost_product_frame(frames) == "smqtool/io/schema.py:number"
+    dump = ('Current thread 0x0001 (most recent call first):\n  File "/w/smqtool/trajectory/tasks/task.py", line 12 in '
             'sample\n  File "/x/click/core.py", line 3 in invoke\n')  # fmt: skip
-    assert innermost_product_frame(parse_faulthandler_dump(dump)) == "smqtool/trajectory/task.py:sample"
+    assert innermost_product_frame(parse_faulthandler_dump(dump)) == "smqtool/trajectory/tasks/task.py:sample"
 
 
 def test_emitter_writes_what_the_mutation_says() -> None:

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError
+from smqtool.io import load_design
 from smqtool.model.failures import with_failed
 from smqtool.model.platform import Platform
 

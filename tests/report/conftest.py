@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.simulation.result import Metrics, SimulationResult, TimeSeries
 
 

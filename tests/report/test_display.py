@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from smqtool.report._display import envelope_index, sample_index
+from smqtool.report.simulation.display import envelope_index, sample_index
 
 
 def test_envelope_keeps_every_bucket_extreme_and_the_ends():

@@ -13,14 +13,14 @@ from matplotlib.figure import Figure
 
 from smqtool.report.feasible_plot import plot_feasible_sets
 from smqtool.report.figure_io import figure_png, save_figure
-from smqtool.report.sim_report import (
+from smqtool.report.simulation.outputs import (
     actuator_figure,
     lyapunov_figure,
     multibody_figure,
     tracking_figure,
     wrench_orbit_figure,
 )
-from smqtool.wrenchset.force_moment_sets import feasible_sets
+from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
 
 def _png_size(data: bytes) -> tuple[int, int]:
@@ -32,7 +32,7 @@ def _png_size(data: bytes) -> tuple[int, int]:
 def test_importing_report_modules_sets_no_backend_and_no_pyplot():
     code = (
         "import os, sys\n"
-        "import smqtool.report.sim_report, smqtool.report.feasible_plot, smqtool.report.certify_plot\n"
+        "import smqtool.report.simulation.outputs, smqtool.report.feasible_plot, smqtool.report.certify_plot\n"
         "import smqtool.report.topp_plot, smqtool.report.figure_io, smqtool.report.studio, smqtool.report.compare\n"
         "print('MPLBACKEND' in os.environ, 'matplotlib.pyplot' in sys.modules)\n"
     )

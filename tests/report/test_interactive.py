@@ -11,10 +11,10 @@ from typer.testing import CliRunner
 
 from smqtool.allocation import allocate_batch
 from smqtool.cli import app
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.report import interactive as iv
-from smqtool.report.sim_report import simulation_files
-from smqtool.wrenchset.force_moment_sets import feasible_sets
+from smqtool.report.simulation.outputs import simulation_files
+from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
 runner = CliRunner()
 

@@ -15,10 +15,10 @@ from rich.console import Console
 
 from smqtool.report.provenance import collect_provenance
 from smqtool.report.serialize import dumps, nonfinite_as_json
-from smqtool.report.sim_report import FILES, metrics_json, simulation_files, timeseries_header
-from smqtool.report.sim_tables import OUTCOME_STYLE, metrics_table, outcome_markup, sig
+from smqtool.report.simulation.outputs import FILES, metrics_json, simulation_files, timeseries_header
+from smqtool.report.simulation.tables import OUTCOME_STYLE, metrics_table, outcome_markup, sig
 from smqtool.simulation.result import Outcome
-from smqtool.wrenchset.force_moment_sets import feasible_sets
+from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
 
 def _strict(text: str):

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError
+from smqtool.io import load_design
 from smqtool.model.failures import with_failed
 from smqtool.robust import analyse_faults
-from smqtool.wrenchset.capability_socp import hover_margin
+from smqtool.wrenchset.reference.cvxpy_rays import hover_margin
 
 
 def test_the_s3q_prototype_is_not_fault_tolerant_it_loses_full_actuation_after_any_failure():

@@ -14,12 +14,12 @@ import os
 import numpy as np
 import pytest
 
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.model.platform import Frame, Platform
 from smqtool.robust.certify import robust_certify
 from smqtool.robust.uncertainty_file import parse_uncertainty
 from smqtool.trajectory.certify import certify
-from smqtool.trajectory.task import build_task, load_task
+from smqtool.trajectory.tasks.task import build_task, load_task
 
 
 def with_parameters(p: Platform, k: float, kappa: float, dphi: float, m: float, r: np.ndarray) -> Platform:
@@ -113,7 +113,7 @@ def test_a_disturbance_box_is_exact_and_its_vertices_count():
 
 
 def _with_external(task, force, torque):
-    from smqtool.trajectory.spec import ExternalWrenchSpec
+    from smqtool.trajectory.tasks.spec import ExternalWrenchSpec
 
     ew = ExternalWrenchSpec(force=np.asarray(force, dtype=float), torque=np.asarray(torque, dtype=float))
     return build_task(dataclasses.replace(task.spec, external_wrench=ew))

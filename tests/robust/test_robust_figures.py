@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smqtool.design import load_design
 from smqtool.errors import DesignError
+from smqtool.io import load_design
 from smqtool.robust.figures import robust_capability
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import load_uncertainty, parse_uncertainty
 from smqtool.robust.vertices import Vertex, degraded, hover_wrenches
-from smqtool.wrenchset.capability_socp import RayShooter
 from smqtool.wrenchset.figures import capability
 from smqtool.wrenchset.rays import FastRayShooter
+from smqtool.wrenchset.reference.cvxpy_rays import RayShooter
 
 NORTH = np.array([1.0, 0, 0, 0, 0, 0])
 UP = np.array([0.0, 0, -1, 0, 0, 0])

@@ -13,9 +13,9 @@ import numba
 import pytest
 from typer.testing import CliRunner
 
-import smqtool.simulation.runner as runner_mod
+import smqtool.simulation.loop.runner as runner_mod
 from smqtool.cli import app
-from smqtool.simulation._compile_clock import compile_clock
+from smqtool.simulation.loop.compile_clock import compile_clock
 
 PAUSE = 0.3  # [s] of plain Python work inside the loop, besides the compilation
 
@@ -58,9 +58,9 @@ def cold_loop(monkeypatch):
 
 
 def test_simulate_states_the_compile_time_apart(cold_loop):
-    from smqtool.design import load_design
-    from smqtool.simulation.scenario_file import load_scenario
-    from smqtool.trajectory.task import load_task
+    from smqtool.io import load_design
+    from smqtool.simulation.scenario.reader import load_scenario
+    from smqtool.trajectory.tasks.task import load_task
 
     p = load_design("s3q-prototype").platform
     res = runner_mod.simulate(p, load_task("s3q-hover"), load_scenario("s3q-hover-lab"), plant="rigid")

@@ -20,18 +20,19 @@ import pytest
 from smqtool.allocation.kernels.record import ALLOC_CLOSED_FORM, ALLOC_DUAL, ALLOC_PYTHON
 from smqtool.control.se3 import Gains
 from smqtool.control.signals import FrameState
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError
 from smqtool.geometry.so3 import exp_so3
-from smqtool.simulation import _loop_python, simulate
-from smqtool.simulation._env_kernel import env_wrench, pack_environment
-from smqtool.simulation._loop_kernel import loop_for
-from smqtool.simulation._setup import prepare
-from smqtool.simulation._step_variants import LAW_S2Q, LAW_SE3, STEPS, step_index
-from smqtool.simulation.runner import gains_for
-from smqtool.simulation.scenario_file import load_scenario
-from smqtool.simulation.spec import EventSpec, ScenarioSpec
-from smqtool.trajectory.task import load_task
+from smqtool.io import load_design
+from smqtool.simulation import simulate
+from smqtool.simulation.kernels.environment import env_wrench, pack_environment
+from smqtool.simulation.kernels.loop import loop_for
+from smqtool.simulation.kernels.step_variants import LAW_S2Q, LAW_SE3, STEPS, step_index
+from smqtool.simulation.loop import python_loop as _loop_python
+from smqtool.simulation.loop.run_setup import prepare
+from smqtool.simulation.loop.runner import gains_for
+from smqtool.simulation.scenario.reader import load_scenario
+from smqtool.simulation.scenario.spec import EventSpec, ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
 from tests.helpers import assert_same_run as _assert_same_run
 from tests.helpers import run_both_engines
 
@@ -175,10 +176,10 @@ def test_each_kind_triple_has_its_own_loop_variant():
 _CACHED_RUN = """
 import dataclasses, sys
 from numba.core import event
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.simulation import simulate
-from smqtool.simulation.scenario_file import load_scenario
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.scenario.reader import load_scenario
+from smqtool.trajectory.tasks.task import load_task
 compiled = []
 class Rec(event.Listener):
     def on_start(self, e):

@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 
 from smqtool.control.se3 import Gains
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.simulation import simulate
-from smqtool.simulation.scenario_file import load_scenario
-from smqtool.simulation.spec import EventSpec, ScenarioSpec
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.scenario.reader import load_scenario
+from smqtool.simulation.scenario.spec import EventSpec, ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
 from tests.helpers import assert_same_run as _assert_same_run
 from tests.helpers import run_both_engines
 

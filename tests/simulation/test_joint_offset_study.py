@@ -24,10 +24,10 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.simulation import simulate
-from smqtool.simulation.scenario_file import load_scenario
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.scenario.reader import load_scenario
+from smqtool.trajectory.tasks.task import load_task
 
 STABLE_ATTITUDE_DEG = 0.1
 

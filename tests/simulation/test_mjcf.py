@@ -1,4 +1,4 @@
-"""MJCF export (smqtool.simulation.mjcf): the file loads in MuJoCo, its conventions, the cone polygon."""
+"""MJCF export (smqtool.simulation.plants.mjcf): the file loads in MuJoCo, its conventions, the cone polygon."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from smqtool.allocation import allocate
-from smqtool.design.loader import load_design
 from smqtool.errors import ArgumentError
-from smqtool.simulation.mjcf import (
+from smqtool.io.loader import load_design
+from smqtool.simulation.plants.mjcf import (
     cone_polygon,
     export_mjcf,
     hinge_angles,

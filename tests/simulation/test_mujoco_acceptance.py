@@ -13,8 +13,8 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design.loader import load_design
-from smqtool.simulation.mjcf import platform_to_mjcf
+from smqtool.io.loader import load_design
+from smqtool.simulation.plants.mjcf import platform_to_mjcf
 
 _NO_MUJOCO = "import sys; sys.modules['mujoco'] = None; sys.argv = ['smqtool'] + sys.argv[1:]; " \
     "from smqtool.__main__ import run; run()"  # fmt: skip

@@ -1,4 +1,4 @@
-"""Mass/inertia mismatch in the MuJoCo model (smqtool.simulation.mjcf_masses) and the design file's joint fields."""
+"""Mass/inertia mismatch in the MuJoCo model (``plants.mjcf_masses``) and the design file's joint fields."""
 
 from __future__ import annotations
 
@@ -8,19 +8,19 @@ import numpy as np
 import pytest
 import yaml
 
-from smqtool.design.loader import load_design, parse_design
 from smqtool.errors import ArgumentError, DesignError
 from smqtool.geometry.so3 import exp_so3
+from smqtool.io.loader import load_design, parse_design
 from smqtool.simulation import simulate
-from smqtool.simulation.mjcf import mjcf_names, neutral_rotation, platform_to_mjcf
-from smqtool.simulation.mjcf_masses import point_mass_inertia, scaled_bodies
-from smqtool.simulation.spec import ScenarioSpec
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.plants.mjcf import mjcf_names, neutral_rotation, platform_to_mjcf
+from smqtool.simulation.plants.mjcf_masses import point_mass_inertia, scaled_bodies
+from smqtool.simulation.scenario.spec import ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
 
 mujoco = pytest.importorskip("mujoco")
 
-from smqtool.simulation._mujoco_kernel import attitude_controls  # noqa: E402
-from smqtool.simulation.mujoco_plant import FrameState, MujocoPlant  # noqa: E402
+from smqtool.simulation.kernels.mujoco_controls import attitude_controls  # noqa: E402
+from smqtool.simulation.plants.mujoco_plant import FrameState, MujocoPlant  # noqa: E402
 
 E3 = np.array([0.0, 0.0, 1.0])
 SCALES = [(1.05, 1.2), (0.9, 0.8), (1.3, 1.0), (0.8, 1.1)]

@@ -1,4 +1,4 @@
-"""The MuJoCo plant (smqtool.simulation.mujoco_plant): reduced model (4), hover, joint stops, lag, attitude loop."""
+"""The MuJoCo plant (``plants.mujoco_plant``): reduced model (4), hover, joint stops, lag, attitude loop."""
 
 from __future__ import annotations
 
@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 
 from smqtool.allocation import allocate
-from smqtool.design.loader import load_design
 from smqtool.errors import ArgumentError
 from smqtool.geometry.so3 import exp_so3, rot_from_ypr, vee
-from smqtool.simulation._mujoco_kernel import attitude_controls
-from smqtool.simulation.mjcf import cone_polygon
+from smqtool.io.loader import load_design
+from smqtool.simulation.kernels.mujoco_controls import attitude_controls
+from smqtool.simulation.plants.mjcf import cone_polygon
 
 mujoco = pytest.importorskip("mujoco")
 
-from smqtool.simulation.mujoco_plant import FrameState, MujocoPlant  # noqa: E402
+from smqtool.simulation.plants.mujoco_plant import FrameState, MujocoPlant  # noqa: E402
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -265,9 +265,9 @@ def test_without_mujoco_one_line_error_and_xml_still_works():
     """``mujoco`` unimportable: the MJCF text is still produced; a plant raises ArgumentError('--plant')."""
     code = (
         "import sys; sys.modules['mujoco'] = None\n"
-        "from smqtool.design.loader import load_design\n"
-        "from smqtool.simulation.mjcf import platform_to_mjcf\n"
-        "from smqtool.simulation.mujoco_plant import MujocoPlant\n"
+        "from smqtool.io.loader import load_design\n"
+        "from smqtool.simulation.plants.mjcf import platform_to_mjcf\n"
+        "from smqtool.simulation.plants.mujoco_plant import MujocoPlant\n"
         "from smqtool.errors import ArgumentError\n"
         "p = load_design('s3q-prototype').platform\n"
         "assert platform_to_mjcf(p).startswith('<?xml')\n"

@@ -1,4 +1,4 @@
-"""The plant interface (smqtool.simulation.plant) and the controllers' state/reference inputs."""
+"""The plant interface (smqtool.simulation.plants.base) and the controllers' state/reference inputs."""
 
 from __future__ import annotations
 
@@ -12,15 +12,15 @@ from smqtool.control.reference import sample_reference
 from smqtool.control.s2q import S2QController
 from smqtool.control.se3 import Gains, SE3Controller
 from smqtool.control.signals import FrameState
-from smqtool.design.loader import load_design
 from smqtool.errors import ArgumentError
 from smqtool.geometry.so3 import exp_so3
+from smqtool.io.loader import load_design
 from smqtool.simulation import simulate
-from smqtool.simulation.plant import QuadrotorsPlant, RigidPlant, substeps
-from smqtool.simulation.quadrotors import QuadrotorBank
-from smqtool.simulation.rigid import rigid_step
-from smqtool.simulation.spec import ScenarioSpec
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.kernels.rigid import rigid_step
+from smqtool.simulation.plants.base import QuadrotorsPlant, RigidPlant, substeps
+from smqtool.simulation.plants.quadrotors import QuadrotorBank
+from smqtool.simulation.scenario.spec import ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
 
 Z3 = np.zeros(3)
 

@@ -1,4 +1,4 @@
-"""The ``mujoco`` plant in the closed loop (smqtool.simulation.mujoco_loop): agreement, the stop, the records."""
+"""The ``mujoco`` plant in the closed loop (``plants.mujoco_adapter``): agreement, the stop, the records."""
 
 from __future__ import annotations
 
@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 
 from smqtool.control.saturation import NearestFeasible, Projection
-from smqtool.design.loader import load_design
 from smqtool.geometry.so3 import log_so3_many, rot_from_ypr
-from smqtool.simulation import _setup, simulate
-from smqtool.simulation.spec import EventSpec, ScenarioSpec
-from smqtool.trajectory.task import load_task
+from smqtool.io.loader import load_design
+from smqtool.simulation import simulate
+from smqtool.simulation.loop import run_setup as _setup
+from smqtool.simulation.scenario.spec import EventSpec, ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
 
 pytest.importorskip("mujoco")
 
@@ -74,7 +75,7 @@ def test_frame_flip_without_the_infeasibility_policy(monkeypatch, policy, bound_
 
 def test_loop_state_is_the_plants_state():
     """The loop's lean state after a step equals MujocoPlant.state() (frame, thrust, tilt, stops), also on a stop."""
-    from smqtool.simulation.mujoco_loop import MujocoLoopPlant
+    from smqtool.simulation.plants.mujoco_adapter import MujocoLoopPlant
 
     rng = np.random.default_rng(8)
     p = load_design("s3q-tilted").platform

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from smqtool.errors import TaskError
-from smqtool.simulation.scenario_file import bundled_scenarios, load_gains, load_scenario
+from smqtool.simulation.scenario.reader import bundled_scenarios, load_gains, load_scenario
 
 BAD = Path(__file__).parent / "bad_scenarios"
 BAD_CASES = {
@@ -75,9 +75,9 @@ def test_bad_scenario_through_subprocess_exits_2_and_writes_nothing(stem, tmp_pa
 
 
 def test_gain_precedence_task_then_scenario(tmp_path):
-    from smqtool.simulation.runner import gains_for
-    from smqtool.simulation.spec import ScenarioSpec
-    from smqtool.trajectory.task import load_task
+    from smqtool.simulation.loop.runner import gains_for
+    from smqtool.simulation.scenario.spec import ScenarioSpec
+    from smqtool.trajectory.tasks.task import load_task
 
     t = tmp_path / "t.yaml"
     t.write_text(

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from smqtool.control.se3 import Gains
-from smqtool.design import load_design
 from smqtool.geometry.so3 import log_so3, vee
+from smqtool.io import load_design
 from smqtool.simulation import simulate
-from smqtool.simulation.rigid import rigid_step
-from smqtool.simulation.spec import EventSpec, ScenarioSpec
-from smqtool.trajectory.task import load_task
+from smqtool.simulation.kernels.rigid import rigid_step
+from smqtool.simulation.scenario.spec import EventSpec, ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
 
 
 @pytest.fixture(scope="module")
@@ -117,7 +117,7 @@ def test_quadrotors_plant_approaches_rigid_as_low_level_loop_gets_fast(s3q):
 
 
 def test_compiled_quadrotor_step_matches_numpy_reference(s3q):
-    from smqtool.simulation.quadrotors import QuadrotorBank
+    from smqtool.simulation.plants.quadrotors import QuadrotorBank
 
     rng = np.random.default_rng(31)
     a = QuadrotorBank(s3q, bandwidth=40.0, damping=0.7, thrust_lag=0.03)

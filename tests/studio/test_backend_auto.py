@@ -5,8 +5,8 @@ from contextlib import contextmanager
 
 import pytest
 
-import smqtool.studio.backend as backend
-from smqtool.studio.backend import open_backend
+import smqtool.parallel as backend
+from smqtool.parallel import open_backend
 
 
 @pytest.fixture

@@ -13,8 +13,8 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design import bundled_designs, load_design
-from smqtool.design.sweep_table import read_table
+from smqtool.io import bundled_designs, load_design
+from smqtool.io.sweep_table import read_table
 
 runner = CliRunner()
 

@@ -8,11 +8,11 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.studio.evaluate import CandidateStatus, evaluate
 from smqtool.studio.spec import read_spec
 from smqtool.studio.sweep import plan, settings_of
-from smqtool.wrenchset.force_moment_sets import feasible_sets
+from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
 
 @pytest.fixture(scope="module")

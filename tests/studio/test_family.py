@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from smqtool.design.design_writer import dump_design, write_design
-from smqtool.design.loader import load_design, load_yaml, parse_design, resolve_design_path
+from smqtool.io.design_writer import dump_design, write_design
+from smqtool.io.loader import load_design, load_yaml, parse_design, resolve_design_path
 from smqtool.studio.family import bar_positions, candidate_doc, frame_from_model, polygon_positions
 from smqtool.studio.spec import FrameModel
 

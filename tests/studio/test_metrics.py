@@ -6,7 +6,7 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.design.loader import load_design
+from smqtool.io.loader import load_design
 from smqtool.studio.assess import design_figures
 from smqtool.studio.metrics import CHECK_METRICS, task_metric
 from smqtool.wrenchset.assessment import assess_design

@@ -101,7 +101,7 @@ def test_payload_265_problem_is_solved(tmp_path, seed):
         assert cells[0][2] == "false"  # the initial population has no feasible member
     viol = [float(c[4]) for c in cells]
     assert viol == sorted(viol, reverse=True)  # the best member's violation never grows
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
     from smqtool.wrenchset.assessment import assess_design
 
     d = load_design(out / "p265-optimum.yaml")

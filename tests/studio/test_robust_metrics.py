@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-from smqtool.design import load_design
-from smqtool.design.locate import sweeps_dir
-from smqtool.design.sweep_table import read_table
 from smqtool.errors import DesignError
+from smqtool.io import load_design
+from smqtool.io.locate import sweeps_dir
+from smqtool.io.sweep_table import read_table
+from smqtool.parallel import open_backend
 from smqtool.robust import analyse_faults
 from smqtool.robust.figures import robust_capability
 from smqtool.robust.uncertainty_file import load_uncertainty
-from smqtool.studio.backend import open_backend
 from smqtool.studio.spec import read_spec
 from smqtool.studio.sweep import run_sweep
 

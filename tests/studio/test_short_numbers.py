@@ -6,7 +6,7 @@ import textwrap
 import numpy as np
 import yaml
 
-from smqtool.design.sweep_file import parse_sweep
+from smqtool.io.sweep_file import parse_sweep
 from smqtool.studio.family import candidate_doc, tidy
 from smqtool.studio.spec import read_spec
 
@@ -47,8 +47,8 @@ def test_generated_design_numbers_are_short(tmp_path):
             """)
     )
     spec = read_spec(f)
-    from smqtool.design.design_writer import dump_design
-    from smqtool.design.loader import load_design
+    from smqtool.io.design_writer import dump_design
+    from smqtool.io.loader import load_design
     from smqtool.studio.sampling import candidate_params
 
     for k, params in enumerate(candidate_params(spec, 100)):

@@ -4,9 +4,9 @@ import textwrap
 
 import pytest
 
-from smqtool.design.loader import load_design
-from smqtool.design.sweep_table import read_table
-from smqtool.studio.backend import open_backend
+from smqtool.io.loader import load_design
+from smqtool.io.sweep_table import read_table
+from smqtool.parallel import open_backend
 from smqtool.studio.spec import read_spec
 from smqtool.studio.sweep import run_sweep
 

@@ -8,16 +8,16 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.model.decomposition import PassiveDecomposition
 from smqtool.trajectory.certify import certify
 from smqtool.trajectory.feasibility import actuated_wrench, dense_times
 from smqtool.trajectory.inverse_dynamics import required_wrench
-from smqtool.trajectory.spec import AttitudeSpec, ExternalWrenchSpec, HoverSpec, TaskSpec
-from smqtool.trajectory.task import build_task, load_task
-from smqtool.trajectory.task_file import bundled_tasks
+from smqtool.trajectory.tasks.reader import bundled_tasks
+from smqtool.trajectory.tasks.spec import AttitudeSpec, ExternalWrenchSpec, HoverSpec, TaskSpec
+from smqtool.trajectory.tasks.task import build_task, load_task
 from smqtool.trajectory.time_scaling import ALPHA_MARGIN, BELOW_FACTOR, time_scale
-from smqtool.wrenchset.capability_socp import RayShooter
+from smqtool.wrenchset.reference.cvxpy_rays import RayShooter
 
 DESIGN = {"s3q": "s3q-prototype", "s2q": "s2q-prototype"}
 PAPER = ["s3q-hover", "s3q-rectangle", "s2q-circle"]
@@ -108,7 +108,7 @@ def test_every_bundled_task_certifies_unless_it_is_an_aggressive_version(name):
 def test_rank5_task_turning_yaw_and_pitch_together_leaves_roll_torque_to_internal_dynamics():
     """With roll held at 0 in R_d, combined yaw and pitch rates ask for torque about the bar; the
     certificate keeps only the actuated part (passive decomposition (31)), as the control law (37) does."""
-    from smqtool.trajectory.spec import WaypointSpec, WaypointsSpec
+    from smqtool.trajectory.tasks.spec import WaypointSpec, WaypointsSpec
 
     pts = (
         WaypointSpec(np.zeros(3), np.radians([0, 0, 0]), 0.0),

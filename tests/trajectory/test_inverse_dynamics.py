@@ -8,11 +8,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from smqtool.design import load_design
 from smqtool.errors import TaskError
 from smqtool.geometry.so3 import rot_from_ypr, vee
+from smqtool.io import load_design
 from smqtool.trajectory.inverse_dynamics import attitude_kinematics, required_wrench
-from smqtool.trajectory.spec import (
+from smqtool.trajectory.tasks.spec import (
     AttitudeSpec,
     CircleSpec,
     ExternalWrenchSpec,
@@ -22,7 +22,7 @@ from smqtool.trajectory.spec import (
     WaypointSpec,
     WaypointsSpec,
 )
-from smqtool.trajectory.task import build_task, load_task
+from smqtool.trajectory.tasks.task import build_task, load_task
 
 E3 = np.array([0.0, 0.0, 1.0])
 S3Q = load_design("s3q-prototype").platform

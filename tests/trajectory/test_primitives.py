@@ -8,8 +8,9 @@ import warnings
 import numpy as np
 import pytest
 
-from smqtool.trajectory.primitives import Timing, _rect_length, _rectangle_segs, build_primitive, smoothstep
-from smqtool.trajectory.spec import (
+from smqtool.trajectory.tasks.primitives import Timing, _rect_length, _rectangle_segs, build_primitive, smoothstep
+from smqtool.trajectory.tasks.reader import load_task_spec
+from smqtool.trajectory.tasks.spec import (
     CircleSpec,
     HoverSpec,
     LineSpec,
@@ -18,7 +19,6 @@ from smqtool.trajectory.spec import (
     WaypointSpec,
     WaypointsSpec,
 )
-from smqtool.trajectory.task_file import load_task_spec
 
 H = 1e-5  # FD step [s]; central-difference error ~ H^2 |f'''| / 6, far below the tolerances
 RTOL, ATOL = 1e-6, 1e-6  # relative to the derivative's scale; absolute [SI]

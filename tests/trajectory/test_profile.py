@@ -5,10 +5,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from smqtool.design.loader import designs_dir
 from smqtool.errors import TaskError
-from smqtool.trajectory.profile import profile_csv_text
-from smqtool.trajectory.task import load_task
+from smqtool.io.loader import designs_dir
+from smqtool.trajectory.tasks.profile import profile_csv_text
+from smqtool.trajectory.tasks.task import load_task
 
 BASE = designs_dir() / "tasks" / "s3q-rectangle.yaml"
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from smqtool.errors import TaskError
-from smqtool.trajectory.sampled import read_trajectory_csv
-from smqtool.trajectory.spec import AttitudeSpec, SampledSpec, TaskSpec
-from smqtool.trajectory.task import build_task
+from smqtool.trajectory.tasks.sampled import read_trajectory_csv
+from smqtool.trajectory.tasks.spec import AttitudeSpec, SampledSpec, TaskSpec
+from smqtool.trajectory.tasks.task import build_task
 
 W = 1.3  # [rad/s] test signal frequency
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from smqtool.errors import TaskError
-from smqtool.trajectory.spec import HoverSpec, SampledSpec, WaypointsSpec
-from smqtool.trajectory.task import build_task
-from smqtool.trajectory.task_file import bundled_tasks, load_task_spec, parse_task
-from smqtool.trajectory.task_writer import dump_task
+from smqtool.trajectory.tasks.reader import bundled_tasks, load_task_spec, parse_task
+from smqtool.trajectory.tasks.spec import HoverSpec, SampledSpec, WaypointsSpec
+from smqtool.trajectory.tasks.task import build_task
+from smqtool.trajectory.tasks.writer import dump_task
 
 BAD = Path(__file__).parent / "bad_tasks"
 

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from smqtool.errors import TaskError
-from smqtool.trajectory.task import build_task
-from smqtool.trajectory.task_file import load_task_spec
+from smqtool.trajectory.tasks.reader import load_task_spec
+from smqtool.trajectory.tasks.task import build_task
 
 
 def _task(tmp: Path, times: np.ndarray, time_scale: float | None = None) -> Path:

@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_clarabel import ClarabelAllocator
-from smqtool.design.loader import parse_design
+from smqtool.io.loader import parse_design
 from smqtool.trajectory.certify import certify
 from smqtool.trajectory.feasibility import STATIC_RTOL, actuated_wrench, interior_point, static_inside
 from smqtool.trajectory.status import Limit, ScaleStatus
-from smqtool.trajectory.task import load_task
+from smqtool.trajectory.tasks.task import load_task
 from smqtool.trajectory.time_scaling import BELOW_FACTOR, time_scale
 from tests import edge_designs as E
 
@@ -224,7 +224,7 @@ def test_a_search_that_fell_short_is_corrected_by_the_local_slowdown(monkeypatch
     ended in SolverError ('bisection inconsistent'); a step by the retimed task's largest local slow-down
     reaches a certified alpha within ALPHA_MARGIN-ish of the true one."""
     import smqtool.trajectory.time_scaling as T
-    from smqtool.design.loader import load_design
+    from smqtool.io.loader import load_design
 
     p = load_design("s3q-prototype").platform
     tk = load_task("s3q-hover-aggressive")

@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError, TaskError
+from smqtool.io import load_design
 from smqtool.trajectory import time_scaling as ts
 from smqtool.trajectory.beta_max import PROBE_RTOL, min_beta_rays
 from smqtool.trajectory.feasibility import actuated_wrench, dense_times
-from smqtool.trajectory.spec import AttitudeSpec, CircleSpec, RectangleSpec, TaskSpec, TimingSpec
-from smqtool.trajectory.task import Task, build_task, load_task
-from smqtool.trajectory.task_file import bundled_tasks
+from smqtool.trajectory.tasks.reader import bundled_tasks
+from smqtool.trajectory.tasks.spec import AttitudeSpec, CircleSpec, RectangleSpec, TaskSpec, TimingSpec
+from smqtool.trajectory.tasks.task import Task, build_task, load_task
 
 DESIGNS = ["s3q-prototype", "s2q-prototype", "collinear-3q", "s4q-square"]
 SAMPLES = 40  # the search runs on the dense grid (>= 200 Hz) whatever the sample count

@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from smqtool.design.loader import load_design
 from smqtool.errors import InfeasibleError, SmqError
-from smqtool.trajectory.path_dynamics import geometric_path, path_dynamics
-from smqtool.trajectory.task import build_task, load_task
-from smqtool.trajectory.task_file import parse_task
-from smqtool.trajectory.topp import ToppLimits, _grid, time_optimal
+from smqtool.io.loader import load_design
+from smqtool.trajectory.tasks.reader import parse_task
+from smqtool.trajectory.tasks.task import build_task, load_task
+from smqtool.trajectory.topp.path_dynamics import geometric_path, path_dynamics
+from smqtool.trajectory.topp.reachability import ToppLimits, _grid, time_optimal
 
 CLIMB = 2.0  # [m]
 
@@ -111,7 +111,7 @@ def test_bad_inputs(s3q) -> None:
 
 def test_exact_profile_is_feasible_between_grid_points() -> None:
     """Interpolation scheme: the constraints also hold inside the intervals (collocation alone fails here)."""
-    from smqtool.trajectory.topp_retime import check_profile
+    from smqtool.trajectory.topp.retime import check_profile
 
     pl = load_design("s2q-prototype").platform
     path = geometric_path(load_task("s2q-circle-aggressive"))
@@ -122,7 +122,7 @@ def test_exact_profile_is_feasible_between_grid_points() -> None:
 
 
 def test_stage_problems_are_dpp(s3q) -> None:
-    from smqtool.trajectory.topp import StageSolver
+    from smqtool.trajectory.topp.reachability import StageSolver
 
     st = StageSolver(s3q, ToppLimits(max_speed=2.0, max_accel=5.0))
     assert st._p1.is_dcp(dpp=True) and st._p2.is_dcp(dpp=True)
@@ -135,7 +135,7 @@ def test_straight_lines_in_random_directions_match_ray_shooting(design: str) -> 
     A_1 = t_max(G, +[d; 0]) / mbar and A_2 = t_max(G, -[d; 0]) / mbar from the independent SOCP ray shooter,
     T = v/A_1 + v/A_2, v = sqrt(2 L A_1 A_2 / (A_1 + A_2)).
     """
-    from smqtool.wrenchset.capability_socp import RayShooter
+    from smqtool.wrenchset.reference.cvxpy_rays import RayShooter
 
     pl = load_design(design).platform
     ray = RayShooter(pl)

@@ -9,10 +9,10 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from smqtool.design.loader import parse_design
-from smqtool.trajectory.path_dynamics import geometric_path
-from smqtool.trajectory.task import load_task
-from smqtool.trajectory.topp import ToppLimits, time_optimal
+from smqtool.io.loader import parse_design
+from smqtool.trajectory.tasks.task import load_task
+from smqtool.trajectory.topp.path_dynamics import geometric_path
+from smqtool.trajectory.topp.reachability import ToppLimits, time_optimal
 from tests import edge_designs as E
 
 

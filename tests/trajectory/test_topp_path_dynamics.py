@@ -7,13 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from smqtool.design.loader import load_design
 from smqtool.errors import TaskError
+from smqtool.io.loader import load_design
 from smqtool.trajectory.inverse_dynamics import required_wrench
-from smqtool.trajectory.path_dynamics import geometric_path, path_dynamics
-from smqtool.trajectory.primitives import Timing, smoothstep
-from smqtool.trajectory.task import build_task, load_task
-from smqtool.trajectory.task_file import parse_task
+from smqtool.trajectory.tasks.primitives import Timing, smoothstep
+from smqtool.trajectory.tasks.reader import parse_task
+from smqtool.trajectory.tasks.task import build_task, load_task
+from smqtool.trajectory.topp.path_dynamics import geometric_path, path_dynamics
 
 TOL = 1e-9  # relative to 1 + max|U|: both sides are closed form
 

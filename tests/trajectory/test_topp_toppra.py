@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smqtool.design.loader import load_design
-from smqtool.trajectory.path_dynamics import geometric_path
-from smqtool.trajectory.task import load_task
-from smqtool.trajectory.topp import time_optimal
-from smqtool.trajectory.topp_compare import run_toppra, wrench_polytopes
+from smqtool.io.loader import load_design
+from smqtool.trajectory.tasks.task import load_task
+from smqtool.trajectory.topp.path_dynamics import geometric_path
+from smqtool.trajectory.topp.reachability import time_optimal
+from smqtool.trajectory.topp.toppra_compare import run_toppra, wrench_polytopes
 from smqtool.wrenchset.support import support
 
 pytest.importorskip("toppra")

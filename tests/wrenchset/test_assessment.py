@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from smqtool.allocation import allocate
-from smqtool.design import bundled_designs, load_design
+from smqtool.io import bundled_designs, load_design
 from smqtool.wrenchset.assessment import assess_design
-from smqtool.wrenchset.capability_socp import RayShooter
 from smqtool.wrenchset.margin import wrench_margin_bracket
 from smqtool.wrenchset.queries import wrench_margin
+from smqtool.wrenchset.reference.cvxpy_rays import RayShooter
 from smqtool.wrenchset.support import support
 from tests.wrenchset.test_rays import _random_platform
 

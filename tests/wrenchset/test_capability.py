@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
-from smqtool.wrenchset.capability_socp import RayShooter, hover_margin, reference_capability
+from smqtool.io import load_design
+from smqtool.wrenchset.reference.cvxpy_rays import RayShooter, hover_margin, reference_capability
 
 
 def _bisect(feasible, lo, hi, tol):

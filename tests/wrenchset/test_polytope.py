@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from smqtool.design import load_design
-from smqtool.design.loader import bundled_designs
-from smqtool.wrenchset.force_moment_sets import DEFAULT_DIRECTIONS, feasible_sets, set_oracle
-from smqtool.wrenchset.polytope import (
+from smqtool.io import load_design
+from smqtool.io.loader import bundled_designs
+from smqtool.wrenchset.polytopes.force_moment_sets import DEFAULT_DIRECTIONS, feasible_sets, set_oracle
+from smqtool.wrenchset.polytopes.polytope import (
     approximate_set,
     closest_point_triangles,
     distance_to_hull,

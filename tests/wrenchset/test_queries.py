@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import cone_constraints
-from smqtool.design import load_design
-from smqtool.wrenchset.capability_socp import RayShooter, hover_margin
-from smqtool.wrenchset.force_moment_sets import feasible_sets
+from smqtool.io import load_design
+from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 from smqtool.wrenchset.queries import block_margin, classify, contains, summarise, wrench_margin
+from smqtool.wrenchset.reference.cvxpy_rays import RayShooter, hover_margin
 
 
 @pytest.fixture(scope="module", params=["s3q-prototype", "s2q-prototype"])

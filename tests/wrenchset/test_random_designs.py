@@ -16,16 +16,16 @@ import numpy as np
 import pytest
 
 from smqtool.allocation import allocate
-from smqtool.design import load_design
 from smqtool.errors import SolverError
+from smqtool.io import load_design
 from smqtool.model.platform import Platform
 from smqtool.wrenchset import rays
 from smqtool.wrenchset.assessment import assess_design
-from smqtool.wrenchset.capability_socp import RayShooter
 from smqtool.wrenchset.figures import AXES, CANNOT_HOVER
 from smqtool.wrenchset.margin import wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
-from smqtool.wrenchset.socp_clarabel import ClarabelRay
+from smqtool.wrenchset.reference.clarabel_socp import ClarabelRay
+from smqtool.wrenchset.reference.cvxpy_rays import RayShooter
 from tests.edge_designs import EDGE_DESIGNS, write_edge_designs
 from tests.helpers import make_platform, random_design
 

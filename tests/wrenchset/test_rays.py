@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from smqtool.allocation import allocate
-from smqtool.design import bundled_designs, load_design
-from smqtool.wrenchset.capability_socp import RayShooter
+from smqtool.io import bundled_designs, load_design
 from smqtool.wrenchset.rays import FastRayShooter
+from smqtool.wrenchset.reference.cvxpy_rays import RayShooter
 from smqtool.wrenchset.support import support
 from tests.helpers import make_platform
 

@@ -15,7 +15,7 @@ import itertools
 import numpy as np
 import pytest
 
-from smqtool.design import load_design
+from smqtool.io import load_design
 from smqtool.model.platform import Frame, Platform
 from smqtool.wrenchset.assessment import assess_design
 

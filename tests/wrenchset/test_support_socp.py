@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from smqtool.allocation.socp_cvxpy import SocpAllocator
-from smqtool.design import load_design
-from smqtool.design.loader import bundled_designs
 from smqtool.errors import InfeasibleError, SmqError
-from smqtool.wrenchset.socp_support import SocpSupport
+from smqtool.io import load_design
+from smqtool.io.loader import bundled_designs
+from smqtool.wrenchset.reference.cvxpy_support import SocpSupport
 from smqtool.wrenchset.support import projection_support, projection_support_point, support, support_point
 
 REL = 1e-6  # acceptance tolerance (issue 3)

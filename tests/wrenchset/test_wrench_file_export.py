@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import trimesh
 
-from smqtool.design import load_design
 from smqtool.errors import ArgumentError, TaskError
-from smqtool.wrenchset import export as export_mod
-from smqtool.wrenchset.export import export_sets
-from smqtool.wrenchset.force_moment_sets import feasible_sets
+from smqtool.io import load_design
+from smqtool.wrenchset.polytopes import export as export_mod
+from smqtool.wrenchset.polytopes.export import export_sets
+from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 from smqtool.wrenchset.wrench_file import load_wrench_csv
 
 

@@ -3,7 +3,7 @@
 Built by each allocator's ``kernel_data()`` (:meth:`~smqtool.allocation.dual.DualAllocator.kernel_data`,
 :meth:`~smqtool.allocation.closed_form.ClosedFormAllocator.kernel_data`; the others have no kernel
 there, :func:`no_kernel`) and read by the control step of
-:mod:`smqtool.simulation._step_variants`. A :class:`typing.NamedTuple`: numba compiles its
+:mod:`smqtool.simulation.kernels.step_variants`. A :class:`typing.NamedTuple`: numba compiles its
 attribute reads like a tuple's.
 """
 

@@ -1,0 +1,1 @@
+"""Presentation of a simulation run: figures, tables, HTML report, metrics.json."""

@@ -1,0 +1,1 @@
+"""Compiled (numba) kernels of the closed loops: steps, sensors, environment, records."""

@@ -1,0 +1,1 @@
+"""Tasks: trajectory primitives, paths, task files and their specs, sampled trajectories."""
