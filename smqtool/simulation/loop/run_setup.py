@@ -23,6 +23,7 @@ from smqtool.geometry.so3 import rot_from_ypr
 from smqtool.model.platform import Platform
 from smqtool.simulation.plants.base import Plant, QuadrotorsPlant, RigidPlant
 from smqtool.simulation.plants.mujoco_adapter import MujocoLoopPlant
+from smqtool.simulation.scenario.reader import check_faults
 from smqtool.simulation.scenario.spec import ScenarioSpec
 from smqtool.trajectory.inverse_dynamics import required_wrench
 from smqtool.trajectory.tasks.task import Task
@@ -82,6 +83,7 @@ def _steps(platform: Platform, task: Task, scenario: ScenarioSpec) -> tuple[floa
             f"{T:g} s at {scenario.sim_rate_hz:g} Hz is {n_ctrl * sub:,} steps "
             f"(limit {MAX_STEPS:,}): shorten the duration (the scenario's duration, or --duration) or lower the rate",
         )
+    check_faults(scenario.faults, platform.n, T, scenario.source or "scenario")
     for k, e in enumerate(scenario.events):
         if isinstance(e.point, str) and e.point == "tool-tip" and platform.tool_tip is None:
             raise TaskError(

@@ -21,6 +21,17 @@ noise-free run. Schema (units in the key names or comments; angles in degrees)::
     events:                   # external wrenches (the paper's pushes, Section VI)
       - {start: 4, end: 6, force: [5, 0, 0], torque: [0, 0, 0], frame: world, point: com}
     infeasible_policy: nearest   # nearest (SOCP projection onto the feasible set) | stop
+    faults:                   # quadrotors failing in flight
+      - {quadrotor: q2, at: 6.0, mode: dead, detected_after: 0.1}   # dead | stuck | weak
+      - {quadrotor: q3, at: 8.0, mode: weak, thrust_scale: 0.5}      # no detected_after: never detected
+    payload: {mass_kg: 0.5, com_m: [0.1, 0, 0.05]}   # point mass on the TRUE frame, design coordinates
+    thrust_scale: 0.9         # every TRUE rotor gives this fraction of its command (and of lambda_max)
+
+A fault's ``quadrotor`` is ``q1`` .. ``qn`` (the design's order), ``at`` [s]
+lies in [0, duration), ``detected_after`` [s] >= 0 and ``thrust_scale`` in
+(0, 1] (``weak`` only). A quadrotor fails at most once. The quadrotor count
+and, when the file gives no ``duration``, the run's end are checked by
+:func:`check_faults` once the design and the task are known.
 
 ``point`` is ``com``, ``tool-tip`` or a position in design coordinates [m]. A
 gains file holds only the ``controller`` mapping's keys.
@@ -39,14 +50,15 @@ from numpy.typing import NDArray
 from smqtool.errors import TaskError
 from smqtool.io.files import bundled_names, resolve_named_file, scenarios_dir
 from smqtool.io.loader import load_yaml
-from smqtool.io.schema import Reader, join
-from smqtool.simulation.scenario.spec import EventSpec, GainsSpec, ScenarioSpec
+from smqtool.io.schema import Reader, join, printable
+from smqtool.simulation.scenario.spec import EventSpec, FaultMode, FaultSpec, GainsSpec, PayloadSpec, ScenarioSpec
 from smqtool.trajectory.tasks.reader import parse_gains
 
 FloatArray = NDArray[np.float64]
 
 __all__ = [
     "bundled_scenarios",
+    "check_faults",
     "load_gains",
     "load_scenario",
     "parse_gains",
@@ -58,8 +70,9 @@ __all__ = [
 _TOP_KEYS = (
     "name", "description", "seed", "duration", "control_rate_hz", "sim_rate_hz", "controller",
     "initial_error", "sensor", "disturbance", "mismatch", "low_level", "roll_damping", "events",
-    "infeasible_policy",
+    "infeasible_policy", "faults", "payload", "thrust_scale",
 )  # fmt: skip
+_FAULT_KEYS = ("thrust_scale", "detected_after")
 _SENSOR_KEYS = ("position_noise", "attitude_noise_deg", "velocity_noise", "rate_noise_deg", "delay")
 _DISTURBANCE_KEYS = ("force_std", "torque_std", "correlation_time")
 #: mismatch scales lie in [MIN_SCALE, 1 / MIN_SCALE] (the true frame is 100 times lighter or heavier at most).
@@ -180,6 +193,90 @@ def _event(r: Reader, node: Any, ep: str) -> EventSpec:
     )
 
 
+def _quadrotor_name(r: Reader, node: Any, path: str) -> int:
+    """``q<k>`` (k >= 1) -> the 0-based index k - 1."""
+    name = r.string(node, path) if isinstance(node, str) else None
+    digits = name[1:] if name is not None and name.startswith("q") else ""
+    if not (digits.isdigit() and digits.isascii() and len(digits) <= 6 and int(digits) >= 1):
+        raise r.fail(path, f"must name a quadrotor as q1, q2, ..., got {printable(repr(node))[:40]}")
+    return int(digits) - 1
+
+
+def _fault(r: Reader, node: Any, fp: str) -> FaultSpec:
+    f = r.mapping(node, fp, required=("quadrotor", "at", "mode"), optional=_FAULT_KEYS)
+    quad = _quadrotor_name(r, f["quadrotor"], join(fp, "quadrotor"))
+    at = r.number(f["at"], join(fp, "at"), ge=0)
+    mode_name = r.string(f["mode"], join(fp, "mode"))
+    modes = [m.value for m in FaultMode]
+    if mode_name not in modes:
+        raise r.fail(join(fp, "mode"), f"must be one of {', '.join(modes)}, got {printable(repr(mode_name))[:40]}")
+    mode = FaultMode(mode_name)
+    scale = 1.0
+    if "thrust_scale" in f:
+        if mode is not FaultMode.WEAK:
+            raise r.fail(join(fp, "thrust_scale"), f"is used by mode weak only, not {mode.value}")
+        scale = r.number(f["thrust_scale"], join(fp, "thrust_scale"), gt=0, le=1)
+    elif mode is FaultMode.WEAK:
+        raise r.fail(join(fp, "thrust_scale"), "required key is missing (mode weak)")
+    delay = None
+    if "detected_after" in f:
+        delay = r.number(f["detected_after"], join(fp, "detected_after"), ge=0)
+    return FaultSpec(quadrotor=quad, at_s=at, mode=mode, thrust_scale=scale, detected_after_s=delay)
+
+
+def _faults_payload_scale(r: Reader, top: Mapping[str, Any], kw: dict[str, Any]) -> None:
+    """faults, payload, thrust_scale."""
+    if "faults" in top:
+        faults: list[FaultSpec] = []
+        for k, node in enumerate(r.sequence(top["faults"], "faults")):
+            fault = _fault(r, node, join("faults", k))
+            for j, other in enumerate(faults):
+                if other.quadrotor == fault.quadrotor:
+                    raise r.fail(join(join("faults", k), "quadrotor"),
+                                 f"q{fault.quadrotor + 1} already fails in faults[{j}]")  # fmt: skip
+            faults.append(fault)
+        kw["faults"] = tuple(faults)
+    if "payload" in top:
+        pl = r.mapping(top["payload"], "payload", required=("mass_kg",), optional=("com_m",))
+        mass = r.number(pl["mass_kg"], "payload.mass_kg", ge=0, le=1e4)
+        com = r.vector(pl["com_m"], "payload.com_m") if "com_m" in pl else np.zeros(3)
+        kw["payload"] = PayloadSpec(mass_kg=mass, com_m=com)
+    if "thrust_scale" in top:
+        kw["thrust_scale"] = r.number(top["thrust_scale"], "thrust_scale", gt=0, le=1)
+    if "duration" in kw:
+        check_faults(kw.get("faults", ()), None, kw["duration"], source=r.source)
+
+
+def check_faults(faults: tuple[FaultSpec, ...], n_quadrotors: int | None, duration: float | None,
+                 source: str) -> None:  # fmt: skip
+    """Check fault entries against the design's quadrotor count and the run's duration.
+
+    Parameters
+    ----------
+    faults : tuple of FaultSpec
+        In file order (``faults[k]`` in messages).
+    n_quadrotors : int or None
+        The design's quadrotor count (``None``: not checked).
+    duration : float or None
+        The run's simulated duration [s] (``None``: not checked).
+    source : str
+        The scenario file named in the error.
+
+    Raises
+    ------
+    TaskError
+        ``source: faults[k].quadrotor: ...`` for a quadrotor the design does not
+        have, ``faults[k].at: ...`` for a failure at or after the run's end.
+    """
+    for k, fault in enumerate(faults):
+        fp = join("faults", k)
+        if n_quadrotors is not None and not 0 <= fault.quadrotor < n_quadrotors:
+            raise TaskError(source, join(fp, "quadrotor"),
+                            f"q{fault.quadrotor + 1} does not exist (the design has q1..q{n_quadrotors})")  # fmt: skip
+        if duration is not None and not 0.0 <= fault.at_s < duration:
+            raise TaskError(source, join(fp, "at"), f"must lie within the run [0, {duration:g}) s, got {fault.at_s:g}")
+
+
 def parse_scenario(doc: Any, source: str) -> ScenarioSpec:
     """Validate a parsed scenario document (module docstring)."""
     r = Reader(source, error=TaskError)
@@ -188,6 +285,7 @@ def parse_scenario(doc: Any, source: str) -> ScenarioSpec:
     _basics(r, top, kw)
     _errors_and_noise(r, top, kw)
     _plant(r, top, kw)
+    _faults_payload_scale(r, top, kw)
     if "events" in top:
         kw["events"] = tuple(
             _event(r, en, join("events", k)) for k, en in enumerate(r.sequence(top["events"], "events"))

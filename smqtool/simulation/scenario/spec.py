@@ -11,6 +11,7 @@ builds a spec from a scenario file (schema there).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,7 +20,7 @@ from smqtool.trajectory.tasks.spec import GainsSpec
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["EventSpec", "GainsSpec", "ScenarioSpec"]
+__all__ = ["EventSpec", "FaultMode", "FaultSpec", "GainsSpec", "PayloadSpec", "ScenarioSpec"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,61 @@ class EventSpec:
     torque: FloatArray
     frame: str
     point: str | FloatArray
+
+
+class FaultMode(StrEnum):
+    """How a quadrotor fails in flight.
+
+    ``dead``: it gives no thrust. ``stuck``: its thrust vector stays frozen at
+    the last command before the failure. ``weak``: its thrust bound and its
+    delivered thrust are scaled by the fault's ``thrust_scale``.
+    """
+
+    DEAD = "dead"
+    STUCK = "stuck"
+    WEAK = "weak"
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    """One quadrotor failing in flight.
+
+    Attributes
+    ----------
+    quadrotor : int
+        0-based index of the failing quadrotor (files name it ``q1`` .. ``qn``).
+    at_s : float
+        Failure instant [s] (the first control period at or after it applies it).
+    mode : FaultMode
+    thrust_scale : float
+        Fraction of its command and of its bound λ̄ the quadrotor still gives, in
+        (0, 1]; used by ``weak`` only.
+    detected_after_s : float or None
+        Detection delay [s] after ``at_s``; ``None``: never detected (the
+        allocator goes on as if nothing happened).
+    """
+
+    quadrotor: int
+    at_s: float
+    mode: FaultMode
+    thrust_scale: float = 1.0
+    detected_after_s: float | None = None
+
+
+@dataclass(frozen=True)
+class PayloadSpec:
+    """A point mass rigidly attached to the true frame, unknown to the controller.
+
+    Attributes
+    ----------
+    mass_kg : float
+        [kg], >= 0.
+    com_m : ndarray, shape (3,)
+        Its position in design coordinates (F_O axes) [m].
+    """
+
+    mass_kg: float
+    com_m: FloatArray
 
 
 @dataclass(frozen=True)
@@ -75,3 +131,6 @@ class ScenarioSpec:
     events: tuple[EventSpec, ...] = ()
     infeasible_policy: str = "nearest"
     source: str = ""
+    faults: tuple[FaultSpec, ...] = ()
+    payload: PayloadSpec | None = None
+    thrust_scale: float = 1.0  # every TRUE rotor gives this fraction of its command, capped at that of lambda_max

@@ -1,0 +1,87 @@
+"""Scenario ``faults``, ``payload`` and ``thrust_scale``: the strict schema and the checks against design and run."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from smqtool.errors import TaskError
+from smqtool.simulation.scenario.reader import check_faults, parse_scenario
+from smqtool.simulation.scenario.spec import FaultMode, FaultSpec
+
+
+def test_fault_payload_and_thrust_scale_parse():
+    sc = parse_scenario(
+        {"duration": 10, "thrust_scale": 0.9, "payload": {"mass_kg": 0.5, "com_m": [0.1, 0, 0.05]},
+         "faults": [{"quadrotor": "q2", "at": 6.0, "mode": "weak", "thrust_scale": 0.5, "detected_after": 0.1},
+                    {"quadrotor": "q3", "at": 2, "mode": "dead"}]},
+        "s.yaml",
+    )  # fmt: skip
+    assert sc.faults == (FaultSpec(1, 6.0, FaultMode.WEAK, 0.5, 0.1), FaultSpec(2, 2.0, FaultMode.DEAD, 1.0, None))
+    assert sc.thrust_scale == 0.9 and sc.payload is not None and sc.payload.mass_kg == 0.5
+    np.testing.assert_array_equal(sc.payload.com_m, [0.1, 0, 0.05])
+    default = parse_scenario({}, "s.yaml")
+    assert default.faults == () and default.payload is None and default.thrust_scale == 1.0
+
+
+BAD = {
+    "unknown quadrotor name": ({"faults": [{"quadrotor": "x2", "at": 1, "mode": "dead"}]}, "faults[0].quadrotor", "q1, q2"),
+    "q0": ({"faults": [{"quadrotor": "q0", "at": 1, "mode": "dead"}]}, "faults[0].quadrotor", "q1, q2"),
+    "negative time": ({"faults": [{"quadrotor": "q1", "at": -1, "mode": "dead"}]}, "faults[0].at", ">= 0"),
+    "after the end": ({"duration": 5, "faults": [{"quadrotor": "q1", "at": 5, "mode": "dead"}]}, "faults[0].at", "[0, 5)"),
+    "negative delay": (
+        {"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead", "detected_after": -0.1}]}, "faults[0].detected_after", ">= 0"),
+    "scale 0": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "weak", "thrust_scale": 0}]}, "faults[0].thrust_scale", "> 0"),
+    "scale > 1": (
+        {"faults": [{"quadrotor": "q1", "at": 1, "mode": "weak", "thrust_scale": 1.5}]}, "faults[0].thrust_scale", "<= 1"),
+    "weak without scale": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "weak"}]}, "faults[0].thrust_scale", "missing"),
+    "scale on dead": (
+        {"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead", "thrust_scale": 0.5}]}, "faults[0].thrust_scale", "weak only"),
+    "bad mode": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "broken"}]}, "faults[0].mode", "dead, stuck, weak"),
+    "twice": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead"}, {"quadrotor": "q1", "at": 2, "mode": "dead"}]},
+              "faults[1].quadrotor", "already fails"),
+    "unknown key": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead", "when": 2}]}, "faults[0].when", "unknown key"),
+    "global scale 0": ({"thrust_scale": 0.0}, "thrust_scale", "> 0"),
+    "global scale > 1": ({"thrust_scale": 1.01}, "thrust_scale", "<= 1"),
+    "payload negative": ({"payload": {"mass_kg": -1}}, "payload.mass_kg", ">= 0"),
+    "payload com": ({"payload": {"mass_kg": 1, "com_m": [0, 0]}}, "payload.com_m", "list of 3"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_fault_entries_name_the_field(case):
+    doc, field, words = BAD[case]
+    with pytest.raises(TaskError) as ei:
+        parse_scenario(doc, "s.yaml")
+    assert str(ei.value).startswith(f"s.yaml: {field}: ") and words in str(ei.value)
+
+
+def test_check_faults_against_design_and_run():
+    faults = (FaultSpec(0, 1.0, FaultMode.DEAD), FaultSpec(3, 1.0, FaultMode.DEAD))
+    with pytest.raises(TaskError, match=r"s.yaml: faults\[1\].quadrotor: q4 does not exist \(the design has q1..q3\)"):
+        check_faults(faults, 3, 10.0, "s.yaml")
+    check_faults(faults, 4, 10.0, "s.yaml")
+    with pytest.raises(TaskError, match=r"faults\[0\].at: must lie within the run \[0, 1\) s"):
+        check_faults(faults, 4, 1.0, "s.yaml")
+
+
+@pytest.mark.parametrize(
+    ("text", "field"),
+    [("faults: [{quadrotor: q4, at: 1, mode: dead}]\n", "faults[0].quadrotor"),
+     ("faults: [{quadrotor: q1, at: 50, mode: dead}]\n", "faults[0].at")],
+)  # fmt: skip
+def test_fault_beyond_design_or_task_exits_2_one_line(tmp_path, text, field):
+    """The quadrotor count and the task's end are known only when the run is set up: still one line, exit 2."""
+    path = tmp_path / "f.yaml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    r = subprocess.run(
+        [sys.executable, "-m", "smqtool", "simulate", "s3q-prototype", "s3q-hover", "--scenario", str(path),
+         "--duration", "2", "--out", str(out)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2, r.stderr
+    assert len(lines) == 1 and str(path) in lines[0] and field in lines[0], lines
+    assert not out.exists()
