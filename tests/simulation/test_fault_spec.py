@@ -25,28 +25,30 @@ def test_fault_payload_and_thrust_scale_parse():
     assert default.faults == () and default.payload is None and default.thrust_scale == 1.0
 
 
+def _one(**entry):
+    """A scenario with one fault entry: q1 dead at 1 s, with ``entry`` changed."""
+    return {"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead", **entry}]}
+
+
 BAD = {
-    "unknown quadrotor name": ({"faults": [{"quadrotor": "x2", "at": 1, "mode": "dead"}]}, "faults[0].quadrotor", "q1, q2"),
-    "q0": ({"faults": [{"quadrotor": "q0", "at": 1, "mode": "dead"}]}, "faults[0].quadrotor", "q1, q2"),
-    "negative time": ({"faults": [{"quadrotor": "q1", "at": -1, "mode": "dead"}]}, "faults[0].at", ">= 0"),
-    "after the end": ({"duration": 5, "faults": [{"quadrotor": "q1", "at": 5, "mode": "dead"}]}, "faults[0].at", "[0, 5)"),
-    "negative delay": (
-        {"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead", "detected_after": -0.1}]}, "faults[0].detected_after", ">= 0"),
-    "scale 0": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "weak", "thrust_scale": 0}]}, "faults[0].thrust_scale", "> 0"),
-    "scale > 1": (
-        {"faults": [{"quadrotor": "q1", "at": 1, "mode": "weak", "thrust_scale": 1.5}]}, "faults[0].thrust_scale", "<= 1"),
-    "weak without scale": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "weak"}]}, "faults[0].thrust_scale", "missing"),
-    "scale on dead": (
-        {"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead", "thrust_scale": 0.5}]}, "faults[0].thrust_scale", "weak only"),
-    "bad mode": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "broken"}]}, "faults[0].mode", "dead, stuck, weak"),
-    "twice": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead"}, {"quadrotor": "q1", "at": 2, "mode": "dead"}]},
-              "faults[1].quadrotor", "already fails"),
-    "unknown key": ({"faults": [{"quadrotor": "q1", "at": 1, "mode": "dead", "when": 2}]}, "faults[0].when", "unknown key"),
+    "unknown quadrotor name": (_one(quadrotor="x2"), "faults[0].quadrotor", "q1, q2"),
+    "q0": (_one(quadrotor="q0"), "faults[0].quadrotor", "q1, q2"),
+    "quadrotor as a number": (_one(quadrotor=2), "faults[0].quadrotor", "q1, q2"),
+    "negative time": (_one(at=-1), "faults[0].at", ">= 0"),
+    "after the end": ({"duration": 5, **_one(at=5)}, "faults[0].at", "[0, 5)"),
+    "negative delay": (_one(detected_after=-0.1), "faults[0].detected_after", ">= 0"),
+    "scale 0": (_one(mode="weak", thrust_scale=0), "faults[0].thrust_scale", "> 0"),
+    "scale > 1": (_one(mode="weak", thrust_scale=1.5), "faults[0].thrust_scale", "<= 1"),
+    "weak without scale": (_one(mode="weak"), "faults[0].thrust_scale", "missing"),
+    "scale on dead": (_one(thrust_scale=0.5), "faults[0].thrust_scale", "weak only"),
+    "bad mode": (_one(mode="broken"), "faults[0].mode", "dead, stuck, weak"),
+    "twice": ({"faults": _one()["faults"] * 2}, "faults[1].quadrotor", "already fails"),
+    "unknown key": (_one(when=2), "faults[0].when", "unknown key"),
     "global scale 0": ({"thrust_scale": 0.0}, "thrust_scale", "> 0"),
     "global scale > 1": ({"thrust_scale": 1.01}, "thrust_scale", "<= 1"),
     "payload negative": ({"payload": {"mass_kg": -1}}, "payload.mass_kg", ">= 0"),
     "payload com": ({"payload": {"mass_kg": 1, "com_m": [0, 0]}}, "payload.com_m", "list of 3"),
-}  # fmt: skip
+}
 
 
 @pytest.mark.parametrize("case", sorted(BAD))
