@@ -47,7 +47,10 @@ from smqtool.trajectory.tasks.task import Task
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["PathPoints", "GeometricPath", "PathDynamics", "geometric_path", "path_dynamics"]
+__all__ = [
+    "PathPoints", "GeometricPath", "PathDynamics", "PathKinematics", "geometric_path", "path_dynamics",
+    "path_kinematics",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -124,17 +127,62 @@ class PathDynamics:
     points: PathPoints
 
     def at(self, i: int) -> PathDynamics:
-        """The coefficients at grid point ``i`` alone (arrays of length 1)."""
+        """The coefficients at grid point ``i`` alone (arrays of length 1; a leading vertex axis stays)."""
         sl = slice(i, i + 1)
         P = self.points
         pts = PathPoints(P.s[sl], P.position[sl], P.d1[sl], P.d2[sl], P.ypr[sl], P.ypr_d1[sl], P.ypr_d2[sl])
-        return PathDynamics(self.s[sl], self.a[sl], self.b[sl], self.c[sl], self.R[sl], pts)
+        a, b, c = self.a[..., sl, :], self.b[..., sl, :], self.c[..., sl, :]
+        return PathDynamics(self.s[sl], a, b, c, self.R[sl], pts)
 
     def wrench(self, sdot: ArrayLike, sddot: ArrayLike) -> FloatArray:
         """U = a s_ddot + b s_dot^2 + c, shape (m, 6), for s_dot, s_ddot of shape (m,) [1/s, 1/s^2]."""
         sd = np.asarray(sdot, dtype=float)[:, None]
         sdd = np.asarray(sddot, dtype=float)[:, None]
         return np.asarray(self.a * sdd + self.b * sd**2 + self.c)
+
+
+@dataclass(frozen=True)
+class PathKinematics:
+    """The path's kinematics in s at grid points: what a(s), b(s), c(s) are made of.
+
+    Attributes
+    ----------
+    R : ndarray, shape (m, 3, 3)
+        R_d(s), F_O -> F_W.
+    w1, w2 : ndarray, shape (m, 3)
+        w_s and w_ss (omega = w_s s_dot, omega_dot = w_s s_ddot + w_ss s_dot^2), F_O [rad].
+    x1, x2 : ndarray, shape (m, 3)
+        x_c' and x_c'' of the design's CoM, F_W [m].
+    ext : ndarray, shape (m, 6)
+        The task's external wrench F_e in F_O at the CoM [N, N m].
+    points : PathPoints
+    """
+
+    R: FloatArray
+    w1: FloatArray
+    w2: FloatArray
+    x1: FloatArray
+    x2: FloatArray
+    ext: FloatArray
+    points: PathPoints
+
+
+def path_kinematics(platform: Platform, path: GeometricPath, s: ArrayLike, side: str = "right") -> PathKinematics:
+    """The kinematics of ``path`` flown by ``platform``'s CoM (module docstring; see :func:`path_dynamics`)."""
+    task = path.task
+    check_task_for_platform(platform, task)
+    P = path.evaluate(s, side)
+    R, w1, w2 = attitude_kinematics(P.ypr, P.ypr_d1, P.ypr_d2)
+    if task.spec.attitude.pointing:
+        A = bar_alignment(platform)
+        R, w1, w2 = R @ A.T, w1 @ A.T, w2 @ A.T
+    x1, x2 = P.d1, P.d2
+    if task.point == "tool-tip":
+        de = platform.d_e
+        c1 = np.cross(w1, de)
+        x1 = x1 - np.einsum("mij,mj->mi", R, c1)
+        x2 = x2 - np.einsum("mij,mj->mi", R, np.cross(w1, c1) + np.cross(w2, de))
+    return PathKinematics(R, w1, w2, x1, x2, _external_body(platform, task, R), P)
 
 
 def path_dynamics(platform: Platform, path: GeometricPath, s: ArrayLike, side: str = "right") -> PathDynamics:
@@ -155,24 +203,13 @@ def path_dynamics(platform: Platform, path: GeometricPath, s: ArrayLike, side: s
         The task cannot be asked of the design (see
         :func:`~smqtool.trajectory.inverse_dynamics.check_task_for_platform`).
     """
-    task = path.task
-    check_task_for_platform(platform, task)
-    P = path.evaluate(s, side)
-    R, w1, w2 = attitude_kinematics(P.ypr, P.ypr_d1, P.ypr_d2)
-    if task.spec.attitude.pointing:
-        A = bar_alignment(platform)
-        R, w1, w2 = R @ A.T, w1 @ A.T, w2 @ A.T
-    x1, x2 = P.d1, P.d2
-    if task.point == "tool-tip":
-        de = platform.d_e
-        c1 = np.cross(w1, de)
-        x1 = x1 - np.einsum("mij,mj->mi", R, c1)
-        x2 = x2 - np.einsum("mij,mj->mi", R, np.cross(w1, c1) + np.cross(w2, de))
+    k = path_kinematics(platform, path, s, side)
+    R, w1, w2 = k.R, k.w1, k.w2
     J = platform.Jbar
     mb = platform.mbar
-    a = np.column_stack([mb * np.einsum("mji,mj->mi", R, x1), w1 @ J.T])
-    b = np.column_stack([mb * np.einsum("mji,mj->mi", R, x2), w2 @ J.T - np.cross(w1 @ J.T, w1)])
+    a = np.column_stack([mb * np.einsum("mji,mj->mi", R, k.x1), w1 @ J.T])
+    b = np.column_stack([mb * np.einsum("mji,mj->mi", R, k.x2), w2 @ J.T - np.cross(w1 @ J.T, w1)])
     G = np.zeros_like(a)
     G[:, :3] = -mb * platform.gravity * R[:, 2, :]  # -mbar g R^T e3
-    c = G - _external_body(platform, task, R)
-    return PathDynamics(P.s, a, b, c, R, P)
+    c = G - k.ext
+    return PathDynamics(k.points.s, a, b, c, R, k.points)

@@ -58,11 +58,14 @@ from smqtool.errors import ArgumentError, BudgetError, InfeasibleError, SolverEr
 from smqtool.model.platform import Platform
 from smqtool.trajectory.status import StageStatus
 from smqtool.trajectory.topp.path_dynamics import GeometricPath, PathDynamics, path_dynamics
-from smqtool.trajectory.topp.stage import U_CAP, X_CAP, StageSolver, ToppLimits
+from smqtool.trajectory.topp.stage import U_CAP, X_CAP, Stage, StageSolver, ToppLimits
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["MAX_GRID", "ToppLimits", "ToppResult", "X_CAP", "U_CAP", "time_optimal", "StageSolver"]
+__all__ = [
+    "MAX_GRID", "ToppLimits", "ToppResult", "X_CAP", "U_CAP", "grid_points", "profile_with", "time_optimal",
+    "StageSolver",
+]  # fmt: skip
 
 #: Most grid intervals (two SOCPs per interval and point, plus the maximum velocity curve).
 MAX_GRID = 20_000
@@ -164,8 +167,19 @@ def _grid_of(path: GeometricPath, grid: int | FloatArray) -> FloatArray:
     return s
 
 
+def grid_points(path: GeometricPath, grid: int | FloatArray) -> FloatArray:
+    """The grid of :func:`time_optimal` for ``grid`` (an interval count, or an explicit grid).
+
+    Raises
+    ------
+    ArgumentError, BudgetError
+        As :func:`time_optimal`.
+    """
+    return _grid_of(path, grid)
+
+
 def _controllable(
-    solver: StageSolver, D: PathDynamics, Dn: PathDynamics, stops: NDArray[np.bool_], lim: ToppLimits
+    solver: Stage, D: PathDynamics, Dn: PathDynamics, stops: NDArray[np.bool_], lim: ToppLimits
 ) -> FloatArray:
     """Backward pass: the controllable sets [lo_i, hi_i] in x = s_dot^2, shape (N+1, 2)."""
     s = D.s
@@ -175,7 +189,7 @@ def _controllable(
     K = np.zeros((N + 1, 2))
     # Rest at an end means staying there: the static wrench c = G - F_e must be feasible (u = 0, x = 0).
     for i, sd0 in ((0, lim.sdot_start), (N, lim.sdot_end)):
-        if sd0 == 0 and solver.max_u(D.at(i), D.at(i), 0, 0.0, 1.0, 0.0, 0.0) is None:
+        if sd0 == 0 and not solver.holds_at_rest(D, i):
             raise InfeasibleError(
                 f"no retiming exists: {_where(D, i)} cannot be held at rest "
                 "(its static wrench G(R) - F_e is outside the feasible set, even with the safety margin)"
@@ -212,7 +226,7 @@ def _controllable(
 
 
 def _forward(
-    solver: StageSolver, D: PathDynamics, Dn: PathDynamics, K: FloatArray, lim: ToppLimits
+    solver: Stage, D: PathDynamics, Dn: PathDynamics, K: FloatArray, lim: ToppLimits
 ) -> tuple[FloatArray, FloatArray, list[StageStatus]]:
     """Forward pass: x = s_dot^2 at the grid points (N+1,), u = s_ddot per interval (N,), stage statuses."""
     N = D.s.size - 1
@@ -275,10 +289,22 @@ def time_optimal(
     lim = limits or ToppLimits()
     lim.validate()
     s = _grid_of(path, grid)
-    N = s.size - 1
     D = path_dynamics(platform, path, s)
     Dn = path_dynamics(platform, path, s, side="left")
-    solver = StageSolver(platform, lim)
+    return profile_with(StageSolver(platform, lim), path, D, Dn, lim, mvc)
+
+
+def profile_with(
+    solver: Stage, path: GeometricPath, D: PathDynamics, Dn: PathDynamics, lim: ToppLimits, mvc: bool = True
+) -> ToppResult:
+    """The time-optimal profile on the grid ``D.s`` with a given stage solver (see :func:`time_optimal`).
+
+    ``D`` and ``Dn`` are the path dynamics at the grid points seen from the right and from the left;
+    ``D`` is the result's ``dynamics``. The solver decides what is admissible (the nominal design's
+    :class:`StageSolver`, or every vertex of an uncertainty set).
+    """
+    s = D.s
+    N = s.size - 1
     K = _controllable(solver, D, Dn, np.isin(s, path.breaks), lim)
     x, u, status = _forward(solver, D, Dn, K, lim)
     sd = np.sqrt(np.maximum(x, 0.0))

@@ -47,8 +47,9 @@ def write_retimed_task(
     path: GeometricPath,
     folder: Path,
     header: str = "",
+    suffix: str = "time-optimal",
 ) -> tuple[Path, Path, Task]:
-    """Write ``<task>-time-optimal.csv`` (profile) and ``<task>-time-optimal.yaml`` into ``folder``; all or none.
+    """Write ``<task>-<suffix>.csv`` (profile) and ``<task>-<suffix>.yaml`` into ``folder``; all or none.
 
     The YAML refers to the profile and to a copy of the base task (``<task>-time-optimal-base.yaml``,
     written beside it with what it needs) by relative paths, so the folder can be moved
@@ -62,7 +63,7 @@ def write_retimed_task(
     """
     task = path.task
     spec = task.spec
-    name = f"{spec.name}-time-optimal"
+    name = f"{spec.name}-{suffix}"
     csv_path = (folder / f"{name}.csv").resolve()
     yaml_path = folder / f"{name}.yaml"
     # The task is the base path with the exact profile (primitive: profile), not a spline through
@@ -70,7 +71,8 @@ def write_retimed_task(
     new = replace(
         spec,
         name=name,
-        description=f"{spec.name} retimed time-optimally ({result.duration:.4f} s)",
+        description=f"{spec.name} retimed time-optimally ({result.duration:.4f} s)"
+        + ("" if suffix == "time-optimal" else f" ({suffix})"),
         trajectory=ProfileSpec(base=spec, base_file=Path(spec.source).resolve(), profile_csv=csv_path),
         source=str(yaml_path),
     )

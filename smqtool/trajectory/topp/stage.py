@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import Protocol
 
 import cvxpy as cp
 import numpy as np
@@ -31,7 +32,7 @@ from smqtool.trajectory.topp.path_dynamics import PathDynamics
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["U_CAP", "X_CAP", "StageSolver", "ToppLimits"]
+__all__ = ["U_CAP", "X_CAP", "End", "Stage", "StageSolver", "ToppLimits", "stage_ends"]
 
 #: Cap on x = s_dot^2 [1/s^2] (s in [0, 1]: the whole path in 10 ms) and on |s_ddot| [1/s^2].
 X_CAP = 1.0e4
@@ -75,6 +76,54 @@ class ToppLimits:
                 raise ArgumentError(name, f"must be in [0, {math.sqrt(X_CAP):g}], got {v}")
 
 
+#: One end of a stage: (A, Bx, C, Vu, Vx, Pu, Px) of U = A u + Bx x + C (A, Bx, C of shape (6,), or
+#: (k, 6) for k parameter vertices), speed^2 = Vu u + Vx x and tracked-point acceleration Pu u + Px x.
+End = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+def stage_ends(D: PathDynamics, Dn: PathDynamics, i: int, d2: float) -> list[End]:
+    """Both ends of stage i (s_i with (u, x); s_{i+1} with (u, x + d2 u)), for u and x at s_i.
+
+    ``Dn`` holds the coefficients at the grid points seen from the left (the end of an interval;
+    differs from ``D`` at waypoint corners). With ``d2 = 0`` both ends are s_i. ``D.a`` etc. may carry
+    a leading vertex axis, shape (V, m, 6): then A, Bx, C have shape (V, 6).
+    """
+    j = min(i + 1, D.s.size - 1) if d2 > 0 else i
+    out: list[End] = []
+    for E, k, shift in ((D, i, 0.0), (Dn if d2 > 0 else D, j, d2)):
+        P = E.points
+        v2 = float(P.d1[k] @ P.d1[k])
+        a, b = E.a[..., k, :], E.b[..., k, :]
+        out.append((a + b * shift, b, E.c[..., k, :], np.array(v2 * shift), np.array(v2),
+                    P.d1[k] + P.d2[k] * shift, P.d2[k]))  # fmt: skip
+    return out
+
+
+class Stage(Protocol):
+    """What the reachability passes ask of a stage solver (:class:`StageSolver`, or one over vertices)."""
+
+    @property
+    def solves(self) -> int:
+        """SOCPs solved so far."""
+        ...
+
+    def holds_at_rest(self, D: PathDynamics, i: int) -> bool:
+        """Is the static wrench at grid point i feasible?"""
+        ...
+
+    def x_range(
+        self, D: PathDynamics, Dn: PathDynamics, i: int, d2: float, lo: float, hi: float
+    ) -> tuple[float, float] | None:
+        """[min x, max x] admissible on interval i with x + d2 u in [lo, hi]; None when empty."""
+        ...
+
+    def max_u(
+        self, D: PathDynamics, Dn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float
+    ) -> tuple[float, StageStatus] | None:
+        """Largest u admissible on interval i with x fixed; None when none."""
+        ...
+
+
 class StageSolver:
     """The per-stage SOCPs with Lambda as auxiliary variables, built once (DPP) and re-solved.
 
@@ -86,22 +135,31 @@ class StageSolver:
     unchecked inside the interval). Without a successor (the last grid point,
     the maximum velocity curve) both ends are the same point.
 
+    With ``slots = k > 1`` every end has k wrench constraints U_j = A_j u + Bx_j x + C_j, each with
+    its own thrust vectors in the same sectors, and one (u, x) for all (the parameter vertices of a
+    robust retiming, :mod:`smqtool.trajectory.topp.stage_vertices`).
+
     Parameters
     ----------
     platform : Platform
     limits : ToppLimits
+    slots : int
+        Wrench constraints per end (1: the nominal retiming).
     """
 
-    def __init__(self, platform: Platform, limits: ToppLimits) -> None:
+    def __init__(self, platform: Platform, limits: ToppLimits, slots: int = 1) -> None:
         n = platform.n
         S = limits.safety
         self.limits = limits
+        self.slots = slots
         sc = float(np.max(platform.max_thrust))
         #: Wrench row scales sc D [N, N m]: parameters are divided by them (module docstring).
         self.row_scale = sc * np.r_[np.ones(3), np.full(3, platform.characteristic_length)]
         lam_bar = platform.max_thrust * (1.0 - S) / sc
         phi = platform.joint_range * (1.0 - S)
         self.solves = 0
+        #: (u, x) of the last x_range's two solutions (min x, max x), or of the last max_u.
+        self.last: list[tuple[float, float]] = []
         B = platform.B * (sc / self.row_scale)[:, None]  # D^-1 B: maps Lambda / sc to D^-1 U / sc
 
         def admissible(au: cp.Expression, rest: cp.Expression) -> list[cp.Constraint]:
@@ -117,9 +175,12 @@ class StageSolver:
         def par(k: int | None = None, nonneg: bool = False) -> cp.Parameter:
             return cp.Parameter(k, nonneg=nonneg) if k else cp.Parameter(nonneg=nonneg)
 
-        # Per end e in (0: s_i, 1: s_{i+1}): U_e = A_e u + Bx_e x + C_e, speed^2 = Vu_e u + Vx_e x,
+        def per_slot() -> list[list[cp.Parameter]]:
+            return [[par(6) for _ in range(slots)] for _ in range(2)]
+
+        # Per end e in (0: s_i, 1: s_{i+1}) and slot j: U_ej = A_ej u + Bx_ej x + C_ej, speed^2 = Vu_e u + Vx_e x,
         # tracked-point acceleration = Pu_e u + Px_e x.
-        self.A, self.Bx, self.C = [par(6) for _ in range(2)], [par(6) for _ in range(2)], [par(6) for _ in range(2)]
+        self.A, self.Bx, self.C = per_slot(), per_slot(), per_slot()
         self.Vu, self.Vx = [par() for _ in range(2)], [par() for _ in range(2)]
         self.Pu, self.Px = [par(3) for _ in range(2)], [par(3) for _ in range(2)]
         self.d2 = par(nonneg=True)
@@ -128,7 +189,8 @@ class StageSolver:
         cons: list[cp.Constraint] = [x >= 0, x <= X_CAP, cp.abs(u) <= U_CAP]
         cons += [x + self.d2 * u >= self.lo, x + self.d2 * u <= self.hi]
         for e in range(2):
-            cons += admissible(self.A[e] * u, self.Bx[e] * x + self.C[e])
+            for j in range(slots):
+                cons += admissible(self.A[e][j] * u, self.Bx[e][j] * x + self.C[e][j])
             if limits.max_speed is not None:
                 cons.append(self.Vu[e] * u + self.Vx[e] * x <= limits.max_speed**2)
             if limits.max_accel is not None:
@@ -136,14 +198,15 @@ class StageSolver:
         self._u1, self._x1 = u, x
         self._p1 = cp.Problem(cp.Minimize(self.w * x), cons)
         # Forward step: x fixed, so x-terms are parameters (DPP forbids parameter products).
-        self.fA, self.fC = [par(6) for _ in range(2)], [par(6) for _ in range(2)]
+        self.fA, self.fC = per_slot(), per_slot()
         self.fVu, self.fVr = [par() for _ in range(2)], [par() for _ in range(2)]
         self.fPu, self.fPc = [par(3) for _ in range(2)], [par(3) for _ in range(2)]
         self.fd2, self.flo, self.fhi = par(nonneg=True), par(), par()
         u2 = cp.Variable()
         cons2: list[cp.Constraint] = [cp.abs(u2) <= U_CAP, self.fd2 * u2 >= self.flo, self.fd2 * u2 <= self.fhi]
         for e in range(2):
-            cons2 += admissible(self.fA[e] * u2, self.fC[e])
+            for j in range(slots):
+                cons2 += admissible(self.fA[e][j] * u2, self.fC[e][j])
             if limits.max_speed is not None:
                 cons2.append(self.fVu[e] * u2 <= self.fVr[e])
             if limits.max_accel is not None:
@@ -161,30 +224,13 @@ class StageSolver:
             return "solver_error"
         return str(prob.status)
 
-    @staticmethod
-    def _ends(D: PathDynamics, Dn: PathDynamics, i: int, d2: float) -> list[tuple[FloatArray, ...]]:
-        """Per end: (A, Bx, C, Vu, Vx, Pu, Px) of U = A u + Bx x + C etc., for u and x at s_i.
+    def _slot(self, M: FloatArray, j: int) -> FloatArray:
+        """Row j of a per-slot coefficient (a (6,) coefficient serves every slot)."""
+        return M if M.ndim == 1 else M[j]
 
-        ``Dn`` holds the coefficients at the grid points seen from the left (the
-        end of an interval; differs from ``D`` at waypoint corners).
-        """
-        j = min(i + 1, D.s.size - 1) if d2 > 0 else i
-        out: list[tuple[FloatArray, ...]] = []
-        for E, k, shift in ((D, i, 0.0), (Dn if d2 > 0 else D, j, d2)):
-            P = E.points
-            v2 = float(P.d1[k] @ P.d1[k])
-            out.append(
-                (
-                    E.a[k] + E.b[k] * shift,
-                    E.b[k],
-                    E.c[k],
-                    np.array(v2 * shift),
-                    np.array(v2),
-                    P.d1[k] + P.d2[k] * shift,
-                    P.d2[k],
-                )
-            )
-        return out
+    def holds_at_rest(self, D: PathDynamics, i: int) -> bool:
+        """Is the static wrench c at grid point i feasible (u = 0, x = 0)?"""
+        return self.max_u(D.at(i), D.at(i), 0, 0.0, 1.0, 0.0, 0.0) is not None
 
     def x_range(
         self, D: PathDynamics, Dn: PathDynamics, i: int, d2: float, lo: float, hi: float
@@ -196,30 +242,45 @@ class StageSolver:
         SolverError
             Any status other than optimal / infeasible.
         """
+        return self.x_range_ends(stage_ends(D, Dn, i, d2), d2, lo, hi, f"stage {i} (s = {D.s[i]:.6g})")
+
+    def x_range_ends(self, ends: list[End], d2: float, lo: float, hi: float, where: str) -> tuple[float, float] | None:
+        """:meth:`x_range` for the ends of :func:`stage_ends` (``where`` names the stage in errors)."""
         r = self.row_scale
-        for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(self._ends(D, Dn, i, d2)):
-            self.A[e].value, self.Bx[e].value, self.C[e].value = A / r, Bx / r, C / r
+        for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(ends):
+            for j in range(self.slots):
+                self.A[e][j].value, self.Bx[e][j].value = self._slot(A, j) / r, self._slot(Bx, j) / r
+                self.C[e][j].value = self._slot(C, j) / r
             self.Vu[e].value, self.Vx[e].value = float(Vu), float(Vx)
             self.Pu[e].value, self.Px[e].value = Pu, Px
         self.d2.value, self.lo.value, self.hi.value = d2, lo, hi
-        out = []
+        out, self.last = [], []
         for w in (1.0, -1.0):
             self.w.value = w
             st = self._solve(self._p1)
             if st in _INFEASIBLE:
                 return None
-            if st not in _OK or self._x1.value is None:
-                raise SolverError(f"stage {i} (s = {D.s[i]:.6g}): controllable-set SOCP returned {st}")
+            if st not in _OK or self._x1.value is None or self._u1.value is None:
+                raise SolverError(f"{where}: controllable-set SOCP returned {st}")
             out.append(float(self._x1.value))
+            self.last.append((float(self._u1.value), float(self._x1.value)))
         return max(out[0], 0.0), max(out[1], 0.0)
 
     def max_u(
         self, D: PathDynamics, Dn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float
     ) -> tuple[float, StageStatus] | None:
         """Largest u admissible on interval i with x fixed and x + d2 u in [lo, hi]; None when none."""
+        return self.max_u_ends(stage_ends(D, Dn, i, d2), x, d2, lo, hi, f"stage {i} (s = {D.s[i]:.6g})")
+
+    def max_u_ends(
+        self, ends: list[End], x: float, d2: float, lo: float, hi: float, where: str
+    ) -> tuple[float, StageStatus] | None:
+        """:meth:`max_u` for the ends of :func:`stage_ends`."""
         r = self.row_scale
-        for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(self._ends(D, Dn, i, d2)):
-            self.fA[e].value, self.fC[e].value = A / r, (Bx * x + C) / r
+        for e, (A, Bx, C, Vu, Vx, Pu, Px) in enumerate(ends):
+            for j in range(self.slots):
+                self.fA[e][j].value = self._slot(A, j) / r
+                self.fC[e][j].value = (self._slot(Bx, j) * x + self._slot(C, j)) / r
             vmax2 = self.limits.max_speed**2 if self.limits.max_speed is not None else 0.0
             self.fVu[e].value, self.fVr[e].value = float(Vu), vmax2 - float(Vx) * x
             self.fPu[e].value, self.fPc[e].value = Pu, Px * x
@@ -228,5 +289,6 @@ class StageSolver:
         if st in _INFEASIBLE:
             return None
         if st not in _OK or self._u2.value is None:
-            raise SolverError(f"stage {i} (s = {D.s[i]:.6g}): forward-step SOCP returned {st}")
+            raise SolverError(f"{where}: forward-step SOCP returned {st}")
+        self.last = [(float(self._u2.value), x)]
         return float(self._u2.value), StageStatus(st)
