@@ -1,0 +1,80 @@
+"""Build a :class:`~smqtool.campaign.spec.CampaignSpec` from the files a user names (design, task, scenario, ...)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from smqtool.campaign.spec import MAX_RUNS, CampaignDraws, CampaignSpec, check_campaign, load_campaign_uncertainty
+from smqtool.errors import ArgumentError, TaskError
+from smqtool.io.loader import load_design, load_yaml
+from smqtool.simulation.scenario.reader import check_faults, parse_scenario, resolve_scenario_path
+from smqtool.simulation.scenario.spec import ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
+
+__all__ = ["build_campaign"]
+
+
+def build_campaign(
+    design: str,
+    task: str,
+    scenario: str | None = None,
+    *,
+    runs: int,
+    uncertainty: str | None = None,
+    plant: str = "rigid",
+    solver: str = "auto",
+    duration: float | None = None,
+) -> CampaignSpec:
+    """Load and check everything a campaign needs, before any run.
+
+    Parameters
+    ----------
+    design, task : str
+        File or bundled name.
+    scenario : str, optional
+        Scenario file or bundled name (default: ideal, noise-free); its ``seed`` is the base seed.
+    runs : int
+        1 to :data:`~smqtool.campaign.spec.MAX_RUNS`.
+    uncertainty : str, optional
+        Uncertainty file or bundled name, with an optional ``campaign`` section.
+    plant, solver : str
+    duration : float, optional
+        Overrides the scenario's simulated time [s].
+
+    Raises
+    ------
+    ArgumentError
+        ``runs`` out of range.
+    DesignError, TaskError
+        A file, naming it and the field.
+    """
+    if not 1 <= runs <= MAX_RUNS:
+        raise ArgumentError("--runs", f"must be in [1, {MAX_RUNS:,}], got {runs}")
+    d = load_design(design)
+    tk = load_task(task)
+    doc: dict[str, Any] = {}
+    inputs: list[Path] = [Path(d.path) if d.path else Path(design), Path(tk.spec.source)]
+    if scenario is not None:
+        path = resolve_scenario_path(scenario)
+        raw = load_yaml(path, TaskError)
+        sc = parse_scenario(raw, str(path))
+        doc = dict(raw)
+        inputs.append(path)
+    else:
+        sc = ScenarioSpec()
+    if duration is not None:
+        sc = replace(sc, duration=duration)
+    u, draws = None, CampaignDraws()
+    if uncertainty is not None:
+        u, draws, upath = load_campaign_uncertainty(uncertainty)
+        inputs.append(upath)
+    spec = CampaignSpec(
+        platform=d.platform, task=tk, scenario=sc, plant=plant, solver=solver, runs=runs, uncertainty=u,
+        draws=draws, design_ref=design, task_ref=task, scenario_ref=scenario or "", scenario_doc=doc,
+        inputs=tuple(inputs),
+    )  # fmt: skip
+    check_faults(sc.faults, d.platform.n, spec.duration, source=sc.source or "scenario")
+    check_campaign(u, draws, d.platform, sc, spec.duration)
+    return spec
