@@ -19,6 +19,8 @@ Path parameter (documented choice):
   and every interior waypoint is a *stop* (``breaks``): the direction of
   motion changes there, so the path speed must vanish (the task as given
   stops there too);
+* ``bspline``: s is the B-spline's own curve parameter u (uniform knots), parameter ``spline``
+  (:mod:`smqtool.trajectory.tasks.bspline`; C^2, so no curvature jumps);
 * ``sampled`` tasks: s = (t - t_0) / T, the CSV's own time normalised to
   [0, 1] (the curve the spline traces; where the CSV stands still, p' = 0 and
   the path does not move there);
@@ -36,8 +38,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from smqtool.errors import TaskError
+from smqtool.trajectory.tasks.bspline import build_bspline
 from smqtool.trajectory.tasks.primitives import Kinematics, build_primitive
 from smqtool.trajectory.tasks.spec import (
+    BSplineSpec,
     CircleSpec,
     HoverSpec,
     LineSpec,
@@ -94,9 +98,9 @@ class PathCurve:
     ----------
     parameter : str
         ``arc-length`` (s = fraction of arc length), ``segments`` (waypoints:
-        affine along each segment) or ``time`` (s = (t - t_0)/T).
+        affine along each segment), ``spline`` (a B-spline's curve parameter) or ``time`` (s = (t - t_0)/T).
     scale : float
-        Arc length L [m] for ``arc-length``, the weighted length of
+        Arc length L [m] for ``arc-length`` and ``spline``, the weighted length of
         ``segments`` [m], the task duration T [s] for ``time``.
     breaks : ndarray, shape (k,)
         Interior points s where the path must stop (waypoint corners); empty otherwise.
@@ -174,6 +178,11 @@ def path_curve(spec: TaskSpec, trajectory: Evaluable, start: float, duration: fl
         path = replace(path, knots=_curvature_jumps(path))
     elif isinstance(tr, WaypointsSpec):
         path = _segments_path(spec, tr)
+    elif isinstance(tr, BSplineSpec):
+        unit_b = build_bspline(replace(tr, duration=1.0, timing=TimingSpec("constant")), spec.attitude.ypr)
+        d1 = unit_b.evaluate(np.linspace(0.0, 1.0, 2001)).velocity
+        L = float(np.trapezoid(np.linalg.norm(d1, axis=1), dx=1.0 / 2000))
+        path = PathCurve("spline", L, np.zeros(0), np.zeros(0), unit_b, 0.0, 1.0)
     else:
         path = PathCurve("time", duration, np.zeros(0), np.zeros(0), trajectory, start, duration)
     probe = path.evaluate(np.linspace(0.0, 1.0, 101))

@@ -21,7 +21,7 @@ key checked; unknown keys are errors)::
       point: com                   # com | tool-tip (where the force acts)
     controller: {k_x: 20, ...}     # optional gains (see parse_gains)
     trajectory:
-      primitive: rectangle         # hover | line | circle | rectangle | waypoints | sampled | profile
+      primitive: rectangle         # hover | line | circle | rectangle | waypoints | sampled | profile | bspline
       ...                          # primitive fields, see the README ("Task files")
 
 A ``profile`` task's base task is read (and checked) when the profile task is
@@ -46,7 +46,9 @@ from smqtool.io.schema import MIN_DURATION, MIN_LENGTH, Reader, join
 from smqtool.trajectory.tasks.spec import (
     PRIMITIVES,
     TIMINGS,
+    AttitudeKey,
     AttitudeSpec,
+    BSplineSpec,
     CircleSpec,
     ExternalWrenchSpec,
     GainsSpec,
@@ -261,6 +263,27 @@ def _sampled(r: Reader, node: Any, att: AttitudeSpec, base_dir: Path | None) -> 
     )
 
 
+def _bspline(r: Reader, node: Any, att: AttitudeSpec, base_dir: Path | None) -> TrajectorySpec:
+    opt = ("timing", "ramp_s", "attitude_keys")
+    t = r.mapping(node, _P, required=("primitive", "control_csv", "duration_s"), optional=opt)
+    dur = _duration(r, t)
+    keys: list[AttitudeKey] = []
+    if "attitude_keys" in t:
+        if att.pointing:
+            raise r.fail(join(_P, "attitude_keys"), "not allowed with attitude.pointing")
+        kp = join(_P, "attitude_keys")
+        for k, kn in enumerate(r.sequence(t["attitude_keys"], kp, min_len=2)):
+            p = join(kp, k)
+            m = r.mapping(kn, p, required=("u",), optional=_ANGLES)
+            u = r.number(m["u"], join(p, "u"), ge=0.0, le=1.0)
+            if (k == 0 and u != 0.0) or (keys and u <= keys[-1].u):
+                raise r.fail(join(p, "u"), "must increase strictly from 0 (first key) to 1 (last key)")
+            keys.append(AttitudeKey(u, _angles(r, m, p, att.ypr)))
+        if keys[-1].u != 1.0:
+            raise r.fail(join(join(kp, len(keys) - 1), "u"), "the last key must be at u = 1")
+    return BSplineSpec(_file(r, t, "control_csv", base_dir), dur, _timing(r, t, _P, "minimum-jerk", dur), tuple(keys))
+
+
 _PRIMITIVE_READERS: dict[str, Callable[[Reader, Any, AttitudeSpec, Path | None], TrajectorySpec]] = {
     "hover": _hover,
     "line": _line,
@@ -269,6 +292,7 @@ _PRIMITIVE_READERS: dict[str, Callable[[Reader, Any, AttitudeSpec, Path | None],
     "waypoints": _waypoints,
     "sampled": _sampled,
     "profile": _profile,
+    "bspline": _bspline,
 }
 assert tuple(_PRIMITIVE_READERS) == PRIMITIVES
 

@@ -26,7 +26,9 @@ FloatArray = NDArray[np.float64]
 __all__ = [
     "PRIMITIVES",
     "TIMINGS",
+    "AttitudeKey",
     "AttitudeSpec",
+    "BSplineSpec",
     "CircleSpec",
     "ExternalWrenchSpec",
     "GainsSpec",
@@ -42,7 +44,7 @@ __all__ = [
     "WaypointsSpec",
 ]
 
-PRIMITIVES = ("hover", "line", "circle", "rectangle", "waypoints", "sampled", "profile")
+PRIMITIVES = ("hover", "line", "circle", "rectangle", "waypoints", "sampled", "profile", "bspline")
 TIMINGS = ("constant", "ramp", "minimum-jerk")
 
 
@@ -253,7 +255,41 @@ class ProfileSpec:
     primitive: str = "profile"
 
 
-TrajectorySpec = HoverSpec | LineSpec | CircleSpec | RectangleSpec | WaypointsSpec | SampledSpec | ProfileSpec
+@dataclass(frozen=True)
+class AttitudeKey:
+    """An attitude key of a B-spline path: curve parameter ``u`` in [0, 1] and ZYX angles ``ypr`` (3,) [rad]."""
+
+    u: float
+    ypr: FloatArray
+
+
+@dataclass(frozen=True)
+class BSplineSpec:
+    """A uniform cubic B-spline path (:mod:`smqtool.trajectory.tasks.bspline`) flown with a timing law.
+
+    Attributes
+    ----------
+    control_csv : Path
+        CSV of the control points (columns ``north, east, down`` [m], F_W), at least 4.
+    duration : float
+        [s].
+    timing : TimingSpec
+        Timing law of the curve parameter u (default minimum-jerk: rest to rest).
+    attitude_keys : tuple of AttitudeKey
+        Attitudes along the curve (u from 0 to 1, strictly increasing), joined by SO(3)
+        geodesics; empty: the task's constant attitude.
+    """
+
+    control_csv: Path
+    duration: float
+    timing: TimingSpec
+    attitude_keys: tuple[AttitudeKey, ...] = ()
+    primitive: str = "bspline"
+
+
+TrajectorySpec = (
+    HoverSpec | LineSpec | CircleSpec | RectangleSpec | WaypointsSpec | SampledSpec | ProfileSpec | BSplineSpec
+)
 
 
 @dataclass(frozen=True)

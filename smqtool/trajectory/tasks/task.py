@@ -17,12 +17,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from smqtool.errors import ArgumentError, BudgetError
+from smqtool.trajectory.tasks.bspline import BSplineTrajectory, build_bspline
 from smqtool.trajectory.tasks.path import path_curve
 from smqtool.trajectory.tasks.primitives import Kinematics, Primitive, build_primitive
 from smqtool.trajectory.tasks.profile import ProfileTrajectory, build_profile
 from smqtool.trajectory.tasks.reader import load_task_spec
 from smqtool.trajectory.tasks.sampled import SampledTrajectory, build_sampled
-from smqtool.trajectory.tasks.spec import ProfileSpec, SampledSpec, TaskSpec, WaypointsSpec
+from smqtool.trajectory.tasks.spec import BSplineSpec, ProfileSpec, SampledSpec, TaskSpec, WaypointsSpec
 
 FloatArray = NDArray[np.float64]
 
@@ -45,7 +46,7 @@ class Task:
     """
 
     spec: TaskSpec
-    trajectory: Primitive | SampledTrajectory | ProfileTrajectory
+    trajectory: Primitive | SampledTrajectory | ProfileTrajectory | BSplineTrajectory
 
     @property
     def name(self) -> str:
@@ -73,7 +74,7 @@ class Task:
         tr = self.trajectory
         if isinstance(tr, SampledTrajectory):
             return tr.max_abs_roll
-        if isinstance(tr.spec, ProfileSpec):
+        if isinstance(tr.spec, ProfileSpec | BSplineSpec):
             return float(np.abs(tr.evaluate(np.linspace(0.0, tr.duration, 201)).ypr[:, 2]).max())
         if isinstance(tr.spec, WaypointsSpec):
             return float(max(abs(w.ypr[2]) for w in tr.spec.points))
@@ -158,11 +159,13 @@ def build_task(spec: TaskSpec) -> Task:
     return Task(spec, _trajectory(spec))
 
 
-def _trajectory(spec: TaskSpec) -> Primitive | SampledTrajectory | ProfileTrajectory:
+def _trajectory(spec: TaskSpec) -> Primitive | SampledTrajectory | ProfileTrajectory | BSplineTrajectory:
     """The evaluable motion of a spec; a profile runs along its base task's path (built here first)."""
     tr = spec.trajectory
     if isinstance(tr, SampledSpec):
         return build_sampled(tr, spec.attitude.ypr, spec.attitude.given, spec.source)
+    if isinstance(tr, BSplineSpec):
+        return build_bspline(tr, spec.attitude.ypr)
     if isinstance(tr, ProfileSpec):
         base = _trajectory(tr.base)
         return build_profile(tr, path_curve(tr.base, base, base.start, base.duration), spec.source)

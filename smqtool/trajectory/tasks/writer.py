@@ -20,6 +20,7 @@ from typing import Any
 from smqtool._atomic import write_text_atomic
 from smqtool.io.files import copy_file_atomic, dump_yaml
 from smqtool.trajectory.tasks.spec import (
+    BSplineSpec,
     CircleSpec,
     HoverSpec,
     LineSpec,
@@ -85,6 +86,18 @@ def _trajectory_doc(tr: TrajectorySpec, folder: Path | None = None) -> dict[str,
             d |= {"yaw_deg": _deg(w.ypr[0]), "pitch_deg": _deg(w.ypr[1]), "roll_deg": _deg(w.ypr[2])}
             pts.append(d)
         return {"primitive": "waypoints", "points": pts}
+    if isinstance(tr, BSplineSpec):
+        doc: dict[str, Any] = {
+            "primitive": "bspline",
+            "control_csv": _file(tr.control_csv, folder),
+            "duration_s": tr.duration,
+        } | _timing_doc(tr.timing)
+        if tr.attitude_keys:
+            doc["attitude_keys"] = [
+                {"u": k.u, "yaw_deg": _deg(k.ypr[0]), "pitch_deg": _deg(k.ypr[1]), "roll_deg": _deg(k.ypr[2])}
+                for k in tr.attitude_keys
+            ]
+        return doc
     if isinstance(tr, ProfileSpec):
         return {
             "primitive": "profile",
@@ -116,7 +129,8 @@ def dump_task(spec: TaskSpec, header: str = "") -> str:
 def write_task(spec: TaskSpec, target: Path, header: str = "") -> list[Path]:
     """Write ``spec`` to ``target`` with what it needs beside it; paths in it relative to ``target``'s folder.
 
-    A sampled task's CSV is copied to ``<stem>.csv``; a profile task's base task is
+    A sampled task's CSV is copied to ``<stem>.csv`` (a B-spline task's control points too,
+    unless they already are in the folder); a profile task's base task is
     written (the same way) to ``<stem>-base.yaml`` and its profile CSV copied to
     ``<stem>.csv`` unless it already is in the folder. Each file is written atomically.
 
@@ -139,6 +153,12 @@ def write_task(spec: TaskSpec, target: Path, header: str = "") -> list[Path]:
     if isinstance(tr, SampledSpec):
         written.append(copy_file_atomic(tr.csv, folder / f"{stem}.csv"))
         spec = replace(spec, trajectory=replace(tr, csv=written[-1]))
+    elif isinstance(tr, BSplineSpec):
+        csv = tr.control_csv
+        if csv.resolve().parent != folder.resolve():
+            csv = copy_file_atomic(csv, folder / f"{stem}.csv")
+            written.append(csv)
+        spec = replace(spec, trajectory=replace(tr, control_csv=csv))
     elif isinstance(tr, ProfileSpec):
         base = folder / f"{stem}-base.yaml"
         written += write_task(tr.base, base, f"Base task of {target.name} (copy of {tr.base_file})")
