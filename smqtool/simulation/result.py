@@ -93,6 +93,9 @@ class TimeSeries:
     on_stop, stop_torque : ndarray, shape (m, n), optional
         Joint i on its stop (bool) / magnitude of the stop's torque [N m]; None for
         plants without stop torques (``rigid``, ``quadrotors``).
+    failed, detected : ndarray of bool, shape (m, n), optional
+        Quadrotor i has failed / its failure is detected by control step k (scenario ``faults``,
+        :mod:`smqtool.simulation.loop.faults`); None for a run without faults.
     """
 
     t: FloatArray
@@ -114,6 +117,8 @@ class TimeSeries:
     saturated: BoolArray
     on_stop: BoolArray | None = None
     stop_torque: FloatArray | None = None
+    failed: BoolArray | None = None
+    detected: BoolArray | None = None
 
 
 @dataclass(frozen=True)
@@ -156,6 +161,8 @@ class Metrics:
     stopped_at_s: float | None = None
     joint_time_on_stop_s: list[float] | None = None
     joint_peak_stop_torque_Nm: list[float] | None = None
+    #: the scenario's failures and what the run did after them (:mod:`smqtool.simulation.loop.fault_metrics`)
+    faults: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.status, SimStatus):
@@ -179,7 +186,7 @@ class Metrics:
         (an undefined figure of a diverged run may be NaN; the JSON writer makes it null).
         """
         doc = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("reason", "stopped_at_s")}
-        for key in ("joint_time_on_stop_s", "joint_peak_stop_torque_Nm"):  # absent for plants without stop torques
+        for key in ("joint_time_on_stop_s", "joint_peak_stop_torque_Nm", "faults"):  # absent when not modelled
             if doc[key] is None:
                 del doc[key]
         doc["status"] = SimStatus(self.status).value
@@ -263,6 +270,8 @@ def outcome(m: Metrics, names: tuple[str, ...] | None = None) -> tuple[Outcome, 
         if sec > 0
     ]
     parts += stops
+    if m.faults is not None and m.faults.get("recovery") == "not recovered":
+        parts.append(f"not recovered after the failure ({m.faults.get('reason', '')})")
     if not parts:
         return Outcome.COMPLETED, Outcome.COMPLETED.value
     return Outcome.WARNINGS, f"{Outcome.WARNINGS.value}: {', '.join(parts)}"

@@ -125,6 +125,8 @@ def attitude_controls(
         t0 = -kp * (Ji[0, 0] * eR[0] + Ji[0, 1] * eR[1] + Ji[0, 2] * eR[2]) - kd * Jw0 + wi[1] * Jw2 - wi[2] * Jw1
         t1 = -kp * (Ji[1, 0] * eR[0] + Ji[1, 1] * eR[1] + Ji[1, 2] * eR[2]) - kd * Jw1 + wi[2] * Jw0 - wi[0] * Jw2
         t2 = -kp * (Ji[2, 0] * eR[0] + Ji[2, 1] * eR[1] + Ji[2, 2] * eR[2]) - kd * Jw2 + wi[0] * Jw1 - wi[1] * Jw0
+        if lam_bar[i] <= 0.0:  # a dead quadrotor: no thrust, no attitude torques
+            t0 = t1 = t2 = 0.0
         ctrl[ids[i, 1]] = min(lc, lam_bar[i])
         ctrl[ids[i, 2]] = t0
         ctrl[ids[i, 3]] = t1

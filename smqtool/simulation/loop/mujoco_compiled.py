@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.allocation.kernels.record import AllocatorData
 from smqtool.control.signals import FrameState
 from smqtool.errors import ArgumentError
 from smqtool.simulation.kernels.environment import EnvData, pack_environment
@@ -38,7 +39,8 @@ from smqtool.simulation.kernels.mujoco_step import (
 from smqtool.simulation.kernels.records import limits, log_data, meas_work, reference_data, sensor_data
 from smqtool.simulation.kernels.step import OPTIMAL
 from smqtool.simulation.loop.compiled import BLOCK_STEPS
-from smqtool.simulation.loop.run_setup import Log, Policy, Setup
+from smqtool.simulation.loop.faults import LOST_POSITION_M, FaultRun
+from smqtool.simulation.loop.run_setup import Log, Policy, Setup, hover_command
 from smqtool.simulation.plants.mujoco_adapter import MujocoLoopPlant
 
 FloatArray = NDArray[np.float64]
@@ -57,42 +59,80 @@ def _entry(kernel: Any, *args: Any) -> Callable[..., Any]:
     return kernel if compiled is None else compiled.entry_point
 
 
+def _environment(c: Setup, s0: FrameState) -> tuple[EnvData, Any, int]:
+    """(environment record, sensor record with its first block of normals, normals per control step)."""
+    sc, rng = c.scenario, c.rng
+    # the reference loop's first draws: the OU states (Environment.__init__)
+    dist = np.concatenate([rng.standard_normal(3) * sc.force_std, rng.standard_normal(3) * sc.torque_std])
+    events, par = pack_environment(c.platform, c.task, c.env_scenario, c.r_bar, c.h)
+    sensor, need_meas = sensor_data(c, s0, np.empty(0))
+    need = need_meas + (6 * c.sub if par.ou else 0)
+    return EnvData(events, par, dist), sensor._replace(normals=rng.standard_normal(need * BLOCK_STEPS)), need
+
+
+def _work(n: int, width: int) -> tuple[PeriodWork, SubstepWork]:
+    """The work arrays (the frame state shared by both) for n quadrotors and an allocation row of ``width``."""
+    x, R, v, w = np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3)
+    return PeriodWork(x, R, v, w, meas_work(), np.zeros(6), np.empty(width), np.zeros((n, 3))), SubstepWork(
+        x, R, v, w, np.zeros(6), np.zeros(6)
+    )
+
+
+def _fault_step(
+    fr: FaultRun,
+    k: int,
+    prev: FloatArray,
+    plant: MujocoLoopPlant,
+    policy: Policy,
+    rec: MujocoRecord,
+    alloc: AllocatorData,
+    pwork: PeriodWork,
+) -> tuple[MujocoRecord, AllocatorData, PeriodWork, bool]:
+    """The fault changes of control step k (``prev``: step k - 1's command): the thrust fractions, the lost
+    bound, after a detection Python allocation. Returns the records and whether the allocator changed (then
+    the caller takes the period kernel's dispatcher: :func:`_entry`'s warm-up would overwrite step 0's log)."""
+    _, alloc_changed = fr.apply(k, prev)
+    plant.sim.set_thrust_fraction(fr.eff)
+    rec = rec._replace(limits=rec.limits._replace(pos2=LOST_POSITION_M**2)) if fr.armed else rec
+    if alloc_changed and fr.allocator is not None:
+        policy.use(fr.allocator)
+        alloc = fr.allocator.kernel_data()
+        return rec, alloc, pwork._replace(row=np.empty(alloc.width)), True
+    return rec, alloc, pwork, False
+
+
 def control_loop_mujoco(
-    c: Setup, plant: MujocoLoopPlant, s0: FrameState, log: Log, progress: Callable[[float], None] | None
+    c: Setup,
+    plant: MujocoLoopPlant,
+    s0: FrameState,
+    log: Log,
+    progress: Callable[[float], None] | None,
+    fr: FaultRun | None = None,
 ) -> tuple[str, int]:
     """The loop of :func:`smqtool.simulation.loop.python_loop.control_loop_python` for a reset ``mujoco`` plant.
 
-    Same arguments and result; ``plant``'s joint-stop counts and state are left as the reference
-    loop leaves them.
+    Same arguments and result; ``plant``'s joint-stop counts and state are left as the reference loop leaves
+    them. With faults (``fr``): :meth:`FaultRun.delivered`, and Python allocation after a detection.
     """
-    sc, rng, n, sim = c.scenario, c.rng, c.platform.n, plant.sim
+    rng, n, sim = c.rng, c.platform.n, plant.sim
     mjm, lay = sim.mujoco, plant.layout
     m, d = sim.model, sim.data
-    # the reference loop's first draws: the OU states (Environment.__init__)
-    dist = np.concatenate([rng.standard_normal(3) * sc.force_std, rng.standard_normal(3) * sc.torque_std])
-    events, par = pack_environment(c.platform, c.task, sc, c.r_bar, c.h)
-    sensor, need_meas = sensor_data(c, s0, np.empty(0))
-    need = need_meas + (6 * c.sub if par.ou else 0)
+    env, sensor, need = _environment(c, s0)
+    normals = sensor.normals
     ctrl, ref = c.ctrl.kernel_data(), reference_data(c)
     alloc = c.allocator.kernel_data()
     ldata = log_data(log)
-    x, R, v, w = np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3)
-    Lam, U, Fe, W = np.zeros((n, 3)), np.zeros(6), np.zeros(6), np.zeros(6)
-    pwork = PeriodWork(x, R, v, w, meas_work(), U, np.empty(alloc.width), Lam)
-    swork = SubstepWork(x, R, v, w, Fe, W)
+    pwork, swork = _work(n, alloc.width)
+    Lam, U = pwork.Lambda, pwork.U
     fid = int(lay.frame)
     rec = MujocoRecord(fid, lay.x_c, plant.body_ids.astype(np.int64), plant.thrust_ids.astype(np.int64), limits())
     pmj = (d.xmat, d.qpos, d.qvel, d.actuator_force)
     smj = (d.xmat, d.cvel, d.qpos, d.qvel, d.ctrl, d.xfrc_applied)
     att = MujocoAttitude(lay.ids, fid, Lam, lay.lam_bar, lay.J, lay.gains, lay.x_c)
-    env = EnvData(events, par, dist)
-    normals = rng.standard_normal(need * BLOCK_STEPS)
-    sensor = sensor._replace(normals=normals)
-    kernel = period_for(ctrl.kind, alloc.kind)
-    period = _entry(kernel, 0, c.sub, pmj, rec, sensor, 0, ctrl, ref, alloc, ldata, pwork)
+    period = _entry(period_for(ctrl.kind, alloc.kind), 0, c.sub, pmj, rec, sensor, 0, ctrl, ref, alloc, ldata, pwork)
     scratch = (d.xmat, d.cvel, d.qpos, d.qvel, d.ctrl.copy(), d.xfrc_applied.copy())  # the warm-up writes these
-    substep = _entry(mujoco_substep, 0.0, 0, scratch, att, EnvData(events, par, dist.copy()), normals, 0,
-                     sensor.hist, swork)  # fmt: skip
+    warm_env = EnvData(env.events, env.par, env.dist.copy())
+    substep = _entry(mujoco_substep, 0.0, 0, scratch, att, warm_env, normals, 0, sensor.hist, swork)
     hist = sensor.hist
     step1, step2, kin = mjm.mj_step1, mjm.mj_step2, mjm.mj_kinematics
     policy = Policy(c)
@@ -102,7 +142,11 @@ def control_loop_mujoco(
     status, last, at = "completed", 0, 0
     kin(m, d)
     stops = plant.stop_check()
+    prev = hover_command(c, s0) if fr is not None else Lam  # the thrust scale: set by the runner
     for k in range(n_ctrl):
+        if fr is not None and fr.due(k):
+            rec, alloc, pwork, changed = _fault_step(fr, k, prev, plant, policy, rec, alloc, pwork)
+            period = period_for(ctrl.kind, alloc.kind) if changed else period  # the dispatcher: see _fault_step
         if at + need > normals.shape[0]:
             normals = np.concatenate([normals[at:], rng.standard_normal(need * BLOCK_STEPS)])
             sensor, at = sensor._replace(normals=normals), 0
@@ -123,6 +167,9 @@ def control_loop_mujoco(
             break
         if st != OPTIMAL and not np.all(np.isfinite(Lam)):  # as MujocoLoopPlant.step
             raise ArgumentError("Lambda", f"must be finite, shape ({n}, 3), got {Lam.shape}")
+        if fr is not None:
+            prev = Lam.copy()
+            Lam[:] = fr.delivered(prev)
         tk, i0 = t_ctrl[k], k * sub
         for j in range(sub):
             step1(m, d)

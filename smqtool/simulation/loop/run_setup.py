@@ -7,7 +7,7 @@ reference (:mod:`smqtool.simulation.loop.python_loop`) and the compiled one
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,6 +21,14 @@ from smqtool.control.signals import FrameState
 from smqtool.errors import ArgumentError, BudgetError, DesignError, TaskError
 from smqtool.geometry.so3 import rot_from_ypr
 from smqtool.model.platform import Platform
+from smqtool.simulation.loop.faults import (
+    FaultPlan,
+    FaultRun,
+    ReducedAllocator,
+    fault_plan,
+    payload_events,
+    payload_mass_properties,
+)  # fmt: skip
 from smqtool.simulation.plants.base import Plant, QuadrotorsPlant, RigidPlant
 from smqtool.simulation.plants.mujoco_adapter import MujocoLoopPlant
 from smqtool.simulation.scenario.reader import check_faults
@@ -32,7 +40,7 @@ FloatArray = NDArray[np.float64]
 
 __all__ = [
     "DIVERGE_ATTITUDE_RAD", "DIVERGE_POSITION_M", "MAX_STEPS", "Log", "Policy", "Setup", "initial_state",
-    "make_plant", "prepare",
+    "hover_command", "make_plant", "prepare",
 ]  # fmt: skip
 
 #: Largest number of integration steps a run may ask for (memory guard).
@@ -66,6 +74,17 @@ class Setup:
     r_bar: FloatArray | None
     a_ou: float
     b_ou: float
+    #: when faults act and are detected (:mod:`smqtool.simulation.loop.faults`)
+    faults: FaultPlan
+    #: the scenario the true plant's environment reads: its events, with the payload's moment (rigid/quadrotors)
+    env_scenario: ScenarioSpec
+    solver: str = "auto"
+
+    def fault_run(self, mujoco: bool) -> FaultRun | None:
+        """A fresh :class:`~smqtool.simulation.loop.faults.FaultRun` for one loop, None without faults."""
+        if not self.faults.active:
+            return None
+        return FaultRun(self.platform, self.scenario, self.faults, self.t_ctrl, self.solver, mujoco)
 
 
 def _steps(platform: Platform, task: Task, scenario: ScenarioSpec) -> tuple[float, int, FloatArray]:
@@ -83,7 +102,7 @@ def _steps(platform: Platform, task: Task, scenario: ScenarioSpec) -> tuple[floa
             f"{T:g} s at {scenario.sim_rate_hz:g} Hz is {n_ctrl * sub:,} steps "
             f"(limit {MAX_STEPS:,}): shorten the duration (the scenario's duration, or --duration) or lower the rate",
         )
-    check_faults(scenario.faults, platform.n, T, scenario.source or "scenario")
+    check_faults(scenario.faults, platform.n, task.start + T, scenario.source or "scenario")
     for k, e in enumerate(scenario.events):
         if isinstance(e.point, str) and e.point == "tool-tip" and platform.tool_tip is None:
             raise TaskError(
@@ -117,7 +136,10 @@ def prepare(platform: Platform, task: Task, scenario: ScenarioSpec, plant: str, 
     F_e_ff = G_d - rw.U_static
     # The task's expected external wrench is what the environment applies in the plant too
     # (scenario events add the unexpected ones).
-    J_true = platform.Jbar * scenario.inertia_scale
+    m_true, J_true = payload_mass_properties(
+        platform, scenario, platform.mbar * scenario.mass_scale, platform.Jbar * scenario.inertia_scale
+    )
+    extra = payload_events(platform, scenario) if plant != "mujoco" else ()
     d = platform.d
     r_bar = (d[-1] - d[0]) / np.linalg.norm(d[-1] - d[0]) if act.rank == 5 else None
     a_ou = float(np.exp(-h / scenario.correlation_time))
@@ -135,13 +157,16 @@ def prepare(platform: Platform, task: Task, scenario: ScenarioSpec, plant: str, 
         F_e_ff=F_e_ff,
         has_ff=bool(np.any(np.abs(F_e_ff) > 1e-12)),
         task_wrench=task.spec.external_wrench is not None,
-        m_true=platform.mbar * scenario.mass_scale,
+        m_true=m_true,
         J_true=J_true,
         allocator=make_allocator(platform, solver),
         rng=np.random.default_rng(scenario.seed),
         r_bar=r_bar,
         a_ou=a_ou,
         b_ou=float(np.sqrt(1 - a_ou * a_ou)),
+        faults=fault_plan(platform, scenario, t_ctrl, scenario.control_rate_hz),
+        env_scenario=replace(scenario, events=scenario.events + extra) if extra else scenario,
+        solver=solver,
     )
 
 
@@ -166,9 +191,15 @@ def make_plant(c: Setup, name: str, s0: FrameState) -> Plant:
         )  # fmt: skip
     else:
         plant = MujocoLoopPlant(platform, c.h, scenario)
-    hover = c.allocator.solve(platform.G(s0.R))
-    plant.reset(s0, hover.Lambda if hover.feasible else NearestFeasible(platform)(platform.G(s0.R)).Lambda)
+    plant.reset(s0, hover_command(c, s0))
     return plant
+
+
+def hover_command(c: Setup, s0: FrameState) -> FloatArray:
+    """The thrust vectors (n, 3), F_O [N], the plant starts on: the allocation of the hover wrench at R_0."""
+    platform = c.platform
+    hover = c.allocator.solve(platform.G(s0.R))
+    return hover.Lambda if hover.feasible else NearestFeasible(platform)(platform.G(s0.R)).Lambda
 
 
 @dataclass
@@ -213,22 +244,34 @@ class Policy:
     """The allocation of one command and what happens when it is infeasible (``scenario.infeasible_policy``).
 
     ``nearest``: the nearest feasible wrench's allocation (:class:`~smqtool.control.saturation.NearestFeasible`,
-    built on first use); ``stop``: the run ends there. Both loops call it the same way.
+    built on first use); ``stop``: the run ends there. Both loops call it the same way. After a fault's
+    detection, :meth:`use` switches it to the allocator of the platform the controller then believes in.
     """
 
     def __init__(self, c: Setup) -> None:
         self.c = c
+        self.allocator: Allocator = c.allocator
+        self.platform = c.platform
+        self._reduced: ReducedAllocator | None = None
         self._projector: NearestFeasible | None = None
+
+    def use(self, reduced: ReducedAllocator) -> None:
+        """Allocate on ``reduced``'s platform from now on (its rows expanded to the design's n)."""
+        self.allocator, self.platform, self._reduced, self._projector = reduced, reduced.platform, reduced, None
 
     def __call__(self, k: int, U: FloatArray, log: Log) -> tuple[FloatArray | None, str]:
         """(Lambda (n, 3) [N], "") for command U (6,) at step k, or (None, the stop status); marks ``log``."""
         c = self.c
-        res = c.allocator.solve(U)
+        res = self.allocator.solve(U)
         if res.feasible:
             log.saturated[k] = bool(res.active)
-            return res.Lambda, ""
+            return self._rows(res.Lambda), ""
         log.infeasible[k] = True
         if c.scenario.infeasible_policy == "stop":
             return None, f"stopped: infeasible command at t = {c.t_ctrl[k]:.3f} s ({res.status_text})"
-        self._projector = self._projector or NearestFeasible(c.platform)
-        return self._projector(U).Lambda, ""
+        self._projector = self._projector or NearestFeasible(self.platform)
+        left = U if self._reduced is None else self._reduced.adjust(U)
+        return self._rows(self._projector(left).Lambda), ""
+
+    def _rows(self, L: FloatArray) -> FloatArray:
+        return L if self._reduced is None else self._reduced.expand(L)

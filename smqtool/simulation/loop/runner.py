@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -49,14 +50,16 @@ from smqtool.errors import ArgumentError
 from smqtool.model.platform import Platform
 from smqtool.simulation.loop.compile_clock import compile_clock
 from smqtool.simulation.loop.compiled import control_loop_compiled
+from smqtool.simulation.loop.fault_metrics import fault_metrics, true_plant_settings
+from smqtool.simulation.loop.faults import FaultRun
 from smqtool.simulation.loop.mujoco_compiled import control_loop_mujoco
 from smqtool.simulation.loop.python_loop import control_loop_python
 from smqtool.simulation.loop.records import derive_angles, run_metrics
-from smqtool.simulation.loop.run_setup import MAX_STEPS, Log, initial_state, make_plant, prepare
-from smqtool.simulation.plants.base import RigidPlant
+from smqtool.simulation.loop.run_setup import MAX_STEPS, Log, Setup, initial_state, make_plant, prepare
+from smqtool.simulation.plants.base import Plant, RigidPlant
 from smqtool.simulation.plants.mujoco_adapter import MujocoLoopPlant
 from smqtool.simulation.plants.mujoco_plant import import_mujoco
-from smqtool.simulation.result import SimulationResult, TimeSeries
+from smqtool.simulation.result import Metrics, SimStatus, SimulationResult, TimeSeries
 from smqtool.simulation.scenario.spec import ScenarioSpec
 from smqtool.trajectory.tasks.task import Task
 
@@ -84,6 +87,33 @@ def gains_for(scenario: ScenarioSpec, task: Task | None = None, override: Gains 
     return Gains(
         k_x=float(pick("k_x")), k_r=float(pick("k_r")), k_v=float(pick("k_v")), eta=np.asarray(pick("eta"), dtype=float)
     )
+
+
+def _fault_run(c: Setup, true_plant: Plant) -> FaultRun | None:
+    """The run's fault state (None without faults, payload or thrust scale); the MuJoCo plant's thrust scale set."""
+    fr = c.fault_run(isinstance(true_plant, MujocoLoopPlant))
+    if fr is not None and isinstance(true_plant, MujocoLoopPlant):
+        true_plant.sim.set_thrust_fraction(fr.eff)  # the thrust scale, from the start
+    return fr
+
+
+def _with_faults(
+    metrics: Metrics, platform: Platform, scenario: ScenarioSpec, fr: FaultRun, series: TimeSeries, status: str
+) -> Metrics:
+    """The metrics with the ``faults`` block and the true plant's settings (payload, thrust scale)."""
+    settings = dict(metrics.settings)
+    extra = true_plant_settings(scenario)
+    if extra is not None:
+        settings["true_plant"] = extra
+    faults = None
+    if scenario.faults:
+        faults = fault_metrics(platform, scenario, fr, series, status)
+        if fr.note:
+            faults["note"] = fr.note
+    reason = metrics.reason
+    if faults is not None and faults["recovery"] == "lost" and metrics.status == SimStatus.DIVERGED:
+        reason = f"{reason}: {faults['reason']}"
+    return replace(metrics, settings=settings, faults=faults, reason=reason)
 
 
 def simulate(
@@ -132,22 +162,28 @@ def simulate(
     s0 = initial_state(c)
     true_plant = make_plant(c, plant, s0)
     log = Log.empty(c.t_ctrl.size, platform.n, plant == "mujoco")
+    fr = _fault_run(c, true_plant)
     wall0 = time.perf_counter()
     with compile_clock() as compiling:
         if engine == "compiled" and isinstance(true_plant, RigidPlant):
-            status, last = control_loop_compiled(c, true_plant, s0, log, progress)
+            status, last = control_loop_compiled(c, true_plant, s0, log, progress, fr)
         elif engine == "compiled" and isinstance(true_plant, MujocoLoopPlant):
-            status, last = control_loop_mujoco(c, true_plant, s0, log, progress)
+            status, last = control_loop_mujoco(c, true_plant, s0, log, progress, fr)
         else:
-            status, last = control_loop_python(c, true_plant, s0, log, progress)
+            status, last = control_loop_python(c, true_plant, s0, log, progress, fr)
         m = last + 1
+        if fr is not None and plant != "mujoco":
+            fr.delivered_log(log.series["Lambda"], m)
         derive_angles(log.series, log.R[:m], c.ref.R[:m], c.ref.x[:m], c.r_bar, platform, m)
     compile_s = min(compiling.seconds, time.perf_counter() - wall0)
     wall = time.perf_counter() - wall0 - compile_s  # the simulation's own wall time
     if progress is not None:
         progress(1.0)
+    failed, detected = fr.series(m) if fr is not None and scenario.faults else (None, None)
     series = TimeSeries(
         t=c.t_ctrl[:m],
+        failed=failed,
+        detected=detected,
         infeasible=log.infeasible[:m],
         saturated=log.saturated[:m],
         on_stop=log.on_stop[:m] if log.on_stop is not None else None,
@@ -156,5 +192,7 @@ def simulate(
     )
     stops = true_plant.joint_stops()
     metrics = run_metrics(platform, task, scenario, plant, c.controller_name, status, series, stops, wall, g)
+    if fr is not None:
+        metrics = _with_faults(metrics, platform, scenario, fr, series, status)
     names = tuple(q.name for q in platform.quadrotors)
     return SimulationResult(series=series, metrics=metrics, quadrotor_names=names, compile_time_s=compile_s)

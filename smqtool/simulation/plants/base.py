@@ -230,7 +230,7 @@ class RigidPlant:
         s = self._s
         x, R, v, w = (np.array(a, dtype=np.float64) for a in (s.x, s.R, s.v, s.w))
         p = self.platform
-        B = np.ascontiguousarray(p.B, dtype=np.float64)
+        B = np.array(self._B, dtype=np.float64, order="C")  # a copy: a fault changes it in place
         tc = np.ascontiguousarray(t, dtype=np.float64)
         data = PlantData(x, R, v, w, self._h, sub, self._m, self._J, self._Jinv, float(p.gravity), B,
                          self._actuators, tc)  # fmt: skip
@@ -241,6 +241,11 @@ class RigidPlant:
         z = np.zeros(n)
         return BankData(np.zeros((n, 3, 3)), np.zeros((n, 3)), z, np.zeros((n, 3, 3)), np.zeros((n, 3, 3)), z,
                         np.zeros((n, 3)), z, 0.0, 0.0, 1.0, np.zeros(n), np.zeros(1))  # fmt: skip
+
+    def set_thrust_mapping(self, B: FloatArray) -> None:
+        """The true mapping (6, 3n) from the quadrotors' thrust vectors to U from now on (faults, thrust scale:
+        :meth:`smqtool.simulation.loop.faults.FaultRun.thrust_mapping`)."""
+        self._B = np.ascontiguousarray(B, dtype=np.float64)
 
     def take_kernel_state(self, data: PlantData, bank: BankData) -> None:
         """Leave the plant on the compiled loop's final state (``data``, ``bank`` from :meth:`kernel_data`)."""

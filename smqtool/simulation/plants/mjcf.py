@@ -98,7 +98,11 @@ def hinge_angles(R_n: FloatArray, b: ArrayLike) -> tuple[float, float]:
 def mjcf_names(platform: Platform) -> tuple[str, ...]:
     """MJCF name prefixes of the quadrotors: the design names made XML-safe, else ``quad<i>``."""
     names = tuple(re.sub(r"[^A-Za-z0-9_-]", "_", q.name) for q in platform.quadrotors)
-    if len(set(names)) != len(names) or {"frame", "frame_ballast"} & set(names) or any(not s for s in names):
+    if (
+        len(set(names)) != len(names)
+        or {"frame", "frame_ballast", "frame_payload"} & set(names)
+        or any(not s for s in names)
+    ):
         return tuple(f"quad{i}" for i in range(platform.n))
     return names
 
@@ -187,6 +191,7 @@ def platform_to_mjcf(
     fixed_frame: bool = False,
     mass_scale: float = 1.0,
     inertia_scale: float = 1.0,
+    payload: tuple[float, ArrayLike] | None = None,
 ) -> str:
     """MJCF text of the platform's multibody model (see the module docstring and ``docs/mujoco.md``).
 
@@ -218,6 +223,9 @@ def platform_to_mjcf(
         ``rigid`` plant's (distribution over the bodies:
         :mod:`smqtool.simulation.plants.mjcf_masses`). The ``hover`` keyframe keeps the
         design's hover allocation.
+    payload : (float, array_like), optional
+        A point mass [kg] welded to the frame at a position in design coordinates (3,) [m] (body
+        ``frame_payload``; a scenario's ``payload``, unknown to the controller).
 
     Returns
     -------
@@ -243,6 +251,9 @@ def platform_to_mjcf(
     ET.SubElement(default, "geom", contype="0", conaffinity="0", group="1", rgba="0.3 0.3 0.35 1")
     ET.SubElement(default, "site", size="0.01", group="2")
     frame = _frame_body(ET.SubElement(root, "worldbody"), bodies, platform.x_c, fixed_frame)
+    if payload is not None and payload[0] > 0:
+        body = ET.SubElement(frame, "body", name="frame_payload", pos=_v(np.asarray(payload[1], dtype=float)))
+        ET.SubElement(body, "inertial", pos="0 0 0", mass=_f(float(payload[0])), diaginertia="0 0 0")
     tendon = ET.SubElement(root, "tendon")
     actuator = ET.SubElement(root, "actuator")
     for i, q in enumerate(platform.quadrotors):

@@ -63,7 +63,9 @@ class MujocoLoopPlant:
         self.sim = MujocoPlant(
             platform, bandwidth=scenario.low_level_bandwidth, damping=scenario.low_level_damping,
             thrust_lag=float(scenario.thrust_lag), timestep=h,
-            mass_scale=scenario.mass_scale, inertia_scale=scenario.inertia_scale, **mjcf,
+            mass_scale=scenario.mass_scale, inertia_scale=scenario.inertia_scale,
+            **({} if scenario.payload is None else {"payload": (scenario.payload.mass_kg, scenario.payload.com_m)}),
+            **mjcf,
         )  # fmt: skip
         self.platform = platform
         self._h = float(h)

@@ -161,7 +161,7 @@ class MujocoPlant:
         self._Rn = np.array([neutral_rotation(q.joint_axis) for q in platform.quadrotors])
         self._gains = np.empty(2)
         self._gains[GAIN_BANDWIDTH], self._gains[GAIN_DAMPING] = bandwidth, damping
-        self._lam_bar = np.ascontiguousarray(platform.max_thrust, dtype=float)
+        self._lam_bar = np.array(platform.max_thrust, dtype=float)  # a copy: set_thrust_fraction changes it in place
         self._x_c = np.ascontiguousarray(platform.x_c, dtype=float)
         self._L = np.zeros((platform.n, 3))
         self._wrench = np.zeros(6)
@@ -213,6 +213,12 @@ class MujocoPlant:
         """The model's layout and the attitude loops' settings (the arrays :meth:`advance` uses)."""
         return MujocoKernelData(self._ids, self._frame, self._hinge_q, self._lam_bar, self._J, self._gains,
                                 self._x_c, self._cnstr_limit_tendon)  # fmt: skip
+
+    def set_thrust_fraction(self, eff: FloatArray) -> None:
+        """From now on quadrotor i's thrust is capped at ``eff[i]`` times its bound (n,) (0: dead, no
+        thrust and no attitude torques). Its command is scaled by the caller
+        (:meth:`smqtool.simulation.loop.faults.FaultRun.delivered`). Changes the kernel data's bounds in place."""
+        self._lam_bar[:] = self.platform.max_thrust * np.asarray(eff, dtype=float)
 
     def hold(self, Lambda: FloatArray, wrench: FloatArray) -> None:
         """Hold Lambda (n, 3), F_O [N], and the external wrench (6,), F_W [N, N m], for :meth:`advance` (unchecked)."""
