@@ -1,7 +1,7 @@
 """Where input files are: a path, or a name looked up in the working directory's ``designs/`` and then bundled.
 
 Bundled designs live in ``designs/`` (source checkout) or ``smqtool/_designs``
-(installed wheel), tasks in its ``tasks/``, scenarios in its ``scenarios/`` and
+(installed wheel), tasks in its ``tasks/``, routes in its ``routes/``, scenarios in its ``scenarios/`` and
 sweep files in its ``sweeps/`` folder. A name (not an existing path) is looked
 up first in ``./designs/`` (``./designs/tasks/``, ``./designs/scenarios/``,
 ``./designs/sweeps/``) of the working directory,
@@ -20,6 +20,7 @@ __all__ = [
     "is_file",
     "local_folder",
     "resolve_named_file",
+    "routes_dir",
     "scenarios_dir",
     "sweeps_dir",
     "tasks_dir",
@@ -43,6 +44,11 @@ def tasks_dir() -> Path:
 def scenarios_dir() -> Path:
     """Folder of the bundled scenarios (``designs/scenarios``)."""
     return designs_dir() / "scenarios"
+
+
+def routes_dir() -> Path:
+    """Folder of the bundled route files of ``smqtool plan`` (``designs/routes``)."""
+    return designs_dir() / "routes"
 
 
 def sweeps_dir() -> Path:

@@ -1,0 +1,44 @@
+"""``baseline_time_optimal_s``: the route's points as a ``waypoints`` task retimed time-optimally.
+
+This is the best smqtool did before ``plan``: the same points (and angles) as a
+``waypoints`` task, which stops at every interior waypoint, retimed by
+``certify-trajectory --time-optimal`` at the same safety, speed limit and grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smqtool.errors import InfeasibleError
+from smqtool.model.platform import Platform
+from smqtool.planning.route import RouteSpec
+from smqtool.trajectory.tasks.spec import AttitudeSpec, TaskSpec, WaypointSpec, WaypointsSpec
+from smqtool.trajectory.tasks.task import Task, build_task
+from smqtool.trajectory.topp.path_dynamics import geometric_path
+from smqtool.trajectory.topp.reachability import ToppLimits, time_optimal
+
+__all__ = ["baseline_duration", "baseline_task"]
+
+
+def baseline_task(route: RouteSpec) -> Task:
+    """The ``waypoints`` task through the route's points (1 s per segment; its timing is retimed anyway)."""
+    pts = tuple(WaypointSpec(p.position, p.ypr, 0.0 if k == 0 else 1.0) for k, p in enumerate(route.points))
+    spec = TaskSpec(
+        name=f"{route.name}-waypoints",
+        description=f"the points of route {route.name} as a waypoints task",
+        point=route.point,
+        attitude=AttitudeSpec(np.zeros(3), given=False),
+        trajectory=WaypointsSpec(pts),
+        external_wrench=None,
+        source=route.source,
+    )
+    return build_task(spec)
+
+
+def baseline_duration(platform: Platform, route: RouteSpec, grid: int) -> float | None:
+    """Duration [s] of the time-optimal retiming of :func:`baseline_task`; None when none exists."""
+    lim = ToppLimits(safety=route.limits.safety, max_speed=route.limits.max_speed)
+    try:
+        return time_optimal(platform, geometric_path(baseline_task(route)), grid, lim, mvc=False).duration
+    except InfeasibleError:
+        return None

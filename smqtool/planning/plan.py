@@ -1,0 +1,177 @@
+"""``smqtool plan``: a certified, time-optimised trajectory through a route's waypoints (docs/planning.md).
+
+1. checks that the route can be flown at all (each tolerance ball meets the corridor, each
+   waypoint attitude can be held at rest in the shrunk sets): else :class:`InfeasibleError`;
+2. shapes a B-spline path by the point-mass minimum-time SOCP
+   (:mod:`~smqtool.planning.spline_path`) for a few segment allocations (the outer
+   optimisation over the legs' time shares) and keeps the one with the shortest retimed duration
+   (retimed exactly on a grid a quarter as fine);
+3. retimes it exactly on the full grid (:func:`~smqtool.trajectory.topp.reachability.time_optimal`: full 6-D wrench,
+   exact cones, the route's safety and speed limit);
+4. writes the task, certifies it densely and repairs it where needed (:mod:`~smqtool.planning.repair`);
+5. measures the passes and the corridor densely, the baseline and the lower bound.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.errors import DesignError, InfeasibleError, TaskError
+from smqtool.model.platform import Platform
+from smqtool.planning.baseline import baseline_duration
+from smqtool.planning.bounds import lower_bound
+from smqtool.planning.capability import guaranteed_acceleration, shrunk
+from smqtool.planning.checks import pass_check, passes_ok, static_check
+from smqtool.planning.repair import RATE, certify_and_repair
+from smqtool.planning.result import PassCheck, PlanResult, PlanStatus
+from smqtool.planning.route import RouteSpec
+from smqtool.planning.spline_path import SplinePath, shortest_time_path
+from smqtool.planning.task_files import base_task, planned_names
+from smqtool.trajectory.tasks.task import Task
+from smqtool.trajectory.topp.path_dynamics import geometric_path
+from smqtool.trajectory.topp.reachability import ToppLimits, ToppResult, time_optimal
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["EXPONENTS", "SEGMENTS_PER_LEG", "plan_route"]
+
+#: Time share of leg k proportional to (its rest-to-rest time)^p, for these p (the outer search).
+EXPONENTS = (0.6, 1.0)
+#: Average B-spline segments per leg.
+SEGMENTS_PER_LEG = 8
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    path: SplinePath
+    base: Task
+    topp: ToppResult
+
+
+def _allocation(route: RouteSpec, a: float, p: float) -> NDArray[np.int64]:
+    L = np.linalg.norm(np.diff(route.positions, axis=0), axis=1)
+    w = (2.0 * np.sqrt(L / a)) ** p
+    total = SEGMENTS_PER_LEG * L.size
+    return np.asarray(np.maximum(3, np.round(total * w / w.sum())), dtype=np.int64)
+
+
+def _grid(route: RouteSpec, coarse: bool = False) -> int:
+    """Retiming grid intervals: 30 per leg, at least 200 (candidates are compared on a quarter of it)."""
+    n = int(max(200, 30 * (len(route.points) - 1)))
+    return max(50, n // 4) if coarse else n
+
+
+def _retime(platform: Platform, route: RouteSpec, base: Task, coarse: bool = False) -> ToppResult:
+    lim = ToppLimits(safety=route.limits.safety, max_speed=route.limits.max_speed)
+    try:
+        return time_optimal(platform, geometric_path(base), _grid(route, coarse), lim, mvc=False)
+    except InfeasibleError as exc:
+        raise InfeasibleError(f"route {route.name}: {exc}") from None
+
+
+def _check_corridor(route: RouteSpec) -> None:
+    for k, p in enumerate(route.points):
+        v = float(route.corridor_violation(p.position)[0])
+        if v > p.tolerance:
+            raise InfeasibleError(
+                f"route {route.name}: points[{k}] at {p.position.tolist()} is outside the corridor "
+                f"(by {v:.3g} m, more than its tolerance {p.tolerance:g} m): no trajectory can pass it"
+            )
+
+
+def _check_supported(platform: Platform, route: RouteSpec) -> None:
+    if route.attitude == "free":
+        raise TaskError(route.source, "attitude", "free is not implemented in this version: use level or waypoints")
+    if platform.actuation.rank < 6:
+        raise DesignError(
+            platform.source or platform.name,
+            "",
+            f"plan needs a rank-6 design; {platform.name} has rank {platform.actuation.rank} "
+            "(S2Q designs: plan position and pointing with a task and certify-trajectory instead)",
+        )
+
+
+def plan_route(platform: Platform, route: RouteSpec, folder: Path) -> PlanResult:
+    """Plan, write and certify a trajectory for ``route`` on ``platform`` into ``folder`` (module docstring).
+
+    Raises
+    ------
+    InfeasibleError
+        No trajectory can fly the route (a waypoint outside the corridor, an attitude no cone can
+        hold, no path or retiming exists); the message says why.
+    TaskError, DesignError
+        ``attitude: free`` (not implemented), a rank-5 design.
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
+    _check_supported(platform, route)
+    _check_corridor(route)
+    S = route.limits.safety
+    ypr = np.array([p.ypr for p in route.points])
+    static_check(platform, route, shrunk(platform, S))
+    a = guaranteed_acceleration(platform, S, ypr)
+    folder.mkdir(parents=True, exist_ok=True)
+    names = planned_names(route, folder)
+    header = f"Route {route.name} planned by smqtool plan for design {platform.name} (safety {S:g})"
+    try:
+        best: _Candidate | None = None
+        solves = 0
+        for p in EXPONENTS:
+            seg = _allocation(route, a, p)
+            h0 = 2.0 * math.sqrt(float(np.linalg.norm(np.diff(route.positions, axis=0), axis=1).max()) / a) / seg.max()
+            path = shortest_time_path(route, seg, a, h0)
+            base = base_task(route, path, folder, header)
+            res = _retime(platform, route, base, coarse=True)
+            solves += path.solves + res.solves
+            if best is None or res.duration < best.topp.duration:
+                best = _Candidate(path, base, res)
+        assert best is not None
+        base = base_task(route, best.path, folder, header)
+        final = _retime(platform, route, base)
+        solves += final.solves
+        rep = certify_and_repair(platform, route, base, final.s, final.sdot, folder, header)
+    except BaseException:
+        for f in names.values():
+            f.unlink(missing_ok=True)
+        raise
+    solve_time, cpu = time.perf_counter() - t0, time.process_time() - c0
+    passes = pass_check(route, rep.task, RATE)
+    lb = None
+    if route.point == "com" or route.attitude == "level":
+        lb = lower_bound(platform, route, ypr[0] if route.attitude == "level" else None)
+    ok = rep.certification.certified and passes_ok(route, passes)
+    reason = "certified" if ok else _why_not(rep.certification.certified, passes, route)
+    return PlanResult(
+        status=PlanStatus.CERTIFIED if ok else PlanStatus.NOT_CERTIFIED,
+        reason=reason,
+        route=route.name,
+        design=platform.name,
+        task=rep.task,
+        task_file=str(names["task"]),
+        certification=rep.certification,
+        duration=rep.task.duration,
+        solve_time=solve_time,
+        cpu_time=cpu,
+        baseline=baseline_duration(platform, route, _grid(route)),
+        point_mass_duration=best.path.point_mass_duration,
+        lower_bound=lb,
+        iterations=len(EXPONENTS),
+        socp_solves=solves,
+        repair_rounds=rep.local_rounds,
+        repair_alpha=rep.alpha,
+        passes=passes,
+        safety=S,
+        guaranteed_acceleration=a,
+        outputs={k: str(v) for k, v in names.items()},
+    )
+
+
+def _why_not(certified: bool, passes: PassCheck, route: RouteSpec) -> str:
+    if not certified:
+        return "the planned task is not certified, even after its repair"
+    return "the planned task misses a waypoint's tolerance or leaves the corridor (dense check)"

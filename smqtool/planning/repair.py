@@ -1,0 +1,135 @@
+"""Certification of the planned task and its repair: local slow-downs where a check fails, then uniform scaling.
+
+The written task is certified as ``certify-trajectory`` does (RATE samples per second plus its
+between-sample check, 4x denser and >= 200 Hz). Where a sample or a dense point fails, or the
+body rate exceeds the route's ``max_angular_rate``, the path speed s_dot is lowered at the grid
+points within WINDOW (in s) of it by the factor SLOW (the repaired profile is again
+piecewise-constant in s_ddot, so the motion stays exact), and the task is written and certified
+again, at most ROUNDS times. If it still fails, the existing uniform time scaling
+(:func:`~smqtool.trajectory.time_scaling.time_scale`) gives the factor alpha that certifies it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.model.platform import Platform
+from smqtool.planning.route import RouteSpec
+from smqtool.planning.task_files import write_planned
+from smqtool.trajectory.certify import Certification, certify
+from smqtool.trajectory.feasibility import actuated_wrench, dense_times, feasible_flags
+from smqtool.trajectory.inverse_dynamics import attitude_kinematics
+from smqtool.trajectory.status import ScaleStatus
+from smqtool.trajectory.tasks.profile import ProfileTrajectory
+from smqtool.trajectory.tasks.task import Task
+from smqtool.trajectory.time_scaling import time_scale
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["RATE", "Repaired", "certify_and_repair"]
+
+#: Certification rate [Hz] (certify-trajectory's default).
+RATE = 100.0
+ROUNDS = 8
+SLOW = 0.93
+WINDOW = 0.02
+
+
+@dataclass(frozen=True)
+class Repaired:
+    """The certified (or best) planned task.
+
+    Attributes
+    ----------
+    task : Task
+    certification : Certification
+    local_rounds : int
+        Local slow-down rounds applied.
+    alpha : float
+        Uniform time scale applied after them (1: none).
+    """
+
+    task: Task
+    certification: Certification
+    local_rounds: int
+    alpha: float
+
+
+def _failing_times(platform: Platform, task: Task, cert: Certification, max_rate: float | None) -> FloatArray:
+    """Times [s] where the task fails a check: samples, dense points, body rate above ``max_rate``."""
+    t = [cert.t[~cert.feasible]]
+    if cert.dense_infeasible:
+        dense = dense_times(task, cert.t)
+        if dense is not None:
+            ok = feasible_flags(platform, actuated_wrench(platform, task, dense), "auto")
+            t.append(dense[~ok])
+    if max_rate is not None:
+        t.append(_rate_excess(task, max_rate))
+    return np.concatenate(t)
+
+
+def _rate_excess(task: Task, max_rate: float) -> FloatArray:
+    """Times [s] (on a 1 kHz grid) where the body rate exceeds ``max_rate`` [rad/s]."""
+    tt = np.linspace(0.0, task.duration, int(np.ceil(task.duration * 1000.0)) + 1)
+    k = task.kinematics(tt)
+    _, w, _ = attitude_kinematics(k.ypr, k.ypr_rate, k.ypr_acc)
+    return np.asarray(tt[np.linalg.norm(w, axis=1) > max_rate], dtype=float)
+
+
+def _peak_rate(task: Task) -> float:
+    """Largest body rate |omega| [rad/s] on a 1 kHz grid."""
+    tt = np.linspace(0.0, task.duration, int(np.ceil(task.duration * 1000.0)) + 1)
+    k = task.kinematics(tt)
+    _, w, _ = attitude_kinematics(k.ypr, k.ypr_rate, k.ypr_acc)
+    return float(np.linalg.norm(w, axis=1).max())
+
+
+def _s_at(tr: ProfileTrajectory, times: FloatArray) -> FloatArray:
+    """Path parameter s at times ``times`` (m,) [s] of a profile task."""
+    tau = np.clip(times / tr.spec.time_scale, 0.0, tr.t[-1])
+    k = np.clip(np.searchsorted(tr.t, tau, side="right") - 1, 0, tr.s.size - 2)
+    dt = tau - tr.t[k]
+    return np.asarray(tr.s[k] + tr.sdot[k] * dt + 0.5 * tr.sddot[k] * dt * dt, dtype=float)
+
+
+def certify_and_repair(
+    platform: Platform, route: RouteSpec, base: Task, s: FloatArray, sdot: FloatArray, folder: Path, header: str
+) -> Repaired:
+    """Write, certify and (where needed) repair the planned task (module docstring).
+
+    Parameters
+    ----------
+    platform : Platform
+    route : RouteSpec
+    base : Task
+        The B-spline base task.
+    s, sdot : ndarray, shape (N+1,)
+        The time-optimal profile.
+    folder : Path
+    header : str
+        Comment lines of the written files.
+    """
+    sd = sdot.copy()
+    rate = route.limits.max_angular_rate
+    for rounds in range(ROUNDS + 1):
+        task = write_planned(route, base, s, sd, folder, header)
+        cert = certify(platform, task, rate=RATE)
+        bad = _failing_times(platform, task, cert, rate)
+        if bad.size == 0:
+            return Repaired(task, cert, rounds, 1.0)
+        if rounds == ROUNDS:
+            break
+        assert isinstance(task.trajectory, ProfileTrajectory)
+        sb = _s_at(task.trajectory, bad)
+        near = np.min(np.abs(s[:, None] - sb[None, :]), axis=1) <= WINDOW
+        sd = np.where(near, sd * SLOW, sd)
+    ts = time_scale(platform, task, rate=RATE)
+    alpha = ts.alpha if ts.status is ScaleStatus.SCALED and ts.alpha > 1.0 else 1.0
+    if rate is not None:
+        alpha = max(alpha, 1.001 * _peak_rate(task) / rate)
+    task = write_planned(route, base, s, sd, folder, header, time_scale=alpha)
+    return Repaired(task, certify(platform, task, rate=RATE), ROUNDS, alpha)

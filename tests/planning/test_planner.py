@@ -1,0 +1,135 @@
+"""``plan_route`` on the bundled routes (S3Q prototype), checked by functions independent of the planner.
+
+The independent checks read the route file's raw YAML (not the planner's RouteSpec) and sample the
+written task, read back from disk, at 10x its certification rate (100 Hz -> 1 kHz).
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from smqtool.errors import DesignError, InfeasibleError, TaskError
+from smqtool.io.loader import load_design
+from smqtool.io.locate import routes_dir
+from smqtool.planning.plan import plan_route
+from smqtool.planning.route_file import load_route, parse_route
+from smqtool.trajectory.certify import certify
+from smqtool.trajectory.tasks.task import load_task
+
+RATE = 100.0
+
+
+def independent_check(route_file: Path, task_file: Path, rate: float = RATE) -> dict:
+    """Closest approach to each waypoint (in order) and the corridor, from the raw files, at 10x ``rate``."""
+    doc = yaml.safe_load(route_file.read_text())
+    task = load_task(task_file)
+    t = np.linspace(0.0, task.duration, int(math.ceil(task.duration * rate * 10)) + 1)
+    k = task.kinematics(t)
+    pts = doc["points"]
+    out = {"distance": [], "tolerance": [], "speed": []}
+    lo = 0
+    for j, p in enumerate(pts):
+        d = np.linalg.norm(k.position - np.asarray(p["position"], float), axis=1)
+        i = lo + int(np.argmin(d[lo:]))
+        lo = i
+        end = j in (0, len(pts) - 1)
+        out["distance"].append(float(d[i]))
+        out["tolerance"].append(0.0 if end or p.get("stop") else float(p.get("tolerance_m", 0.05)))
+        out["speed"].append(float(np.linalg.norm(k.velocity[i])))
+    inside = np.zeros(t.size, dtype=bool)
+    for reg in doc.get("corridor", []):
+        if "min" in reg:
+            ok = np.all(
+                (k.position >= np.array(reg["min"]) - 1e-12) & (k.position <= np.array(reg["max"]) + 1e-12), axis=1
+            )
+        else:
+            A, b = np.array(reg["A"], float), np.array(reg["b"], float)
+            ok = np.all(k.position @ A.T <= b + 1e-9, axis=1)
+        inside |= ok
+    out["inside"] = bool(inside.all()) if doc.get("corridor") else True
+    out["start"], out["end"] = k.position[0], k.position[-1]
+    out["end_speeds"] = (float(np.linalg.norm(k.velocity[0])), float(np.linalg.norm(k.velocity[-1])))
+    return out
+
+
+@pytest.fixture(scope="module")
+def s3q():
+    return load_design("s3q-prototype").platform
+
+
+@pytest.fixture(scope="module", params=["rectangle-route", "zigzag-route"])
+def planned(request, s3q, tmp_path_factory):
+    folder = tmp_path_factory.mktemp(request.param)
+    return request.param, plan_route(s3q, load_route(request.param), folder)
+
+
+def test_planned_task_certifies_as_written(planned, s3q):
+    name, res = planned
+    assert res.certified, res.reason
+    again = certify(s3q, load_task(res.task_file), rate=RATE)  # what certify-trajectory computes
+    assert again.certified and again.dense_infeasible == 0 and again.dense_samples > 0
+
+
+def test_passes_within_tolerance_inside_the_corridor_without_stopping(planned):
+    name, res = planned
+    chk = independent_check(routes_dir() / f"{name}.yaml", Path(res.task_file))
+    assert np.all(np.array(chk["distance"]) <= np.array(chk["tolerance"]) + 1e-9), chk
+    assert chk["inside"]
+    assert min(chk["speed"][1:-1]) > 0.5, chk["speed"]  # through the interior waypoints at speed
+    assert max(chk["end_speeds"]) < 1e-9  # rest to rest
+    pts = yaml.safe_load((routes_dir() / f"{name}.yaml").read_text())["points"]
+    np.testing.assert_allclose(chk["start"], pts[0]["position"], atol=1e-9)
+    np.testing.assert_allclose(chk["end"], pts[-1]["position"], atol=1e-9)
+
+
+def test_faster_than_the_baseline_and_above_the_bound(planned):
+    name, res = planned
+    limit = {"rectangle-route": 0.92, "zigzag-route": 0.85}[name]
+    assert res.baseline is not None and res.duration <= limit * res.baseline
+    assert res.lower_bound is not None and res.lower_bound.duration <= res.duration
+    d = res.to_dict()
+    assert {"duration_s", "solve_time_s", "task_file", "baseline_time_optimal_s"} <= set(d)
+    assert d["ratio_to_baseline"] == pytest.approx(res.duration / res.baseline)
+
+
+def _route(**extra):
+    doc = {
+        "name": "r",
+        "points": [
+            {"position": [0, 0, -1.5]},
+            {"position": [0.6, 0, -1.5], "tolerance_m": 0.1},
+            {"position": [0.6, 0.5, -1.5]},
+        ],  # fmt: skip
+    }
+    doc.update(extra)
+    return parse_route(doc, "r.yaml")
+
+
+def test_a_waypoint_outside_the_corridor_is_unflyable(s3q, tmp_path):
+    corridor = [
+        {"min": [-0.2, -0.2, -1.7], "max": [0.3, 0.2, -1.3]},
+        {"min": [0.1, -0.2, -1.7], "max": [0.3, 0.7, -1.3]},
+    ]
+    with pytest.raises(InfeasibleError, match=r"points\[1\].*outside the corridor"):
+        plan_route(s3q, _route(corridor=corridor), tmp_path)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_pitch_no_cone_can_hold_is_unflyable(s3q, tmp_path):
+    r = _route()
+    doc = {"name": "r", "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "pitch_deg": 60},
+                                   {"position": [0.6, 0.5, -1.5]}]}  # fmt: skip
+    r = parse_route(doc, "r.yaml")
+    with pytest.raises(InfeasibleError, match=r"points\[1\].*pitch 60 deg.*cannot tilt"):
+        plan_route(s3q, r, tmp_path)
+
+
+def test_free_attitude_and_rank5_designs_are_refused(s3q, tmp_path):
+    with pytest.raises(TaskError, match="attitude: free is not implemented"):
+        plan_route(s3q, _route(attitude="free"), tmp_path)
+    s2q = load_design("s2q-prototype").platform
+    with pytest.raises(DesignError, match="rank-6 design.*rank 5"):
+        plan_route(s2q, _route(), tmp_path)
