@@ -187,3 +187,21 @@ def test_compiled_and_python_engines_agree_on_a_fault_run():
                 assert xb is None
                 continue
             np.testing.assert_allclose(xb, xa, rtol=1e-9, atol=1e-9, err_msg=f"{plant}: {f.name}")
+
+
+def test_mujoco_dead_quadrotor_with_a_joint_offset_swings_to_its_stop():
+    """Joints 5 cm below the quadrotors' CoMs: a dead one (no thrust, no attitude torques) tips over on its joint
+    and rests on its cone's stop, which puts a torque on the frame (measured: on the stop from 0.83 s after the
+    failure, peak 6.25 N m); the others never touch theirs, and the platform still recovers within 5 cm."""
+    pytest.importorskip("mujoco")
+    p = _platform(OCTAGON)
+    quads = tuple(dataclasses.replace(q, joint_offset=-0.05) for q in p.quadrotors)
+    po = dataclasses.replace(p, quadrotors=quads)
+    sc = ScenarioSpec(duration=3.0, faults=dead(1, at=0.5))
+    r = simulate(po, _task(), sc, plant="mujoco")
+    s, m = r.series, r.metrics
+    k = int(np.argmax(s.failed[:, 1]))
+    assert not s.on_stop[:k].any() and s.on_stop[k:, 1].any()
+    assert not s.on_stop[:, [0, *range(2, 8)]].any()
+    assert m.joint_peak_stop_torque_Nm[1] > 1.0 and m.joint_time_on_stop_s[1] > 0.5
+    assert m.faults["recovery"] == "recovered" and m.to_dict()["outcome"] == "completed with warnings"

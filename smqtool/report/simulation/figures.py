@@ -69,8 +69,30 @@ def _legend_above(ax: Axes) -> None:
               borderaxespad=0.1, handlelength=2.5, columnspacing=1.2)  # fmt: skip
 
 
-def _finish(axs: list[Axes], xlabel: bool = True) -> None:
+def _fault_marks(s: TimeSeries, names: tuple[str, ...] | None) -> list[tuple[float, str, str, str]]:
+    """(t [s], label, colour, line style) of every quadrotor's failure and detection (scenario ``faults``)."""
+    marks: list[tuple[float, str, str, str]] = []
+    for flags, what, color, ls in ((s.failed, "fails", "tab:red", "--"), (s.detected, "detected", "tab:green", ":")):
+        if flags is None:
+            continue
+        for i in range(flags.shape[1]):
+            if flags[:, i].any():
+                k = int(np.argmax(flags[:, i]))
+                named = names is not None and i < len(names) and names[i] != f"q{i + 1}"
+                who = f"q{i + 1} ({names[i]})" if named and names is not None else f"q{i + 1}"
+                marks.append((float(s.t[k]), f"{who} {what}", color, ls))
+    return marks
+
+
+def _finish(axs: list[Axes], xlabel: bool = True, s: TimeSeries | None = None,
+            names: tuple[str, ...] | None = None) -> None:  # fmt: skip
+    """Grid, ticks, the time label, and a vertical line at each failure and detection (with ``s``)."""
+    marks = _fault_marks(s, names) if s is not None else []
     for ax in axs:
+        for t, label, color, ls in marks:
+            ax.axvline(t, color=color, ls=ls, lw=1.0, alpha=0.8)
+            ax.text(t, 0.98, f" {label}", transform=ax.get_xaxis_transform(), rotation=90, va="top", ha="left",
+                    fontsize=7, color=color)  # fmt: skip
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=8)
         if xlabel:
@@ -107,8 +129,8 @@ def tracking_figure(s: TimeSeries) -> Figure:
         _mark_flags(ax, s)
     for ax in axs.flat:
         _legend_above(ax)
-    _finish(list(axs[0]), xlabel=False)
-    _finish(list(axs[1]))
+    _finish(list(axs[0]), xlabel=False, s=s)
+    _finish(list(axs[1]), s=s)
     return fig
 
 
@@ -133,7 +155,7 @@ def actuator_figure(s: TimeSeries, platform: Platform, names: tuple[str, ...]) -
     axs[1].set_ylabel("tilt from the joint axis [deg]", fontsize=9)
     for ax in axs:
         _legend_above(ax)
-    _finish(list(axs))
+    _finish(list(axs), s=s, names=names)
     return fig
 
 
@@ -159,7 +181,7 @@ def lyapunov_figure(s: TimeSeries) -> Figure:
         ax.set_ylabel(unit, fontsize=9)
         _legend_above(ax)
         ax.grid(alpha=0.3, which="both")
-    _finish(list(axs))
+    _finish(list(axs), s=s)
     return fig
 
 
@@ -189,7 +211,7 @@ def multibody_figure(s: TimeSeries, platform: Platform, names: tuple[str, ...]) 
     axs[1].set_ylim(-0.6, len(names) - 0.1)
     axs[1].set_ylabel("joint", fontsize=9)
     axs[1].set_title("joint on its stop (filled)", fontsize=9, loc="left")
-    _finish(list(axs))
+    _finish(list(axs), s=s, names=names)
     return fig
 
 

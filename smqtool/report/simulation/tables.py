@@ -164,6 +164,36 @@ def multibody_section(m: Metrics, names: Sequence[str]) -> TableSection | None:
     return TableSection("Multibody effects", cols, rows, RIGID_NOTE)
 
 
+def fault_section(m: Metrics) -> TableSection | None:
+    """The scenario's failures (when each acted and was detected) and what the run did after them.
+
+    Returns
+    -------
+    TableSection or None
+        None for a run without ``faults``.
+    """
+    f = m.faults
+    if f is None:
+        return None
+
+    def when(v: float | None) -> str:
+        return "never" if v is None else f"{v:.4g}"
+
+    rows = tuple(
+        (e["quadrotor"], e["mode"] + (f" x {e['thrust_scale']:g}" if e["thrust_scale"] is not None else ""),
+         when(e["acts_at_s"]), when(e["detected_at_s"]))
+        for e in f["events"]
+    )  # fmt: skip
+    peak_x, peak_a, back = f["peak_position_error_m"], f["peak_attitude_error_deg"], f["recovery_time_s"]
+    note = (
+        f"After the first failure: {f['recovery']} ({f['reason']}); peak position error "
+        f"{'n/a' if peak_x is None else sig(peak_x)} m, peak attitude error {'n/a' if peak_a is None else sig(peak_a)}"
+        f" deg; back within {100 * f['band_m']:g} cm after {'n/a' if back is None else sig(back)} s. Lost: diverged, or"
+        f" more than {f['lost_m']:g} m from the reference after a failure (the run ends there)."
+    )
+    return TableSection("Quadrotor failures", ("quadrotor", "mode", "acts at [s]", "detected at [s]"), rows, note)
+
+
 def html_table(sec: TableSection, level: int = 3) -> str:
     """A :class:`TableSection` as an HTML heading, table and note."""
     esc = html.escape

@@ -89,6 +89,15 @@ def gains_for(scenario: ScenarioSpec, task: Task | None = None, override: Gains 
     )
 
 
+def _derive(c: Setup, fr: FaultRun | None, log: Log, plant: str, m: int) -> None:
+    """The derived series of the first m steps (angles, actuator use), the delivered thrust with faults."""
+    if fr is not None and plant != "mujoco":
+        fr.delivered_log(log.series["Lambda"], m)
+    derive_angles(log.series, log.R[:m], c.ref.R[:m], c.ref.x[:m], c.r_bar, c.platform, m)
+    if fr is not None:  # a quadrotor giving no thrust (below 1e-9 N) has no thrust vector: its tilt is logged as 0
+        log.series["tilt"][:m][np.linalg.norm(log.series["Lambda"][:m], axis=2) < 1e-9] = 0.0
+
+
 def _fault_run(c: Setup, true_plant: Plant) -> FaultRun | None:
     """The run's fault state (None without faults, payload or thrust scale); the MuJoCo plant's thrust scale set."""
     fr = c.fault_run(isinstance(true_plant, MujocoLoopPlant))
@@ -172,9 +181,7 @@ def simulate(
         else:
             status, last = control_loop_python(c, true_plant, s0, log, progress, fr)
         m = last + 1
-        if fr is not None and plant != "mujoco":
-            fr.delivered_log(log.series["Lambda"], m)
-        derive_angles(log.series, log.R[:m], c.ref.R[:m], c.ref.x[:m], c.r_bar, platform, m)
+        _derive(c, fr, log, plant, m)
     compile_s = min(compiling.seconds, time.perf_counter() - wall0)
     wall = time.perf_counter() - wall0 - compile_s  # the simulation's own wall time
     if progress is not None:

@@ -224,8 +224,7 @@ def platform_to_mjcf(
         :mod:`smqtool.simulation.plants.mjcf_masses`). The ``hover`` keyframe keeps the
         design's hover allocation.
     payload : (float, array_like), optional
-        A point mass [kg] welded to the frame at a position in design coordinates (3,) [m] (body
-        ``frame_payload``; a scenario's ``payload``, unknown to the controller).
+        A point mass [kg] welded to the frame at (3,) [m], design coordinates (body ``frame_payload``).
 
     Returns
     -------
@@ -240,20 +239,15 @@ def platform_to_mjcf(
     polys = [cone_polygon(float(q.joint_range), cone_sides, cone_fit) for q in platform.quadrotors]
     root = ET.Element("mujoco", model=f"smq-{re.sub(r'[^A-Za-z0-9_-]', '_', platform.name)}")
     root.append(ET.Comment(_header(platform, off, fric, thrust_lag, solref_stop, polys, cone_fit)))
-    if mass_scale != 1.0 or inertia_scale != 1.0:
-        root.append(ET.Comment(f" mismatch: mass x {_f(mass_scale)}, locked inertia x {_f(inertia_scale)} "))
-    # No <compiler> element: nothing here depends on `angle` (quaternions, radians in tendon ranges and keyframes
-    # regardless), and the default inertiafromgeom="auto" takes every body's mass from its <inertial> alone;
-    # so the file does not change the compiler settings of a scene that includes it.
+    _mismatch_comment(root, mass_scale, inertia_scale)
+    # No <compiler> element: nothing depends on `angle` (quaternions; radians in tendon ranges and keyframes), and
+    # inertiafromgeom="auto" takes masses from <inertial> alone: a scene that includes the file keeps its settings.
     option = ET.SubElement(root, "option", timestep=_f(timestep), gravity=_v([0, 0, platform.gravity]))
     option.set("integrator", "Euler")
     default = ET.SubElement(ET.SubElement(root, "default"), "default", {"class": "smq"})
     ET.SubElement(default, "geom", contype="0", conaffinity="0", group="1", rgba="0.3 0.3 0.35 1")
     ET.SubElement(default, "site", size="0.01", group="2")
-    frame = _frame_body(ET.SubElement(root, "worldbody"), bodies, platform.x_c, fixed_frame)
-    if payload is not None and payload[0] > 0:
-        body = ET.SubElement(frame, "body", name="frame_payload", pos=_v(np.asarray(payload[1], dtype=float)))
-        ET.SubElement(body, "inertial", pos="0 0 0", mass=_f(float(payload[0])), diaginertia="0 0 0")
+    frame = _frame_body(ET.SubElement(root, "worldbody"), bodies, platform.x_c, fixed_frame, payload)
     tendon = ET.SubElement(root, "tendon")
     actuator = ET.SubElement(root, "actuator")
     for i, q in enumerate(platform.quadrotors):
@@ -266,8 +260,16 @@ def platform_to_mjcf(
     return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
-def _frame_body(world: ET.Element, bodies: BodyMasses, x_c: FloatArray, fixed: bool) -> ET.Element:
-    """Body ``frame`` (free joint unless ``fixed``), and ``frame_ballast`` at x_c when the mismatch needs it."""
+def _mismatch_comment(root: ET.Element, mass_scale: float, inertia_scale: float) -> None:
+    if mass_scale != 1.0 or inertia_scale != 1.0:
+        root.append(ET.Comment(f" mismatch: mass x {_f(mass_scale)}, locked inertia x {_f(inertia_scale)} "))
+
+
+def _frame_body(
+    world: ET.Element, bodies: BodyMasses, x_c: FloatArray, fixed: bool, payload: tuple[float, ArrayLike] | None
+) -> ET.Element:
+    """Body ``frame`` (free joint unless ``fixed``), ``frame_ballast`` at x_c when the mismatch needs it, and
+    ``frame_payload`` (a point mass, F_O design coordinates) for a scenario's payload."""
     frame = ET.SubElement(world, "body", name="frame", pos="0 0 0", childclass="smq")
     if not fixed:
         ET.SubElement(frame, "freejoint", name="frame_free")
@@ -277,6 +279,9 @@ def _frame_body(world: ET.Element, bodies: BodyMasses, x_c: FloatArray, fixed: b
     if bodies.ballast_mass > 0:  # mismatch with mass_scale > inertia_scale: the extra mass at the system CoM
         ballast = ET.SubElement(frame, "body", name="frame_ballast", pos=_v(x_c))
         ET.SubElement(ballast, "inertial", pos="0 0 0", mass=_f(bodies.ballast_mass), diaginertia="0 0 0")
+    if payload is not None and payload[0] > 0:
+        body = ET.SubElement(frame, "body", name="frame_payload", pos=_v(np.asarray(payload[1], dtype=float)))
+        ET.SubElement(body, "inertial", pos="0 0 0", mass=_f(float(payload[0])), diaginertia="0 0 0")
     return frame
 
 

@@ -215,10 +215,14 @@ class MujocoPlant:
                                 self._x_c, self._cnstr_limit_tendon)  # fmt: skip
 
     def set_thrust_fraction(self, eff: FloatArray) -> None:
-        """From now on quadrotor i's thrust is capped at ``eff[i]`` times its bound (n,) (0: dead, no
-        thrust and no attitude torques). Its command is scaled by the caller
-        (:meth:`smqtool.simulation.loop.faults.FaultRun.delivered`). Changes the kernel data's bounds in place."""
-        self._lam_bar[:] = self.platform.max_thrust * np.asarray(eff, dtype=float)
+        """From now on quadrotor i's thrust is capped at ``eff[i]`` times its bound (n,); 0: dead, no thrust
+        and no attitude torques (its attitude loop's inertia is zeroed: the loop's torques are linear in it).
+        Its command is scaled by the caller (:meth:`smqtool.simulation.loop.faults.FaultRun.delivered`).
+        Changes the kernel data's arrays in place."""
+        e = np.asarray(eff, dtype=float)
+        self._lam_bar[:] = self.platform.max_thrust * e
+        for i, q in enumerate(self.platform.quadrotors):
+            self._J[i] = q.inertia if e[i] > 0 else 0.0
 
     def hold(self, Lambda: FloatArray, wrench: FloatArray) -> None:
         """Hold Lambda (n, 3), F_O [N], and the external wrench (6,), F_W [N, N m], for :meth:`advance` (unchecked)."""
