@@ -1,11 +1,13 @@
-"""CSV (and JSON) tables: the only place that reads or writes them.
+"""CSV (and JSON) tables: the only module that formats or parses CSV text.
 
 Readers return plain rows or arrays and raise the error class they are given
 (:class:`~smqtool.errors.DesignError` or a subclass) naming the file, the line
 and the column; what the columns *mean* is checked by the layer that uses
 them (:mod:`smqtool.trajectory.tasks.sampled`, :mod:`smqtool.trajectory.tasks.profile`,
 :mod:`smqtool.wrenchset.wrench_file`). Writers return text; the caller writes
-it atomically (:mod:`smqtool._atomic`).
+it atomically (:mod:`smqtool._atomic`), or appends it a whole line at a time
+(the sweep tables of :mod:`smqtool.io.sweep_table`, which build their lines
+with :func:`csv_line` and parse them back with :func:`parse_csv_text`).
 """
 
 from __future__ import annotations
@@ -28,10 +30,13 @@ FloatArray = NDArray[np.float64]
 __all__ = [
     "MAX_CSV_BYTES",
     "columns_csv_text",
+    "csv_line",
     "json_table_text",
     "matrix_csv_text",
+    "parse_csv_text",
     "read_csv_rows",
     "read_number_rows",
+    "rows_csv_text",
 ]
 
 
@@ -152,21 +157,38 @@ def matrix_csv_text(header: str, rows: FloatArray, fmt: str = "%.12g") -> str:
     return buf.getvalue()
 
 
-def rows_csv_text(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
-    """CSV text (the csv module's default dialect) of rows of already formatted cells.
+def csv_line(cells: Sequence[str], end: str = "\n") -> str:
+    """One CSV row (the csv module's default quoting) of already formatted cells, ended by ``end``.
+
+    Parameters
+    ----------
+    cells : sequence of str
+        An empty string is an empty cell.
+    end : str
+        The line terminator (``"\n"``; the csv module's own default is ``"\r\n"``).
+    """
+    buf = io.StringIO(newline="")
+    csv.writer(buf, lineterminator=end).writerow(list(cells))
+    return buf.getvalue()
+
+
+def rows_csv_text(header: Sequence[str], rows: Iterable[Sequence[str]], end: str = "\r\n") -> str:
+    """CSV text of a header and rows of already formatted cells (:func:`csv_line` each).
 
     Parameters
     ----------
     header : sequence of str
     rows : iterable of sequences of str
         One sequence per row; an empty string is an empty cell.
+    end : str
+        The line terminator (default ``"\r\n"``, the csv module's default dialect).
     """
-    buf = io.StringIO(newline="")
-    w = csv.writer(buf)
-    w.writerow(list(header))
-    for row in rows:
-        w.writerow(list(row))
-    return buf.getvalue()
+    return csv_line(header, end) + "".join(csv_line(row, end) for row in rows)
+
+
+def parse_csv_text(text: str) -> list[list[str]]:
+    """The rows of CSV text as lists of cell strings (quoting undone; no row skipped)."""
+    return list(csv.reader(io.StringIO(text)))
 
 
 def json_table_text(doc: Any) -> str:

@@ -12,7 +12,7 @@ from smqtool.parallel import Backend, open_backend
 from smqtool.studio.evaluate import Candidate, CandidateResult, CandidateStatus, evaluate
 from smqtool.studio.optimize import OptimizeOutcome, optimize
 from smqtool.studio.pareto import pareto_mask
-from smqtool.studio.spec import SweepSpec, build_spec, read_spec
+from smqtool.studio.spec import SweepSpec, parse_sweep, read_spec
 from smqtool.studio.sweep import SweepOutcome, plan, run_sweep
 
 __all__ = [
@@ -23,10 +23,10 @@ __all__ = [
     "OptimizeOutcome",
     "SweepOutcome",
     "SweepSpec",
-    "build_spec",
     "evaluate",
     "open_backend",
     "optimize",
+    "parse_sweep",
     "pareto_mask",
     "plan",
     "read_spec",

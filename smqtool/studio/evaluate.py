@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import enum
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +26,15 @@ from smqtool.studio.robust_metrics import fault_values, robust_task_value, robus
 from smqtool.studio.spec import TaskOptions
 from smqtool.trajectory import Task, load_task
 
-__all__ = ["Candidate", "CandidateResult", "CandidateStatus", "EvalSettings", "evaluate", "evaluate_many"]
+__all__ = [
+    "METRIC_FAMILIES",
+    "Candidate",
+    "CandidateResult",
+    "CandidateStatus",
+    "EvalSettings",
+    "evaluate",
+    "evaluate_many",
+]
 
 Value = float | bool | None
 
@@ -87,12 +96,26 @@ def _requirements(figs: dict[str, Value], require: tuple[str, ...]) -> tuple[Can
     return CandidateStatus.OK, ""
 
 
-def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
+def _set_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
+    """``sets.<block>.volume[_outer]``: compare's volumes too (:mod:`smqtool.studio.design_metrics`)."""
+    if not any(m in SET_METRICS for m in settings.metrics):
+        return {}
+    return dict(set_volumes(metric_sets(design.platform)))
+
+
+def _robust_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
+    """``robust.<figure>`` (:mod:`smqtool.studio.robust_metrics`)."""
+    return robust_values(design, settings.metrics, settings.uncertainty)
+
+
+def _fault_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
+    """``fault_tolerant``, ``faults.<figure>.min`` (:mod:`smqtool.studio.robust_metrics`)."""
+    return fault_values(design, settings.metrics, settings.uncertainty)
+
+
+def _task_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
+    """``tasks.<task>.<quantity>``, robust ones with the uncertainty file."""
     out: dict[str, Value] = {}
-    if any(m in SET_METRICS for m in settings.metrics):
-        out |= set_volumes(metric_sets(design.platform))  # compare's volumes too (studio/design_metrics.py)
-    out |= robust_values(design, settings.metrics, settings.uncertainty)
-    out |= fault_values(design, settings.metrics, settings.uncertainty)
     for m in settings.metrics:
         tm = task_metric(m)
         if tm is not None and tm[1] in ROBUST_TASK_METRICS and settings.uncertainty is not None:
@@ -100,6 +123,24 @@ def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
             out[m] = robust_task_value(design, task, tm[1], settings.uncertainty, settings.task_options.rate_hz)
         elif tm is not None:
             out[m] = task_value(design.platform, _task(settings.tasks[tm[0]]), tm[1], settings.task_options)
+    return out
+
+
+#: The metric families beyond check-design's figures, computed in this order for a candidate that meets
+#: its requirements: each a function (design, settings) -> {metric name: value} for the names it owns
+#: among ``settings.metrics`` (none asked for: nothing computed). A new family is one function here.
+METRIC_FAMILIES: tuple[Callable[[Design, EvalSettings], dict[str, Value]], ...] = (
+    _set_metrics,
+    _robust_metrics,
+    _fault_metrics,
+    _task_metrics,
+)
+
+
+def _extra_metrics(design: Design, settings: EvalSettings) -> dict[str, Value]:
+    out: dict[str, Value] = {}
+    for family in METRIC_FAMILIES:
+        out |= family(design, settings)
     return out
 
 

@@ -209,7 +209,7 @@ def candidate_doc(
     base_doc : dict
         The base design file as parsed YAML (not modified).
     params : dict
-        Parameter name -> value (names of :data:`smqtool.io.sweep_file.PARAMETERS`
+        Parameter name -> value (names of :data:`smqtool.studio.sweep_file.PARAMETERS`
         or ``design.<dotted path>``).
     frame_model : FrameModel or None
     name : str

@@ -157,8 +157,8 @@ def optimize(spec: SweepSpec, backend: Backend, budget: int) -> OptimizeOutcome:
     free, fixed = _variables(spec)
     opt = spec.optimizer
     d = len(free)
-    pop = 2 ** math.ceil(math.log2(opt["popsize"] * d))  # a Sobol initial population is 2^k
-    planned = pop * (opt["maxiter"] + 1)
+    pop = 2 ** math.ceil(math.log2(opt.popsize * d))  # a Sobol initial population is 2^k
+    planned = pop * (opt.maxiter + 1)
     if planned > budget:
         raise BudgetError(
             "--budget",
@@ -179,9 +179,9 @@ def optimize(spec: SweepSpec, backend: Backend, budget: int) -> OptimizeOutcome:
         bounds=[(p.low, p.high) for p in free],
         integer=[p.integer for p in free],
         population=pop,
-        maxiter=opt["maxiter"],
-        tol=opt["tol"],
-        seed=opt["seed"],
+        maxiter=opt.maxiter,
+        tol=opt.tol,
+        seed=opt.seed,
         callback=record,
     )
     x = tuple(float(v) for v in res.x)

@@ -19,7 +19,6 @@ import numpy as np
 
 from smqtool.errors import ArgumentError, DesignError
 from smqtool.io.design_writer import write_design
-from smqtool.io.sweep_file import DEFAULT_BUDGET
 from smqtool.io.sweep_table import append_row, read_table, write_table
 from smqtool.parallel import Backend
 from smqtool.studio.evaluate import Candidate, EvalSettings, evaluate_many
@@ -27,6 +26,7 @@ from smqtool.studio.family import candidate_doc
 from smqtool.studio.pareto import front_order, pareto_mask
 from smqtool.studio.sampling import candidate_params
 from smqtool.studio.spec import SweepSpec
+from smqtool.studio.sweep_file import DEFAULT_BUDGET
 from smqtool.studio.table import SweepRow, candidate_key, header, objective_vector, result_cells, row_from_cells
 
 __all__ = [

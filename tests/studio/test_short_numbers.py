@@ -6,9 +6,8 @@ import textwrap
 import numpy as np
 import yaml
 
-from smqtool.io.sweep_file import parse_sweep
 from smqtool.studio.family import candidate_doc, tidy
-from smqtool.studio.spec import read_spec
+from smqtool.studio.spec import parse_sweep, read_spec
 
 NOISE = re.compile(r"\d\.\d*(0{6,}\d|9{6,}\d)")  # 0.6000000000000001, 2.3699999999999997
 
@@ -22,8 +21,8 @@ def test_range_values_are_the_decimal_steps():
             "polygon.side_m": {"range": {"start": 0.1, "stop": 1.0, "step": 0.1}},
         },
     }
-    vals = parse_sweep(doc, "r.yaml")["parameters"][1]["values"]
-    assert vals == [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]  # not 0.30000000000000004, 0.6000000000000001
+    vals = parse_sweep(doc, "r.yaml").parameters[1].values
+    assert vals == (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)  # not 0.30000000000000004, 0.6000000000000001
 
 
 def test_tidy_changes_values_by_at_most_half_a_unit_of_the_15th_digit():
