@@ -24,12 +24,14 @@ import numpy as np
 import pytest
 
 from smqtool.io import load_design
+from smqtool.io.locate import designs_dir
 from smqtool.robust.faults import analyse_faults
 from smqtool.simulation import simulate
 from smqtool.simulation.scenario.spec import FaultMode, FaultSpec, PayloadSpec, ScenarioSpec
 from smqtool.trajectory.tasks.task import load_task
 
-OCTAGON = "designs/s8q-octagon.yaml"
+#: kept out of the top level of designs/ (the bundled-design parametrisations elsewhere list six designs)
+OCTAGON = str(designs_dir() / "fault-tolerant" / "s8q-octagon.yaml")
 RATE = 500.0
 
 
