@@ -17,7 +17,6 @@ from smqtool.cli._common import (
     DpiOpt,
     SmqCommand,
     app,
-    bad_option,
     check_output_folder,
     console,
     print_inputs,
@@ -36,7 +35,8 @@ def plan_cmd(
         bool, typer.Option("--json", help="Print the result as JSON (keys in docs/planning.md).")
     ] = False,
     uncertainty: Annotated[
-        Path | None, typer.Option("--uncertainty", help="Plan against the robust constraint (not available yet).")
+        str | None,
+        typer.Option("--uncertainty", help="Uncertainty file (or bundled name): plan against every vertex of the set."),
     ] = None,
     dpi: DpiOpt = None,
 ) -> None:
@@ -45,12 +45,6 @@ def plan_cmd(
     Passes the waypoints within their tolerances inside the corridor, time-optimised under the exact sets;
     writes <route>-planned.yaml (+ CSVs, certify-trajectory accepts it) and <route>-planned.png.
     """
-    if uncertainty is not None:
-        raise bad_option(
-            "--uncertainty",
-            "planning against the robust constraint is not available in this version "
-            "(plan nominally, then check the task with certify-trajectory --uncertainty FILE)",
-        )
     check_output_folder(out)
     from smqtool.io.loader import load_design
     from smqtool.planning.plan import plan_route
@@ -58,10 +52,15 @@ def plan_cmd(
 
     loaded = load_design(design)
     spec = load_route(route)
+    unc = None
+    if uncertainty is not None:
+        from smqtool.robust.uncertainty_file import load_uncertainty
+
+        unc = load_uncertainty(uncertainty)
     if not json_out:
-        print_inputs({"design": loaded.path, "route": spec.source})
+        print_inputs({"design": loaded.path, "route": spec.source} | ({"uncertainty": uncertainty} if unc else {}))
     try:
-        res = plan_route(loaded.platform, spec, out)
+        res = plan_route(loaded.platform, spec, out, unc)
     except InfeasibleError as exc:
         if json_out:
             print_json({"route": spec.name, "design": loaded.platform.name, "status": "unflyable", "reason": str(exc)})
@@ -101,6 +100,9 @@ def _lines(doc: dict[str, Any]) -> list[str]:
         out.append(
             f"  points[{k}]: passed at {w['distance_m']:.3f} m, t = {w['time_s']:.3f} s, {w['speed_m_s']:.2f} m/s"
         )
+    if doc["robust"] is not None:
+        r = doc["robust"]
+        out.append(f"  robust ({r['uncertainty']}, {r['vertices']} vertices): {r['verdict']}")
     for key, path in doc["outputs"].items():
         out.append(f"wrote {key}: {path}")
     return out

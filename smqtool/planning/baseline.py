@@ -2,7 +2,8 @@
 
 This is the best smqtool did before ``plan``: the same points (and angles) as a
 ``waypoints`` task, which stops at every interior waypoint, retimed by
-``certify-trajectory --time-optimal`` at the same safety, speed limit and grid.
+``certify-trajectory --time-optimal`` at the same safety, speed limit and grid (with an
+uncertainty set: the robust retiming of ``--time-optimal --uncertainty``).
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ import numpy as np
 from smqtool.errors import InfeasibleError
 from smqtool.model.platform import Platform
 from smqtool.planning.route import RouteSpec
+from smqtool.robust.spec import Uncertainty
+from smqtool.robust.time_optimal import robust_time_optimal
 from smqtool.trajectory.tasks.spec import AttitudeSpec, TaskSpec, WaypointSpec, WaypointsSpec
 from smqtool.trajectory.tasks.task import Task, build_task
 from smqtool.trajectory.topp.path_dynamics import geometric_path
@@ -35,10 +38,18 @@ def baseline_task(route: RouteSpec) -> Task:
     return build_task(spec)
 
 
-def baseline_duration(platform: Platform, route: RouteSpec, grid: int) -> float | None:
-    """Duration [s] of the time-optimal retiming of :func:`baseline_task`; None when none exists."""
+def baseline_duration(
+    platform: Platform, route: RouteSpec, grid: int, uncertainty: Uncertainty | None = None
+) -> float | None:
+    """Duration [s] of the time-optimal (robust, with ``uncertainty``) retiming of :func:`baseline_task`.
+
+    None when no retiming exists.
+    """
     lim = ToppLimits(safety=route.limits.safety, max_speed=route.limits.max_speed)
+    task = baseline_task(route)
     try:
-        return time_optimal(platform, geometric_path(baseline_task(route)), grid, lim, mvc=False).duration
+        if uncertainty is not None:
+            return robust_time_optimal(platform, task, uncertainty, grid, lim).result.duration
+        return time_optimal(platform, geometric_path(task), grid, lim, mvc=False).duration
     except InfeasibleError:
         return None

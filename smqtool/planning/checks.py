@@ -45,12 +45,14 @@ def pass_check(route: RouteSpec, task: Task, rate: float) -> PassCheck:
     t = np.linspace(task.start, task.start + task.duration, n)
     k = task.kinematics(t)
     d = np.linalg.norm(k.position[:, None, :] - route.positions[None, :, :], axis=2)
-    # waypoint j is looked for after the closest approach to waypoint j-1 (in order)
-    idx, lo = [], 0
-    for j in range(route.positions.shape[0]):
+    # the route starts at the first point and ends at the last; interior waypoint j is looked for
+    # after the closest approach to waypoint j-1 (in order)
+    idx, lo = [0], 0
+    for j in range(1, route.positions.shape[0] - 1):
         i = lo + int(np.argmin(d[lo:, j]))
         idx.append(i)
         lo = i
+    idx.append(n - 1)
     ii = np.asarray(idx)
     speed = np.linalg.norm(k.velocity[ii], axis=1)
     cv = float(route.corridor_violation(k.position).max()) if route.corridor else -math.inf

@@ -33,13 +33,17 @@ from smqtool.planning.result import PassCheck, PlanResult, PlanStatus
 from smqtool.planning.route import RouteSpec
 from smqtool.planning.spline_path import SplinePath, shortest_time_path
 from smqtool.planning.task_files import base_task, planned_names
+from smqtool.robust.spec import Uncertainty
+from smqtool.robust.time_optimal import robust_time_optimal
+from smqtool.robust.uncertainty_file import check_against
+from smqtool.robust.vertices import degraded
 from smqtool.trajectory.tasks.task import Task
 from smqtool.trajectory.topp.path_dynamics import geometric_path
 from smqtool.trajectory.topp.reachability import ToppLimits, ToppResult, time_optimal
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["EXPONENTS", "SEGMENTS_PER_LEG", "plan_route"]
+__all__ = ["EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "retime"]
 
 #: Time share of leg k proportional to (its rest-to-rest time)^p, for these p (the outer search).
 EXPONENTS = (0.6, 1.0)
@@ -67,10 +71,25 @@ def _grid(route: RouteSpec, coarse: bool = False) -> int:
     return max(50, n // 4) if coarse else n
 
 
-def _retime(platform: Platform, route: RouteSpec, base: Task, coarse: bool = False) -> ToppResult:
+def retime(
+    platform: Platform, route: RouteSpec, task: Task, grid: int, uncertainty: Uncertainty | None = None
+) -> ToppResult:
+    """The exact time-optimal profile of ``task``'s path at the route's safety and speed limit.
+
+    With ``uncertainty``: the robust one (feasible at every vertex of the set,
+    :func:`~smqtool.robust.time_optimal.robust_time_optimal`).
+    """
     lim = ToppLimits(safety=route.limits.safety, max_speed=route.limits.max_speed)
+    if uncertainty is not None:
+        return robust_time_optimal(platform, task, uncertainty, grid, lim).result
+    return time_optimal(platform, geometric_path(task), grid, lim, mvc=False)
+
+
+def _retime(
+    platform: Platform, route: RouteSpec, base: Task, coarse: bool, uncertainty: Uncertainty | None
+) -> ToppResult:
     try:
-        return time_optimal(platform, geometric_path(base), _grid(route, coarse), lim, mvc=False)
+        return retime(platform, route, base, _grid(route, coarse), uncertainty)
     except InfeasibleError as exc:
         raise InfeasibleError(f"route {route.name}: {exc}") from None
 
@@ -97,8 +116,14 @@ def _check_supported(platform: Platform, route: RouteSpec) -> None:
         )
 
 
-def plan_route(platform: Platform, route: RouteSpec, folder: Path) -> PlanResult:
+def plan_route(
+    platform: Platform, route: RouteSpec, folder: Path, uncertainty: Uncertainty | None = None
+) -> PlanResult:
     """Plan, write and certify a trajectory for ``route`` on ``platform`` into ``folder`` (module docstring).
+
+    With ``uncertainty`` the retimings (plan and baseline) are robust (every vertex of the set, degraded
+    sectors) and the written task must also certify robustly (:func:`~smqtool.robust.certify.robust_certify`);
+    no lower bound is derived then.
 
     Raises
     ------
@@ -113,8 +138,11 @@ def plan_route(platform: Platform, route: RouteSpec, folder: Path) -> PlanResult
     _check_corridor(route)
     S = route.limits.safety
     ypr = np.array([p.ypr for p in route.points])
-    static_check(platform, route, shrunk(platform, S))
-    a = guaranteed_acceleration(platform, S, ypr)
+    if uncertainty is not None:
+        check_against(uncertainty, platform)
+    reduced = platform if uncertainty is None else degraded(platform, uncertainty)
+    static_check(platform, route, shrunk(reduced, S))
+    a = guaranteed_acceleration(reduced, S, ypr)
     folder.mkdir(parents=True, exist_ok=True)
     names = planned_names(route, folder)
     header = f"Route {route.name} planned by smqtool plan for design {platform.name} (safety {S:g})"
@@ -126,15 +154,15 @@ def plan_route(platform: Platform, route: RouteSpec, folder: Path) -> PlanResult
             h0 = 2.0 * math.sqrt(float(np.linalg.norm(np.diff(route.positions, axis=0), axis=1).max()) / a) / seg.max()
             path = shortest_time_path(route, seg, a, h0)
             base = base_task(route, path, folder, header)
-            res = _retime(platform, route, base, coarse=True)
+            res = _retime(platform, route, base, True, uncertainty)
             solves += path.solves + res.solves
             if best is None or res.duration < best.topp.duration:
                 best = _Candidate(path, base, res)
         assert best is not None
         base = base_task(route, best.path, folder, header)
-        final = _retime(platform, route, base)
+        final = _retime(platform, route, base, False, uncertainty)
         solves += final.solves
-        rep = certify_and_repair(platform, route, base, final.s, final.sdot, folder, header)
+        rep = certify_and_repair(platform, route, base, (final.s, final.sdot), folder, header, uncertainty)
     except BaseException:
         for f in names.values():
             f.unlink(missing_ok=True)
@@ -142,10 +170,11 @@ def plan_route(platform: Platform, route: RouteSpec, folder: Path) -> PlanResult
     solve_time, cpu = time.perf_counter() - t0, time.process_time() - c0
     passes = pass_check(route, rep.task, RATE)
     lb = None
-    if route.point == "com" or route.attitude == "level":
+    if uncertainty is None and (route.point == "com" or route.attitude == "level"):
         lb = lower_bound(platform, route, ypr[0] if route.attitude == "level" else None)
-    ok = rep.certification.certified and passes_ok(route, passes)
-    reason = "certified" if ok else _why_not(rep.certification.certified, passes, route)
+    robust_ok = rep.robust is None or rep.robust.certified
+    ok = rep.certification.certified and robust_ok and passes_ok(route, passes)
+    reason = "certified" if ok else _why_not(rep.certification.certified and robust_ok, passes, route)
     return PlanResult(
         status=PlanStatus.CERTIFIED if ok else PlanStatus.NOT_CERTIFIED,
         reason=reason,
@@ -157,7 +186,7 @@ def plan_route(platform: Platform, route: RouteSpec, folder: Path) -> PlanResult
         duration=rep.task.duration,
         solve_time=solve_time,
         cpu_time=cpu,
-        baseline=baseline_duration(platform, route, _grid(route)),
+        baseline=baseline_duration(platform, route, _grid(route), uncertainty),
         point_mass_duration=best.path.point_mass_duration,
         lower_bound=lb,
         iterations=len(EXPONENTS),
@@ -168,10 +197,11 @@ def plan_route(platform: Platform, route: RouteSpec, folder: Path) -> PlanResult
         safety=S,
         guaranteed_acceleration=a,
         outputs={k: str(v) for k, v in names.items()},
+        robust=rep.robust,
     )
 
 
 def _why_not(certified: bool, passes: PassCheck, route: RouteSpec) -> str:
     if not certified:
-        return "the planned task is not certified, even after its repair"
+        return "the planned task is not certified (robustly, with --uncertainty), even after its repair"
     return "the planned task misses a waypoint's tolerance or leaves the corridor (dense check)"

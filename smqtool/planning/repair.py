@@ -20,6 +20,8 @@ from numpy.typing import NDArray
 from smqtool.model.platform import Platform
 from smqtool.planning.route import RouteSpec
 from smqtool.planning.task_files import write_planned
+from smqtool.robust.certify import RobustCertification, robust_certify
+from smqtool.robust.spec import Uncertainty
 from smqtool.trajectory.certify import Certification, certify
 from smqtool.trajectory.feasibility import actuated_wrench, dense_times, feasible_flags
 from smqtool.trajectory.inverse_dynamics import attitude_kinematics
@@ -50,13 +52,17 @@ class Repaired:
     local_rounds : int
         Local slow-down rounds applied.
     alpha : float
-        Uniform time scale applied after them (1: none).
+        Uniform time scale applied after them (1: none; the nominal time scale: with an uncertainty
+        set the robust certificate then decides).
+    robust : RobustCertification or None
+        The robust certificate of the task (None without an uncertainty set).
     """
 
     task: Task
     certification: Certification
     local_rounds: int
     alpha: float
+    robust: RobustCertification | None = None
 
 
 def _failing_times(platform: Platform, task: Task, cert: Certification, max_rate: float | None) -> FloatArray:
@@ -96,8 +102,18 @@ def _s_at(tr: ProfileTrajectory, times: FloatArray) -> FloatArray:
     return np.asarray(tr.s[k] + tr.sdot[k] * dt + 0.5 * tr.sddot[k] * dt * dt, dtype=float)
 
 
+def _robust(platform: Platform, task: Task, u: Uncertainty | None) -> RobustCertification | None:
+    return None if u is None else robust_certify(platform, task, u, rate=RATE)
+
+
 def certify_and_repair(
-    platform: Platform, route: RouteSpec, base: Task, s: FloatArray, sdot: FloatArray, folder: Path, header: str
+    platform: Platform,
+    route: RouteSpec,
+    base: Task,
+    profile: tuple[FloatArray, FloatArray],
+    folder: Path,
+    header: str,
+    uncertainty: Uncertainty | None = None,
 ) -> Repaired:
     """Write, certify and (where needed) repair the planned task (module docstring).
 
@@ -107,20 +123,25 @@ def certify_and_repair(
     route : RouteSpec
     base : Task
         The B-spline base task.
-    s, sdot : ndarray, shape (N+1,)
-        The time-optimal profile.
+    profile : (ndarray, ndarray), shapes (N+1,)
+        The time-optimal profile: grid s and s_dot [1/s].
     folder : Path
     header : str
         Comment lines of the written files.
+    uncertainty : Uncertainty, optional
+        Also certify robustly; the robust witness's time counts as a failing time.
     """
-    sd = sdot.copy()
+    s, sd = profile[0], profile[1].copy()
     rate = route.limits.max_angular_rate
     for rounds in range(ROUNDS + 1):
         task = write_planned(route, base, s, sd, folder, header)
         cert = certify(platform, task, rate=RATE)
         bad = _failing_times(platform, task, cert, rate)
+        rob = _robust(platform, task, uncertainty) if bad.size == 0 else None
+        if rob is not None and rob.witness is not None:
+            bad = np.array([rob.witness.time_s])
         if bad.size == 0:
-            return Repaired(task, cert, rounds, 1.0)
+            return Repaired(task, cert, rounds, 1.0, rob)
         if rounds == ROUNDS:
             break
         assert isinstance(task.trajectory, ProfileTrajectory)
@@ -132,4 +153,4 @@ def certify_and_repair(
     if rate is not None:
         alpha = max(alpha, 1.001 * _peak_rate(task) / rate)
     task = write_planned(route, base, s, sd, folder, header, time_scale=alpha)
-    return Repaired(task, certify(platform, task, rate=RATE), ROUNDS, alpha)
+    return Repaired(task, certify(platform, task, rate=RATE), ROUNDS, alpha, _robust(platform, task, uncertainty))

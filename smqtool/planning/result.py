@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.planning.bounds import LowerBound
+from smqtool.robust.certify import RobustCertification
 from smqtool.trajectory.certify import Certification
 from smqtool.trajectory.tasks.task import Task
 
@@ -82,6 +83,8 @@ class PlanResult:
     safety, guaranteed_acceleration : float
         Safety margin; point-mass acceleration used to shape the path [m/s^2].
     outputs : dict of str to str
+    robust : RobustCertification or None
+        With an uncertainty set: the written task's robust certificate.
     """
 
     status: PlanStatus
@@ -105,6 +108,7 @@ class PlanResult:
     safety: float
     guaranteed_acceleration: float
     outputs: dict[str, str]
+    robust: RobustCertification | None = None
 
     @property
     def certified(self) -> bool:
@@ -154,5 +158,6 @@ class PlanResult:
                 for d, t, v in zip(self.passes.distance, self.passes.time, self.passes.speed, strict=True)
             ],
             "corridor_max_violation_m": None if not np.isfinite(cv) else cv,
+            "robust": None if self.robust is None else self.robust.to_dict(),
             "outputs": dict(self.outputs),
         }

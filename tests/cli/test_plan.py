@@ -79,7 +79,7 @@ def test_unflyable_route_exits_1_with_the_reason(tmp_path):
     ("args", "needle"),
     [
         (("s3q-prototype", "{bad}"), "bad.yaml: points[1].bogus: unknown key"),
-        (("s3q-prototype", "{route}", "--uncertainty", "designs/uncertainty"), "--uncertainty"),
+        (("s3q-prototype", "{route}", "--uncertainty", "no-such-set"), "no-such-set"),
         (("s2q-prototype", "{route}"), "rank 5"),
         (("s3q-prototype", "{free}"), "free.yaml: attitude: free is not implemented"),
         (("s3q-prototype", "no-such-route"), "no such route file"),

@@ -14,7 +14,7 @@ import yaml
 from smqtool.errors import DesignError, InfeasibleError, TaskError
 from smqtool.io.loader import load_design
 from smqtool.io.locate import routes_dir
-from smqtool.planning.plan import plan_route
+from smqtool.planning.plan import plan_route, retime
 from smqtool.planning.route_file import load_route, parse_route
 from smqtool.trajectory.certify import certify
 from smqtool.trajectory.tasks.task import load_task
@@ -33,9 +33,9 @@ def independent_check(route_file: Path, task_file: Path, rate: float = RATE) -> 
     lo = 0
     for j, p in enumerate(pts):
         d = np.linalg.norm(k.position - np.asarray(p["position"], float), axis=1)
-        i = lo + int(np.argmin(d[lo:]))
-        lo = i
         end = j in (0, len(pts) - 1)
+        i = 0 if j == 0 else t.size - 1 if end else lo + int(np.argmin(d[lo:]))  # in order, ends at the ends
+        lo = i
         out["distance"].append(float(d[i]))
         out["tolerance"].append(0.0 if end or p.get("stop") else float(p.get("tolerance_m", 0.05)))
         out["speed"].append(float(np.linalg.norm(k.velocity[i])))
@@ -60,7 +60,7 @@ def s3q():
     return load_design("s3q-prototype").platform
 
 
-@pytest.fixture(scope="module", params=["rectangle-route", "zigzag-route"])
+@pytest.fixture(scope="module", params=["zigzag-route"])  # the rectangle and s4q-square: tests/benchmarks/bench_plan.py
 def planned(request, s3q, tmp_path_factory):
     folder = tmp_path_factory.mktemp(request.param)
     return request.param, plan_route(s3q, load_route(request.param), folder)
@@ -133,3 +133,44 @@ def test_free_attitude_and_rank5_designs_are_refused(s3q, tmp_path):
     s2q = load_design("s2q-prototype").platform
     with pytest.raises(DesignError, match="rank-6 design.*rank 5"):
         plan_route(s2q, _route(), tmp_path)
+
+
+class _Stub:
+    """A task flying A -> B -> A in 2 s, starting 1e-12 m off A and ending exactly at A."""
+
+    start, duration = 0.0, 2.0
+
+    def kinematics(self, t):
+        from smqtool.trajectory.tasks.primitives import Kinematics
+
+        x = np.where(t <= 1.0, t, 2.0 - t)
+        pos = np.column_stack([x, np.zeros_like(t), np.zeros_like(t)])
+        pos[0, 0] = 1e-12
+        z = np.zeros_like(pos)
+        vel = np.column_stack([np.where(t <= 1.0, 1.0, -1.0), np.zeros_like(t), np.zeros_like(t)])
+        return Kinematics(t, pos, vel, z, z, z, z, z)
+
+
+def test_pass_check_takes_the_ends_at_the_ends_when_the_route_closes():
+    from smqtool.planning.checks import pass_check
+
+    r = parse_route({"name": "loop", "points": [{"position": [0, 0, 0]}, {"position": [1, 0, 0], "tolerance_m": 0.1},
+                                                {"position": [0, 0, 0]}]}, "loop.yaml")  # fmt: skip
+    chk = pass_check(r, _Stub(), 100.0)
+    assert chk.time.tolist() == pytest.approx([0.0, 1.0, 2.0])
+    assert chk.distance[1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_uncertainty_plans_against_every_vertex(s3q, tmp_path):
+    from smqtool.robust.uncertainty_file import parse_uncertainty
+
+    doc = {"name": "sag", "thrust_scale": [0.95, 1.0], "disturbance": {"force_N": [1.0, 0.0, 0.0], "frame": "world"}}
+    u = parse_uncertainty(doc, "sag.yaml")
+    route = _route()
+    robust = plan_route(s3q, route, tmp_path, u)
+    assert robust.certified and robust.robust is not None and robust.robust.certified
+    assert robust.to_dict()["robust"]["uncertainty"] == "sag"
+    # the same path retimed nominally is faster: the robust profile is bound by a gust vertex
+    base = load_task(tmp_path / "r-planned-base.yaml")
+    nominal = retime(s3q, route, base, 200)
+    assert nominal.duration < 0.99 * robust.task.trajectory.t[-1]
