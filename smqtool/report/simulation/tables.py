@@ -103,6 +103,7 @@ def metric_rows(
     ]
     if m.roll_rms_deg is not None:
         rows.append(("roll about the bar RMS / max", _pair(m.roll_rms_deg, m.roll_max_deg), "deg"))
+    rows += _fault_rows(m)
     rows += [
         ("infeasible commands", str(m.infeasible_steps), "steps"),
         ("saturated allocations", str(m.saturated_steps), "steps"),
@@ -112,6 +113,24 @@ def metric_rows(
     if compile_time_s > 0:  # the first run after an install: say the wall time leaves the compilation out
         rows[-2] = ("wall time, without compiling", rows[-2][1], rows[-2][2])
         rows.append(("compile time (first run only)", sig(compile_time_s), "s"))
+    return rows
+
+
+def _fault_rows(m: Metrics) -> list[tuple[str, str, str]]:
+    """The rows of a run with ``faults``: each failure, then what the run did after the first (none without)."""
+    f = m.faults
+    if f is None:
+        return []
+    rows = []
+    for e in f["events"]:
+        mode = e["mode"] + (f" (x {e['thrust_scale']:g})" if e["thrust_scale"] is not None else "")
+        det = "never detected" if e["detected_at_s"] is None else f"detected at {e['detected_at_s']:.4g} s"
+        acts = "after the run" if e["acts_at_s"] is None else f"at {e['acts_at_s']:.4g} s"
+        rows.append((f"failure of {e['id']} ({e['quadrotor']})", f"{mode} {acts}, {det}", ""))
+    peak_x, peak_a = f["peak_position_error_m"], f["peak_attitude_error_deg"]
+    if peak_x is not None and peak_a is not None:
+        rows.append(("peak error after the failure", f"{sig(100 * peak_x)} cm / {sig(peak_a)} deg", "cm / deg"))
+    rows.append(("after the failure", f"{f['recovery']}: {f['reason']}", ""))
     return rows
 
 
@@ -180,7 +199,7 @@ def fault_section(m: Metrics) -> TableSection | None:
         return "never" if v is None else f"{v:.4g}"
 
     rows = tuple(
-        (e["quadrotor"], e["mode"] + (f" x {e['thrust_scale']:g}" if e["thrust_scale"] is not None else ""),
+        (f"{e['id']} ({e['quadrotor']})", e["mode"] + ("" if e["thrust_scale"] is None else f" x {e['thrust_scale']}"),
          when(e["acts_at_s"]), when(e["detected_at_s"]))
         for e in f["events"]
     )  # fmt: skip

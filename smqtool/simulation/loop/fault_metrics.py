@@ -52,7 +52,7 @@ def fault_metrics(
     for j, f in enumerate(scenario.faults):
         kf, kd = fr.plan.k_fail[j], fr.plan.k_detect[j]
         entries.append({
-            "quadrotor": names[f.quadrotor], "mode": f.mode.value, "at_s": f.at_s,
+            "quadrotor": names[f.quadrotor], "id": f"q{f.quadrotor + 1}", "mode": f.mode.value, "at_s": f.at_s,
             "thrust_scale": f.thrust_scale if f.mode.value == "weak" else None,
             "detected_after_s": f.detected_after_s,
             "acts_at_s": float(t[kf]) if 0 <= kf < m else None,
