@@ -2,13 +2,17 @@
 
 import subprocess
 import sys
+from functools import cache
 
 import numpy as np
 import pytest
 
 from smqtool.errors import TaskError
-from smqtool.simulation.scenario.reader import check_faults, parse_scenario
-from smqtool.simulation.scenario.spec import FaultMode, FaultSpec
+from smqtool.io import load_design
+from smqtool.simulation import simulate
+from smqtool.simulation.scenario.reader import bundled_scenarios, check_faults, load_scenario, parse_scenario
+from smqtool.simulation.scenario.spec import FaultMode, FaultSpec, ScenarioSpec
+from smqtool.trajectory.tasks.task import load_task
 
 
 def test_fault_payload_and_thrust_scale_parse():
@@ -68,15 +72,10 @@ def test_check_faults_against_design_and_run():
         check_faults(faults, 4, 1.0, "s.yaml")
 
 
-@pytest.mark.parametrize(
-    ("text", "field"),
-    [("faults: [{quadrotor: q4, at: 1, mode: dead}]\n", "faults[0].quadrotor"),
-     ("faults: [{quadrotor: q1, at: 50, mode: dead}]\n", "faults[0].at")],
-)  # fmt: skip
-def test_fault_beyond_design_or_task_exits_2_one_line(tmp_path, text, field):
-    """The quadrotor count and the task's end are known only when the run is set up: still one line, exit 2."""
+def test_fault_beyond_the_design_exits_2_with_one_line(tmp_path):
+    """The quadrotor count is known only when the run is set up: still one line naming file and field, exit 2."""
     path = tmp_path / "f.yaml"
-    path.write_text(text)
+    path.write_text("faults: [{quadrotor: q4, at: 1, mode: dead}]\n")
     out = tmp_path / "out"
     r = subprocess.run(
         [sys.executable, "-m", "smqtool", "simulate", "s3q-prototype", "s3q-hover", "--scenario", str(path),
@@ -85,5 +84,36 @@ def test_fault_beyond_design_or_task_exits_2_one_line(tmp_path, text, field):
     )  # fmt: skip
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2, r.stderr
-    assert len(lines) == 1 and str(path) in lines[0] and field in lines[0], lines
-    assert not out.exists()
+    assert len(lines) == 1 and str(path) in lines[0] and "faults[0].quadrotor" in lines[0], lines
+    assert "q4 does not exist" in lines[0] and not out.exists()
+
+
+@cache
+def _s3q():
+    return load_design("s3q-prototype").platform, load_task("s3q-hover")
+
+
+def test_fault_after_the_task_is_refused_after_a_shorter_run_not_reached():
+    p, task = _s3q()  # s3q-hover lasts 30 s
+    late = (FaultSpec(1, 50.0, FaultMode.DEAD),)
+    with pytest.raises(TaskError, match=r"f.yaml: faults\[0\].at: must lie within the run \[0, 30\) s, got 50"):
+        simulate(p, task, ScenarioSpec(faults=late, source="f.yaml"))
+    # the run shortened to 0.2 s (a scenario's duration, or --duration): the fault is not reached, and said so
+    m = simulate(p, task, ScenarioSpec(duration=0.2, faults=(FaultSpec(1, 0.5, FaultMode.DEAD),))).metrics
+    assert m.completed and m.faults["recovery"] == "not reached" and m.faults["events"][0]["acts_at_s"] is None
+    assert m.faults["peak_position_error_m"] is None
+
+
+def test_bundled_fault_scenarios_load():
+    names = bundled_scenarios()
+    for name in ("s8q-quadrotor-loss", "s8q-quadrotor-loss-undetected", "s8q-stuck-and-weak", "s3q-quadrotor-loss",
+                 "s3q-payload"):  # fmt: skip
+        assert name in names
+    assert load_scenario("s8q-quadrotor-loss").faults == (FaultSpec(1, 5.0, FaultMode.DEAD, 1.0, 0.1),)
+    assert load_scenario("s8q-quadrotor-loss-undetected").faults[0].detected_after_s is None
+    sw = load_scenario("s8q-stuck-and-weak").faults
+    assert [f.mode for f in sw] == [FaultMode.STUCK, FaultMode.WEAK] and sw[1].thrust_scale == 0.6
+    pl = load_scenario("s3q-payload")
+    assert pl.payload is not None and pl.payload.mass_kg == 0.3 and pl.thrust_scale == 0.95
+    # every bundled scenario's faults name quadrotors of the S3Q (the fuzz suite runs them on s3q-prototype)
+    assert all(f.quadrotor < 3 for n in names for f in load_scenario(n).faults)

@@ -102,7 +102,10 @@ def _steps(platform: Platform, task: Task, scenario: ScenarioSpec) -> tuple[floa
             f"{T:g} s at {scenario.sim_rate_hz:g} Hz is {n_ctrl * sub:,} steps "
             f"(limit {MAX_STEPS:,}): shorten the duration (the scenario's duration, or --duration) or lower the rate",
         )
-    check_faults(scenario.faults, platform.n, task.start + T, scenario.source or "scenario")
+    # a fault after the task's end is a bad entry; after a shorter run's end (a scenario's or --duration's) it is
+    # not reached (the metrics say so)
+    end = task.start + task.duration if scenario.duration is None else None
+    check_faults(scenario.faults, platform.n, end, scenario.source or "scenario")
     for k, e in enumerate(scenario.events):
         if isinstance(e.point, str) and e.point == "tool-tip" and platform.tool_tip is None:
             raise TaskError(

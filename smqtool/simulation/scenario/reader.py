@@ -30,8 +30,10 @@ noise-free run. Schema (units in the key names or comments; angles in degrees)::
 A fault's ``quadrotor`` is ``q1`` .. ``qn`` (the design's order), ``at`` [s]
 lies in [0, duration), ``detected_after`` [s] >= 0 and ``thrust_scale`` in
 (0, 1] (``weak`` only). A quadrotor fails at most once. The quadrotor count
-and, when the file gives no ``duration``, the run's end are checked by
-:func:`check_faults` once the design and the task are known.
+and, when the file gives no ``duration``, the task's end are checked by
+:func:`check_faults` once the design and the task are known. A fault after
+the end of a run shortened on the command line (``--duration``) is not an
+error: it is not reached, and the metrics say so.
 
 ``point`` is ``com``, ``tool-tip`` or a position in design coordinates [m]. A
 gains file holds only the ``controller`` mapping's keys.
