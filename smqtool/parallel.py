@@ -34,6 +34,7 @@ import signal
 import socket
 import threading
 import time
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
@@ -182,6 +183,10 @@ def _start_cluster(workers: int) -> Any:
     KeyboardInterrupt here once the cluster is up and closed again.
     """
     from distributed import LocalCluster
+
+    # The scheduler's HTTP server moves to a free port when 8787 is taken (another cluster on this machine)
+    # and says so with a UserWarning that is no concern of this command's user.
+    warnings.filterwarnings("ignore", message=r"Port \d+ is already in use", category=UserWarning)
 
     def build() -> None:
         try:

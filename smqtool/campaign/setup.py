@@ -9,7 +9,7 @@ from typing import Any
 from smqtool.campaign.spec import MAX_RUNS, CampaignDraws, CampaignSpec, check_campaign, load_campaign_uncertainty
 from smqtool.errors import ArgumentError, TaskError
 from smqtool.io.loader import load_design, load_yaml
-from smqtool.simulation.scenario.reader import check_faults, parse_scenario, resolve_scenario_path
+from smqtool.simulation.scenario.reader import check_faults, load_gains, parse_scenario, resolve_scenario_path
 from smqtool.simulation.scenario.spec import ScenarioSpec
 from smqtool.trajectory.tasks.task import load_task
 
@@ -26,6 +26,7 @@ def build_campaign(
     plant: str = "rigid",
     solver: str = "auto",
     duration: float | None = None,
+    gains: str | Path | None = None,
 ) -> CampaignSpec:
     """Load and check everything a campaign needs, before any run.
 
@@ -42,6 +43,8 @@ def build_campaign(
     plant, solver : str
     duration : float, optional
         Overrides the scenario's simulated time [s].
+    gains : str or Path, optional
+        A gains file: overrides the scenario's ``controller`` block (also in the reproduction files).
 
     Raises
     ------
@@ -66,6 +69,10 @@ def build_campaign(
         sc = ScenarioSpec()
     if duration is not None:
         sc = replace(sc, duration=duration)
+    if gains is not None:
+        sc = replace(sc, gains=load_gains(gains))
+        doc["controller"] = load_yaml(Path(gains), TaskError)
+        inputs.append(Path(gains))
     u, draws = None, CampaignDraws()
     if uncertainty is not None:
         u, draws, upath = load_campaign_uncertainty(uncertainty)

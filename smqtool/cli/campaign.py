@@ -115,6 +115,7 @@ def run_campaign_cmd(
     plant: str = "rigid",
     solver: str = "auto",
     duration: float | None = None,
+    gains: Path | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
     out: Path | None = None,
@@ -134,7 +135,7 @@ def run_campaign_cmd(
     if out is not None:
         check_output_folder(out)
     spec = build_campaign(design, task, scenario, runs=runs, uncertainty=uncertainty, plant=plant, solver=solver,
-                          duration=duration)  # fmt: skip
+                          duration=duration, gains=gains)  # fmt: skip
     out_dir = out or default_campaign_out(plant, spec.platform.name, spec.task.spec.name)
     check_output_folder(out_dir)
     try:

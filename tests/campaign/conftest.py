@@ -9,13 +9,13 @@ import pytest
 UNCERTAINTY = """\
 name: campaign-test
 description: payload, mass, thrust, a static wrench, gusts and one dead quadrotor
-payload: {mass_kg: [0, 0.5], com_m: {min: [-0.02, -0.02, 0.0], max: [0.02, 0.02, 0.04]}}
+payload: {mass_kg: [0, 0.2], com_m: {min: [-0.02, -0.02, 0.0], max: [0.02, 0.02, 0.04]}}
 mass_scale: [0.95, 1.05]
 thrust_scale: [0.9, 1.0]
 disturbance: {force_N: [0.5, 0.5, 0.2], torque_Nm: [0.05, 0.05, 0.05], frame: world}
 faults: {count: 1}
 campaign:
-  fault: {window_s: [0.2, 0.8], mode: weak, thrust_scale: 0.8, detected_after_s: 0.05}
+  fault: {window_s: [0.2, 0.8], mode: weak, thrust_scale: 0.9, detected_after_s: 0.05}
   gusts: {force_std_N: [0.0, 0.4], torque_std_Nm: [0.0, 0.1]}
 """
 

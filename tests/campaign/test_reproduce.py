@@ -62,3 +62,13 @@ def test_worst_run_file_reproduces_its_row(spec: CampaignSpec, tmp_path: Path) -
     assert got.keys() == row.metrics.keys()
     for key, value in row.metrics.items():
         assert got[key] == value or (value is None and got[key] is None), key
+
+
+def test_gains_file_enters_the_runs_and_their_files(tmp_path: Path) -> None:
+    gains = tmp_path / "gains.yaml"
+    gains.write_text("k_x: 21\nk_r: 9\nk_v: 7\neta: [1.0, 1.1, 1.3]\n", encoding="utf-8")
+    spec = build_campaign("s3q-prototype", "s3q-hover", "s3q-hover-lab", runs=2, duration=1.0, gains=gains)
+    d = draw_run(spec, 1)
+    assert d.scenario.gains.k_x == 21.0
+    back = parse_scenario(scenario_document(spec, d), "run.yaml")
+    assert _same(back.gains, d.scenario.gains)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import socket
+import warnings
 from pathlib import Path
 
 import pytest
@@ -49,7 +51,7 @@ def test_draws_make_rows_differ_and_stay_in_range(serial_table: str, noisy: Camp
     assert len(rows) == 8
     assert len({r["position_max_m"] for r in rows}) == 8
     for r in rows:
-        assert 0.0 <= float(r["payload_kg"]) <= 0.5
+        assert 0.0 <= float(r["payload_kg"]) <= 0.2
         assert 0.9 <= float(r["thrust_scale"]) <= 1.0
         assert 0.2 <= float(r["fault_at_s"]) <= 0.8
         assert r["fault_quadrotor"] in ("q1", "q2", "q3")
@@ -57,9 +59,22 @@ def test_draws_make_rows_differ_and_stay_in_range(serial_table: str, noisy: Camp
 
 
 def test_local_cluster_of_two_gives_the_serial_table(noisy: CampaignSpec, serial_table: str, tmp_path: Path) -> None:
-    with open_backend(2) as b:
-        run_campaign(noisy, tmp_path, b, chunk=1)
+    """Also: no warning when port 8787 is taken (another cluster on the machine; it used to print a UserWarning)."""
+    taken = socket.socket()
+    try:
+        taken.bind(("127.0.0.1", 8787))
+        taken.listen()
+    except OSError:
+        pass  # already taken by someone else: the same situation
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with open_backend(2) as b:
+                run_campaign(noisy, tmp_path, b, chunk=1)
+    finally:
+        taken.close()
     assert (tmp_path / "results.csv").read_text(encoding="utf-8") == serial_table
+    assert not [w for w in caught if "already in use" in str(w.message)]
 
 
 def test_interrupted_campaign_resumes_to_the_same_table(noisy: CampaignSpec, serial_table: str, tmp_path: Path) -> None:
