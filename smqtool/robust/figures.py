@@ -29,13 +29,14 @@ from numpy.typing import NDArray
 
 from smqtool.allocation.batch import allocate_batch
 from smqtool.model.platform import Platform
+from smqtool.robust.membership import members, sector_slack
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded, hover_wrenches, vertices
-from smqtool.wrenchset.figures import AXES, LATERAL_SAMPLES, golden_minimum
-from smqtool.wrenchset.margin import MARGIN_SAMPLES, lower_bound, scaled_basis, wrench_margin_bracket
+from smqtool.wrenchset.figures import AXES, LATERAL_SAMPLES
+from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
-from smqtool.wrenchset.support import support
+from smqtool.wrenchset.support import support, support_point
 
 FloatArray = NDArray[np.float64]
 
@@ -45,6 +46,12 @@ _E3 = np.array([[0.0], [0.0], [1.0], [0.0], [0.0], [0.0]])
 _UP = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
 #: Vertices whose hover margin is refined (those with the smallest sampled gaps).
 MARGIN_VERTICES = 4
+#: The golden-section ratio of :func:`smqtool.wrenchset.figures.golden_minimum`.
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+#: Steps along null(B) towards the sectors' centres tried by the margin's lower bound.
+LOWER_ALPHAS = (0.0, 0.25, 0.5, 0.75, 1.0)
+#: Rays per round at the vertices a membership test failed (the smallest upper bounds first).
+RAYS_PER_ROUND = 4
 
 
 @dataclass(frozen=True)
@@ -124,34 +131,105 @@ def _min_rays(
 
 
 def _min_over_vertices(
-    shoot: FastRayShooter, starts: FloatArray, u: FloatArray, offset: FloatArray | None = None, first: int = 0
+    shoot: FastRayShooter,
+    starts: FloatArray,
+    u: FloatArray,
+    offset: FloatArray | None = None,
+    first: int = 0,
+    warm: list[FloatArray | None] | None = None,
 ) -> tuple[float, int]:
     """``min_v (t_v - c_v)`` over the starts (m, 6) along u, by few rays and batched membership tests.
 
-    Shoot the ray of one vertex (value ``b = t_k - c_k``); then every vertex's point
-    ``S_v + (b + c_v)(1 - 1e-9) u`` is tested with the fast batch allocator: if all are feasible, every
+    Shoot the ray of one vertex (value ``b = t_k - c_k``); then every other vertex's point
+    ``S_v + (b + c_v)(1 - 1e-9) u`` is tested at once (:func:`smqtool.robust.membership.members`: a
+    cheap certificate, then the fast batch allocator): if all are feasible, every
     ``t_v >= (b + c_v)(1 - 1e-9)`` and b is the minimum (to 1e-9 relative, as the rays themselves);
-    otherwise the next ray is the failing vertex with the smallest upper bound from the last normal
-    (closed-form support function), which lowers b. Returns ``(b, k)``; ``(-inf, k)`` when a start
-    is infeasible. Exact, and one ray plus one batch instead of one ray per vertex.
+    otherwise the next rays go to failing vertices (up to :data:`RAYS_PER_ROUND`, the smallest
+    upper bounds from the normals so far first: closed-form support function), which lowers b. A vertex
+    whose upper bound is already below b gets its ray before any test. The vertices already shot are
+    not tested again; the caller passes distinct starts (:func:`_distinct`). ``warm`` holds a normal to
+    warm-start the first ray from (a nearby direction's), and gets the last one. Returns ``(b, k)``;
+    ``(-inf, k)`` when a start is infeasible. Exact, and few rays and batches instead of one ray per vertex.
     """
     P = shoot.platform
     c = np.zeros(len(starts)) if offset is None else offset
-    best, arg, k, w = math.inf, first, first, None
-    for _ in range(len(starts)):
-        br = shoot.bracket(starts[k], u, start=w)
-        if br.lo == -math.inf:
-            return -math.inf, k
-        w = br.normal
-        if br.value - c[k] < best:
-            best, arg = br.value - c[k], k
-        test = starts + ((best + c) * (1.0 - 1e-9))[:, None] * u[None, :]
-        bad = np.flatnonzero(~allocate_batch(P, test).feasible)
+    best, arg, w = math.inf, first, (warm[0] if warm else None)
+    open_ = np.ones(len(starts), dtype=bool)
+    ub = np.full(len(starts), math.inf)  # certified upper bounds of t_v - c_v
+    queue = [first]
+    while True:
+        for k in queue:
+            br = shoot.bracket(starts[k], u, start=w)
+            if br.lo == -math.inf:
+                return -math.inf, k
+            w = br.normal
+            if warm is not None:
+                warm[0] = w
+            open_[k] = False
+            if br.value - c[k] < best:
+                best, arg = br.value - c[k], k
+            ub = np.minimum(ub, (float(support(P, w)) - starts @ w) - c)  # w.u = 1
+        rest = np.flatnonzero(open_)
+        if rest.size == 0:
+            return best, arg
+        below = rest[ub[rest] < best]
+        if below.size:  # certainly below the best so far: their rays first, no membership test yet
+            queue = [int(j) for j in below[np.argsort(ub[below])][:RAYS_PER_ROUND]]
+            continue
+        test = starts[rest] + ((best + c[rest]) * (1.0 - 1e-9))[:, None] * u[None, :]
+        bad = rest[~members(P, test)]
         if bad.size == 0:
             return best, arg
-        ub = (float(support(P, w)) - starts[bad] @ w) - c[bad]  # w.u = 1: upper bounds of t_v - c_v
-        k = int(bad[int(np.argmin(ub))])
+        queue = [int(j) for j in bad[np.argsort(ub[bad])][:RAYS_PER_ROUND]]
+
+
+def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> tuple[float, int]:
+    """``min_v max(t_v, 0)`` along u with the shooter's free vertical force, by few rays and membership tests.
+
+    After a ray at vertex k (value t_k, supporting normal w with w.e3 = 0), the support point of the set
+    along w gives a vertical force z* of a point where the ray ends; every other vertex's point
+    ``S_v + b (1 - 1e-9) u + z* e3`` (b the smallest value so far) in the set proves ``t_v >= b (1 - 1e-9)``
+    (a sufficient test: some z works). The vertices not proved get rays, the one with the smallest
+    upper bound ``h(w) - w.S_v`` first. At worst one ray per vertex, as before; exact either way.
+    """
+    P = shoot.platform
+    best, arg, k, w = math.inf, 0, 0, None
+    open_ = np.ones(len(starts), dtype=bool)
+    zs: list[float] = []
+    for _ in range(len(starts)):
+        br = shoot.bracket(starts[k], u, start=w)
+        open_[k] = False
+        t = br.value
+        if t == -math.inf:
+            return -math.inf, k
+        if max(t, 0.0) < best:
+            best, arg = max(t, 0.0), k
+        w = br.normal if math.isfinite(br.lo) else w
+        rest = np.flatnonzero(open_)
+        if rest.size == 0:
+            break
+        if w is not None:
+            zs.append(float(support_point(P, w[None])[0, 2]))
+        for z in zs[-3:]:  # the last support points' vertical forces
+            test = starts[rest] + best * (1.0 - 1e-9) * u[None, :]
+            test[:, 2] += z
+            rest = rest[~members(P, test)]
+            if rest.size == 0:
+                return best, arg
+        ub = float(support(P, w)) - starts[rest] @ w if w is not None else np.zeros(rest.size)
+        k = int(rest[int(np.argmin(ub))])
+        open_[:] = False
+        open_[rest] = True
     return best, arg
+
+
+def _distinct(starts: FloatArray, offset: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+    """Equal starts kept once, with their largest offset: ``min_v (t_v - c_v)`` is unchanged (t_v depends on
+    S_v alone). Returns the distinct starts, their offsets and the index of the vertex each stands for."""
+    order = np.argsort(-offset, kind="stable")
+    _, first = np.unique(starts[order], axis=0, return_index=True)
+    keep = np.sort(order[first])
+    return starts[keep], offset[keep], keep
 
 
 def _figure(value: float, k: int, verts: list[Vertex], missing: str) -> RobustFigure:
@@ -165,10 +243,12 @@ def _hover_margin(
 ) -> tuple[float, float, int]:
     """Smallest margin over the vertices as a bracket ``(value, certified lower bound, vertex)``.
 
-    Every vertex's margin is at most its smallest sampled support gap and at least the certified
-    bound of its allocation (:func:`smqtool.wrenchset.margin.lower_bound`); the vertices with the
-    smallest sampled gaps get the full bracket of :func:`wrench_margin_bracket`. Where some vertex
-    cannot hover: minus the largest projection distance (exact).
+    Every vertex's margin is at most its smallest sampled support gap; the vertex with the smallest
+    sampled gap gets the full bracket of :func:`wrench_margin_bracket`, and each of the next
+    ``MARGIN_VERTICES - 1`` gets it too when one ray from it along the first one's nearest direction
+    (an upper bound of its margin) comes out below the value so far. The lower bound is
+    :func:`margin_lower_bound` over every vertex. Where some vertex cannot hover: minus the largest
+    projection distance (exact).
     """
     if not feasible.all():  # the farthest infeasible vertex: minus its projection distance
         ms = [(wrench_margin_bracket(P, W[k], None).value, int(k)) for k in np.flatnonzero(~feasible)]
@@ -179,10 +259,42 @@ def _hover_margin(
     Wu = ((Y / np.linalg.norm(Y, axis=1, keepdims=True)) @ Q.T) @ np.linalg.inv(D)
     gaps = np.asarray(support(P, Wu), dtype=float)[:, None] - Wu @ W.T  # (samples, vertices)
     order = np.argsort(gaps.min(axis=0))[:MARGIN_VERTICES]
-    ms = [(wrench_margin_bracket(P, W[k], Lam[k], shooter=shoot).value, int(k)) for k in order]
-    m, k = min(ms)
-    lower = min(min(lower_bound(P, Lam[j], D, Q) for j in range(len(W))), m)
-    return m, lower, k
+    first = wrench_margin_bracket(P, W[order[0]], Lam[order[0]], shooter=shoot)
+    m, k = first.value, int(order[0])
+    for j in order[1:]:
+        if shoot(W[j], D @ first.direction) < m:  # the ray is an upper bound of vertex j's margin
+            mj = wrench_margin_bracket(P, W[j], Lam[j], shooter=shoot).value
+            m, k = min((m, k), (mj, int(j)))
+    return m, min(margin_lower_bound(P, Lam, D, Q), m), k
+
+
+def margin_lower_bound(P: Platform, Lam: FloatArray, D: FloatArray, Q: FloatArray) -> float:
+    """Certified lower bound of the smallest hover margin of wrenches with allocations Lam (m, n, 3) [N].
+
+    The bound of :func:`smqtool.wrenchset.margin.lower_bound` (every sector contains the ball of radius
+    rho_i around Lambda_i, so the set contains the scaled ball of radius
+    ``sigma_min(Q^T D^-1 B diag(rho_i I3))`` around the wrench), taken at the best of a few allocations
+    of the same wrench: Lambda moved along null(B) towards the sectors' centres (``p_i lambda_bar_i / 2``),
+    which frees the thrusts the optimal allocation leaves at a limit or at zero (no slack). Every
+    one is an allocation of the same wrench (to round-off, subtracted), so each bound is certified.
+    Vectorised over the wrenches (batched SVDs).
+    """
+    m, n = Lam.shape[0], P.n
+    B = P.B
+    N = np.linalg.svd(B)[2][P.actuation.rank :].T  # (3n, 3n - r)
+    L0 = Lam.reshape(m, -1)
+    Lc = (P.p * (0.5 * P.max_thrust)[:, None]).reshape(-1)
+    move = (Lc[None, :] - L0) @ N @ N.T
+    A = Q.T @ np.linalg.solve(D, B)  # (r, 3n)
+    best = np.zeros(m)
+    for a in LOWER_ALPHAS:
+        La = L0 + a * move
+        rho = np.maximum(sector_slack(P, La.reshape(m, n, 3)), 0.0)  # (m, n)
+        M = A[None, :, :] * np.repeat(rho, 3, axis=1)[:, None, :]
+        sig = np.linalg.svd(M, compute_uv=False)[:, -1]
+        off = np.linalg.norm(np.linalg.solve(D, B @ (La - L0).T), axis=0)  # round-off of the move [N]
+        best = np.maximum(best, sig - off)
+    return float(best.min())
 
 
 def robust_capability(platform: Platform, u: Uncertainty) -> RobustCapability:
@@ -198,25 +310,31 @@ def robust_capability(platform: Platform, u: Uncertainty) -> RobustCapability:
     check_against(u, platform)
     P = degraded(platform, u)
     verts = vertices(u)
-    W = hover_wrenches(P, verts)
+    W_all = hover_wrenches(P, verts)
     g, mbar = P.gravity, P.mbar
     shoot, side = FastRayShooter(P), FastRayShooter(P, free=_E3)
     weight = np.array([(v.mass_scale * mbar + v.payload_kg) * g for v in verts])
-    lift = W.copy()
+    lift = W_all.copy()
     lift[:, 2] += weight  # the hover wrench without its vertical weight
     figs: dict[str, RobustFigure] = {}
-    t, k = _min_over_vertices(shoot, lift, _UP, offset=weight, first=int(np.argmax(weight)))
+    L, cL, iL = _distinct(lift, weight)
+    t, k = _min_over_vertices(shoot, L, _UP, offset=cL, first=int(np.argmax(cL)))
     t = t / g if t != -math.inf else t
-    figs["max_payload_kg"] = _figure(t, k, verts, "some vertex's moment or disturbance cannot be held at any lift")
+    figs["max_payload_kg"] = _figure(
+        t, int(iL[k]), verts, "some vertex's moment or disturbance cannot be held at any lift"
+    )
     flat = lift.copy()
     flat[:, 2] = 0.0
-    t, k = _min_rays(side, flat, np.array([1.0, 0, 0, 0, 0, 0]), post=lambda t, j: max(t, 0.0))
-    figs["max_horizontal_force_N"] = _figure(t, k, verts, "some vertex's moment or disturbance cannot be held")
+    F, _, iF = _distinct(flat, np.zeros(len(flat)))
+    t, k = _min_free_rays(side, F, np.array([1.0, 0, 0, 0, 0, 0]))
+    figs["max_horizontal_force_N"] = _figure(t, int(iF[k]), verts, "some vertex's moment or disturbance cannot be held")
+    W, _, iW = _distinct(W_all, np.zeros(len(W_all)))
+    vw = [verts[i] for i in iW]
     batch = allocate_batch(P, W)
     hover = bool(batch.feasible.all())
-    _hovering(P, W, verts, hover, batch.feasible, shoot, figs)
+    _hovering(P, W, vw, hover, batch.feasible, shoot, figs)
     m, lower, k = _hover_margin(P, W, batch.feasible, batch.Lambda, shoot)
-    figs["hover_margin"] = RobustFigure(float(m), verts[k])
+    figs["hover_margin"] = RobustFigure(float(m), vw[k])
     return RobustCapability(u, P, len(verts), hover, figs, float(lower))
 
 
@@ -245,14 +363,51 @@ def _hovering(
 
 def _min_lateral(shoot: FastRayShooter, W: FloatArray, verts: list[Vertex]) -> RobustFigure:
     """min over headings of min over vertices: the nominal sampling and golden-section search of
-    :func:`smqtool.wrenchset.figures.min_lateral`, each heading's value the minimum over vertices."""
-    last = [0]
+    :func:`smqtool.wrenchset.figures.golden_minimum`, each heading's value the minimum over vertices.
 
-    def f(a: float) -> float:
-        t, k = _min_over_vertices(shoot, W, np.array([math.cos(a), math.sin(a), 0, 0, 0, 0]), first=last[0])
+    The search is the nominal one, with one shortcut that keeps its outcome: where it only needs to
+    know that a heading is no better than a value v it holds (a sample against the best sample so
+    far; a new golden-section point against the point it is compared with), every vertex's point at
+    v along that heading is tested at once (:func:`smqtool.robust.membership.members`): all inside
+    proves ``f(heading) >= v (1 - 1e-9)``, and the heading is passed over without a ray. Otherwise
+    its value is computed exactly (:func:`_min_over_vertices`).
+    """
+    P = shoot.platform
+    last = [0]
+    warm: list[FloatArray | None] = [None]
+
+    def u_of(a: float) -> FloatArray:
+        return np.array([math.cos(a), math.sin(a), 0, 0, 0, 0])
+
+    def exact(a: float) -> float:
+        t, k = _min_over_vertices(shoot, W, u_of(a), first=last[0], warm=warm)
         last[0] = k
         return max(t, 0.0)
 
-    value, heading = golden_minimum(f, LATERAL_SAMPLES)
-    f(heading)
+    def no_better(a: float, v: float) -> bool:
+        return bool(np.all(members(P, W + (v * (1.0 - 1e-9)) * u_of(a)[None, :])))
+
+    hs = np.linspace(0.0, 2 * np.pi, LATERAL_SAMPLES, endpoint=False)
+    vals = np.full(hs.size, math.inf)
+    for j, a in enumerate(hs):
+        best = float(vals.min())
+        if not (math.isfinite(best) and best > 0 and no_better(float(a), best)):
+            vals[j] = exact(float(a))
+    k = int(np.argmin(vals))
+    step = float(hs[1] - hs[0])
+    lo, hi = hs[k] - step, hs[k] + step
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1 = exact(x1)
+    f2 = math.inf if f1 > 0 and no_better(x2, f1) else exact(x2)  # inf: known to be no better than f1
+    while hi - lo > 1e-7:
+        if f1 <= f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - _GOLDEN * (hi - lo)
+            f1 = math.inf if f2 > 0 and no_better(x1, f2) else exact(x1)
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + _GOLDEN * (hi - lo)
+            f2 = math.inf if f1 > 0 and no_better(x2, f1) else exact(x2)
+    value, heading = min((float(vals[k]), float(hs[k])), (f1, x1), (f2, x2))
+    exact(heading)  # its witness vertex
     return RobustFigure(value, verts[last[0]])

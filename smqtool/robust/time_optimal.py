@@ -48,7 +48,13 @@ from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded, vertices
 from smqtool.trajectory.tasks.task import Task
-from smqtool.trajectory.topp.path_dynamics import GeometricPath, PathDynamics, geometric_path, path_kinematics
+from smqtool.trajectory.topp.path_dynamics import (
+    GeometricPath,
+    PathDynamics,
+    geometric_path,
+    path_dynamics,
+    path_kinematics,
+)
 from smqtool.trajectory.topp.reachability import ToppLimits, ToppResult, grid_points, profile_with
 from smqtool.trajectory.topp.retime import write_retimed_task
 from smqtool.trajectory.topp.stage_vertices import VertexStageSolver, shrunk
@@ -198,8 +204,6 @@ def robust_time_optimal(
     which = [which[k] for k in keep]
     P = degraded(platform, u)
     solver = VertexStageSolver(P, lim, Dv, Dvn)
-    from smqtool.trajectory.topp.path_dynamics import path_dynamics
-
     try:
         res = profile_with(solver, path, path_dynamics(platform, path, s), path_dynamics(platform, path, s, "left"),
                            lim, mvc=False)  # fmt: skip

@@ -120,8 +120,10 @@ def vertices(u: Uncertainty) -> list[Vertex]:
 def hover_wrenches(platform: Platform, verts: list[Vertex]) -> FloatArray:
     """The wrench hovering needs at each vertex, shape (m, 6), F_O about the nominal x_c [N, N m]."""
     g = platform.gravity
+    k = np.array([v.mass_scale for v in verts])
+    m = np.array([v.payload_kg for v in verts])
+    r = np.array([v.payload_com_m for v in verts]).reshape(-1, 3)
     W = np.zeros((len(verts), 6))
-    for k, v in enumerate(verts):
-        W[k, :3] = -(v.mass_scale * platform.mbar + v.payload_kg) * g * _E3 - v.force_N
-        W[k, 3:] = -v.payload_kg * g * np.cross(v.payload_com_m - platform.x_c, _E3) - v.torque_Nm
+    W[:, :3] = -((k * platform.mbar + m) * g)[:, None] * _E3[None, :] - np.array([v.force_N for v in verts])
+    W[:, 3:] = -(m * g)[:, None] * np.cross(r - platform.x_c, _E3) - np.array([v.torque_Nm for v in verts])
     return W

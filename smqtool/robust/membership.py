@@ -1,0 +1,135 @@
+"""Certified membership of many wrenches in the feasible set, cheaply first, then by the allocator.
+
+The robust figures test every vertex's point at a candidate value at once
+(:func:`smqtool.robust.figures._min_over_vertices`). Most of those points are well inside the set,
+and a cheap **sufficient** certificate proves it without an allocation per row: allocate one base
+wrench T0 (the mean of the rows; Lambda0 with ``-B Lambda0 = T0``, corrected by the pseudo-inverse so
+that the equation holds to round-off), then every row T has the allocation
+
+    Lambda(T) = Lambda0 + B^+ (T0 - T),     -B Lambda(T) = T    (B of full row rank 6),
+
+and T is in the set when every Lambda_i(T) lies strictly inside its sector K_i (its distance to the
+sector's boundary, the closed form of :func:`smqtool.wrenchset.margin.lower_bound`, above a
+round-off tolerance). A row that fails this test is not declared outside: it goes to the batch
+allocator (:func:`smqtool.allocation.batch.allocate_batch`), whose verdict is final. So the answer
+is the allocator's, except that some rows the allocator would have accepted within its tolerance
+are accepted here with a strictly feasible allocation.
+
+Differences to the paper: none (the paper has no batch membership test).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.allocation.batch import allocate_batch
+from smqtool.model.platform import Platform
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["members", "sector_slack"]
+
+#: Rows below which the cheap certificate is not worth its base allocation.
+MIN_ROWS = 8
+#: Slack required of every thrust, relative to its bound (round-off of the extrapolation).
+SLACK_TOL = 1e-9
+#: Steps along null(B) from the base allocation towards the sectors' centres.
+ALPHAS = (0.0, 0.5, 1.0)
+
+
+def sector_slack(platform: Platform, Lam: FloatArray) -> FloatArray:
+    """Distance of thrusts Lam (m, n, 3) [N] to the boundaries of their sectors K_i, shape (m, n) (inside: > 0)."""
+    nrm = np.linalg.norm(Lam, axis=2)
+    ax = np.einsum("mij,ij->mi", Lam, platform.p)
+    perp = np.sqrt(np.maximum(nrm**2 - ax**2, 0.0))
+    phi = platform.joint_range
+    cone = ax * np.sin(phi) - perp * np.cos(phi)
+    return np.asarray(np.minimum(cone, platform.max_thrust - nrm), dtype=float)
+
+
+def members(platform: Platform, T: FloatArray) -> NDArray[np.bool_]:
+    """Which rows of T (m, 6) [N, N m] (F_O at x_c) lie in the feasible set of ``platform`` (module docstring)."""
+    m = T.shape[0]
+    inside = np.zeros(m, dtype=bool)
+    if m >= MIN_ROWS and platform.actuation.rank == 6:
+        inside = _cheap(platform, T)
+    rest = np.flatnonzero(~inside)
+    if rest.size:
+        inside[rest] = np.asarray(allocate_batch(platform, T[rest]).feasible, dtype=bool)
+    return inside
+
+
+class _Basis:
+    """What the certificate needs of a design, computed once: B, its pseudo-inverse, null(B), the sectors' centres."""
+
+    def __init__(self, platform: Platform) -> None:
+        self.platform = platform
+        self.B = platform.B
+        U, sv, Vt = np.linalg.svd(self.B)
+        self.Bp = (Vt[:6].T / sv) @ U.T
+        self.N = Vt[6:].T  # (3n, 3n - 6)
+        self.Lc = (platform.p * (0.5 * platform.max_thrust)[:, None]).reshape(-1)
+        self.tol = SLACK_TOL * platform.max_thrust
+
+
+_BASES: dict[int, _Basis] = {}
+
+
+def _basis(platform: Platform) -> _Basis:
+    b = _BASES.get(id(platform))
+    if b is None or b.platform is not platform:
+        if len(_BASES) > 16:
+            _BASES.clear()
+        b = _BASES[id(platform)] = _Basis(platform)
+    return b
+
+
+def _cheap(platform: Platform, T: FloatArray) -> NDArray[np.bool_]:
+    """The sufficient test of the module docstring; the base allocation moved inside along null(B).
+
+    The optimal allocation of T0 often leaves a quadrotor at zero thrust (the apex of its sector: no
+    slack). ``Lambda0 + alpha N N^T (Lambda_c - Lambda0)`` (N a basis of null(B), Lambda_c every thrust at
+    half its bound along its joint axis) allocates T0 as well for every alpha; each row is tried with
+    a few alphas, and with two inverses of B (the pseudo-inverse, and one that moves each thrust in
+    proportion to its slack): each is a valid allocation of the row, and any one inside its sectors
+    proves it.
+    """
+    m, n = T.shape[0], platform.n
+    T0 = T.mean(axis=0)
+    base = allocate_batch(platform, T0[None])
+    if not base.feasible[0]:
+        return np.zeros(m, dtype=bool)
+    k = _basis(platform)
+    L0 = base.Lambda[0].reshape(-1)
+    L0 = L0 + k.Bp @ (-T0 - k.B @ L0)  # -B L0 = T0 to round-off
+    move = k.N @ (k.N.T @ (k.Lc - L0))
+    inside = np.zeros(m, dtype=bool)
+    for a in ALPHAS:
+        La = L0 + a * move
+        rho = sector_slack(platform, La.reshape(1, n, 3))[0]
+        for M in (k.Bp, _weighted_inverse(k.B, rho)):
+            if M is None:
+                continue
+            todo = np.flatnonzero(~inside)
+            if todo.size == 0:
+                return inside
+            Lam = La[None, :] + (T0[None, :] - T[todo]) @ M.T
+            inside[todo] = np.all(sector_slack(platform, Lam.reshape(todo.size, n, 3)) > k.tol, axis=1)
+    return inside
+
+
+def _weighted_inverse(B: FloatArray, rho: FloatArray) -> FloatArray | None:
+    """``M = Wt B^T (B Wt B^T)^-1`` with ``Wt = diag(rho_i^2 I3)``: B M = I, each thrust moved in proportion to
+    its slack (a thrust at a limit not at all); None when the thrusts with slack do not span the wrenches."""
+    BW = B * np.repeat(np.maximum(rho, 0.0) ** 2, 3)[None, :]
+    G = BW @ B.T
+    try:
+        C = np.linalg.cholesky(G)
+    except np.linalg.LinAlgError:
+        return None
+    d = np.diag(C)
+    if d.min() <= 1e-6 * d.max():  # ill-conditioned: B M = I would not hold to round-off
+        return None
+    X = np.linalg.solve(C.T, np.linalg.solve(C, BW))  # G^-1 B Wt
+    return np.asarray(X.T, dtype=float)
