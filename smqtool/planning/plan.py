@@ -4,8 +4,9 @@
    waypoint attitude can be held at rest in the shrunk sets): else :class:`InfeasibleError`;
 2. shapes a B-spline path by the point-mass minimum-time SOCP
    (:mod:`~smqtool.planning.spline_path`) for a few segment allocations (the outer
-   optimisation over the legs' time shares) and keeps the one with the shortest retimed duration
-   (retimed exactly on a grid a quarter as fine);
+   optimisation over the legs' time shares and the number of segments, :func:`_search`) and keeps
+   the one with the shortest retimed duration (the best two by point-mass duration retimed exactly
+   on a grid a quarter as fine);
 3. retimes it exactly on the full grid (:func:`~smqtool.trajectory.topp.reachability.time_optimal`: full 6-D wrench,
    exact cones, the route's safety and speed limit);
 4. writes the task, certifies it densely and repairs it where needed (:mod:`~smqtool.planning.repair`);
@@ -43,12 +44,14 @@ from smqtool.trajectory.topp.reachability import ToppLimits, ToppResult, time_op
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "retime"]
+__all__ = ["EXACT_CANDIDATES", "EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "retime"]
 
 #: Time share of leg k proportional to (its rest-to-rest time)^p, for these p (the outer search).
-EXPONENTS = (0.6, 1.0)
-#: Average B-spline segments per leg.
-SEGMENTS_PER_LEG = 8
+EXPONENTS = (0.5, 1.0, 1.5)
+#: Average B-spline segments per leg (the outer search).
+SEGMENTS_PER_LEG = (8, 11)
+#: Candidates (shortest point-mass durations) retimed exactly on the coarse grid.
+EXACT_CANDIDATES = 2
 
 
 @dataclass(frozen=True)
@@ -58,11 +61,44 @@ class _Candidate:
     topp: ToppResult
 
 
-def _allocation(route: RouteSpec, a: float, p: float) -> NDArray[np.int64]:
+def _allocation(route: RouteSpec, a: float, p: float, per_leg: int) -> NDArray[np.int64]:
+    """Segments per leg: ``per_leg`` on average, shared by (rest-to-rest time of the leg)^p, at least 3."""
     L = np.linalg.norm(np.diff(route.positions, axis=0), axis=1)
     w = (2.0 * np.sqrt(L / a)) ** p
-    total = SEGMENTS_PER_LEG * L.size
+    total = per_leg * L.size
     return np.asarray(np.maximum(3, np.round(total * w / w.sum())), dtype=np.int64)
+
+
+def _search(
+    platform: Platform, route: RouteSpec, a: float, folder: Path, header: str, uncertainty: Uncertainty | None
+) -> tuple[_Candidate, int, int]:
+    """The outer optimisation: segment allocations screened by the point-mass duration, decided by the exact retiming.
+
+    Every allocation of :data:`EXPONENTS` x :data:`SEGMENTS_PER_LEG` gets its point-mass path
+    (bisection on h); the :data:`EXACT_CANDIDATES` shortest are retimed exactly on the coarse grid
+    and the fastest is kept. Returns it, the SOCPs solved and the number of candidate paths shaped.
+    """
+    legs = float(np.linalg.norm(np.diff(route.positions, axis=0), axis=1).max())
+    paths: dict[tuple[int, ...], SplinePath] = {}
+    solves = 0
+    for per_leg in SEGMENTS_PER_LEG:
+        for p in EXPONENTS:
+            seg = _allocation(route, a, p, per_leg)
+            if tuple(seg) in paths:
+                continue
+            path = shortest_time_path(route, seg, a, 2.0 * math.sqrt(legs / a) / seg.max())
+            paths[tuple(seg)] = path
+            solves += path.solves
+    ranked = sorted(paths.values(), key=lambda q: q.point_mass_duration)[:EXACT_CANDIDATES]
+    best: _Candidate | None = None
+    for path in ranked:
+        base = base_task(route, path, folder, header)
+        res = _retime(platform, route, base, True, uncertainty)
+        solves += res.solves
+        if best is None or res.duration < best.topp.duration:
+            best = _Candidate(path, base, res)
+    assert best is not None
+    return best, solves, len(paths)
 
 
 def _grid(route: RouteSpec, coarse: bool = False) -> int:
@@ -147,18 +183,7 @@ def plan_route(
     names = planned_names(route, folder)
     header = f"Route {route.name} planned by smqtool plan for design {platform.name} (safety {S:g})"
     try:
-        best: _Candidate | None = None
-        solves = 0
-        for p in EXPONENTS:
-            seg = _allocation(route, a, p)
-            h0 = 2.0 * math.sqrt(float(np.linalg.norm(np.diff(route.positions, axis=0), axis=1).max()) / a) / seg.max()
-            path = shortest_time_path(route, seg, a, h0)
-            base = base_task(route, path, folder, header)
-            res = _retime(platform, route, base, True, uncertainty)
-            solves += path.solves + res.solves
-            if best is None or res.duration < best.topp.duration:
-                best = _Candidate(path, base, res)
-        assert best is not None
+        best, solves, iterations = _search(platform, route, a, folder, header, uncertainty)
         base = base_task(route, best.path, folder, header)
         final = _retime(platform, route, base, False, uncertainty)
         solves += final.solves
@@ -189,7 +214,7 @@ def plan_route(
         baseline=baseline_duration(platform, route, _grid(route), uncertainty),
         point_mass_duration=best.path.point_mass_duration,
         lower_bound=lb,
-        iterations=len(EXPONENTS),
+        iterations=iterations,
         socp_solves=solves,
         repair_rounds=rep.local_rounds,
         repair_alpha=rep.alpha,

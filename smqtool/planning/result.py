@@ -74,7 +74,8 @@ class PlanResult:
     lower_bound : LowerBound or None
         The derived lower bound (None where it is not derived: a tool-tip route with varying attitude).
     iterations : int
-        Outer-optimisation candidates evaluated (segment allocations).
+        Outer-optimisation candidates: segment allocations shaped by the point-mass SOCP (the best
+        :data:`~smqtool.planning.plan.EXACT_CANDIDATES` of them retimed exactly).
     socp_solves : int
         SOCPs solved (path shaping and time-optimal retiming).
     repair_rounds : int

@@ -25,6 +25,7 @@ path: the timing is then computed exactly along it (time-optimal retiming).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -148,15 +149,17 @@ class PathProblem:
         self.solves = 0
 
     def solve(self, h: float) -> FloatArray | None:
-        """Control points (n, 3) [m] at knot spacing ``h`` [s], or None when infeasible."""
+        """Control points (n, 3) [m] at knot spacing ``h`` [s], or None when infeasible (or solved inaccurately)."""
         self.h2.value = h * h
         self.hv.value = h * (self.route.limits.max_speed or 0.0)
         self.solves += 1
         try:
-            self.problem.solve(solver=cp.CLARABEL)
+            with warnings.catch_warnings():  # an inaccurate solve counts as infeasible (below), not a warning
+                warnings.simplefilter("ignore", UserWarning)
+                self.problem.solve(solver=cp.CLARABEL)
         except cp.error.SolverError:
             return None
-        if self.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or self.P.value is None:
+        if self.problem.status != cp.OPTIMAL or self.P.value is None:
             return None
         return np.asarray(self.P.value, dtype=float)
 
@@ -200,7 +203,13 @@ def shortest_time_path(route: RouteSpec, segments: IntArray, a_max: float, h_hin
             lo = mid
         else:
             hi = mid
-    P = prob.solve(hi * (1 + _H_RTOL))
+    h = hi * (1 + _H_RTOL)
+    P = prob.solve(h)
+    for _ in range(5):  # an inaccurate solve just above the boundary: step further away
+        if P is not None:
+            break
+        h *= 1 + 4 * _H_RTOL
+        P = prob.solve(h)
     if P is None:
         raise SolverError("the path SOCP failed just above its feasible knot spacing")
-    return SplinePath(P, np.asarray(segments, dtype=np.int64), hi * (1 + _H_RTOL), prob.solves)
+    return SplinePath(P, np.asarray(segments, dtype=np.int64), h, prob.solves)

@@ -1,0 +1,102 @@
+"""Benchmark and acceptance figures of ``smqtool plan`` (issue 21).
+
+Run: pytest tests/benchmarks/bench_plan.py -o addopts="" -s
+
+* a 10-waypoint 3-D route in a box corridor planned and certified on s3q-prototype: target <= 10 s
+  (CPU time of ``plan_route`` up to the certified task, ``time.process_time``; the wall time, the
+  SOCPs and the outer iterations are printed beside it);
+* every bundled route on s3q-prototype and s4q-square: certified as written, every waypoint passed
+  within its tolerance at speed inside the corridor (the independent 1 kHz check), the ratio to
+  ``baseline_time_optimal_s`` and the lower bound;
+* the ratio table for tolerances 0.05, 0.1 and 0.25 m (rectangle and zig-zag, S3Q prototype).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from smqtool.io.loader import load_design
+from smqtool.io.locate import routes_dir
+from smqtool.planning.plan import plan_route
+from smqtool.planning.route_file import bundled_routes, load_route, parse_route
+from smqtool.trajectory.certify import certify
+from smqtool.trajectory.tasks.task import load_task
+from tests.planning.route_checks import independent_check
+
+#: 10 waypoints, 9 axis-aligned legs climbing and descending, a box of half-width 0.25 m around each leg.
+_POINTS = [[0, 0, -1.5], [1.2, 0, -1.5], [1.2, 1.0, -1.5], [1.2, 1.0, -2.1], [2.4, 1.0, -2.1], [2.4, 0, -2.1],
+           [3.6, 0, -2.1], [3.6, 0, -1.5], [3.6, 1.2, -1.5], [4.8, 1.2, -1.5]]  # fmt: skip
+
+
+def ten_waypoint_route() -> dict:
+    pts = [{"position": p} if k in (0, len(_POINTS) - 1) else {"position": p, "tolerance_m": 0.15}
+           for k, p in enumerate(_POINTS)]  # fmt: skip
+    boxes = []
+    for a, b in zip(_POINTS[:-1], _POINTS[1:], strict=True):
+        lo = [min(x, y) - 0.25 for x, y in zip(a, b, strict=True)]
+        hi = [max(x, y) + 0.25 for x, y in zip(a, b, strict=True)]
+        boxes.append({"min": lo, "max": hi})
+    return {"name": "ten-waypoints", "points": pts, "corridor": boxes}
+
+
+def test_bench_ten_waypoints(tmp_path: Path) -> None:
+    import yaml
+
+    doc = ten_waypoint_route()
+    src = tmp_path / "ten-waypoints.yaml"
+    src.write_text(yaml.safe_dump(doc))
+    pl = load_design("s3q-prototype").platform
+    route = parse_route(doc, str(src))
+    c0, w0 = time.process_time(), time.perf_counter()
+    res = plan_route(pl, route, tmp_path / "out")
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    chk = independent_check(src, Path(res.task_file))
+    print(
+        f"\nten-waypoints on s3q-prototype: {res.status.value}, {res.duration:.3f} s "
+        f"(baseline {res.baseline:.3f} s, ratio {res.duration / res.baseline:.3f}; lower bound "
+        f"{res.lower_bound.duration:.3f} s)\n  plan + certify: {res.cpu_time:.2f} s CPU, {res.solve_time:.2f} s wall; "
+        f"{res.iterations} outer iterations, {res.socp_solves} SOCPs, repair rounds {res.repair_rounds}; "
+        f"with baseline and bound: {cpu:.2f} s CPU, {wall:.2f} s wall"
+    )
+    assert res.certified
+    assert all(d <= t + 1e-9 for d, t in zip(chk["distance"], chk["tolerance"], strict=True)) and chk["inside"]
+    assert min(chk["speed"][1:-1]) > 0.3
+    assert res.cpu_time <= 10.0
+
+
+@pytest.mark.parametrize("design", ["s3q-prototype", "s4q-square"])
+@pytest.mark.parametrize("name", bundled_routes())
+def test_bench_bundled_routes(tmp_path: Path, design: str, name: str) -> None:
+    pl = load_design(design).platform
+    res = plan_route(pl, load_route(name), tmp_path)
+    again = certify(pl, load_task(res.task_file), rate=100.0)
+    chk = independent_check(routes_dir() / f"{name}.yaml", Path(res.task_file))
+    speeds = ", ".join(f"{v:.2f}" for v in chk["speed"][1:-1])
+    print(
+        f"\n{name} on {design}: {res.duration:.3f} s, baseline {res.baseline:.3f} s, ratio "
+        f"{res.duration / res.baseline:.3f}, lower bound {res.lower_bound.duration:.3f} s; certified as written "
+        f"{again.certified} (dense {again.dense_samples} pts, {again.dense_infeasible} infeasible); "
+        f"pass distances {[round(d, 3) for d in chk['distance'][1:-1]]} m, speeds {speeds} m/s; "
+        f"in corridor {chk['inside']}; {res.cpu_time:.2f} s CPU"
+    )
+    assert res.certified and again.certified
+    assert all(d <= t + 1e-9 for d, t in zip(chk["distance"], chk["tolerance"], strict=True)) and chk["inside"]
+    assert min(chk["speed"][1:-1]) > 0.3
+
+
+@pytest.mark.parametrize("name", ["rectangle-route", "zigzag-route"])
+def test_bench_tolerance_table(tmp_path: Path, name: str) -> None:
+    pl = load_design("s3q-prototype").platform
+    base = load_route(name)
+    print(f"\n{name} on s3q-prototype (safety 0.1)")
+    print(f"{'tolerance m':>12s} {'planned s':>10s} {'baseline s':>11s} {'ratio':>7s} {'lower bound s':>14s}")
+    for tol in (0.05, 0.1, 0.25):
+        pts = tuple(p if p.tolerance == 0 else replace(p, tolerance=tol) for p in base.points)
+        r = plan_route(pl, replace(base, points=pts), tmp_path / f"{tol}")
+        assert r.certified
+        print(f"{tol:12.2f} {r.duration:10.3f} {r.baseline:11.3f} {r.duration / r.baseline:7.3f} "
+              f"{r.lower_bound.duration:14.3f}")  # fmt: skip
