@@ -3,7 +3,11 @@
 This is the best smqtool did before ``plan``: the same points (and angles) as a
 ``waypoints`` task, which stops at every interior waypoint, retimed by
 ``certify-trajectory --time-optimal`` at the same safety, speed limit and grid (with an
-uncertainty set: the robust retiming of ``--time-optimal --uncertainty``).
+uncertainty set: the robust retiming of ``--time-optimal --uncertainty``). With a body-rate limit,
+which the retiming does not know, the profile is slowed down uniformly (every speed divided by
+alpha, which keeps it feasible: U = c + (a u + b x) / alpha^2 lies between two feasible wrenches)
+until its peak rate at the grid points meets the limit; on a waypoints path the rate is largest
+mid-segment, not at a corner, so the grid points see it to within a grid interval.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from smqtool.model.platform import Platform
 from smqtool.planning.route import RouteSpec
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.time_optimal import robust_time_optimal
+from smqtool.trajectory.inverse_dynamics import attitude_kinematics
 from smqtool.trajectory.tasks.spec import AttitudeSpec, TaskSpec, WaypointSpec, WaypointsSpec
 from smqtool.trajectory.tasks.task import Task, build_task
 from smqtool.trajectory.topp.path_dynamics import geometric_path
@@ -49,7 +54,17 @@ def baseline_duration(
     task = baseline_task(route)
     try:
         if uncertainty is not None:
-            return robust_time_optimal(platform, task, uncertainty, grid, lim).result.duration
-        return time_optimal(platform, geometric_path(task), grid, lim, mvc=False).duration
+            res = robust_time_optimal(platform, task, uncertainty, grid, lim).result
+        else:
+            res = time_optimal(platform, geometric_path(task), grid, lim, mvc=False)
     except InfeasibleError:
         return None
+    limit = route.limits.max_angular_rate
+    if limit is None:
+        return res.duration
+    # the retiming knows no rate limit: slow the profile down uniformly until its peak body rate meets it
+    path = geometric_path(task)
+    P = path.evaluate(res.s)
+    _, w1, _ = attitude_kinematics(P.ypr, P.ypr_d1, P.ypr_d2)
+    peak = float(np.max(np.linalg.norm(w1, axis=1) * res.sdot))
+    return res.duration * max(1.0, peak / limit)

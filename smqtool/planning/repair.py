@@ -1,12 +1,15 @@
 """Certification of the planned task and its repair: local slow-downs where a check fails, then uniform scaling.
 
 The written task is certified as ``certify-trajectory`` does (RATE samples per second plus its
-between-sample check, 4x denser and >= 200 Hz). Where a sample or a dense point fails, or the
-body rate exceeds the route's ``max_angular_rate``, the path speed s_dot is lowered at the grid
+between-sample check, 4x denser and >= 200 Hz). A route's ``max_angular_rate`` first caps s_dot at
+every grid point (omega = w_s s_dot, :func:`rate_cap`). Where a sample or a dense point fails, or the
+body rate still exceeds the limit on a 1 kHz grid, the path speed s_dot is lowered at the grid
 points within WINDOW (in s) of it by the factor SLOW (the repaired profile is again
 piecewise-constant in s_ddot, so the motion stays exact), and the task is written and certified
 again, at most ROUNDS times. If it still fails, the existing uniform time scaling
-(:func:`~smqtool.trajectory.time_scaling.time_scale`) gives the factor alpha that certifies it.
+(:func:`~smqtool.trajectory.time_scaling.time_scale`) gives the factor alpha that certifies it
+(raised by the largest local slow-down, at least 1 %, should the scaled task, sampled at RATE on
+its longer duration, still fail; at most UNIFORM_ROUNDS times).
 """
 
 from __future__ import annotations
@@ -29,14 +32,17 @@ from smqtool.trajectory.status import ScaleStatus
 from smqtool.trajectory.tasks.profile import ProfileTrajectory
 from smqtool.trajectory.tasks.task import Task
 from smqtool.trajectory.time_scaling import time_scale
+from smqtool.trajectory.topp.path_dynamics import geometric_path
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["RATE", "Repaired", "certify_and_repair"]
+__all__ = ["RATE", "Repaired", "certify_and_repair", "peak_rate", "rate_cap"]
 
 #: Certification rate [Hz] (certify-trajectory's default).
 RATE = 100.0
 ROUNDS = 8
+#: Uniform slow-downs tried after the local rounds (alpha up by the largest local slow-down, >= 1 %, each).
+UNIFORM_ROUNDS = 4
 SLOW = 0.93
 WINDOW = 0.02
 
@@ -86,7 +92,18 @@ def _rate_excess(task: Task, max_rate: float) -> FloatArray:
     return np.asarray(tt[np.linalg.norm(w, axis=1) > max_rate], dtype=float)
 
 
-def _peak_rate(task: Task) -> float:
+def rate_cap(base: Task, s: FloatArray, max_rate: float) -> FloatArray:
+    """Largest s_dot [1/s] at the grid ``s`` (N+1,) with body rate |w_s(s)| s_dot <= 0.999 ``max_rate`` [rad/s].
+
+    omega = w_s s_dot (docs/conventions.md §7.4), w_s from the base path's angles; inf where the attitude is constant.
+    """
+    P = geometric_path(base).evaluate(s)
+    _, w1, _ = attitude_kinematics(P.ypr, P.ypr_d1, P.ypr_d2)
+    n = np.linalg.norm(w1, axis=1)
+    return np.asarray(np.where(n > 1e-12, 0.999 * max_rate / np.maximum(n, 1e-300), np.inf), dtype=float)
+
+
+def peak_rate(task: Task) -> float:
     """Largest body rate |omega| [rad/s] on a 1 kHz grid."""
     tt = np.linspace(0.0, task.duration, int(np.ceil(task.duration * 1000.0)) + 1)
     k = task.kinematics(tt)
@@ -133,6 +150,8 @@ def certify_and_repair(
     """
     s, sd = profile[0], profile[1].copy()
     rate = route.limits.max_angular_rate
+    if rate is not None:
+        sd = np.minimum(sd, rate_cap(base, s, rate))
     for rounds in range(ROUNDS + 1):
         task = write_planned(route, base, s, sd, folder, header)
         cert = certify(platform, task, rate=RATE)
@@ -151,6 +170,11 @@ def certify_and_repair(
     ts = time_scale(platform, task, rate=RATE)
     alpha = ts.alpha if ts.status is ScaleStatus.SCALED and ts.alpha > 1.0 else 1.0
     if rate is not None:
-        alpha = max(alpha, 1.001 * _peak_rate(task) / rate)
-    task = write_planned(route, base, s, sd, folder, header, time_scale=alpha)
-    return Repaired(task, certify(platform, task, rate=RATE), ROUNDS, alpha, _robust(platform, task, uncertainty))
+        alpha = max(alpha, 1.001 * peak_rate(task) / rate)
+    for _ in range(UNIFORM_ROUNDS):  # the scaled task has more samples at RATE than the one alpha was found on
+        task = write_planned(route, base, s, sd, folder, header, time_scale=alpha)
+        cert = certify(platform, task, rate=RATE)
+        if cert.certified:
+            break
+        alpha *= max(1.01, 1.01 * float(np.max(cert.slowdown[np.isfinite(cert.slowdown)], initial=1.0)))
+    return Repaired(task, cert, ROUNDS, alpha, _robust(platform, task, uncertainty))

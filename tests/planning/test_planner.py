@@ -138,3 +138,24 @@ def test_uncertainty_plans_against_every_vertex(s3q, tmp_path):
     base = load_task(tmp_path / "r-planned-base.yaml")
     nominal = retime(s3q, route, base, 200)
     assert nominal.duration < 0.99 * robust.task.trajectory.t[-1]
+
+
+def test_waypoint_attitudes_and_a_rate_limit_are_kept(s3q, tmp_path):
+    """Yaw and pitch at the waypoints (SO(3) keys), a body-rate limit (cap + repair), certified as written."""
+    from smqtool.trajectory.inverse_dynamics import attitude_kinematics
+
+    doc = {"name": "turn", "limits": {"max_angular_rate_dps": 60},
+           "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "tolerance_m": 0.1, "yaw_deg": 60,
+                       "pitch_deg": 5}, {"position": [0.6, 0.5, -1.5], "yaw_deg": 90}]}  # fmt: skip
+    res = plan_route(s3q, parse_route(doc, "turn.yaml"), tmp_path)
+    assert res.certified, res.reason
+    task = load_task(res.task_file)
+    t = np.linspace(0.0, task.duration, 5001)
+    k = task.kinematics(t)
+    _, w, _ = attitude_kinematics(k.ypr, k.ypr_rate, k.ypr_acc)
+    assert np.degrees(np.linalg.norm(w, axis=1).max()) <= 60.0
+    np.testing.assert_allclose(np.degrees(k.ypr[-1]), [90, 0, 0], atol=1e-9)
+    i = int(np.argmin(np.linalg.norm(k.position - [0.6, 0, -1.5], axis=1)))
+    assert np.degrees(k.ypr[i, 0]) == pytest.approx(60, abs=15)  # near the waypoint's yaw where it passes it
+    assert certify(s3q, task, rate=RATE).certified
+    assert res.baseline is not None and res.duration < res.baseline  # the baseline is rate-limited too
