@@ -207,3 +207,25 @@ def test_mujoco_dead_quadrotor_with_a_joint_offset_swings_to_its_stop():
     assert not s.on_stop[:, [0, *range(2, 8)]].any()
     assert m.joint_peak_stop_torque_Nm[1] > 1.0 and m.joint_time_on_stop_s[1] > 0.5
     assert m.faults["recovery"] == "recovered" and m.to_dict()["outcome"] == "completed with warnings"
+
+
+def test_report_marks_the_failure_and_gives_the_fault_figures():
+    import json
+
+    from smqtool.report.simulation.outputs import FILES, simulation_files
+
+    r = run(OCTAGON, "rigid", dead(1))
+    files = simulation_files(r, _platform(OCTAGON), dpi=30)
+    header = files[FILES["timeseries"]].splitlines()[0].split(",")
+    assert header[-16:-14] == ["o0_failed", "o0_detected"] and header[-14:-12] == ["o45_failed", "o45_detected"]
+    doc = json.loads(files[FILES["metrics"]], parse_constant=lambda c: pytest.fail(f"{c} in metrics.json"))
+    f = doc["faults"]
+    assert set(f) == {"events", "band_m", "lost_m", "peak_position_error_m", "peak_attitude_error_deg",
+                      "recovery_time_s", "recovery", "reason"}  # fmt: skip
+    ev = dict(f["events"][0])
+    assert ev.pop("detected_at_s") == pytest.approx(1.1)
+    assert ev == {"quadrotor": "o45", "id": "q2", "mode": "dead", "at_s": 1.0, "thrust_scale": None,
+                  "detected_after_s": 0.1, "acts_at_s": 1.0}  # fmt: skip
+    html = files[FILES["report"]]
+    assert "Quadrotor failures" in html and "mark each failure and its detection" in html
+    assert "faults" not in run(OCTAGON, "rigid").metrics.to_dict()  # fault-free: no key (metrics.json unchanged)

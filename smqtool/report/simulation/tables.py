@@ -13,6 +13,7 @@ import html
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from rich.markup import escape
 from rich.table import Table
@@ -126,11 +127,13 @@ def _fault_rows(m: Metrics) -> list[tuple[str, str, str]]:
         mode = e["mode"] + (f" (x {e['thrust_scale']:g})" if e["thrust_scale"] is not None else "")
         det = "never detected" if e["detected_at_s"] is None else f"detected at {e['detected_at_s']:.4g} s"
         acts = "after the run" if e["acts_at_s"] is None else f"at {e['acts_at_s']:.4g} s"
-        rows.append((f"failure of {e['id']} ({e['quadrotor']})", f"{mode} {acts}, {det}", ""))
+        who = e["id"] if e["id"] == e["quadrotor"] else f"{e['id']} ({e['quadrotor']})"
+        rows.append((f"failure of {who}", f"{mode} {acts}, {det}", ""))
     peak_x, peak_a = f["peak_position_error_m"], f["peak_attitude_error_deg"]
     if peak_x is not None and peak_a is not None:
         rows.append(("peak error after the failure", f"{sig(100 * peak_x)} cm / {sig(peak_a)} deg", "cm / deg"))
-    rows.append(("after the failure", f"{f['recovery']}: {f['reason']}", ""))
+    said = f["reason"] if f["reason"].startswith(f["recovery"]) else f"{f['recovery']}: {f['reason']}"
+    rows.append(("after the failure", said, ""))
     return rows
 
 
@@ -198,11 +201,13 @@ def fault_section(m: Metrics) -> TableSection | None:
     def when(v: float | None) -> str:
         return "never" if v is None else f"{v:.4g}"
 
-    rows = tuple(
-        (f"{e['id']} ({e['quadrotor']})", e["mode"] + ("" if e["thrust_scale"] is None else f" x {e['thrust_scale']}"),
-         when(e["acts_at_s"]), when(e["detected_at_s"]))
-        for e in f["events"]
-    )  # fmt: skip
+    def who(e: dict[str, Any]) -> str:
+        return e["id"] if e["id"] == e["quadrotor"] else f"{e['id']} ({e['quadrotor']})"
+
+    def mode(e: dict[str, Any]) -> str:
+        return e["mode"] + ("" if e["thrust_scale"] is None else f" x {e['thrust_scale']}")
+
+    rows = tuple((who(e), mode(e), when(e["acts_at_s"]), when(e["detected_at_s"])) for e in f["events"])
     peak_x, peak_a, back = f["peak_position_error_m"], f["peak_attitude_error_deg"], f["recovery_time_s"]
     note = (
         f"After the first failure: {f['recovery']} ({f['reason']}); peak position error "

@@ -70,9 +70,9 @@ def fault_metrics(
     doc["peak_attitude_error_deg"] = _finite(float(np.degrees(np.max(series.e_att[k0:]))))
     if status.startswith("diverged"):
         far = float(ex[-1]) if np.isfinite(ex[-1]) else float("inf")
-        how = f"{far:.2f} m from the reference" if np.isfinite(far) else "non-finite state"
-        doc.update(recovery_time_s=None, recovery=Recovery.LOST.value,
-                   reason=f"lost at t = {float(t[-1]):.3f} s ({how}; lost past {LOST_POSITION_M:g} m)")  # fmt: skip
+        how = f"{far:.2f} m from the reference" if np.isfinite(far) else "a non-finite state"
+        why = f"lost at t = {float(t[-1]):.3f} s: {how} (the limit after a failure: {LOST_POSITION_M:g} m)"
+        doc.update(recovery_time_s=None, recovery=Recovery.LOST.value, reason=why)
         return doc
     outside = np.nonzero(~(ex <= RECOVERY_BAND_M))[0]
     if outside.size and outside[-1] == ex.size - 1:

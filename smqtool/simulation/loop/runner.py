@@ -121,7 +121,7 @@ def _with_faults(
             faults["note"] = fr.note
     reason = metrics.reason
     if faults is not None and faults["recovery"] == "lost" and metrics.status == SimStatus.DIVERGED:
-        reason = f"{reason}: {faults['reason']}"
+        reason = f"{reason}: lost, {faults['reason'].split(': ', 1)[-1]}"
     return replace(metrics, settings=settings, faults=faults, reason=reason)
 
 
