@@ -29,7 +29,8 @@ from numpy.typing import NDArray
 
 from smqtool.allocation.batch import allocate_batch
 from smqtool.model.platform import Platform
-from smqtool.robust.membership import members, sector_slack
+from smqtool.robust.margin_bound import margin_lower_bound
+from smqtool.robust.membership import members
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded, hover_wrenches, vertices
@@ -48,8 +49,6 @@ _UP = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
 MARGIN_VERTICES = 4
 #: The golden-section ratio of :func:`smqtool.wrenchset.figures.golden_minimum`.
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-#: Steps along null(B) towards the sectors' centres tried by the margin's lower bound.
-LOWER_ALPHAS = (0.0, 0.25, 0.5, 0.75, 1.0)
 #: Rays per round at the vertices a membership test failed (the smallest upper bounds first).
 RAYS_PER_ROUND = 4
 
@@ -247,8 +246,8 @@ def _hover_margin(
     sampled gap gets the full bracket of :func:`wrench_margin_bracket`, and each of the next
     ``MARGIN_VERTICES - 1`` gets it too when one ray from it along the first one's nearest direction
     (an upper bound of its margin) comes out below the value so far. The lower bound is
-    :func:`margin_lower_bound` over every vertex. Where some vertex cannot hover: minus the largest
-    projection distance (exact).
+    :func:`~smqtool.robust.margin_bound.margin_lower_bound` over every vertex. Where some vertex cannot
+    hover: minus the largest projection distance (exact).
     """
     if not feasible.all():  # the farthest infeasible vertex: minus its projection distance
         ms = [(wrench_margin_bracket(P, W[k], None).value, int(k)) for k in np.flatnonzero(~feasible)]
@@ -266,35 +265,6 @@ def _hover_margin(
             mj = wrench_margin_bracket(P, W[j], Lam[j], shooter=shoot).value
             m, k = min((m, k), (mj, int(j)))
     return m, min(margin_lower_bound(P, Lam, D, Q), m), k
-
-
-def margin_lower_bound(P: Platform, Lam: FloatArray, D: FloatArray, Q: FloatArray) -> float:
-    """Certified lower bound of the smallest hover margin of wrenches with allocations Lam (m, n, 3) [N].
-
-    The bound of :func:`smqtool.wrenchset.margin.lower_bound` (every sector contains the ball of radius
-    rho_i around Lambda_i, so the set contains the scaled ball of radius
-    ``sigma_min(Q^T D^-1 B diag(rho_i I3))`` around the wrench), taken at the best of a few allocations
-    of the same wrench: Lambda moved along null(B) towards the sectors' centres (``p_i lambda_bar_i / 2``),
-    which frees the thrusts the optimal allocation leaves at a limit or at zero (no slack). Every
-    one is an allocation of the same wrench (to round-off, subtracted), so each bound is certified.
-    Vectorised over the wrenches (batched SVDs).
-    """
-    m, n = Lam.shape[0], P.n
-    B = P.B
-    N = np.linalg.svd(B)[2][P.actuation.rank :].T  # (3n, 3n - r)
-    L0 = Lam.reshape(m, -1)
-    Lc = (P.p * (0.5 * P.max_thrust)[:, None]).reshape(-1)
-    move = (Lc[None, :] - L0) @ N @ N.T
-    A = Q.T @ np.linalg.solve(D, B)  # (r, 3n)
-    best = np.zeros(m)
-    for a in LOWER_ALPHAS:
-        La = L0 + a * move
-        rho = np.maximum(sector_slack(P, La.reshape(m, n, 3)), 0.0)  # (m, n)
-        M = A[None, :, :] * np.repeat(rho, 3, axis=1)[:, None, :]
-        sig = np.linalg.svd(M, compute_uv=False)[:, -1]
-        off = np.linalg.norm(np.linalg.solve(D, B @ (La - L0).T), axis=0)  # round-off of the move [N]
-        best = np.maximum(best, sig - off)
-    return float(best.min())
 
 
 def robust_capability(platform: Platform, u: Uncertainty) -> RobustCapability:

@@ -17,6 +17,7 @@ import pytest
 from smqtool.allocation.batch import allocate_batch
 from smqtool.io import load_design
 from smqtool.robust import figures as F
+from smqtool.robust.margin_bound import margin_lower_bound
 from smqtool.robust.membership import _cheap, members
 from smqtool.robust.uncertainty_file import load_uncertainty
 from smqtool.robust.vertices import degraded, hover_wrenches, vertices
@@ -74,16 +75,23 @@ def test_the_pruned_horizontal_force_is_the_minimum_of_every_ray(field):
     assert got == pytest.approx(want, rel=1e-8)
 
 
-def test_the_margin_lower_bound_holds_and_is_no_looser_than_the_per_vertex_one(field):
-    P, W = field
+@pytest.mark.parametrize("name", ["s4q-square", "s6q-hexagon"])
+def test_the_margin_lower_bound_holds_and_is_no_looser_than_the_per_vertex_one(name):
+    p = load_design(name).platform
+    u = load_uncertainty("field-conditions")
+    P = degraded(p, u)
+    W, _, _ = F._distinct(hover_wrenches(P, vertices(u)), np.zeros(len(vertices(u))))
     a = allocate_batch(P, W)
     D, Q = scaled_basis(P)
-    lb = F.margin_lower_bound(P, a.Lambda, D, Q)
-    old = min(lower_bound(P, a.Lambda[j], D, Q) for j in range(len(W)))
-    assert lb >= old * (1 - 1e-12) and lb > 0
+    r = F.robust_capability(p, u)
+    lb = r.hover_margin_lower_bound
+    old = min(lower_bound(P, a.Lambda[j], D, Q) for j in range(len(W)))  # the per-vertex bound it replaces
+    assert old * (1 - 1e-12) <= lb <= r.figures["hover_margin"].value and lb > 0
+    assert margin_lower_bound(P, a.Lambda, D, Q) == pytest.approx(lb, rel=1e-12)
+    # independent: random points at that distance (scaled metric) from random vertices are all feasible
     rng = np.random.default_rng(5)
     Y = rng.standard_normal((4000, 6))
     Y /= np.linalg.norm(Y, axis=1, keepdims=True)
     pick = rng.integers(0, len(W), 4000)
-    pts = W[pick] + (lb * (1 - 1e-9)) * (Y @ (Q @ Q.T).T) @ D.T  # scaled-metric sphere of radius lb
+    pts = W[pick] + (lb * (1 - 1e-9)) * Y @ D.T
     assert np.all(allocate_batch(P, pts).feasible)
