@@ -6,7 +6,7 @@ with this code (rigid plant, compiled loop, the default gains, no noise):
 * s8q-octagon (``check-design --faults 1``: fault tolerant, smallest hover margin 6.33 N): o45
   dead at 1 s, detected 0.1 s later: peak position error 4.93 cm (rigid; 4.99 cm on mujoco),
   never outside the 5 cm band; undetected: lost (1 m from the reference) 2.2 s after the failure
-  (rigid; 3.0 s on mujoco).
+  (rigid; 2.9 s on mujoco).
 * s6q-hexagon (0.49 N of hover margin after one failure): detected, it recovers but only
   just: peak 16.6-16.9 cm and 13 deg, back within 5 cm 3.5 s after the failure, with about 1,100
   infeasible commands and 1,400 saturated steps on the way; undetected, lost. The static figure
