@@ -153,13 +153,13 @@ def _check_supported(platform: Platform, route: RouteSpec) -> None:
 
 
 def plan_route(
-    platform: Platform, route: RouteSpec, folder: Path, uncertainty: Uncertainty | None = None
+    platform: Platform, route: RouteSpec, folder: Path, uncertainty: Uncertainty | None = None, compare: bool = True
 ) -> PlanResult:
     """Plan, write and certify a trajectory for ``route`` on ``platform`` into ``folder`` (module docstring).
 
     With ``uncertainty`` the retimings (plan and baseline) are robust (every vertex of the set, degraded
     sectors) and the written task must also certify robustly (:func:`~smqtool.robust.certify.robust_certify`);
-    no lower bound is derived then.
+    no lower bound is derived then. ``compare=False`` skips the baseline and the lower bound (None).
 
     Raises
     ------
@@ -195,7 +195,7 @@ def plan_route(
     solve_time, cpu = time.perf_counter() - t0, time.process_time() - c0
     passes = pass_check(route, rep.task, RATE)
     lb = None
-    if uncertainty is None and (route.point == "com" or route.attitude == "level"):
+    if compare and uncertainty is None and (route.point == "com" or route.attitude == "level"):
         lb = lower_bound(platform, route, ypr[0] if route.attitude == "level" else None)
     robust_ok = rep.robust is None or rep.robust.certified
     ok = rep.certification.certified and robust_ok and passes_ok(route, passes)
@@ -211,7 +211,7 @@ def plan_route(
         duration=rep.task.duration,
         solve_time=solve_time,
         cpu_time=cpu,
-        baseline=baseline_duration(platform, route, _grid(route), uncertainty),
+        baseline=baseline_duration(platform, route, _grid(route), uncertainty) if compare else None,
         point_mass_duration=best.path.point_mass_duration,
         lower_bound=lb,
         iterations=iterations,
