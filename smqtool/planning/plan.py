@@ -141,6 +141,8 @@ def _check_corridor(route: RouteSpec) -> None:
 
 
 def _check_supported(platform: Platform, route: RouteSpec) -> None:
+    if route.point == "tool-tip" and platform.tool_tip is None:
+        raise TaskError(route.source, "point", f"tool-tip, but design {platform.name} has no tool_tip")
     if route.attitude == "free":
         raise TaskError(route.source, "attitude", "free is not implemented in this version: use level or waypoints")
     if platform.actuation.rank < 6:
@@ -179,6 +181,7 @@ def plan_route(
     reduced = platform if uncertainty is None else degraded(platform, uncertainty)
     static_check(platform, route, shrunk(reduced, S))
     a = guaranteed_acceleration(reduced, S, ypr)
+    created = [p for p in (folder, *folder.parents) if not p.exists()]
     folder.mkdir(parents=True, exist_ok=True)
     names = planned_names(route, folder)
     header = f"Route {route.name} planned by smqtool plan for design {platform.name} (safety {S:g})"
@@ -191,6 +194,9 @@ def plan_route(
     except BaseException:
         for f in names.values():
             f.unlink(missing_ok=True)
+        for d in created:  # the folders this call made (innermost first), when left empty
+            if d.is_dir() and not any(d.iterdir()):
+                d.rmdir()
         raise
     solve_time, cpu = time.perf_counter() - t0, time.process_time() - c0
     passes = pass_check(route, rep.task, RATE)
