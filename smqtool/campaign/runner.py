@@ -29,7 +29,7 @@ from smqtool.errors import ArgumentError, SolverError
 from smqtool.io.sweep_table import append_row, write_table
 from smqtool.parallel import Backend
 
-__all__ = ["RunOutput", "run_campaign", "run_chunk", "run_one"]
+__all__ = ["RunOutput", "run_campaign", "run_chunk", "run_one", "success_count"]
 
 Progress = Callable[[int, int], None]
 #: The campaign a worker process holds (fingerprint -> spec; one at a time).
@@ -69,6 +69,23 @@ def run_one(spec: CampaignSpec, k: int) -> RunOutput:
         k, d.seed, d.params, doc["status"], doc["outcome"], doc.get("reason", ""), doc.get("stopped_at_s"),
         flat_metrics(doc), cpu,
     )  # fmt: skip
+
+
+def success_count(spec: CampaignSpec, criterion: SuccessCriterion | None = None) -> int:
+    """Fly every run of ``spec`` in this process, in memory (no files), and count the successes.
+
+    The studio's ``campaign.<scenario>.success_rate`` (each candidate is one task on the backend already).
+    Each run is the run of the same index of :func:`run_campaign`; ``criterion`` is checked against the
+    first run's metric names.
+    """
+    criterion = criterion or SuccessCriterion()
+    n = 0
+    for k in range(spec.runs):
+        o = run_one(spec, k)
+        if k == 0 and o.metrics:
+            criterion.check(list(o.metrics))
+        n += criterion.met(o.status == "completed", o.metrics)
+    return n
 
 
 def run_chunk(runs: list[int], spec: CampaignSpec, key: str) -> list[RunOutput]:

@@ -9,11 +9,12 @@ from typing import Any
 from smqtool.campaign.spec import MAX_RUNS, CampaignDraws, CampaignSpec, check_campaign, load_campaign_uncertainty
 from smqtool.errors import ArgumentError, TaskError
 from smqtool.io.loader import load_design, load_yaml
+from smqtool.model.platform import Platform
 from smqtool.simulation.scenario.reader import check_faults, load_gains, parse_scenario, resolve_scenario_path
 from smqtool.simulation.scenario.spec import ScenarioSpec
-from smqtool.trajectory.tasks.task import load_task
+from smqtool.trajectory.tasks.task import Task, load_task
 
-__all__ = ["build_campaign"]
+__all__ = ["build_campaign", "campaign_for"]
 
 
 def build_campaign(
@@ -57,8 +58,32 @@ def build_campaign(
         raise ArgumentError("--runs", f"must be in [1, {MAX_RUNS:,}], got {runs}")
     d = load_design(design)
     tk = load_task(task)
+    inputs = [Path(d.path) if d.path else Path(design), Path(tk.spec.source)]
+    return campaign_for(d.platform, tk, scenario, runs=runs, uncertainty=uncertainty, plant=plant, solver=solver,
+                        duration=duration, gains=gains, refs=(design, task), inputs=inputs)  # fmt: skip
+
+
+def campaign_for(
+    platform: Platform,
+    task: Task,
+    scenario: str | None = None,
+    *,
+    runs: int,
+    uncertainty: str | None = None,
+    plant: str = "rigid",
+    solver: str = "auto",
+    duration: float | None = None,
+    gains: str | Path | None = None,
+    refs: tuple[str, str] = ("", ""),
+    inputs: list[Path] | None = None,
+) -> CampaignSpec:
+    """The campaign of a design and a task already loaded (:func:`build_campaign`'s parameters; the studio's).
+
+    ``refs`` are the design and the task as a user would name them in a reproduction command;
+    ``inputs`` the files whose contents decide the rows (with the scenario, gains and uncertainty files).
+    """
     doc: dict[str, Any] = {}
-    inputs: list[Path] = [Path(d.path) if d.path else Path(design), Path(tk.spec.source)]
+    inputs = list(inputs or [])
     if scenario is not None:
         path = resolve_scenario_path(scenario)
         raw = load_yaml(path, TaskError)
@@ -78,10 +103,10 @@ def build_campaign(
         u, draws, upath = load_campaign_uncertainty(uncertainty)
         inputs.append(upath)
     spec = CampaignSpec(
-        platform=d.platform, task=tk, scenario=sc, plant=plant, solver=solver, runs=runs, uncertainty=u,
-        draws=draws, design_ref=design, task_ref=task, scenario_ref=scenario or "", scenario_doc=doc,
+        platform=platform, task=task, scenario=sc, plant=plant, solver=solver, runs=runs, uncertainty=u,
+        draws=draws, design_ref=refs[0], task_ref=refs[1], scenario_ref=scenario or "", scenario_doc=doc,
         inputs=tuple(inputs),
     )  # fmt: skip
-    check_faults(sc.faults, d.platform.n, spec.duration, source=sc.source or "scenario")
-    check_campaign(u, draws, d.platform, sc, spec.duration)
+    check_faults(sc.faults, platform.n, spec.duration, source=sc.source or "scenario")
+    check_campaign(u, draws, platform, sc, spec.duration)
     return spec

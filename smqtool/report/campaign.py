@@ -71,8 +71,14 @@ def summary_document(
     }
 
 
-def plot_distribution(name: str, values: Sequence[float], threshold: float | None = None) -> Figure:
-    """Histogram and empirical CDF of one metric over the runs (finite values; a threshold as a line)."""
+def plot_distribution(
+    name: str, values: Sequence[float], threshold: float | None = None, which: str = "runs"
+) -> Figure:
+    """Histogram and empirical CDF of one metric over the runs (finite values; a threshold as a line).
+
+    ``which`` names the runs shown in the titles (the report shows the completed runs: a diverged run's
+    figures, up to its divergence, would set the scale).
+    """
     x = np.sort(np.array([v for v in values if np.isfinite(v)], dtype=float))
     fig = Figure(figsize=(9.0, 3.2))
     ax1, ax2 = fig.subplots(1, 2)
@@ -87,7 +93,7 @@ def plot_distribution(name: str, values: Sequence[float], threshold: float | Non
     ax1.set_ylabel("runs")
     ax2.set_ylabel("fraction of runs <= x")
     ax2.set_ylim(0.0, 1.02)
-    ax1.set_title(f"{name}: histogram ({x.size} runs)", fontsize=10)
+    ax1.set_title(f"{name}: histogram ({x.size} {which})", fontsize=10)
     ax2.set_title(f"{name}: empirical CDF", fontsize=10)
     fig.tight_layout()
     return fig
@@ -147,10 +153,11 @@ def campaign_html(spec: CampaignSpec, result: CampaignResult, worst: Sequence[tu
         f"<h1>Campaign: {html.escape(spec.platform.name)} on {html.escape(spec.task.spec.name)}</h1><table>",
     ]
     parts += [f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in summary]
-    parts.append("</table><h2>Distributions</h2>")
+    done = sum(r.completed for r in result.rows)
+    parts.append(f"</table><h2>Distributions over the {done} completed runs</h2>")
     for m in shown:
-        vals = [float(v) for r in result.rows if isinstance(v := r.metrics.get(m), int | float)]
-        png = figure_png(plot_distribution(m, vals, thresholds.get(m)), dpi=dpi or 80)
+        vals = [float(v) for r in result.rows if r.completed and isinstance(v := r.metrics.get(m), int | float)]
+        png = figure_png(plot_distribution(m, vals, thresholds.get(m), "completed runs"), dpi=dpi or 80)
         parts.append(f'<img src="data:image/png;base64,{base64.b64encode(png).decode("ascii")}"/>')
     parts.append(f"<h2>The {len(worst)} worst runs</h2>")
     parts += _worst_rows(rows, worst)
