@@ -159,3 +159,16 @@ def test_waypoint_attitudes_and_a_rate_limit_are_kept(s3q, tmp_path):
     assert np.degrees(k.ypr[i, 0]) == pytest.approx(60, abs=15)  # near the waypoint's yaw where it passes it
     assert certify(s3q, task, rate=RATE).certified
     assert res.baseline is not None and res.duration < res.baseline  # the baseline is rate-limited too
+
+
+def test_a_failed_plan_leaves_no_files_or_folders(s3q, tmp_path, monkeypatch):
+    from smqtool.errors import SolverError
+    from smqtool.planning import plan as plan_module
+
+    def fail(*args, **kwargs):
+        raise SolverError("stage SOCP failed")
+
+    monkeypatch.setattr(plan_module, "_search", fail)
+    with pytest.raises(SolverError):
+        plan_route(s3q, _route(), tmp_path / "a" / "b")
+    assert list(tmp_path.iterdir()) == []
