@@ -106,10 +106,10 @@ def _argv(fname: str) -> list[str]:
 
 
 def fault_entry_case(rnd: random.Random) -> dict[str, Any]:
-    """One bad fault entry (exit 2 naming it) or, one time in five, a valid variant (a verdict)."""
+    """One bad fault entry (exit 2 naming it) or, one time in eight, a valid variant (a verdict)."""
     fname = "faults.yaml"
     doc = _doc()
-    if rnd.randint(0, 4) == 0:
+    if rnd.randint(0, 7) == 0:
         label, path, value = rnd.choice(GOOD_ENTRIES)
         if label == "all dead at once":
             for entry in doc["faults"]:

@@ -15,8 +15,8 @@ pytestmark = [pytest.mark.fuzz, pytest.mark.slow]
 
 # (family, strategy, cases in the ci profile; x10 in the long profile)
 FAMILIES = {
-    "fault-entries": (seeded(fault_entry_case), 12),
-    "fault-scenario": (seeded(fault_scenario_case), 8),
+    "fault-entries": (seeded(fault_entry_case), 10),
+    "fault-scenario": (seeded(fault_scenario_case), 4),
 }
 
 

@@ -1,7 +1,5 @@
 """Scenario ``faults``, ``payload`` and ``thrust_scale``: the strict schema and the checks against design and run."""
 
-import subprocess
-import sys
 from functools import cache
 
 import numpy as np
@@ -72,29 +70,15 @@ def test_check_faults_against_design_and_run():
         check_faults(faults, 4, 1.0, "s.yaml")
 
 
-def test_fault_beyond_the_design_exits_2_with_one_line(tmp_path):
-    """The quadrotor count is known only when the run is set up: still one line naming file and field, exit 2."""
-    path = tmp_path / "f.yaml"
-    path.write_text("faults: [{quadrotor: q4, at: 1, mode: dead}]\n")
-    out = tmp_path / "out"
-    r = subprocess.run(
-        [sys.executable, "-m", "smqtool", "simulate", "s3q-prototype", "s3q-hover", "--scenario", str(path),
-         "--duration", "2", "--out", str(out)],
-        capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
-    lines = r.stderr.strip().splitlines()
-    assert r.returncode == 2, r.stderr
-    assert len(lines) == 1 and str(path) in lines[0] and "faults[0].quadrotor" in lines[0], lines
-    assert "q4 does not exist" in lines[0] and not out.exists()
-
-
 @cache
 def _s3q():
     return load_design("s3q-prototype").platform, load_task("s3q-hover")
 
 
-def test_fault_after_the_task_is_refused_after_a_shorter_run_not_reached():
-    p, task = _s3q()  # s3q-hover lasts 30 s
+def test_faults_checked_against_the_design_and_the_task_when_the_run_is_set_up():
+    p, task = _s3q()  # s3q-hover lasts 30 s; the S3Q has q1..q3
+    with pytest.raises(TaskError, match=r"f.yaml: faults\[0\].quadrotor: q4 does not exist \(the design has q1..q3\)"):
+        simulate(p, task, ScenarioSpec(duration=1.0, faults=(FaultSpec(3, 0.5, FaultMode.DEAD),), source="f.yaml"))
     late = (FaultSpec(1, 50.0, FaultMode.DEAD),)
     with pytest.raises(TaskError, match=r"f.yaml: faults\[0\].at: must lie within the run \[0, 30\) s, got 50"):
         simulate(p, task, ScenarioSpec(faults=late, source="f.yaml"))

@@ -113,7 +113,7 @@ def test_hexagon_thin_margin_recovers_slowly_with_saturation():
 def test_s3q_loses_full_actuation_and_the_run_never_completes_clean(i):
     fa = analyse_faults(_platform("s3q-prototype"), 1)
     assert not fa.fault_tolerant and fa.cases[i].rank < 6 and not fa.cases[i].hover_feasible
-    m = run("s3q-prototype", "rigid", dead(i)).metrics
+    m = run("s3q-prototype", "rigid", dead(i), duration=2.5).metrics  # lost within 0.7 s of the failure
     assert m.to_dict()["outcome"] in ("diverged", "lost"), m.to_dict()["outcome"]
     assert m.faults["recovery"] == "lost"
 
@@ -210,15 +210,18 @@ def test_mujoco_dead_quadrotor_with_a_joint_offset_swings_to_its_stop():
 
 
 def test_report_marks_the_failure_and_gives_the_fault_figures():
+    """The outputs' parts (the figures' PNGs are not drawn here: the marks are checked where they are made)."""
     import json
 
-    from smqtool.report.simulation.outputs import FILES, simulation_files
+    from smqtool.report.simulation.figures import _fault_marks
+    from smqtool.report.simulation.outputs import _timeseries_csv, metrics_json
+    from smqtool.report.simulation.tables import fault_section, metric_rows
 
     r = run(OCTAGON, "rigid", dead(1))
-    files = simulation_files(r, _platform(OCTAGON), dpi=30)
-    header = files[FILES["timeseries"]].splitlines()[0].split(",")
+    names = r.quadrotor_names
+    header = _timeseries_csv(r.series, names).splitlines()[0].split(",")
     assert header[-16:-14] == ["o0_failed", "o0_detected"] and header[-14:-12] == ["o45_failed", "o45_detected"]
-    doc = json.loads(files[FILES["metrics"]], parse_constant=lambda c: pytest.fail(f"{c} in metrics.json"))
+    doc = json.loads(metrics_json(r.metrics), parse_constant=lambda c: pytest.fail(f"{c} in metrics.json"))
     f = doc["faults"]
     assert set(f) == {"events", "band_m", "lost_m", "peak_position_error_m", "peak_attitude_error_deg",
                       "recovery_time_s", "recovery", "reason"}  # fmt: skip
@@ -226,6 +229,11 @@ def test_report_marks_the_failure_and_gives_the_fault_figures():
     assert ev.pop("detected_at_s") == pytest.approx(1.1)
     assert ev == {"quadrotor": "o45", "id": "q2", "mode": "dead", "at_s": 1.0, "thrust_scale": None,
                   "detected_after_s": 0.1, "acts_at_s": 1.0}  # fmt: skip
-    html = files[FILES["report"]]
-    assert "Quadrotor failures" in html and "mark each failure and its detection" in html
-    assert "faults" not in run(OCTAGON, "rigid").metrics.to_dict()  # fault-free: no key (metrics.json unchanged)
+    marks = _fault_marks(r.series, names)
+    assert [(round(t, 6), label) for t, label, *_ in marks] == [(1.0, "q2 (o45) fails"), (1.1, "q2 (o45) detected")]
+    sec = fault_section(r.metrics)
+    assert sec is not None and sec.rows == (("q2 (o45)", "dead", "1", "1.1"),)
+    assert ("failure of q2 (o45)", "dead at 1 s, detected at 1.1 s", "") in metric_rows(r.metrics, names)
+    free = run(OCTAGON, "rigid")
+    assert "faults" not in free.metrics.to_dict() and fault_section(free.metrics) is None  # metrics.json unchanged
+    assert _fault_marks(free.series, names) == [] and "o45_failed" not in _timeseries_csv(free.series, names)
