@@ -78,11 +78,13 @@ def test_without_uncertainty_it_is_the_nominal_time_optimal_profile(s3q, rect):
     np.testing.assert_allclose(r.result.sdot, nominal.sdot, rtol=1e-9, atol=1e-12)
 
 
-def test_a_box_is_slower_than_nominal_and_than_every_single_vertex(s3q, rect, box_run):
-    u, r = box_run
-    nominal = time_optimal(s3q, geometric_path(rect), GRID, LIM, mvc=False).duration
+def test_a_box_is_slower_than_nominal_and_than_every_single_vertex(s3q, rect):
+    u = parse_uncertainty(BOX, "box.yaml")
+    g = 16  # a coarse grid: 18 single-vertex retimings
+    r = robust_time_optimal(s3q, rect, u, g, LIM)
+    nominal = time_optimal(s3q, geometric_path(rect), g, LIM, mvc=False).duration
     assert r.n_vertices == 18 and r.result.duration > nominal * 1.01
-    singles = [robust_time_optimal(s3q, rect, _point(u, v), GRID, LIM).result.duration for v in vertices(u)]
+    singles = [robust_time_optimal(s3q, rect, _point(u, v), g, LIM).result.duration for v in vertices(u)]
     # the robust duration is the largest single-vertex one or more (to the SOCPs' accuracy)
     assert max(singles) <= r.result.duration * (1 + 1e-6)
     assert r.result.duration <= max(singles) * 1.05  # and not far beyond: a level task, one vertex mostly binds
@@ -129,3 +131,16 @@ def test_no_robust_retiming_when_a_vertex_cannot_hover(s3q, rect, tmp_path):
     json.dumps(doc, allow_nan=False)
     assert run.retiming is None and not run.certified and doc["duration_s"] is None
     assert "no robust retiming" in doc["reason"] and not list(tmp_path.iterdir())
+
+
+def test_a_rotating_task_without_payload_keeps_a_small_working_set(s3q):
+    """256 vertices (mass, inertia and a disturbance box) on the rotating figure-eight: the working set keeps
+    only the vertices that hold each stage's optimum (it once grew past 32, and cvxpy's compilation of a
+    64-vertex stage ran out of memory)."""
+    box = {"force_N": [0.5, 0.5, 0.2], "torque_Nm": [0.05, 0.05, 0.05]}
+    u = parse_uncertainty({"name": "d", "inertia_scale": [0.8, 1.2], "mass_scale": [0.95, 1.05],
+                           "disturbance": box}, "d")  # fmt: skip
+    task = load_task("s3q-figure-eight")
+    r = robust_time_optimal(s3q, task, u, 16, LIM)
+    nominal = time_optimal(s3q, geometric_path(task), 16, LIM, mvc=False).duration
+    assert r.n_vertices == 256 and r.max_working_set <= 12 and r.result.duration > nominal

@@ -185,12 +185,19 @@ class StageSolver:
         self.Pu, self.Px = [par(3) for _ in range(2)], [par(3) for _ in range(2)]
         self.d2 = par(nonneg=True)
         self.lo, self.hi, self.w = par(), par(), par()
+        #: Per slot, its allocation equations (both ends) in each problem: their duals say which slots hold the optimum.
+        self._eq1: list[list[cp.Constraint]] = [[] for _ in range(slots)]
+        self._eq2: list[list[cp.Constraint]] = [[] for _ in range(slots)]
+        #: Per slot, the largest dual of its allocation equations at the last solve(s) (0: not binding).
+        self.duals = np.zeros(slots)
         u, x = cp.Variable(), cp.Variable()
         cons: list[cp.Constraint] = [x >= 0, x <= X_CAP, cp.abs(u) <= U_CAP]
         cons += [x + self.d2 * u >= self.lo, x + self.d2 * u <= self.hi]
         for e in range(2):
             for j in range(slots):
-                cons += admissible(self.A[e][j] * u, self.Bx[e][j] * x + self.C[e][j])
+                adm = admissible(self.A[e][j] * u, self.Bx[e][j] * x + self.C[e][j])
+                self._eq1[j].append(adm[0])
+                cons += adm
             if limits.max_speed is not None:
                 cons.append(self.Vu[e] * u + self.Vx[e] * x <= limits.max_speed**2)
             if limits.max_accel is not None:
@@ -206,7 +213,9 @@ class StageSolver:
         cons2: list[cp.Constraint] = [cp.abs(u2) <= U_CAP, self.fd2 * u2 >= self.flo, self.fd2 * u2 <= self.fhi]
         for e in range(2):
             for j in range(slots):
-                cons2 += admissible(self.fA[e][j] * u2, self.fC[e][j])
+                adm = admissible(self.fA[e][j] * u2, self.fC[e][j])
+                self._eq2[j].append(adm[0])
+                cons2 += adm
             if limits.max_speed is not None:
                 cons2.append(self.fVu[e] * u2 <= self.fVr[e])
             if limits.max_accel is not None:
@@ -223,6 +232,15 @@ class StageSolver:
         except cp.error.SolverError:
             return "solver_error"
         return str(prob.status)
+
+    @staticmethod
+    def _slot_duals(eqs: list[list[cp.Constraint]]) -> FloatArray:
+        """The largest |dual| of each slot's allocation equations (NaN-free: a missing dual counts as binding)."""
+        out = np.empty(len(eqs))
+        for j, cs in enumerate(eqs):
+            vals = [c.dual_value for c in cs]
+            out[j] = np.inf if any(v is None for v in vals) else max(float(np.max(np.abs(v))) for v in vals)
+        return out
 
     def _slot(self, M: FloatArray, j: int) -> FloatArray:
         """Row j of a per-slot coefficient (a (6,) coefficient serves every slot)."""
@@ -255,6 +273,7 @@ class StageSolver:
             self.Pu[e].value, self.Px[e].value = Pu, Px
         self.d2.value, self.lo.value, self.hi.value = d2, lo, hi
         out, self.last = [], []
+        self.duals = np.zeros(self.slots)
         for w in (1.0, -1.0):
             self.w.value = w
             st = self._solve(self._p1)
@@ -264,6 +283,7 @@ class StageSolver:
                 raise SolverError(f"{where}: controllable-set SOCP returned {st}")
             out.append(float(self._x1.value))
             self.last.append((float(self._u1.value), float(self._x1.value)))
+            self.duals = np.maximum(self.duals, self._slot_duals(self._eq1))
         return max(out[0], 0.0), max(out[1], 0.0)
 
     def max_u(
@@ -291,4 +311,5 @@ class StageSolver:
         if st not in _OK or self._u2.value is None:
             raise SolverError(f"{where}: forward-step SOCP returned {st}")
         self.last = [(float(self._u2.value), x)]
+        self.duals = self._slot_duals(self._eq2)
         return float(self._u2.value), StageStatus(st)

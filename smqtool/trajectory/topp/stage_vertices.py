@@ -12,21 +12,28 @@ vertices (carried over from the previous stage), then test every other vertex's 
 optimum(s) with the fast batch allocator (the same sets, shrunk by the safety margin); the vertices
 outside join W and the stage is solved again. A relaxation (fewer constraints) has an optimum at
 least as good, so when its optimum is admissible for every vertex it is the optimum of the full
-problem; an empty relaxation means an empty full problem. W only grows within a stage and has at
-most V members, so the loop ends. Slot counts are rounded up to powers of two (unused slots repeat a
-member of W: a repeated constraint changes nothing), and one solver per slot count is built once.
+problem; an empty relaxation means an empty full problem. The optimum of a convex problem in the two
+variables (u, x) is held by few constraints, so each round W keeps only the members whose allocation
+equations have non-zero duals at the optimum (plus the new violators): the optimum gets worse from
+round to round, and after ``DROP_ROUNDS`` rounds W only grows, so the loop ends. At most
+``MAX_SLOTS`` vertices go into one SOCP (a ``BudgetError`` beyond: cvxpy's compilation grows fast).
+Slot counts are rounded up to powers of two (unused slots repeat a member of W: a repeated
+constraint changes nothing), and one solver per slot count is built once.
 
 Differences to the paper: none of this is in the paper (see :mod:`smqtool.trajectory.topp.reachability`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.allocation.batch import allocate_batch
+from smqtool.errors import BudgetError, SolverError
 from smqtool.model.platform import Platform
 from smqtool.trajectory.status import StageStatus
 from smqtool.trajectory.topp.path_dynamics import PathDynamics
@@ -36,12 +43,16 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["VertexStageSolver", "shrunk"]
 
+R = TypeVar("R")
+
 #: Vertices added to the working set per round at most (the most violated first).
 ADD_PER_ROUND = 4
-#: Working-set size above which the members not at a limit at the last optimum are dropped.
-KEEP_AT_MOST = 8
-#: Utilisation counted as "at a limit" when trimming the working set.
-ACTIVE_USE = 1.0 - 1e-4
+#: A working-set member holds the optimum when its dual exceeds this fraction of the largest.
+ACTIVE_DUAL = 1e-6
+#: Rounds of a stage in which members not at a limit are dropped (then the working set only grows).
+DROP_ROUNDS = 20
+#: Vertices in one stage SOCP at most (cvxpy's compilation grows fast with it).
+MAX_SLOTS = 32
 
 
 def shrunk(platform: Platform, safety: float) -> Platform:
@@ -112,18 +123,43 @@ class VertexStageSolver:
         order = np.argsort(-gap)
         return [int(others[k]) for k in order[:ADD_PER_ROUND] if np.isfinite(gap[k])]
 
-    def _trim(self, ends: list[End], points: list[tuple[float, float]], W: list[int]) -> None:
-        """Keep the working set for the next stage; drop members not at a limit when it grew large."""
-        self.max_working_set = max(self.max_working_set, len(W))
-        if len(W) <= KEEP_AT_MOST:
-            self.work = W
-            return
-        idx = np.array(W)
-        U = np.concatenate([A[idx] * u + Bx[idx] * x + C[idx] for (u, x) in points for A, Bx, C, *_ in ends])
-        a = allocate_batch(self.check_platform, U)
-        use = np.where(a.feasible, np.maximum(a.thrust_use, a.tilt_use).max(axis=1), np.inf)
-        active = use.reshape(-1, idx.size).max(axis=0) >= ACTIVE_USE
-        self.work = [w for w, on in zip(W, active, strict=True) if on] or W[:1]
+    @staticmethod
+    def _active(solver: StageSolver, W: list[int]) -> list[int]:
+        """The members of W that hold the last optimum: their allocation equations have non-zero duals.
+
+        A vertex whose wrench is strictly inside the set has thrusts inside their sectors, so its cone
+        duals vanish and with them (B of full rank) the duals of its equations (interior-point solutions
+        are strictly complementary). Relative threshold :data:`ACTIVE_DUAL`.
+        """
+        d = solver.duals[: len(W)]
+        top = float(np.max(d)) if d.size else 0.0
+        on = d > ACTIVE_DUAL * top if top > 0 else np.ones(len(W), dtype=bool)
+        return [w for w, keep in zip(W, on, strict=True) if keep] or W[:1]
+
+    def _generate(self, solve: Callable[[StageSolver, list[End]], R | None], ends: list[End]) -> R | None:
+        """Constraint generation (module docstring) for one stage SOCP; ``solve`` runs it on selected ends.
+
+        After each round the working set keeps only its members at a limit, plus the new violators (the
+        optimum of a 2-variable convex problem is held by few constraints); the optimum only gets worse
+        from round to round. After :data:`DROP_ROUNDS` rounds nothing is dropped any more (no cycling).
+        """
+        W = list(self.work)
+        for rounds in range(self.n_vertices + DROP_ROUNDS + 1):
+            if len(W) > MAX_SLOTS:
+                raise BudgetError("--uncertainty", f"a stage needs {len(W)} vertices at once (more than {MAX_SLOTS})")
+            solver = self._solver(len(W))
+            r = solve(solver, self._select(ends, W, solver.slots))
+            if r is None:
+                return None
+            new = self._violators(ends, solver.last, W)
+            keep = self._active(solver, W) if len(W) > 1 else W
+            self.max_working_set = max(self.max_working_set, len(W))
+            if not new:
+                self.work = keep
+                return r
+            W = (keep if rounds < DROP_ROUNDS else W) + new
+            self.extra_rounds += 1
+        raise SolverError("robust stage: constraint generation did not end")  # cannot happen: W only grows late
 
     def holds_at_rest(self, D: PathDynamics, i: int) -> bool:
         """Is every vertex's static wrench c_v at grid point i feasible (as ``StageSolver.holds_at_rest``)?"""
@@ -134,20 +170,8 @@ class VertexStageSolver:
         self, D: PathDynamics, Dn: PathDynamics, i: int, d2: float, lo: float, hi: float
     ) -> tuple[float, float] | None:
         """[min x, max x] admissible at every vertex on interval i (``D``, ``Dn``: the nominal ones, unused)."""
-        ends = stage_ends(self.Dv, self.Dvn, i, d2)
-        W = list(self.work)
         where = f"stage {i} (s = {self.Dv.s[i]:.6g})"
-        while True:
-            solver = self._solver(len(W))
-            r = solver.x_range_ends(self._select(ends, W, solver.slots), d2, lo, hi, where)
-            if r is None:
-                return None
-            new = self._violators(ends, solver.last, W)
-            if not new:
-                self._trim(ends, solver.last, W)
-                return r
-            W += new
-            self.extra_rounds += 1
+        return self._generate(lambda sv, e: sv.x_range_ends(e, d2, lo, hi, where), stage_ends(self.Dv, self.Dvn, i, d2))
 
     def max_u(
         self, D: PathDynamics, Dn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float
@@ -158,17 +182,5 @@ class VertexStageSolver:
     def _max_u(
         self, Dv: PathDynamics, Dvn: PathDynamics, i: int, x: float, d2: float, lo: float, hi: float
     ) -> tuple[float, StageStatus] | None:
-        ends = stage_ends(Dv, Dvn, i, d2)
-        W = list(self.work)
         where = f"stage {i} (s = {Dv.s[i]:.6g})"
-        while True:
-            solver = self._solver(len(W))
-            r = solver.max_u_ends(self._select(ends, W, solver.slots), x, d2, lo, hi, where)
-            if r is None:
-                return None
-            new = self._violators(ends, solver.last, W)
-            if not new:
-                self._trim(ends, solver.last, W)
-                return r
-            W += new
-            self.extra_rounds += 1
+        return self._generate(lambda sv, e: sv.max_u_ends(e, x, d2, lo, hi, where), stage_ends(Dv, Dvn, i, d2))
