@@ -173,6 +173,12 @@ def test_payload_off_the_com_tilts_the_frame_on_rigid_and_mujoco():
     assert np.degrees(rig.e_att[-1]) > 1.0  # a moment of 1.47 N m against k_r = 12
     assert np.degrees(mjc.e_att[-1]) == pytest.approx(np.degrees(rig.e_att[-1]), rel=0.1)  # 6.81 vs 6.60 deg
     assert mjc.e_x[-1, 2] == pytest.approx(rig.e_x[-1, 2], rel=0.1)  # 0.353 vs 0.348 m
+    # a thrust scale of 0.9 on both plants: the same sag (measured 0.474 m rigid, 0.482 m mujoco after 2 s)
+    rig, mjc = (
+        run(OCTAGON, "rigid", duration=2.0, thrust_scale=0.9),
+        run(OCTAGON, "mujoco", duration=2.0, thrust_scale=0.9),
+    )
+    assert mjc.series.e_x[-1, 2] == pytest.approx(rig.series.e_x[-1, 2], rel=0.1) and rig.series.e_x[-1, 2] > 0.05
 
 
 def test_compiled_and_python_engines_agree_on_a_fault_run():
@@ -202,6 +208,10 @@ def test_mujoco_dead_quadrotor_with_a_joint_offset_swings_to_its_stop():
     sc = ScenarioSpec(duration=3.0, faults=dead(1, at=0.5))
     r = simulate(po, _task(), sc, plant="mujoco")
     s, m = r.series, r.metrics
+    # the reference loop agrees (a dead quadrotor's torques are off in the compiled MuJoCo step too)
+    ref = simulate(po, _task(), sc, plant="mujoco", engine="python").series
+    for f in ("x", "e_att", "Lambda", "stop_torque"):
+        np.testing.assert_allclose(getattr(s, f), getattr(ref, f), rtol=1e-9, atol=1e-9, err_msg=f)
     k = int(np.argmax(s.failed[:, 1]))
     assert not s.on_stop[:k].any() and s.on_stop[k:, 1].any()
     assert not s.on_stop[:, [0, *range(2, 8)]].any()
