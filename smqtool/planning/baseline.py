@@ -12,6 +12,8 @@ mid-segment, not at a corner, so the grid points see it to within a grid interva
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from smqtool.errors import InfeasibleError
@@ -23,9 +25,9 @@ from smqtool.trajectory.inverse_dynamics import attitude_kinematics
 from smqtool.trajectory.tasks.spec import AttitudeSpec, TaskSpec, WaypointSpec, WaypointsSpec
 from smqtool.trajectory.tasks.task import Task, build_task
 from smqtool.trajectory.topp.path_dynamics import geometric_path
-from smqtool.trajectory.topp.reachability import ToppLimits, time_optimal
+from smqtool.trajectory.topp.reachability import ToppLimits, ToppResult, time_optimal
 
-__all__ = ["baseline_duration", "baseline_task"]
+__all__ = ["Baseline", "baseline", "baseline_duration", "baseline_task"]
 
 
 def baseline_task(route: RouteSpec) -> Task:
@@ -43,13 +45,19 @@ def baseline_task(route: RouteSpec) -> Task:
     return build_task(spec)
 
 
-def baseline_duration(
-    platform: Platform, route: RouteSpec, grid: int, uncertainty: Uncertainty | None = None
-) -> float | None:
-    """Duration [s] of the time-optimal (robust, with ``uncertainty``) retiming of :func:`baseline_task`.
+@dataclass(frozen=True)
+class Baseline:
+    """The baseline: its task, its exact profile and its duration [s] (rate-limited, see the module docstring)."""
 
-    None when no retiming exists.
-    """
+    task: Task
+    profile: ToppResult
+    duration: float
+
+
+def baseline(
+    platform: Platform, route: RouteSpec, grid: int, uncertainty: Uncertainty | None = None
+) -> Baseline | None:
+    """The time-optimal (robust, with ``uncertainty``) retiming of :func:`baseline_task`; None when none exists."""
     lim = ToppLimits(safety=route.limits.safety, max_speed=route.limits.max_speed)
     task = baseline_task(route)
     try:
@@ -61,10 +69,17 @@ def baseline_duration(
         return None
     limit = route.limits.max_angular_rate
     if limit is None:
-        return res.duration
+        return Baseline(task, res, res.duration)
     # the retiming knows no rate limit: slow the profile down uniformly until its peak body rate meets it
-    path = geometric_path(task)
-    P = path.evaluate(res.s)
+    P = geometric_path(task).evaluate(res.s)
     _, w1, _ = attitude_kinematics(P.ypr, P.ypr_d1, P.ypr_d2)
     peak = float(np.max(np.linalg.norm(w1, axis=1) * res.sdot))
-    return res.duration * max(1.0, peak / limit)
+    return Baseline(task, res, res.duration * max(1.0, peak / limit))
+
+
+def baseline_duration(
+    platform: Platform, route: RouteSpec, grid: int, uncertainty: Uncertainty | None = None
+) -> float | None:
+    """Duration [s] of :func:`baseline`; None when no retiming exists."""
+    b = baseline(platform, route, grid, uncertainty)
+    return None if b is None else b.duration

@@ -16,8 +16,10 @@
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,11 +27,11 @@ from numpy.typing import NDArray
 
 from smqtool.errors import DesignError, InfeasibleError, TaskError
 from smqtool.model.platform import Platform
-from smqtool.planning.baseline import baseline_duration
+from smqtool.planning.baseline import Baseline, baseline
 from smqtool.planning.bounds import lower_bound
 from smqtool.planning.capability import guaranteed_acceleration, shrunk
 from smqtool.planning.checks import pass_check, passes_ok, static_check
-from smqtool.planning.repair import RATE, certify_and_repair
+from smqtool.planning.repair import RATE, Repaired, certify_and_repair
 from smqtool.planning.result import PassCheck, PlanResult, PlanStatus
 from smqtool.planning.route import RouteSpec
 from smqtool.planning.spline_path import SplinePath, shortest_time_path
@@ -38,13 +40,13 @@ from smqtool.robust.spec import Uncertainty
 from smqtool.robust.time_optimal import robust_time_optimal
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import degraded
-from smqtool.trajectory.tasks.task import Task
+from smqtool.trajectory.tasks.task import Task, load_task
 from smqtool.trajectory.topp.path_dynamics import geometric_path
 from smqtool.trajectory.topp.reachability import ToppLimits, ToppResult, time_optimal
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["EXACT_CANDIDATES", "EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "retime"]
+__all__ = ["EXACT_CANDIDATES", "EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "retime", "spline_grid"]
 
 #: Time share of leg k proportional to (its rest-to-rest time)^p, for these p (the outer search).
 EXPONENTS = (0.5, 1.0, 1.5)
@@ -93,7 +95,7 @@ def _search(
     best: _Candidate | None = None
     for path in ranked:
         base = base_task(route, path, folder, header)
-        res = _retime(platform, route, base, True, uncertainty)
+        res = _retime(platform, route, path, base, True, uncertainty)
         solves += res.solves
         if best is None or res.duration < best.topp.duration:
             best = _Candidate(path, base, res)
@@ -107,27 +109,74 @@ def _grid(route: RouteSpec, coarse: bool = False) -> int:
     return max(50, n // 4) if coarse else n
 
 
+def spline_grid(n: int, rests: FloatArray) -> FloatArray:
+    """``n`` uniform intervals on [0, 1], refined geometrically (8 halvings) next to each point of ``rests``.
+
+    At the ends and stops of the B-spline path p'(u) = 0 (rest is built into the path), so the speed
+    s_dot need not vanish there; but the retiming starts and ends with s_dot = 0 and constant s_ddot on the
+    first interval, which makes that interval slow (2 % of the rectangle's duration on 200 uniform
+    intervals). Halving the intervals next to these points 8 times makes the loss negligible.
+    """
+    base = np.linspace(0.0, 1.0, n + 1)
+    steps = (1.0 / n) * 2.0 ** -np.arange(1, 9)
+    extra = np.concatenate([r + sgn * steps for r in rests for sgn in (-1.0, 1.0)]) if rests.size else np.zeros(0)
+    return np.asarray(np.union1d(base, extra[(extra > 0.0) & (extra < 1.0)]), dtype=float)
+
+
 def retime(
-    platform: Platform, route: RouteSpec, task: Task, grid: int, uncertainty: Uncertainty | None = None
+    platform: Platform, route: RouteSpec, task: Task, grid: int | FloatArray, uncertainty: Uncertainty | None = None
 ) -> ToppResult:
     """The exact time-optimal profile of ``task``'s path at the route's safety and speed limit.
 
     With ``uncertainty``: the robust one (feasible at every vertex of the set,
-    :func:`~smqtool.robust.time_optimal.robust_time_optimal`).
+    :func:`~smqtool.robust.time_optimal.robust_time_optimal`; on a uniform grid of as many intervals).
     """
     lim = ToppLimits(safety=route.limits.safety, max_speed=route.limits.max_speed)
-    if uncertainty is not None:
-        return robust_time_optimal(platform, task, uncertainty, grid, lim).result
+    if uncertainty is not None:  # its grid is an interval count (typed int): no refinement at the rests
+        n = grid if isinstance(grid, int) else int(np.asarray(grid).size - 1)
+        return robust_time_optimal(platform, task, uncertainty, n, lim).result
     return time_optimal(platform, geometric_path(task), grid, lim, mvc=False)
 
 
 def _retime(
-    platform: Platform, route: RouteSpec, base: Task, coarse: bool, uncertainty: Uncertainty | None
+    platform: Platform, route: RouteSpec, path: SplinePath, base: Task, coarse: bool, uncertainty: Uncertainty | None
 ) -> ToppResult:
+    u = path.knots_at_points
+    rests = np.array([0.0, 1.0, *(u[k] for k, p in enumerate(route.points) if p.stop)])
     try:
-        return retime(platform, route, base, _grid(route, coarse), uncertainty)
+        return retime(platform, route, base, spline_grid(_grid(route, coarse), rests), uncertainty)
     except InfeasibleError as exc:
         raise InfeasibleError(f"route {route.name}: {exc}") from None
+
+
+def _prefer_stops(
+    platform: Platform,
+    route: RouteSpec,
+    line: Baseline,
+    rep: Repaired,
+    folder: Path,
+    header: str,
+    uncertainty: Uncertainty | None,
+) -> tuple[Repaired, bool]:
+    """The baseline's straight legs with their stops, when they are faster than the spline and pass every check.
+
+    Written and certified in a folder of its own first; when it wins (certified, within the corridor,
+    faster than ``rep``) its files replace the spline's (the same names, so the relative paths hold) and
+    the control-point CSV is removed; otherwise ``rep`` is kept as it is. Returns the one kept and whether
+    it is the baseline's.
+    """
+    names = planned_names(route, folder)
+    with tempfile.TemporaryDirectory(dir=folder, prefix=".plan-") as tmp:
+        alt = certify_and_repair(platform, route, line.task, (line.profile.s, line.profile.sdot), Path(tmp), header,
+                                 uncertainty)  # fmt: skip
+        robust_ok = alt.robust is None or alt.robust.certified
+        ok = alt.certification.certified and robust_ok and passes_ok(route, pass_check(route, alt.task, RATE))
+        if not (ok and alt.task.duration < rep.task.duration):
+            return rep, False
+        for key in ("task", "profile", "base"):
+            os.replace(Path(tmp) / names[key].name, names[key])
+    names["control"].unlink(missing_ok=True)
+    return replace(alt, task=load_task(names["task"])), True
 
 
 def _check_corridor(route: RouteSpec) -> None:
@@ -188,9 +237,14 @@ def plan_route(
     try:
         best, solves, iterations = _search(platform, route, a, folder, header, uncertainty)
         base = base_task(route, best.path, folder, header)
-        final = _retime(platform, route, base, False, uncertainty)
+        final = _retime(platform, route, best.path, base, False, uncertainty)
         solves += final.solves
         rep = certify_and_repair(platform, route, base, (final.s, final.sdot), folder, header, uncertainty)
+        line = baseline(platform, route, _grid(route), uncertainty) if compare else None
+        kind = "spline"
+        if line is not None and line.duration < rep.task.duration:
+            rep, used = _prefer_stops(platform, route, line, rep, folder, header, uncertainty)
+            kind = "waypoints" if used else kind
     except BaseException:
         for f in names.values():
             f.unlink(missing_ok=True)
@@ -217,7 +271,8 @@ def plan_route(
         duration=rep.task.duration,
         solve_time=solve_time,
         cpu_time=cpu,
-        baseline=baseline_duration(platform, route, _grid(route), uncertainty) if compare else None,
+        baseline=None if line is None else line.duration,
+        path_kind=kind,
         point_mass_duration=best.path.point_mass_duration,
         lower_bound=lb,
         iterations=iterations,

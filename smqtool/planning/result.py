@@ -86,6 +86,9 @@ class PlanResult:
     outputs : dict of str to str
     robust : RobustCertification or None
         With an uncertainty set: the written task's robust certificate.
+    path_kind : str
+        ``spline`` (the planned B-spline path) or ``waypoints`` (the baseline's straight legs with their
+        stops were faster and passed every check, so they were written instead).
     """
 
     status: PlanStatus
@@ -110,6 +113,7 @@ class PlanResult:
     guaranteed_acceleration: float
     outputs: dict[str, str]
     robust: RobustCertification | None = None
+    path_kind: str = "spline"
 
     @property
     def certified(self) -> bool:
@@ -141,6 +145,7 @@ class PlanResult:
                 "ball_bound_s": lb.ball_bound,
                 "directional_bound_s": lb.directional_bound,
             },
+            "path": self.path_kind,
             "point_mass_duration_s": self.point_mass_duration,
             "iterations": self.iterations,
             "socp_solves": self.socp_solves,

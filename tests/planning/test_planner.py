@@ -172,3 +172,20 @@ def test_a_failed_plan_leaves_no_files_or_folders(s3q, tmp_path, monkeypatch):
     with pytest.raises(SolverError):
         plan_route(s3q, _route(), tmp_path / "a" / "b")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_stop_route_is_never_slower_than_the_baseline(s3q, tmp_path):
+    """At a stop the C2 spline makes a cusp; the straight legs with their stops win and are written instead."""
+    doc = {"name": "stop", "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "stop": True},
+                                      {"position": [0.6, 0.5, -1.5]}]}  # fmt: skip
+    res = plan_route(s3q, parse_route(doc, "stop.yaml"), tmp_path)
+    assert res.certified and res.path_kind == "waypoints"
+    assert res.duration <= res.baseline
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["stop-planned-base.yaml", "stop-planned.csv",
+                                                          "stop-planned.yaml"]  # fmt: skip
+    task = load_task(res.task_file)
+    assert certify(s3q, task, rate=RATE).certified
+    t1 = res.passes.time[1]  # the closest sample of the 1 kHz check: the stop is within a millisecond of it
+    k = task.kinematics(np.linspace(t1 - 1e-3, t1 + 1e-3, 2001))
+    assert np.min(np.linalg.norm(k.velocity, axis=1)) < 1e-5  # a grid step of 1 us at about 5 m/s^2
+    assert np.min(np.linalg.norm(k.position - [0.6, 0, -1.5], axis=1)) < 1e-9
