@@ -4,9 +4,10 @@ Columns: ``run``, ``seed``, ``key`` (the campaign's fingerprint: a rerun keeps t
 matches), the drawn parameters (:func:`~smqtool.campaign.draws.parameter_names`), ``status``,
 ``outcome``, ``success``, ``reason``, ``stopped_at_s``, then every metric of the run's
 ``metrics.json`` by dotted key (lists by index: ``peak_thrust_use.0``), except its inputs
-(``settings``), the names it repeats in every row (design, task, scenario, plant, controller,
-attitude kind) and the timing figures (``wall_time_s``, ``real_time_factor``), which differ
-between two runs of the same seed and would make the table depend on the machine.
+(``settings``) and where they came from (``provenance``), the names it repeats in every row (design,
+task, scenario, plant, controller, attitude kind) and the timing figures (``wall_time_s``,
+``real_time_factor``, ``compile_time_s``), which differ between two runs of the same seed and would
+make the table depend on the machine.
 
 Numbers are written with ``repr`` (they read back to the same float), None as an empty cell,
 yes/no as ``true``/``false``. The metric columns are those of the first run that finishes (they
@@ -33,7 +34,7 @@ STATUS_COLUMNS = ("status", "outcome", "success", "reason", "stopped_at_s")
 #: Keys of ``metrics.json`` that are not columns (module docstring).
 METRICS_LEFT_OUT = (
     "design", "task", "scenario", "plant", "controller", "attitude_kind", "wall_time_s", "real_time_factor",
-    "status", "outcome", "reason", "stopped_at_s",
+    "compile_time_s", "provenance", "status", "outcome", "reason", "stopped_at_s",
 )  # fmt: skip
 
 

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import json
+import shlex
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
 from smqtool.campaign import run_campaign
 from smqtool.campaign.draws import draw_run
@@ -14,6 +18,7 @@ from smqtool.campaign.reproduce import scenario_document
 from smqtool.campaign.setup import build_campaign
 from smqtool.campaign.spec import CampaignSpec
 from smqtool.campaign.table import flat_metrics
+from smqtool.cli import app
 from smqtool.parallel import open_backend
 from smqtool.report.campaign import write_campaign_outputs
 from smqtool.simulation.loop.runner import simulate
@@ -25,6 +30,10 @@ def spec(uncertainty_file: Path) -> CampaignSpec:
     return build_campaign(
         "s3q-prototype", "s3q-hover", "s3q-hover-lab", runs=6, uncertainty=str(uncertainty_file), duration=1.0
     )
+
+
+def _summary(out: Path) -> dict[str, Any]:
+    return json.loads((out / "summary.json").read_text(encoding="utf-8"))
 
 
 def _same(a: object, b: object) -> bool:
@@ -62,6 +71,12 @@ def test_worst_run_file_reproduces_its_row(spec: CampaignSpec, tmp_path: Path) -
     assert got.keys() == row.metrics.keys()
     for key, value in row.metrics.items():
         assert got[key] == value or (value is None and got[key] is None), key
+    # the command itself, in-process: its metrics.json holds the row's figures
+    words = shlex.split(next(w["command"] for w in _summary(tmp_path)["worst"] if w["run"] == worst))
+    assert words[:2] == ["smqtool", "simulate"]
+    r = CliRunner().invoke(app, [*words[1:], "--no-sets", "--json", "--out", str(tmp_path / "again")])
+    flat = flat_metrics(json.loads(r.stdout))
+    assert flat == row.metrics  # every metric of metrics.json is a column, with the row's value
 
 
 def test_gains_file_enters_the_runs_and_their_files(tmp_path: Path) -> None:
