@@ -95,3 +95,17 @@ def test_the_margin_lower_bound_holds_and_is_no_looser_than_the_per_vertex_one(n
     pick = rng.integers(0, len(W), 4000)
     pts = W[pick] + (lb * (1 - 1e-9)) * Y @ D.T
     assert np.all(allocate_batch(P, pts).feasible)
+
+
+def test_the_lazy_minimum_lateral_force_is_the_minimum_over_vertices_of_the_nominal_one():
+    from smqtool.robust.uncertainty_file import parse_uncertainty
+    from smqtool.wrenchset.figures import min_lateral
+
+    p = load_design("s6q-hexagon").platform
+    u = parse_uncertainty({"name": "b", "disturbance": {"force_N": [1.0, 0.5, 0.0], "torque_Nm": [0, 0, 0.1]}}, "b")
+    r = F.robust_capability(p, u)
+    shoot = FastRayShooter(p)
+    each = [min_lateral(p, shoot, start=W)[0] for W in hover_wrenches(p, vertices(u))]  # per vertex, nominally
+    got = r.figures["max_lateral_force_N.min_over_directions"]
+    assert got.value == pytest.approx(min(each), rel=1e-6)
+    assert min_lateral(p, shoot, start=hover_wrenches(p, [got.witness])[0])[0] == pytest.approx(got.value, rel=1e-6)
