@@ -91,8 +91,8 @@ def _lines(doc: dict[str, Any]) -> list[str]:
     out = [
         f"{doc['route']} on {doc['design']}: {verdict}, {doc['duration_s']:.3f} s; {vs}{bound}",
         f"  solved in {doc['solve_time_s']:.2f} s ({doc['cpu_time_s']:.2f} s CPU), {doc['iterations']} candidate "
-        f"paths, {doc['socp_solves']} SOCPs; repair: {doc['repair']['local_rounds']} local rounds, "
-        f"alpha {doc['repair']['alpha']:.4g}",
+        f"paths, {doc['socp_solves']} SOCPs; path: {doc['path']}; repair: {doc['repair']['local_rounds']} local "
+        f"rounds, alpha {doc['repair']['alpha']:.4g}",
         f"  certified at {c['samples']} samples and {c['dense_samples']} between them: "
         f"{c['infeasible_samples']} + {c['dense_infeasible']} infeasible, peak use {100 * c['worst_utilisation']:.1f}%",
     ]
