@@ -89,12 +89,11 @@ class VertexStageSolver:
         self.extra_rounds = 0
         #: Largest working set used.
         self.max_working_set = 1
-        self._spent = 0
 
     @property
     def solves(self) -> int:
         """SOCPs solved so far, over every slot count."""
-        return self._spent + sum(s.solves for s in self._solvers.values())
+        return sum(s.solves for s in self._solvers.values())
 
     def _solver(self, k: int) -> StageSolver:
         slots = 1 << max(k - 1, 0).bit_length()
@@ -131,7 +130,9 @@ class VertexStageSolver:
         duals vanish and with them (B of full rank) the duals of its equations (interior-point solutions
         are strictly complementary). Relative threshold :data:`ACTIVE_DUAL`.
         """
-        d = solver.duals[: len(W)]
+        d = solver.duals[: len(W)].copy()
+        if solver.slots > len(W):  # the padding repeats W[0]: its dual may sit on a copy
+            d[0] = max(d[0], float(np.max(solver.duals[len(W) :])))
         top = float(np.max(d)) if d.size else 0.0
         on = d > ACTIVE_DUAL * top if top > 0 else np.ones(len(W), dtype=bool)
         return [w for w, keep in zip(W, on, strict=True) if keep] or W[:1]
@@ -139,9 +140,10 @@ class VertexStageSolver:
     def _generate(self, solve: Callable[[StageSolver, list[End]], R | None], ends: list[End]) -> R | None:
         """Constraint generation (module docstring) for one stage SOCP; ``solve`` runs it on selected ends.
 
-        After each round the working set keeps only its members at a limit, plus the new violators (the
-        optimum of a 2-variable convex problem is held by few constraints); the optimum only gets worse
-        from round to round. After :data:`DROP_ROUNDS` rounds nothing is dropped any more (no cycling).
+        After each round the working set keeps only the members that hold the optimum (:meth:`_active`),
+        plus the new violators (the optimum of a 2-variable convex problem is held by few constraints).
+        After :data:`DROP_ROUNDS` rounds nothing is dropped any more, so the loop ends (at most one round
+        per vertex after that).
         """
         W = list(self.work)
         for rounds in range(self.n_vertices + DROP_ROUNDS + 1):
