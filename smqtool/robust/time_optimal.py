@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.allocation.batch import allocate_batch
 from smqtool.errors import InfeasibleError, SolverError, TaskError
 from smqtool.model.platform import Platform
 from smqtool.robust.certify import ROTATION_TOL, RobustCertification, robust_certify
@@ -155,8 +156,6 @@ class RobustRetiming:
 
 def _binding(check: Platform, Dv: PathDynamics, res: ToppResult) -> tuple[int, int]:
     """The vertex at its limit at the most grid points (largest utilisation per point), and how many ever are."""
-    from smqtool.allocation.batch import allocate_batch
-
     u = np.r_[res.sddot, res.sddot[-1]]
     x = res.sdot**2
     U = Dv.a * u[None, :, None] + Dv.b * x[None, :, None] + Dv.c  # (V, m, 6)
