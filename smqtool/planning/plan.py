@@ -179,6 +179,18 @@ def _prefer_stops(
     return replace(alt, task=load_task(names["task"])), True
 
 
+def _flyable(platform: Platform, route: RouteSpec, uncertainty: Uncertainty | None) -> float:
+    """Refuse what cannot be planned or flown (step 1); the guaranteed point-mass acceleration [m/s^2]."""
+    _check_supported(platform, route)
+    _check_corridor(route)
+    S = route.limits.safety
+    if uncertainty is not None:
+        check_against(uncertainty, platform)
+    reduced = platform if uncertainty is None else degraded(platform, uncertainty)
+    static_check(platform, route, shrunk(reduced, S))
+    return guaranteed_acceleration(reduced, S, np.array([p.ypr for p in route.points]))
+
+
 def _check_corridor(route: RouteSpec) -> None:
     for k, p in enumerate(route.points):
         v = float(route.corridor_violation(p.position)[0])
@@ -221,15 +233,9 @@ def plan_route(
         ``attitude: free`` (not implemented), a rank-5 design.
     """
     t0, c0 = time.perf_counter(), time.process_time()
-    _check_supported(platform, route)
-    _check_corridor(route)
+    a = _flyable(platform, route, uncertainty)
     S = route.limits.safety
     ypr = np.array([p.ypr for p in route.points])
-    if uncertainty is not None:
-        check_against(uncertainty, platform)
-    reduced = platform if uncertainty is None else degraded(platform, uncertainty)
-    static_check(platform, route, shrunk(reduced, S))
-    a = guaranteed_acceleration(reduced, S, ypr)
     created = [p for p in (folder, *folder.parents) if not p.exists()]
     folder.mkdir(parents=True, exist_ok=True)
     names = planned_names(route, folder)
