@@ -23,7 +23,7 @@ import signal
 import sys
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, Literal, NoReturn, get_args
 
 import typer
 from rich.console import Console, ConsoleDimensions
@@ -33,33 +33,23 @@ from typer.core import TyperArgument, TyperCommand, TyperGroup
 
 from smqtool.cli._interrupt import EXIT_INTERRUPTED, Interrupt, interrupted, late_interrupt
 from smqtool.errors import ArgumentError, SmqError, SolverError
+from smqtool.io.out_paths import check_output_file, check_output_folder
+from smqtool.io.schema import MAX_MAGNITUDE
 from smqtool.report.serialize import dumps
 
-__all__ = [
-    "EXIT_BAD_INPUT",
-    "EXIT_INTERRUPTED",
-    "EXIT_OK",
-    "EXIT_UNDECIDED",
-    "EXIT_VERDICT",
-    "DPI_HELP",
-    "DPI_RANGE",
-    "DpiOpt",
-    "RequireOpt",
-    "SmqCommand",
-    "app",
-    "SOLVER_CHOICES",
-    "bad_option",
-    "check_output_file",
-    "check_output_folder",
-    "console",
-    "err_console",
-    "one_line",
-    "parse_dpi",
-    "print_inputs",
-    "print_json",
-    "check_solver",
-    "safe",
-]
+if TYPE_CHECKING:
+    from smqtool.io.loader import Design
+    from smqtool.model.platform import Platform
+    from smqtool.simulation.result import SimulationResult
+    from smqtool.simulation.scenario.spec import ScenarioSpec
+    from smqtool.trajectory.tasks.task import Task
+
+__all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "EXIT_VERDICT", "DPI_HELP", "DPI_RANGE",
+           "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName", "RequireOpt",
+           "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option", "check_duration",
+           "check_output_file", "check_output_folder", "console", "err_console", "fly", "load_inputs", "one_line",
+           "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
+           "verdict"]  # fmt: skip
 
 EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 
@@ -288,90 +278,146 @@ DPI_RANGE = (10, 1200)
 #: Help text of every ``--dpi`` option but ``feasible-set plot``'s (whose default is 100).
 DPI_HELP = "Raster resolution of the figures written [dots per inch], 10 to 1200 (default: each figure's own, 70-110)."
 
-#: The ``--dpi`` option of every command that writes figures (parse it with :func:`parse_dpi`).
-DpiOpt = Annotated[str | None, typer.Option("--dpi", metavar="N", help=DPI_HELP)]
-#: The ``--require`` threshold option (check it with :func:`smqtool.cli._require.check_requirements`).
-RequireOpt = Annotated[
-    list[str] | None,
-    typer.Option(
+#: The ``--dpi`` option of every command that writes figures (typer refuses a value outside :data:`DPI_RANGE`).
+DpiOpt = Annotated[int | None, typer.Option("--dpi", metavar="N", min=DPI_RANGE[0], max=DPI_RANGE[1], help=DPI_HELP)]
+
+
+def require_option(example: str) -> Any:
+    """The ``--require`` threshold option, its help showing ``example`` (check it with :mod:`smqtool.cli._require`).
+
+    Use it as ``Annotated[list[str] | None, require_option("...")]``.
+    """
+    return typer.Option(
         "--require",
         metavar="FIGURE<op>VALUE",
-        help="Exit 1 unless this threshold on a number of the --json output holds (op: >= <= > < ==; nested keys "
-        "joined by dots), e.g. 'position_rms_m<=0.05'. Repeatable.",
-    ),
+        help="Exit 1 unless this threshold on a number of the --json output holds (op: >= <= > < == !=; "
+        f"nested keys joined by dots), e.g. '{example}'. Repeatable.",
+    )
+
+
+#: The ``--require`` threshold option of ``simulate`` and ``certify-trajectory``.
+RequireOpt = Annotated[list[str] | None, require_option("position_rms_m<=0.05")]
+
+
+#: Values of every command's ``--solver`` option (kept here so that --help needs no solver import).
+SolverName = Literal["auto", "socp", "barrier", "dual", "closed-form"]
+SOLVER_CHOICES: tuple[str, ...] = get_args(SolverName)
+#: The ``--solver`` option: typer refuses any other value, naming the option.
+SolverOpt = Annotated[
+    SolverName,
+    typer.Option("--solver", help="Allocation solver: auto (the fastest valid one), socp, barrier, dual, closed-form."),
+]
+#: The ``--json`` flag of every command that prints a document.
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of tables (stable keys, see README).")]
+
+
+def stop(code: int, message: str | None = None) -> NoReturn:
+    """Exit with ``code`` after ``message`` (one line on stderr, when given): the failed-verdict exit of a command."""
+    if message:
+        err_console.print(safe(message), highlight=False, soft_wrap=True)
+    raise typer.Exit(code)
+
+
+def verdict(failed: Sequence[str], ok: bool = True) -> None:
+    """Say which ``--require`` thresholds were not met (one line) and exit 1 unless all are and ``ok``."""
+    if failed:
+        err_console.print(f"requirement not met: {safe('; '.join(failed))}", highlight=False)
+    if failed or not ok:
+        raise typer.Exit(EXIT_VERDICT)
+
+
+# ---- simulate and run: their shared options, the inputs they load, the hover refusal, the flight ------------
+
+PlantName = Literal["rigid", "quadrotors", "mujoco"]
+PLANTS: tuple[str, ...] = get_args(PlantName)
+
+DesignArg = Annotated[str, typer.Argument(help="Design YAML file or bundled design name.")]
+TaskArg = Annotated[str, typer.Argument(help="Task YAML file or bundled task name (designs/tasks).")]
+GainsOpt = Annotated[
+    Path | None, typer.Option("--gains", help="Gains YAML (k_x, k_r, k_v, eta); overrides the scenario's.")
+]
+DurationOpt = Annotated[
+    float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")
 ]
 
 
-def parse_dpi(text: str | None, option: str = "--dpi") -> int | None:
-    """The ``--dpi`` value: None when not given, else an integer in :data:`DPI_RANGE` (exit 2 otherwise)."""
-    if text is None:
-        return None
-    try:
-        n = int(text)
-    except ValueError:
-        raise bad_option(option, f"must be an integer (got {text!r})") from None
-    if not DPI_RANGE[0] <= n <= DPI_RANGE[1]:
-        raise bad_option(option, f"must be an integer in [{DPI_RANGE[0]}, {DPI_RANGE[1]}] (got {n})")
-    return n
+def check_duration(duration: float | None) -> None:
+    """Refuse a ``--duration`` outside (0, :data:`~smqtool.io.schema.MAX_MAGNITUDE`] s (NaN included), exit 2."""
+    if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
+        raise bad_option("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
 
 
-#: Values of every command's ``--solver`` option.
-SOLVER_CHOICES = ("auto", "socp", "barrier", "dual", "closed-form")
+def load_inputs(
+    design: str, task: str, scenario: str | None, gains: Path | None, duration: float | None
+) -> tuple[Design, Task, ScenarioSpec, dict[str, Any]]:
+    """The design, the task and the scenario (``--gains``, ``--duration`` applied), and the files used by role."""
+    from dataclasses import replace
+
+    from smqtool.io.loader import load_design
+    from smqtool.simulation.scenario.reader import ScenarioSpec, load_gains, load_scenario
+    from smqtool.trajectory.tasks.task import load_task
+
+    d = load_design(design)
+    tk = load_task(task)
+    sc = load_scenario(scenario) if scenario is not None else ScenarioSpec()
+    used: dict[str, Any] = {"design": d.path, "task": tk.spec.source}
+    if scenario is not None:
+        used["scenario"] = sc.source
+    if gains is not None:
+        sc = replace(sc, gains=load_gains(gains))
+        used["gains"] = gains
+    if duration is not None:
+        sc = replace(sc, duration=duration)
+    return d, tk, sc, used
 
 
-def check_solver(solver: str) -> None:
-    """Refuse an unknown ``--solver`` value before any work, naming the option."""
-    if solver not in SOLVER_CHOICES:
-        raise bad_option("--solver", f"unknown solver {solver!r} (one of: {', '.join(SOLVER_CHOICES)})")
+def refuse_without_hover(platform: Platform) -> None:
+    """Exit 1 with one line when the design cannot hover at level attitude (``simulate`` and ``run``, before any work).
 
-
-def _creatable(path: Path, option: str, what: str) -> None:
-    """Raise unless the missing ``path`` can be created: its nearest existing ancestor is a writable folder."""
-    anc = path.absolute().parent
-    while not anc.exists() and anc != anc.parent:
-        anc = anc.parent
-    if not anc.is_dir():
-        raise ArgumentError(option, f"cannot create {what} {one_line(str(path))}: {one_line(str(anc))} is not a folder")
-    if not os.access(anc, os.W_OK | os.X_OK):
-        raise ArgumentError(option, f"cannot create {what} {one_line(str(path))}: {one_line(str(anc))} is not writable")
-
-
-def check_output_folder(path: Path, option: str = "--out") -> None:
-    """Check, before any work, that ``path`` is (or can be created as) a writable folder; creates nothing.
-
-    Raises
-    ------
-    ArgumentError
-        ``path`` is a file, or a parent is, or the folder (or its nearest existing parent) is not writable.
-    """
-    if path.exists():
-        if not path.is_dir():
-            raise ArgumentError(option, f"{one_line(str(path))} exists and is not a folder")
-        if not os.access(path, os.W_OK | os.X_OK):
-            raise ArgumentError(option, f"folder {one_line(str(path))} is not writable")
-        return
-    _creatable(path, option, "folder")
-
-
-def check_output_file(path: Path, option: str = "--out") -> None:
-    """Check, before any work, that the file ``path`` can be written (missing parents are created later).
+    The fast allocator decides the hover wrench G (``allocate(platform, platform.G())``, with its
+    SOCP hand-over near the boundary); its status and reason are the line. A hover that no solver
+    could decide is "could not decide" (exit 3).
 
     Raises
     ------
-    ArgumentError
-        ``path`` is a folder, is not writable, or its parent cannot be created or written.
+    typer.Exit
+        Code 1 after ``cannot hover at level attitude: ...`` on stderr.
+    UndecidedError
+        When the allocation is undecided.
     """
-    if path.is_dir():
-        raise ArgumentError(option, f"{one_line(str(path))} is a folder, not a file")
-    if path.exists():
-        if not os.access(path, os.W_OK) or not os.access(path.parent, os.W_OK | os.X_OK):
-            raise ArgumentError(option, f"{one_line(str(path))} is not writable")
+    import numpy as np
+
+    from smqtool.allocation import allocate
+    from smqtool.allocation.result import AllocationStatus
+    from smqtool.errors import UndecidedError
+
+    res = allocate(platform, platform.G())
+    if res.feasible:
         return
-    if path.parent.exists() and path.parent.is_dir():
-        if not os.access(path.parent, os.W_OK | os.X_OK):
-            raise ArgumentError(option, f"folder {one_line(str(path.parent))} is not writable")
-        return
-    _creatable(path, option, "file")
+    if res.status is AllocationStatus.UNDECIDED:
+        raise UndecidedError(f"hover allocation of {platform.name}: {res.status_text}")
+    weight = float(np.linalg.norm(platform.G()[:3]))
+    stop(
+        EXIT_VERDICT,
+        f"cannot hover at level attitude: {platform.name}'s hover wrench G (weight {weight:.4g} N) is outside "
+        f"its feasible set; {res.solver}: {res.status_text}",
+    )
+
+
+def fly(d: Design, tk: Task, sc: ScenarioSpec, plant: str, solver: str, quiet: bool) -> SimulationResult:
+    """The closed-loop run, with a progress bar on a terminal's stderr (none with ``--json``)."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from smqtool.simulation.loop.runner import simulate
+
+    with Progress(
+        TextColumn("simulating"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(),
+        console=err_console, transient=True, disable=quiet or not err_console.is_terminal,
+    ) as prog:  # fmt: skip
+        bar = prog.add_task("sim", total=1.0)
+        return simulate(
+            d.platform, tk, sc, plant=plant, solver=solver, progress=lambda f: prog.update(bar, completed=f)
+        )
 
 
 def _version(value: bool) -> None:

@@ -1,4 +1,9 @@
-"""``smqtool allocate``: optimal thrust allocation (9)-(12) of one wrench, or of hover."""
+"""``smqtool allocate``: optimal thrust allocation (9)-(12) of one wrench, or of hover.
+
+Calls :func:`smqtool.allocation.allocate`; the document is
+:meth:`smqtool.allocation.result.AllocationResult.to_dict`, the table
+:func:`smqtool.report.terminal.allocation_lines`.
+"""
 
 from __future__ import annotations
 
@@ -6,23 +11,19 @@ from typing import Annotated
 
 import numpy as np
 import typer
-from rich.table import Table
 
 from smqtool.cli._common import (
     EXIT_VERDICT,
     SmqCommand,
+    SolverOpt,
     app,
     bad_option,
-    check_solver,
     console,
-    err_console,
     print_inputs,
     print_json,
-    safe,
+    stop,
 )
 from smqtool.io.loader import load_design
-
-#: Accepted --solver values (kept here so that --help needs no solver import; checked against the library).
 
 
 @app.command("allocate", cls=SmqCommand)
@@ -37,9 +38,7 @@ def allocate_cmd(
         ),
     ] = None,
     hover: Annotated[bool, typer.Option("--hover", help="Allocate the level-hover wrench U = G.")] = False,
-    solver: Annotated[
-        str, typer.Option("--solver", help="auto | socp | barrier | dual | closed-form (auto = fastest valid one).")
-    ] = "auto",
+    solver: SolverOpt = "auto",
     json_out: Annotated[bool, typer.Option("--json", help="Print the allocation as JSON (keys in README).")] = False,
 ) -> None:
     """Allocate a wrench (or hover) to thrust vectors.
@@ -48,7 +47,6 @@ def allocate_cmd(
     """
     if (wrench is None) == (not hover):
         raise bad_option("--wrench/--hover", "give exactly one of --wrench FX FY FZ TX TY TZ or --hover")
-    check_solver(solver)
     if wrench is not None and not np.all(np.isfinite(wrench)):
         raise bad_option("--wrench", "components must be finite numbers")
     loaded = load_design(design)
@@ -60,50 +58,13 @@ def allocate_cmd(
     res = allocate(platform, U, solver=name)
     names = [q.name for q in platform.quadrotors]
     if json_out:
-        doc = {"design": platform.name, "requested_solver": solver, **res.to_dict(names)}
-        print_json(doc)
+        print_json({"design": platform.name, "requested_solver": solver, **res.to_dict(names)})
     else:
+        from smqtool.report.terminal import allocation_lines
+
         print_inputs({"design": loaded.path})
-        _render(platform.name, names, res, hover)
+        for line in allocation_lines(platform.name, names, res, hover):
+            console.print(line)
     if not res.feasible:
-        if not json_out:
-            err_console.print(
-                "infeasible: no thrust vectors inside the joint cones and thrust bounds produce this wrench"
-            )
-        raise typer.Exit(EXIT_VERDICT)
-
-
-def _vec(v: np.ndarray) -> str:
-    """A wrench part (3,) as ``[a, b, c]`` with 4 decimals, or 4 significant digits when large (no overflow)."""
-    return "[" + ", ".join(f"{x:.4f}" if abs(x) < 1e6 else f"{x:.4g}" for x in v.tolist()) + "]"
-
-
-def _render(design: str, names: list[str], res: object, hover: bool) -> None:
-    from smqtool.allocation import AllocationResult
-
-    assert isinstance(res, AllocationResult)
-    U = res.U
-    what = "hover wrench G" if hover else "wrench"
-    console.print(
-        f"[bold]{safe(design)}[/bold]: {what} u_f = {safe(_vec(U[:3]))} N, u_tau = {safe(_vec(U[3:]))} N m (F_O at x_c)"
-    )
-    verdict = "FEASIBLE" if res.feasible else "INFEASIBLE"
-    console.print(f"{verdict} — solver {safe(res.solver)}: {safe(res.status_text)}, {res.iterations} iterations")
-    if not res.feasible:
-        return
-    t = Table(title_justify="left")
-    for col in ("quadrotor", "Lambda_i, F_O [N]", "thrust [N]", "% max", "tilt [deg]", "% range"):
-        t.add_column(safe(col), justify="right")
-    L = res.Lambda
-    for i, q in enumerate(names):
-        t.add_row(
-            safe(q),
-            " ".join(f"{v:+.3f}" for v in L[i]),
-            f"{res.thrust[i]:.4f}",
-            f"{100 * res.thrust_use[i]:.1f}",
-            f"{np.degrees(res.tilt[i]):.3f}",
-            f"{100 * res.tilt_use[i]:.1f}",
-        )
-    console.print(t)
-    console.print(f"cost 1/2|Lambda|^2 = {res.cost:.6g} N^2; active limits: {', '.join(res.active) or 'none'}")
-    console.print(f"constraint violations [N]: {safe(str([float(f'{v:.2e}') for v in res.violation]))}")
+        why = "infeasible: no thrust vectors inside the joint cones and thrust bounds produce this wrench"
+        stop(EXIT_VERDICT, None if json_out else why)

@@ -1,4 +1,10 @@
-"""``smqtool check-design``: is a design fully actuated, can it hover, what can it carry and push."""
+"""``smqtool check-design``: is a design fully actuated, can it hover, what can it carry and push.
+
+Calls :func:`smqtool.wrenchset.assessment.assess_design` (``--uncertainty``:
+:func:`smqtool.robust.figures.robust_capability`, ``--faults``: :func:`smqtool.robust.faults.analyse_faults`);
+the document is :func:`smqtool.report.documents.check_design.check_design_document`, the tables
+:func:`smqtool.report.design.design_tables` (and :mod:`smqtool.report.robust`'s).
+"""
 
 from __future__ import annotations
 
@@ -6,10 +12,9 @@ from typing import Annotated, Any
 
 import typer
 
-from smqtool.cli._common import EXIT_VERDICT, SmqCommand, app, bad_option, console, err_console, print_json, safe
-from smqtool.cli._require import check_requirements, is_threshold, parse_requirement
+from smqtool.cli._common import SmqCommand, app, bad_option, console, err_console, print_json, safe, verdict
+from smqtool.cli._require import check_requirements, split_requirements
 from smqtool.io.loader import load_design
-from smqtool.registry import REQUIREMENTS  # noqa: E402  (names accepted by --require; no solver import)
 
 
 @app.command("check-design", cls=SmqCommand)
@@ -26,7 +31,7 @@ def check_design_cmd(
             "--require",
             help="Exit 1 unless the design meets this requirement: 'full-actuation' (rank B = 6), "
             "'hover' (level hover feasible), or a threshold FIGURE<op>VALUE on any number of --json "
-            "(op: >= <= > < ==; nested keys with dots), e.g. 'max_payload_kg>=1.5'. Repeatable.",
+            "(op: >= <= > < == !=; nested keys with dots), e.g. 'max_payload_kg>=1.5'. Repeatable.",
         ),
     ] = None,
     uncertainty: Annotated[
@@ -53,17 +58,18 @@ def check_design_cmd(
     Mass properties, B(d) rank and actuation class, the hover allocation and the capability figures;
     with --uncertainty their worst cases, with --faults what survives a failed quadrotor.
     """
+    from smqtool.report.documents.check_design import check_design_document
+
     given = list(require or [])
-    named, thresholds = _requirements(given)
+    named, thresholds = split_requirements(given)  # malformed: exit 2 before any work
     design_obj = load_design(design)  # validates before the solver stack is imported
-    unc = _uncertainty(uncertainty, design_obj.platform, json_out)
+    platform = design_obj.platform
+    unc = _uncertainty(uncertainty, platform, json_out)
     from smqtool.wrenchset.assessment import assess_design
 
     rep = assess_design(design_obj)
-    doc = rep.to_dict()
-    extra = _robust_parts(design_obj.platform, unc, faults if faults is not None else (unc.fault_count if unc else 0))
-    for part in extra:
-        doc |= part.to_json()
+    robust, fa = _robust_parts(platform, unc, faults if faults is not None else (unc.fault_count if unc else 0))
+    doc = check_design_document(rep, robust, fa)
     failed_named = rep.failed_requirements(named)
     failed = [*failed_named, *check_requirements(doc, thresholds)]
     if json_out:
@@ -73,30 +79,14 @@ def check_design_cmd(
         print_json(doc)
     else:
         from smqtool.report.design import design_tables
+        from smqtool.report.robust import fault_table, robust_table
 
-        for table in design_tables(rep):
+        extra = ([robust_table(rep, robust)] if robust is not None else []) + (
+            [fault_table(fa)] if fa is not None else []
+        )
+        for table in design_tables(rep) + extra:
             console.print(table)
-        for part in extra:
-            console.print(part.table(rep))
-    if failed:
-        err_console.print(f"requirement not met: {safe('; '.join(failed))}", highlight=False)
-        raise typer.Exit(EXIT_VERDICT)
-
-
-def _requirements(given: list[str]) -> tuple[list[str], list[str]]:
-    """``(named, thresholds)`` of the --require values, refused (exit 2) before any work when malformed."""
-    thresholds = [r for r in given if is_threshold(r)]
-    named = [r for r in given if not is_threshold(r)]
-    for r in named:
-        if r not in REQUIREMENTS:
-            raise bad_option(
-                "--require",
-                f"unknown requirement {r!r} (one of: {', '.join(REQUIREMENTS)}, or FIGURE<op>VALUE such as "
-                "'max_payload_kg>=1.5')",
-            )
-    for r in thresholds:
-        parse_requirement(r)
-    return named, thresholds
+    verdict(failed)
 
 
 def _uncertainty(name: str | None, platform: Any, json_out: bool) -> Any:
@@ -112,38 +102,17 @@ def _uncertainty(name: str | None, platform: Any, json_out: bool) -> Any:
     return unc
 
 
-class _Part:
-    """A robust part of the report: its JSON keys and its table."""
-
-    def __init__(self, obj: Any) -> None:
-        self.obj = obj
-
-    def to_json(self) -> dict[str, Any]:
-        from smqtool.robust.faults import FaultAnalysis
-
-        if isinstance(self.obj, FaultAnalysis):
-            d = self.obj.to_dict()
-            return {"faults": d["cases"], "fault_tolerant": d["fault_tolerant"], "faults_summary": d}
-        return {"robust": self.obj.to_dict()}
-
-    def table(self, rep: Any) -> Any:
-        from smqtool.report.robust import fault_table, robust_table
-        from smqtool.robust.faults import FaultAnalysis
-
-        return fault_table(self.obj) if isinstance(self.obj, FaultAnalysis) else robust_table(rep, self.obj)
-
-
-def _robust_parts(platform: Any, unc: Any, count: int) -> list[_Part]:
-    """The worst-case figures (with an uncertainty file) and the failure cases (with a fault count)."""
-    parts = []
+def _robust_parts(platform: Any, unc: Any, count: int) -> tuple[Any, Any]:
+    """The worst-case figures (with an uncertainty file) and the failure cases (with a fault count), or None."""
+    robust = fa = None
     if unc is not None:
         from smqtool.robust.figures import robust_capability
 
-        parts.append(_Part(robust_capability(platform, unc)))
+        robust = robust_capability(platform, unc)
     if count:
         from smqtool.robust.faults import analyse_faults
 
         if count >= platform.n:
             raise bad_option("--faults", f"{count} failures leave no quadrotor of the {platform.n} of {platform.name}")
-        parts.append(_Part(analyse_faults(platform, count)))
-    return parts
+        fa = analyse_faults(platform, count)
+    return robust, fa

@@ -1,10 +1,13 @@
-"""``smqtool export mjcf``: write a design's MuJoCo multibody model (MJCF XML, ``docs/mujoco.md``)."""
+"""``smqtool export mjcf``: write a design's MuJoCo multibody model (MJCF XML, ``docs/mujoco.md``).
+
+Calls :func:`smqtool.simulation.plants.mjcf.export_mjcf`.
+"""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import typer
 
@@ -19,21 +22,14 @@ export_app = typer.Typer(
 )
 app.add_typer(export_app, name="export")
 
-#: Kept here (not imported from the library) so that --help imports no solver.
-CONE_FITS = ("inscribed", "circumscribed")
 _OPTION_NAMES = ("joint_offset", "joint_friction", "thrust_lag", "solref_stop", "cone_sides", "cone_fit", "timestep")
 
 
-def _number(name: str, text: str, *, lo: float | None = None, lo_open: bool = False) -> float:
-    """Parse a float option (one 'error:' line and exit 2 when it is not a number or below its bound)."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise bad_option(name, f"must be a number (got {text!r})") from None
-    if not math.isfinite(v) or (lo is not None and (v < lo or (lo_open and v == lo))):
-        bound = "" if lo is None else f" {'>' if lo_open else '>='} {lo:g}"
-        raise bad_option(name, f"must be a finite number{bound} (got {text!r})")
-    return v
+def _finite(**values: float | None) -> None:
+    """Refuse a NaN or infinite option value (typer's float parser takes them), naming the option."""
+    for name, v in values.items():
+        if v is not None and not math.isfinite(v):
+            raise bad_option("--" + name.replace("_", "-"), f"must be a finite number (got {v})")
 
 
 @export_app.command("mjcf", cls=SmqCommand)
@@ -41,33 +37,38 @@ def mjcf(
     design: Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Output MJCF file (.xml), written atomically.")],
     joint_offset: Annotated[
-        str,
+        float | None,
         typer.Option(
             "--joint-offset",
             metavar="M",
             help="Joint centre to quadrotor CoM along the thrust axis "
             "[m]; + = joint above the CoM; 0 = ideal joint at the CoM. Default: the design file's (else 0).",
         ),
-    ] = "",
+    ] = None,
     joint_friction: Annotated[
-        str,
+        float | None,
         typer.Option(
-            "--joint-friction", metavar="NM", help="Dry friction of each joint hinge [N m]. Default: the design file's."
+            "--joint-friction",
+            metavar="NM",
+            min=0.0,
+            help="Dry friction of each joint hinge [N m]. Default: the design file's.",
         ),
-    ] = "",
+    ] = None,
     thrust_lag: Annotated[
-        str, typer.Option("--thrust-lag", metavar="S", help="First-order thrust lag time constant [s]; 0 = none.")
-    ] = "0",
+        float,
+        typer.Option("--thrust-lag", metavar="S", min=0.0, help="First-order thrust lag time constant [s]; 0 = none."),
+    ] = 0.0,
     solref_stop: Annotated[
-        str, typer.Option("--solref-stop", metavar="S", help="Joint-stop time constant [s] (>= 2 timesteps).")
-    ] = "0.005",
+        float, typer.Option("--solref-stop", metavar="S", help="Joint-stop time constant [s] (>= 2 timesteps).")
+    ] = 0.005,
     cone_sides: Annotated[
-        str, typer.Option("--cone-sides", metavar="K", help="Sides of the joint-cone polygon (even, >= 8).")
-    ] = "16",
+        int, typer.Option("--cone-sides", metavar="K", help="Sides of the joint-cone polygon (even, >= 8).")
+    ] = 16,
     cone_fit: Annotated[
-        str, typer.Option("--cone-fit", help="Polygon inscribed in the cone (never exceeds phi) or circumscribed.")
+        Literal["inscribed", "circumscribed"],
+        typer.Option("--cone-fit", help="Polygon inscribed in the cone (never exceeds phi) or circumscribed."),
     ] = "inscribed",
-    timestep: Annotated[str, typer.Option("--timestep", metavar="S", help="MuJoCo timestep [s].")] = "0.001",
+    timestep: Annotated[float, typer.Option("--timestep", metavar="S", help="MuJoCo timestep [s].")] = 0.001,
     fixed_frame: Annotated[
         bool, typer.Option("--fixed-frame", help="Weld the frame to the world (study the joints alone).")
     ] = False,
@@ -76,31 +77,24 @@ def mjcf(
 
     Free frame, quadrotors on cone-limited spherical joints, rotor actuators.
     """
-    if cone_fit not in CONE_FITS:
-        raise bad_option("--cone-fit", f"must be one of {', '.join(CONE_FITS)} (got {cone_fit!r})")
-    try:
-        sides = int(cone_sides)
-    except ValueError:
-        raise bad_option("--cone-sides", f"must be an integer (got {cone_sides!r})") from None
+    opts = dict(joint_offset=joint_offset, joint_friction=joint_friction, thrust_lag=thrust_lag,
+                solref_stop=solref_stop, timestep=timestep)  # fmt: skip
+    _finite(**opts)
+    for name in ("solref_stop", "timestep"):
+        if opts[name] is not None and opts[name] <= 0:  # type: ignore[operator]
+            raise bad_option("--" + name.replace("_", "-"), f"must be a finite number > 0 (got {opts[name]:g})")
     if out.is_dir():
         raise bad_option("--out", f"{out} is a directory; give a file name")
     check_output_file(out)  # a parent that is a file, or a read-only folder: refused before any work
-    opts = dict(
-        joint_offset=_number("--joint-offset", joint_offset) if joint_offset else None,  # None: the design's
-        joint_friction=_number("--joint-friction", joint_friction, lo=0.0) if joint_friction else None,
-        thrust_lag=_number("--thrust-lag", thrust_lag, lo=0.0),
-        solref_stop=_number("--solref-stop", solref_stop, lo=0.0, lo_open=True),
-        timestep=_number("--timestep", timestep, lo=0.0, lo_open=True),
-    )
     from smqtool.simulation.plants.mjcf import export_mjcf  # here: keeps --help free of the solver imports
 
     loaded = load_design(design)
     platform = loaded.platform
     try:
-        path = export_mjcf(platform, out, cone_sides=sides, cone_fit=cone_fit, fixed_frame=fixed_frame, **opts)
+        path = export_mjcf(platform, out, cone_sides=cone_sides, cone_fit=cone_fit, fixed_frame=fixed_frame, **opts)
     except ArgumentError as exc:  # library argument names -> the CLI's option names
         if exc.name not in _OPTION_NAMES:
             raise
         raise bad_option("--" + exc.name.replace("_", "-"), exc.problem) from None
     print_inputs({"design": loaded.path})
-    console.print(f"wrote {path} ({platform.n} quadrotors, {sides}-sided {cone_fit} joint cones)", highlight=False)
+    console.print(f"wrote {path} ({platform.n} quadrotors, {cone_sides}-sided {cone_fit} joint cones)", highlight=False)

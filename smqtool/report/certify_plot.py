@@ -9,6 +9,7 @@ The plots are functions of the data that return a matplotlib ``Figure`` (object
 API with the Agg canvas, never pyplot: headless, no global state);
 :func:`write_certification_outputs` saves them with the CSV, atomically (temporary
 files, then rename; see :mod:`smqtool._atomic`): an error or interrupt leaves no partial file.
+:func:`write_retimed_task` writes the task retimed by ``--time-scale``.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from smqtool._atomic import atomic_path
+from smqtool.errors import ArgumentError
 from smqtool.io.tables import rows_csv_text
 from smqtool.model.platform import Platform
 from smqtool.report.feasible_plot import plot_feasible_sets
@@ -28,10 +30,13 @@ from smqtool.report.figure_io import save_figure
 from smqtool.report.interactive import certification_orbit, html_page, wrench_view
 from smqtool.report.simulation.display import trace_style
 from smqtool.trajectory.certify import Certification
+from smqtool.trajectory.tasks.task import Task
+from smqtool.trajectory.time_scaling import TimeScaling
 from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
-__all__ = ["csv_header", "orbit_page", "plot_utilisation", "write_certification_csv", "write_certification_outputs"]
+__all__ = ["csv_header", "orbit_page", "plot_utilisation", "write_certification_csv", "write_certification_outputs",
+           "write_retimed_task"]  # fmt: skip
 
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 
@@ -158,3 +163,16 @@ def write_certification_outputs(
                 with atomic_path(paths["orbit_html"]) as tmp_html:
                     tmp_html.write_text(orbit_page(platform, cert, sets), encoding="utf-8")
     return paths
+
+
+def write_retimed_task(platform: Platform, task: Task, ts: TimeScaling, folder: Path) -> str:
+    """Write ``<task>-retimed.yaml`` (the task retimed by alpha, ``--time-scale``) into ``folder``; returns its path."""
+    from smqtool.trajectory.tasks.writer import write_task
+
+    if ts.retimed is None:
+        raise ArgumentError("time_scale", f"no retimed task to write: {ts.reason}")
+    header = (
+        f"Task {task.name} ({task.spec.source}) retimed by smqtool certify-trajectory --time-scale\n"
+        f"for design {platform.name}: alpha = {ts.alpha:.9g} (x_d(t / alpha)); {ts.reason}"
+    )
+    return str(write_task(ts.retimed.spec, folder / f"{task.name}-retimed.yaml", header)[-1])

@@ -1,9 +1,9 @@
 """Presentation of ``smqtool compare``: one table of figures across designs, bar charts, set outlines, HTML.
 
-The CLI computes the figures (:func:`smqtool.wrenchset.assessment.assess_design`,
-feasible-set volumes, task certification) and passes them here as a
-:class:`Comparison`; this module only lays them out. Plot functions return
-matplotlib Figures (the caller saves them).
+The studio computes the figures (:func:`smqtool.studio.outputs.build_comparison`: the studio's own
+metric functions) and passes them here as a :class:`Comparison`; this module only lays them out. Plot
+functions return matplotlib Figures; :func:`write_compare_files` saves the ``--out`` folder. The
+``--json`` document is :func:`smqtool.report.documents.compare.compare_document`.
 """
 
 from __future__ import annotations
@@ -11,119 +11,27 @@ from __future__ import annotations
 import html
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 from rich.table import Table
 
-from smqtool.registry import figure
 from smqtool.report.design import PlainTable
-from smqtool.report.serialize import num
 from smqtool.report.simulation.display import trace_style
+from smqtool.studio.outputs import FIGURE_ROWS, Comparison, Row, best_index
 
 if TYPE_CHECKING:
     import plotly.graph_objects as go
     from matplotlib.figure import Figure
 
+    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
+
 FloatArray = NDArray[np.float64]
 
-__all__ = ["FIGURE_ROWS", "Comparison", "Row", "best_index", "compare_doc", "compare_html", "compare_table",
-           "plot_bars", "plot_set_outlines"]  # fmt: skip
-
-#: Design rows: (key, label, better) with better "larger" or "smaller" (the direction that wins).
-FIGURE_ROWS: tuple[tuple[str, str, str], ...] = tuple(
-    (key, figure(key).label, figure(key).better)
-    for key in (
-        "mass_kg", "rank", "condition_number", "max_payload_kg", "max_lateral_force_N.north",
-        "max_lateral_force_N.east", "max_lateral_force_N.min_over_directions", "max_horizontal_force_N",
-        "max_torque_Nm.roll", "max_torque_Nm.pitch", "max_torque_Nm.yaw", "hover_margin", "hover_margin_lower_bound",
-    )
-) + (
-    ("sets.force.volume", "force set U_f volume, inner polytope [N^3]", "larger"),
-    ("sets.moment.volume", "moment set U_tau volume, inner polytope [(N m)^3]", "larger"),
-)  # fmt: skip
-#: Rows of compare --uncertainty (the worst case over the set, check-design --uncertainty).
-ROBUST_ROWS: tuple[tuple[str, str, str], ...] = (
-    ("robust.hover_feasible", "worst case: hovers at every vertex", "larger"),
-    ("robust.max_payload_kg", "worst case: max payload at CoM [kg]", "larger"),
-    (
-        "robust.max_lateral_force_N.min_over_directions",
-        "worst case: max lateral force, min over directions [N]",
-        "larger",
-    ),
-    ("robust.max_torque_Nm.yaw", "worst case: max pure torque, yaw [N m]", "larger"),
-    ("robust.hover_margin", "worst case: hover margin [N]", "larger"),
-)
-#: Rows of compare --faults (the worst failure case, check-design --faults).
-FAULT_ROWS: tuple[tuple[str, str, str], ...] = (
-    ("fault_tolerant", "fault tolerant (full actuation and hover after any failure)", "larger"),
-    ("faults.rank.min", "worst failure: rank B(d)", "larger"),
-    ("faults.hover_margin.min", "worst failure: hover margin [N]", "larger"),
-    ("faults.max_payload_kg.min", "worst failure: max payload at CoM [kg]", "larger"),
-)
-#: Task rows per task: (suffix, label, better).
-TASK_ROWS: tuple[tuple[str, str, str], ...] = (
-    ("certified", "certified", "larger"),
-    ("alpha", "uniform time scale alpha (smaller = faster)", "smaller"),
-    ("time_optimal_s", "time-optimal duration [s]", "smaller"),
-)
-
-
-@dataclass(frozen=True)
-class Row:
-    """One row of the comparison.
-
-    Attributes
-    ----------
-    key : str
-        Stable key (a ``check-design --json`` figure name, or ``task.<name>.<figure>``).
-    label : str
-    better : str
-        ``"larger"`` or ``"smaller"``.
-    values : tuple
-        One value per design (float, bool, or None when it does not exist for that design).
-    notes : tuple of str
-        One note per design ("" or why the value is missing).
-    """
-
-    key: str
-    label: str
-    better: str
-    values: tuple[float | bool | None, ...]
-    notes: tuple[str, ...]
-
-
-@dataclass(frozen=True)
-class Comparison:
-    """The comparison of several designs (rows in print order).
-
-    Attributes
-    ----------
-    designs : tuple of str
-        Design names (column headers).
-    sources : tuple of str
-        Their files.
-    tasks : tuple of str
-    rows : tuple of Row
-    """
-
-    designs: tuple[str, ...]
-    sources: tuple[str, ...]
-    tasks: tuple[str, ...]
-    rows: tuple[Row, ...]
-
-
-def best_index(row: Row) -> list[int]:
-    """Indices of the designs with the best value of a row (ties included; none if no value)."""
-    vals = [(i, float(v)) for i, v in enumerate(row.values) if v is not None and not isinstance(v, str)]
-    vals = [(i, v) for i, v in vals if not math.isnan(v)]
-    if not vals:
-        return []
-    best = max(v for _, v in vals) if row.better == "larger" else min(v for _, v in vals)
-    tol = 1e-9 * max(1.0, abs(best)) if math.isfinite(best) else 0.0
-    return [i for i, v in vals if abs(v - best) <= tol or v == best]
+__all__ = ["FIGURE_ROWS", "Comparison", "Row", "best_index", "compare_html", "compare_table", "plot_bars",
+           "plot_set_outlines", "write_compare_files"]  # fmt: skip
 
 
 def _cell(v: float | bool | None, note: str) -> str:
@@ -153,32 +61,6 @@ def compare_table(cmp: Comparison) -> Table:
         ]
         t.add_row(row.label, row.better, *cells)
     return t
-
-
-def _json_value(v: float | bool | None) -> float | bool | str | None:
-    return v if v is None or isinstance(v, bool | int) else num(v)
-
-
-def compare_doc(cmp: Comparison) -> dict[str, Any]:
-    """The stable JSON document of ``compare --json`` (README, "smqtool compare")."""
-    rows = []
-    for row in cmp.rows:
-        rows.append(
-            {
-                "key": row.key,
-                "label": row.label,
-                "better": row.better,
-                "values": {d: _json_value(v) for d, v in zip(cmp.designs, row.values, strict=True)},
-                "notes": {d: n for d, n in zip(cmp.designs, row.notes, strict=True) if n},
-                "best": [cmp.designs[i] for i in best_index(row)],
-            }
-        )
-    return {
-        "designs": list(cmp.designs),
-        "sources": dict(zip(cmp.designs, cmp.sources, strict=True)),
-        "tasks": list(cmp.tasks),
-        "rows": rows,
-    }
 
 
 def plot_bars(cmp: Comparison, row: Row) -> Figure:
@@ -273,3 +155,51 @@ def compare_html(
         f"<table><tr><th>figure</th><th>better</th>{head}</tr>{''.join(body)}</table>"
         f"<h2>Figures</h2>{imgs}{sets}</body></html>"
     )
+
+
+def write_compare_files(
+    cmp: Comparison,
+    outlines: Sequence[dict[str, FloatArray]],
+    out: Path,
+    dpi: int | None = None,
+    sets: Sequence[FeasibleSets] | None = None,
+) -> dict[str, str]:
+    """Write ``compare.html``, ``compare.json``, ``sets.png`` and one bar chart per numeric figure into ``out``.
+
+    Parameters
+    ----------
+    cmp : Comparison
+    outlines : sequence of dict
+        One per design: :func:`smqtool.studio.outputs.set_outlines` (boundary points, N and N m).
+    out : Path
+        The folder (created).
+    dpi : int, optional
+        Raster resolution of the figures [dots per inch] (default 90).
+    sets : sequence of FeasibleSets, optional
+        One per design: ``compare.html`` then also holds the sets overlaid in rotatable 3-D, a legend toggle
+        per design (:func:`smqtool.report.interactive.compare_view`).
+
+    Returns
+    -------
+    dict of str to str
+        Every file written: ``html``, ``json``, ``sets`` and ``bar <row key>`` (``bar-<row key>.png``) -> path.
+    """
+    from smqtool._atomic import write_text_atomic
+    from smqtool.report.documents.compare import compare_document
+    from smqtool.report.figure_io import save_figure
+    from smqtool.report.interactive import compare_view
+    from smqtool.report.serialize import dumps
+
+    out.mkdir(parents=True, exist_ok=True)
+    bars: dict[str, str] = {}
+    for row in cmp.rows:
+        if any(isinstance(v, int | float) and not isinstance(v, bool) for v in row.values):
+            name = "bar-" + row.key.replace(".", "-").replace("/", "-") + ".png"
+            save_figure(plot_bars(cmp, row), out / name, dpi=dpi or 90)
+            bars[row.key] = name
+    save_figure(plot_set_outlines(cmp.designs, outlines), out / "sets.png", dpi=dpi or 90)
+    write_text_atomic(out / "compare.json", dumps(compare_document(cmp)) + "\n")
+    view = compare_view(cmp.designs, list(sets)) if sets is not None else None
+    html_path = write_text_atomic(out / "compare.html", compare_html(cmp, bars, "sets.png", view))
+    files = {"html": str(html_path), "json": str(out / "compare.json"), "sets": str(out / "sets.png")}
+    return files | {f"bar {key}": str(out / name) for key, name in bars.items()}

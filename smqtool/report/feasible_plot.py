@@ -22,13 +22,15 @@ Long wrench files are drawn decimated (:func:`decimate_samples`): every infeasib
 sample, plus evenly strided samples up to about :data:`WRENCH_POINTS` (every k-th row
 of the file, k = ceil(m / WRENCH_POINTS)); the title says so. A 10^6-row file is drawn
 as about 20,000 points, not a million: the figure reads the same and takes a second
-to draw instead of minutes.
+to draw instead of minutes. :func:`write_feasible_figure` writes ``feasible-set plot``'s file (this figure,
+or the interactive page).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import cast
+from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 import trimesh
@@ -45,9 +47,13 @@ from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.polytopes.polytope import Polytope, SetApproximation
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
+if TYPE_CHECKING:
+    from smqtool.allocation.batch import BatchAllocation
+    from smqtool.model.platform import Platform
+
 FloatArray = NDArray[np.float64]
 
-__all__ = ["WRENCH_POINTS", "SampleDecimation", "decimate_samples", "plot_feasible_sets"]
+__all__ = ["WRENCH_POINTS", "SampleDecimation", "decimate_samples", "plot_feasible_sets", "write_feasible_figure"]
 
 #: Wrench samples drawn from a long file, besides every infeasible one (:func:`decimate_samples`).
 WRENCH_POINTS = 20_000
@@ -299,3 +305,47 @@ def plot_feasible_sets(
         _draw_3d(ax3, s, block, g, pts, inside, saturated)
         _draw_2d(fig.add_subplot(2, 2, 3 + col), s, block, g, pts, inside, saturated)
     return fig
+
+
+def write_feasible_figure(
+    platform: Platform,
+    sets: FeasibleSets,
+    path: Path,
+    dpi: int,
+    samples: WrenchSamples | None = None,
+    batch: BatchAllocation | None = None,
+) -> tuple[Path, str | None]:
+    """Write the figure of ``feasible-set plot``: a static one (by ``path``'s suffix) or the interactive page.
+
+    Parameters
+    ----------
+    platform : Platform
+    sets : FeasibleSets
+    path : Path
+        ``.png``, ``.pdf``, ``.svg`` (:func:`plot_feasible_sets`, decimated wrenches) or ``.html``
+        (rotatable meshes, G and every wrench allocated, :func:`smqtool.report.interactive.wrench_view`).
+    dpi : int
+        Raster resolution [dots per inch].
+    samples : WrenchSamples, optional
+        Wrenches to overlay, with ``batch`` (:func:`smqtool.allocation.allocate_batch` of ``samples.U``).
+    batch : BatchAllocation, optional
+
+    Returns
+    -------
+    (Path, str or None)
+        The file written (atomically) and the decimation note (None when every sample is drawn).
+    """
+    from smqtool._atomic import write_text_atomic
+    from smqtool.report.figure_io import save_figure
+    from smqtool.report.interactive import allocation_orbit, html_page, wrench_view
+
+    drawn = decimate_samples(samples, batch.feasible) if samples is not None and batch is not None else None
+    note = drawn.note if drawn is not None else None
+    if path.suffix.lower() == ".html":
+        orbit = None if samples is None or batch is None else allocation_orbit(platform, samples.t, batch)
+        title = f"{sets.design}: feasible force and moment sets ({sets.slice} slice, {sets.method})"
+        return write_text_atomic(path, html_page(title, [(title, wrench_view(sets, orbit, title=title))])), note
+    fig = (
+        plot_feasible_sets(sets) if drawn is None else plot_feasible_sets(sets, drawn.samples, drawn.inside, note=note)
+    )
+    return save_figure(fig, path, dpi=dpi), note

@@ -1,21 +1,36 @@
-"""The steps ``smqtool run`` makes before it simulates, as report tables: check-design and certification.
+"""What ``simulate`` and ``run`` add around a simulation's report: the steps before it, the folder, the writing.
+
+The steps ``smqtool run`` makes before it simulates, as report tables: check-design and certification.
 
 The figures come from :func:`smqtool.wrenchset.assessment.assess_design` and
 :func:`smqtool.trajectory.certify.certify`; this module only lays them out, as
 :class:`~smqtool.report.simulation.tables.TableSection` values that the simulation
 report shows before its metrics (units in the column headers, 3-4 significant
-digits).
+digits); :func:`check_line` and :func:`certification_line` are the same steps on a terminal.
+:func:`default_out_dir` names the report's folder and :func:`write_simulation_report` writes the report
+(:func:`smqtool.report.simulation.outputs.simulation_files`) with one atomic rename, all files or none.
 """
 
 from __future__ import annotations
 
 import math
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from smqtool.report.simulation.tables import TableSection, sig
 from smqtool.trajectory.certify import Certification
 from smqtool.wrenchset.assessment import DesignAssessment
 
-__all__ = ["certification_section", "design_section", "preflight_sections"]
+if TYPE_CHECKING:
+    from smqtool.model.platform import Platform
+    from smqtool.report.provenance import Provenance
+    from smqtool.simulation.result import SimulationResult
+    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
+
+__all__ = ["DEFAULT_OUT", "certification_line", "certification_section", "check_line", "default_out_dir",
+           "design_section", "preflight_sections", "write_simulation_report"]  # fmt: skip
 
 
 def design_section(rep: DesignAssessment) -> TableSection:
@@ -68,3 +83,82 @@ def certification_section(cert: Certification) -> TableSection:
 def preflight_sections(rep: DesignAssessment, cert: Certification) -> tuple[TableSection, ...]:
     """Both steps, in order."""
     return design_section(rep), certification_section(cert)
+
+
+def check_line(rep: DesignAssessment) -> str:
+    """``run``'s first step on a terminal: actuation class, hover, payload, lateral force, hover margin (markup)."""
+    from smqtool.report.terminal import plain as escape
+
+    a, c, p = rep.actuation, rep.capability, rep.platform
+    return (
+        f"[bold]1. check-design[/bold] {escape(p.name)}: {escape(a.actuation_class)}, hover "
+        f"{'feasible' if rep.hover.feasible else 'INFEASIBLE'}, payload {sig(c.max_payload_kg)} kg, "
+        + (f"lateral force {sig(c.lateral_min_N)} N, " if c.lateral_min_N is not None else "")
+        + f"hover margin {sig(c.margin.value)} N"
+    )
+
+
+def certification_line(cert: Certification) -> str:
+    """``run``'s second step on a terminal: the verdict, the samples, the worst sample (markup)."""
+    from smqtool.report.terminal import plain as escape
+
+    w = cert.worst
+    return (
+        f"[bold]2. certify-trajectory[/bold] {escape(cert.task)}: "
+        f"{'CERTIFIED' if cert.certified else 'NOT CERTIFIED'} ({cert.t.size} samples, "
+        f"{cert.n_infeasible} infeasible; worst at t = {sig(w.time)} s, {escape(str(w.quadrotor))} {escape(w.limit)})"
+    )
+
+
+#: The default ``--out`` folder, named by command and plant so that ``run`` and ``simulate`` (or two
+#: plants) never overwrite each other's output: ``smqtool-out/run_<design>_<task>``,
+#: ``smqtool-out/simulate_<design>_<task>``, ``smqtool-out/simulate-mujoco_<design>_<task>``.
+DEFAULT_OUT = "smqtool-out/<command>[-<plant>]_<design>_<task>"
+
+
+def default_out_dir(command: str, plant: str, design: str, task: str) -> Path:
+    """``smqtool-out/<command>[-<plant>]_<design>_<task>`` (no plant part for the default ``rigid``).
+
+    Anything but letters, digits and ``_.-`` in the name is replaced by ``_``.
+    """
+    head = command if plant == "rigid" else f"{command}-{plant}"
+    return Path("smqtool-out") / re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{head}_{design}_{task}")
+
+
+def write_simulation_report(
+    res: SimulationResult,
+    platform: Platform,
+    out_dir: Path,
+    sets: FeasibleSets | None = None,
+    provenance: Provenance | None = None,
+    preflight: Sequence[TableSection] = (),
+    dpi: int | None = None,
+) -> dict[str, Path]:
+    """Write ``metrics.json``, ``timeseries.csv`` and ``report.html`` into ``out_dir``: all or none.
+
+    Parameters
+    ----------
+    res : SimulationResult
+    platform : Platform
+    out_dir : Path
+        The folder (created; files of the same names replaced).
+    sets : FeasibleSets, optional
+        The design's feasible sets: the report then draws the commanded wrench over them.
+    provenance : Provenance, optional
+        The input files, version and command line (:func:`smqtool.report.provenance.collect_provenance`).
+    preflight : sequence of TableSection
+        ``run``: the check-design and certification sections (:func:`smqtool.report.preflight.preflight_sections`).
+    dpi : int, optional
+        Raster resolution of the report's figures [dots per inch] (default: each figure's own).
+
+    Returns
+    -------
+    dict of str to Path
+        ``{"metrics": ..., "timeseries": ..., "report": ...}``.
+    """
+    from smqtool._atomic import write_folder_atomic
+    from smqtool.report.simulation.outputs import FILES, simulation_files
+
+    files = simulation_files(res, platform, sets, provenance=provenance, preflight=preflight, dpi=dpi)
+    written = write_folder_atomic(out_dir, files)
+    return {role: written[name] for role, name in FILES.items()}

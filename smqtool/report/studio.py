@@ -1,15 +1,19 @@
-"""Figures and the HTML report of ``smqtool design sweep`` / ``optimize``.
+"""Figures, the HTML report and the files of ``smqtool design sweep`` / ``optimize``.
 
 Plot functions take arrays and return a matplotlib Figure (the caller saves
 it); :func:`sweep_html` builds one self-contained HTML page (figures embedded
-as base64 PNG). Missing metric values are NaN here (not drawn).
+as base64 PNG). Missing metric values are NaN here (not drawn). The studio computes
+(:func:`smqtool.studio.sweep.run_sweep`, :func:`smqtool.studio.optimize.optimize`, the best designs' sets
+:func:`smqtool.studio.outputs.best_design_sets`); :func:`write_sweep_report` and :func:`write_optimum`
+lay the results out and write them, each file atomically.
 """
 
 from __future__ import annotations
 
 import base64
 import html
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping, MutableMapping, Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -22,16 +26,23 @@ if TYPE_CHECKING:
     from rich.console import Console
     from rich.table import Table
 
+    from smqtool.studio.optimize import OptimizeOutcome
     from smqtool.studio.sweep import SweepOutcome
+    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
 __all__ = [
     "candidate_tables",
+    "cell",
     "figure_png",
     "outcome_figures",
     "plot_convergence",
     "plot_metrics_vs_parameters",
     "plot_pareto",
+    "plural",
+    "report_metrics",
     "sweep_html",
+    "write_optimum",
+    "write_sweep_report",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -298,3 +309,110 @@ def outcome_figures(outcome: SweepOutcome, shown: Sequence[str]) -> list[tuple[s
         front,
         spec.name,
     )
+
+
+def plural(k: int, word: str) -> str:
+    """``1 candidate``, ``2 candidates``."""
+    return f"{k} {word}" if k == 1 else f"{k} {word}s"
+
+
+def cell(v: object) -> str:
+    """A metric value in a table: ``—`` when missing, ``yes``/``no``, else 4 significant digits."""
+    if v is None:
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    return f"{float(v):.4g}"  # type: ignore[arg-type]
+
+
+def report_metrics(outcome: SweepOutcome) -> list[str]:
+    """The metrics shown in the report: the objectives', the constraints', then mass, payload, hover margin."""
+    spec = outcome.spec
+    shown = [o.metric for o in spec.objectives] + [c.metric for c in spec.constraints]
+    return list(dict.fromkeys(m for m in shown + ["mass_kg", "max_payload_kg", "hover_margin"] if m in spec.metrics))
+
+
+def write_sweep_report(
+    outcome: SweepOutcome, best_sets: Sequence[tuple[int, Path, FeasibleSets]], out: Path, dpi: int | None = None
+) -> Path:
+    """Write ``report.html`` into ``out``: the summary, the figures, the Pareto front and the best designs' sets.
+
+    Parameters
+    ----------
+    outcome : SweepOutcome
+    best_sets : sequence of (int, Path, FeasibleSets)
+        :func:`smqtool.studio.outputs.best_design_sets`.
+    out : Path
+        The sweep's folder.
+    dpi : int, optional
+        Raster resolution of the figures [dots per inch] (default 90, the sets 70).
+    """
+    from smqtool._atomic import write_text_atomic
+    from smqtool.report.feasible_plot import plot_feasible_sets
+
+    spec = outcome.spec
+    shown = report_metrics(outcome)
+    rows = outcome.rows
+    pngs = [(cap, figure_png(f, dpi=dpi or 90)) for cap, f in outcome_figures(outcome, shown)]
+    for idx, path, sets in best_sets:
+        caption = f"Feasible force and moment sets of candidate {idx} ({path.name})"
+        pngs.append((caption, figure_png(plot_feasible_sets(sets), dpi=dpi or 70)))
+    by = {r.index: r for r in rows}
+    head = ["candidate"] + spec.parameter_names() + shown
+    table = [
+        [str(i)]
+        + [f"{by[i].params[p]:g}" for p in spec.parameter_names()]
+        + [cell(by[i].metrics.get(m)) for m in shown]
+        for i in outcome.pareto[:50]
+    ]
+    n_ok, n_feasible = sum(r.status == "ok" for r in rows), sum(r.feasible for r in rows)
+    summary = [
+        ("sweep file", spec.source),
+        ("base design", str(spec.base)),
+        ("candidates", f"{len(rows)} ({n_ok} ok, {n_feasible} feasible)"),
+        ("constraints", "; ".join(c.text for c in spec.constraints) or "none"),
+        ("objectives", "; ".join(f"{o.sense} {o.metric}" for o in spec.objectives) or "none"),
+        ("Pareto front", plural(len(outcome.pareto), "candidate")),
+    ]
+    page = sweep_html(f"Design sweep {spec.name}", summary, head, table, pngs)
+    return write_text_atomic(out / "report.html", page)
+
+
+def write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None, files: MutableMapping[str, Path]) -> None:
+    """Write ``<name>-optimum.yaml``, ``history.csv`` and ``convergence.png`` into ``out``.
+
+    Each file goes into ``files`` (role -> path) as soon as it is written, so that an interrupted write
+    can be undone by the caller. ``dpi``: the plot's raster resolution [dots per inch] (default 90).
+    """
+    from smqtool._atomic import write_bytes_atomic
+    from smqtool.io.design_writer import write_design
+    from smqtool.io.sweep_table import write_table
+
+    spec = o.spec
+    obj = spec.objectives[0]
+    params = ", ".join(f"{k} = {v:g}" for k, v in o.params.items())
+    head = (
+        f"Optimum of design sweep {spec.name} ({spec.source}) by smqtool design optimize\n"
+        f"{params}\n{obj.sense} {obj.metric} = {o.result.metrics.get(obj.metric)}; "
+        f"meets every constraint: {o.feasible}"
+    )
+    files["optimum"] = write_design(out / f"{spec.name}-optimum.yaml", o.doc, head)
+    names = spec.parameter_names()
+    rows = [
+        [str(h.generation), str(h.evaluations), "true" if h.feasible else "false"]
+        + ["" if h.objective is None else repr(h.objective), repr(h.violation)]
+        + [repr(h.best_params[n]) for n in names]
+        for h in o.history
+    ]
+    files["history"] = write_table(
+        out / "history.csv", ["generation", "evaluations", "feasible", obj.metric, "violation"] + names, rows
+    )
+    ev = np.array([h.evaluations for h in o.history], dtype=float)
+    best = np.array([np.nan if h.objective is None or not h.feasible else h.objective for h in o.history])
+    feas = np.array([h.feasible for h in o.history], dtype=bool)
+    png = figure_png(plot_convergence(ev, best, feas, f"{obj.metric} ({obj.sense})"), dpi=dpi or 90)
+
+    def save(p: Path) -> None:
+        p.write_bytes(png)
+
+    files["convergence plot"] = write_bytes_atomic(out / "convergence.png", save)

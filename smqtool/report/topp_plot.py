@@ -1,10 +1,13 @@
 """Speed-profile figure of ``certify-trajectory --time-optimal``: s_dot vs s with the maximum velocity curve.
 
 matplotlib object API (``Figure`` with the Agg canvas, never pyplot); the caller
-saves it (:func:`smqtool.report.figure_io.save_figure`, 110 dpi in the CLI).
+saves it (:func:`smqtool.report.figure_io.save_figure`), or :func:`write_speed_profile` (110 dpi by default).
 """
 
 from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -12,7 +15,10 @@ from numpy.typing import NDArray
 
 from smqtool.trajectory.topp.reachability import X_CAP, ToppResult
 
-__all__ = ["plot_speed_profile"]
+if TYPE_CHECKING:
+    from smqtool.trajectory.topp.run import TimeOptimalRun
+
+__all__ = ["plot_speed_profile", "write_speed_profile"]
 
 FloatArray = NDArray[np.float64]
 
@@ -69,3 +75,41 @@ def plot_speed_profile(result: ToppResult, title: str, uniform: tuple[FloatArray
     ax2.set_ylabel("tracked point speed [m/s]")
     ax2.grid(alpha=0.3)
     return fig
+
+
+def write_speed_profile(
+    run: TimeOptimalRun, task: str, design: str, folder: Path, dpi: int | None = None
+) -> dict[str, str]:
+    """Save ``<task>-speed-profile.png`` of a time-optimal run into ``folder``; the run's files with it.
+
+    Parameters
+    ----------
+    run : TimeOptimalRun
+        :func:`smqtool.trajectory.topp.run.run_time_optimal` (which wrote the retimed task into ``folder``).
+    task, design : str
+        The task's and the design's names (the file name, the title).
+    folder : Path
+    dpi : int, optional
+        Raster resolution [dots per inch] (default 110).
+
+    Returns
+    -------
+    dict of str to str
+        ``retimed_task`` and ``retimed_csv`` (the time-optimal task), ``time_optimal_task`` (the same YAML,
+        under a name that ``--time-scale``'s own ``retimed_task`` does not replace) and ``speed_profile``.
+        When the figure cannot be written, the run's files are removed before the error propagates.
+    """
+    from smqtool.report.figure_io import save_figure
+
+    outputs = dict(run.outputs)
+    outputs["time_optimal_task"] = run.outputs["retimed_task"]
+    try:
+        plot = folder / f"{task}-speed-profile.png"
+        title = f"{task} on {design}: time-optimal speed profile"
+        save_figure(plot_speed_profile(run.result, title, run.uniform_profile), plot, dpi=dpi or 110)
+    except BaseException:
+        for f in run.outputs.values():
+            Path(f).unlink(missing_ok=True)
+        raise
+    outputs["speed_profile"] = str(plot)
+    return outputs

@@ -94,9 +94,9 @@ def test_hover_time_scale_is_static_and_writes_nothing(tmp_path, monkeypatch):
     ("args", "words"),
     [
         (["--samples", "10", "--rate", "5"], "not both"),
-        (["--samples", "1"], "must be >= 2"),
+        (["--samples", "1"], "'--samples': Input should be greater than or equal to 2"),  # typer's own check
         (["--rate", "0"], "must be a finite number > 0"),
-        (["--solver", "bogus"], "option --solver: unknown solver 'bogus'"),  # was "solver:" (issue 14)
+        (["--solver", "bogus"], "'--solver': Value error, 'bogus' is not one of 'auto', 'socp'"),  # typer's Choice
         (["--rate", "1e308"], "option --rate: more than 200,000 samples"),  # was an OverflowError
         (["--time-optimal", "--max-speed", "1e308"], "option --max-speed: must be in [0.01, 1e+06] m/s"),
         (["--time-optimal", "--max-accel", "1e-300"], "option --max-accel: must be in [0.01, 1e+06] m/s^2"),

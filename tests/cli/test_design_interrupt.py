@@ -35,12 +35,12 @@ def _rows(path: Path) -> int:
 def test_ctrl_c_while_writing_the_outputs_removes_the_derived_files(tmp_path, monkeypatch):
     """Interrupted after every row: results.csv stays (all rows), pareto.csv / best/ / report.html go, and the
     message says so (it used to say "no partial output was kept" and leave them)."""
-    import smqtool.cli.design_cmd as cmd
+    import smqtool.report.studio as files
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cmd, "_write_report", interrupted)
+    monkeypatch.setattr(files, "write_sweep_report", interrupted)
     f = tmp_path / "s.yaml"
     f.write_text(SMALL)
     out = tmp_path / "o"

@@ -87,5 +87,6 @@ def test_a_bad_dpi_is_one_line_exit_2_before_any_work(args, command, value, tmp_
     r = runner.invoke(app, [*args, "--dpi", value])
     assert r.exit_code == 2, r.output
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {command}: option --dpi: "), r.stderr
+    # typer's own range check (min/max on the option), rendered by the boundary as one line naming the option
+    assert len(lines) == 1 and lines[0].startswith(f"error: {command}: Invalid value for '--dpi': "), r.stderr
     assert list(tmp_path.iterdir()) == []

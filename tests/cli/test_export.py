@@ -58,7 +58,8 @@ def test_bad_options_exit_2_one_line_and_write_nothing(tmp_path, args, needle):
     r = runner.invoke(app, ["export", "mjcf", "s3q-prototype", "--out", str(out), *args])
     assert r.exit_code == 2
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error:") and f"option {needle}:" in lines[0], r.stderr
+    named = f"option {needle}:" in lines[0] or f"Invalid value for '{needle}':" in lines[0]  # ours, or typer's
+    assert len(lines) == 1 and lines[0].startswith("error:") and named, r.stderr
     assert not out.exists() and not list(tmp_path.iterdir())
 
 

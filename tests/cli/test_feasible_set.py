@@ -84,19 +84,28 @@ def test_compute_out_writes_meshes_and_tables(tmp_path):
     ("args", "needle"),
     [
         (["compute", "no-such-design"], "no such design"),
-        (["compute", "s3q-prototype", "--format", "fbx"], "option --format"),
-        (["compute", "s3q-prototype", "--tables", "xml"], "option --tables"),
-        (["compute", "s3q-prototype", "--directions", "0"], "option --directions: must be a positive integer"),
-        (["compute", "s3q-prototype", "--directions", "-5"], "option --directions"),
-        (["compute", "s3q-prototype", "--directions", "abc"], "option --directions: must be an integer"),
-        (["compute", "s3q-prototype", "--refine", "-1"], "option --refine"),
-        (["compute", "s3q-prototype", "--slice", "top"], "option --slice"),
-        (["plot", "s3q-prototype", "--out", "x.png", "--directions", "0"], "option --directions"),
-        (["plot", "s3q-prototype", "--out", "figs", "--format", "gif"], "option --format"),
+        (
+            ["compute", "s3q-prototype", "--format", "fbx"],
+            "Invalid value for '--format': Value error, 'fbx' is not one of",
+        ),
+        (["compute", "s3q-prototype", "--tables", "xml"], "Invalid value for '--tables'"),
+        (
+            ["compute", "s3q-prototype", "--directions", "0"],
+            "Invalid value for '--directions': Input should be greater than or equal to 8",
+        ),
+        (["compute", "s3q-prototype", "--directions", "-5"], "'--directions'"),
+        (
+            ["compute", "s3q-prototype", "--directions", "abc"],
+            "Invalid value for '--directions': Input should be a valid integer",
+        ),
+        (["compute", "s3q-prototype", "--refine", "-1"], "Invalid value for '--refine'"),
+        (["compute", "s3q-prototype", "--slice", "top"], "Invalid value for '--slice'"),
+        (["plot", "s3q-prototype", "--out", "x.png", "--directions", "0"], "'--directions'"),
+        (["plot", "s3q-prototype", "--out", "figs", "--format", "gif"], "'--format'"),
         (["plot", "s3q-prototype", "--out", "x.png", "--format", "pdf"], "option --format: pdf contradicts"),
-        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "0"], "option --dpi"),
-        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "2"], "option --dpi"),  # fonts cannot rasterise
-        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "100000"], "option --dpi"),  # out of memory
+        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "0"], "'--dpi'"),
+        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "2"], "'--dpi'"),  # fonts cannot rasterise
+        (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "100000"], "'--dpi'"),  # out of memory
     ],
 )
 def test_bad_options_exit_2_with_one_line(args, needle, tmp_path, monkeypatch):
@@ -276,3 +285,14 @@ def test_decimation_keeps_every_infeasible_row_and_the_constant_matches():
     assert (~d.inside).sum() == 5 and set(d.samples.t[~d.inside]) == {1.0, 2.0, 3.0, 5000.0, 9999.0}
     assert np.all(np.diff(d.samples.t) > 0) and "one row in every 11 and all 5 infeasible ones" in (d.note or "")
     assert decimate_samples(s, inside).note is None  # under WRENCH_POINTS rows: all drawn
+
+
+def test_the_option_bounds_kept_in_the_cli_match_the_library():
+    """--directions' bound and default (and compare's --directions and --grid) are written in the CLI so that
+    --help imports no solver; they must be the library's."""
+    from smqtool.cli import compare, feasible_set
+    from smqtool.trajectory.topp.reachability import MAX_GRID
+    from smqtool.wrenchset.polytopes.force_moment_sets import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
+
+    assert feasible_set.MAX_DIRECTIONS == compare.MAX_DIRECTIONS == MAX_DIRECTIONS
+    assert feasible_set.DEFAULT_DIRECTIONS == DEFAULT_DIRECTIONS and compare.MAX_GRID == MAX_GRID

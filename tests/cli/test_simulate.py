@@ -73,7 +73,7 @@ def test_divergence_is_a_status_and_exit_1_not_a_traceback(tmp_path):
         (["--duration", "-1"], "--duration"),
         (["--duration", "1e308"], "option --duration: must be in (0, 1e+06] s"),  # was an OverflowError (issue 14)
         (["--duration", "nan"], "option --duration: must be in (0, 1e+06] s"),
-        (["--solver", "bogus"], "option --solver: unknown solver 'bogus'"),  # was "solver:" (issue 14)
+        (["--solver", "bogus"], "'--solver': Value error, 'bogus' is not one of"),  # typer's Choice
         (["--scenario", "no-such-scenario"], "no such scenario"),
     ],
 )
