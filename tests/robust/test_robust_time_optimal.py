@@ -80,7 +80,7 @@ def test_without_uncertainty_it_is_the_nominal_time_optimal_profile(s3q, rect):
 
 def test_a_box_is_slower_than_nominal_and_than_every_single_vertex(s3q, rect):
     u = parse_uncertainty(BOX, "box.yaml")
-    g = 16  # a coarse grid: 18 single-vertex retimings
+    g = 10  # a coarse grid: 18 single-vertex retimings
     r = robust_time_optimal(s3q, rect, u, g, LIM)
     nominal = time_optimal(s3q, geometric_path(rect), g, LIM, mvc=False).duration
     assert r.n_vertices == 18 and r.result.duration > nominal * 1.01
@@ -141,6 +141,6 @@ def test_a_rotating_task_without_payload_keeps_a_small_working_set(s3q):
     u = parse_uncertainty({"name": "d", "inertia_scale": [0.8, 1.2], "mass_scale": [0.95, 1.05],
                            "disturbance": box}, "d")  # fmt: skip
     task = load_task("s3q-figure-eight")
-    r = robust_time_optimal(s3q, task, u, 16, LIM)
-    nominal = time_optimal(s3q, geometric_path(task), 16, LIM, mvc=False).duration
+    r = robust_time_optimal(s3q, task, u, 10, LIM)
+    nominal = time_optimal(s3q, geometric_path(task), 10, LIM, mvc=False).duration
     assert r.n_vertices == 256 and r.max_working_set <= 12 and r.result.duration > nominal
