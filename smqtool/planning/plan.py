@@ -31,6 +31,8 @@ from smqtool.planning.baseline import Baseline, baseline
 from smqtool.planning.bounds import lower_bound
 from smqtool.planning.capability import guaranteed_acceleration, shrunk
 from smqtool.planning.checks import pass_check, passes_ok, static_check
+from smqtool.planning.free_attitude import CANDIDATES as FREE_CANDIDATES
+from smqtool.planning.free_attitude import tilted_controls
 from smqtool.planning.repair import RATE, Repaired, certify_and_repair
 from smqtool.planning.result import PassCheck, PlanResult, PlanStatus
 from smqtool.planning.route import RouteSpec
@@ -179,6 +181,40 @@ def _prefer_stops(
     return replace(alt, task=load_task(names["task"])), True
 
 
+def _tilt(
+    platform: Platform,
+    route: RouteSpec,
+    path: SplinePath,
+    base: Task,
+    level: ToppResult,
+    where: tuple[Path, str],
+    uncertainty: Uncertainty | None,
+) -> tuple[Task, ToppResult, int]:
+    """``attitude: free``: the tilted candidates of :mod:`~smqtool.planning.free_attitude`, retimed exactly.
+
+    Returns the base task and profile kept (level when no tilt is faster) and the SOCPs solved.
+    """
+    folder, header = where
+    solves, best = 0, None
+    for kappa, width in FREE_CANDIDATES:
+        control = tilted_controls(path, base, level, platform.gravity, kappa, width)
+        try:
+            res = _retime(platform, route, path, base_task(route, path, folder, header, control), True, uncertainty)
+        except InfeasibleError:
+            continue
+        solves += res.solves
+        if best is None or res.duration < best[1].duration:
+            best = (control, res)
+    if best is None:
+        return base_task(route, path, folder, header), level, solves
+    tilted = base_task(route, path, folder, header, best[0])
+    final = _retime(platform, route, path, tilted, False, uncertainty)
+    solves += final.solves
+    if final.duration < level.duration:
+        return tilted, final, solves
+    return base_task(route, path, folder, header), level, solves
+
+
 def _flyable(platform: Platform, route: RouteSpec, uncertainty: Uncertainty | None) -> float:
     """Refuse what cannot be planned or flown (step 1); the guaranteed point-mass acceleration [m/s^2]."""
     _check_supported(platform, route)
@@ -204,8 +240,6 @@ def _check_corridor(route: RouteSpec) -> None:
 def _check_supported(platform: Platform, route: RouteSpec) -> None:
     if route.point == "tool-tip" and platform.tool_tip is None:
         raise TaskError(route.source, "point", f"tool-tip, but design {platform.name} has no tool_tip")
-    if route.attitude == "free":
-        raise TaskError(route.source, "attitude", "free is not implemented in this version: use level or waypoints")
     if platform.actuation.rank < 6:
         raise DesignError(
             platform.source or platform.name,
@@ -245,6 +279,9 @@ def plan_route(
         base = base_task(route, best.path, folder, header)
         final = _retime(platform, route, best.path, base, False, uncertainty)
         solves += final.solves
+        if route.attitude == "free":
+            base, final, n_free = _tilt(platform, route, best.path, base, final, (folder, header), uncertainty)
+            solves += n_free
         rep = certify_and_repair(platform, route, base, (final.s, final.sdot), folder, header, uncertainty)
         line = baseline(platform, route, _grid(route), uncertainty) if compare else None
         kind = "spline"

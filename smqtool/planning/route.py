@@ -18,7 +18,8 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["ATTITUDES", "Box", "Region", "RouteLimits", "RoutePoint", "RouteSpec", "DEFAULT_TOLERANCE"]
 
-#: Attitude modes of a route (``free`` is refused by the planner: not implemented).
+#: Attitude modes of a route (``free``: the planner chooses pitch and roll, yaw 0;
+#: :mod:`~smqtool.planning.free_attitude`).
 ATTITUDES = ("level", "waypoints", "free")
 #: Default pass tolerance of an interior waypoint [m].
 DEFAULT_TOLERANCE = 0.05

@@ -8,7 +8,8 @@ one line naming the file and the field) and converts degrees to radians::
     description: ...                     # optional
     point: com                           # com | tool-tip (default com)
     attitude: level                      # level | waypoints | free (default: level, or
-                                         #   waypoints when a point gives angles)
+                                         #   waypoints when a point gives angles; free: the
+                                         #   planner tilts the frame, yaw 0)
     points:                              # at least 2, at most MAX_POINTS
       - position: [0, 0, -1.5]           # F_W (NED) [m]; the route starts here at rest
       - position: [2, 0, -1.5]

@@ -45,10 +45,14 @@ def planned_names(route: RouteSpec, folder: Path) -> dict[str, Path]:
     }
 
 
-def base_task(route: RouteSpec, path: SplinePath, folder: Path, header: str) -> Task:
-    """Write the control points and build the B-spline base task (flown minimum-jerk over the point-mass duration)."""
+def base_task(route: RouteSpec, path: SplinePath, folder: Path, header: str, control: FloatArray | None = None) -> Task:
+    """Write the control points and build the B-spline base task (flown minimum-jerk over the point-mass duration).
+
+    ``control`` (n, 6): the path's control points with angle control points [rad] (``attitude: free``);
+    default the path's own (n, 3).
+    """
     names = planned_names(route, folder)
-    write_text_atomic(names["control"], control_csv_text(path.control, header))
+    write_text_atomic(names["control"], control_csv_text(path.control if control is None else control, header))
     keys: tuple[AttitudeKey, ...] = ()
     if route.attitude == "waypoints":
         u = path.knots_at_points

@@ -8,7 +8,8 @@ Run: pytest tests/benchmarks/bench_plan.py -o addopts="" -s
 * every bundled route on s3q-prototype and s4q-square: certified as written, every waypoint passed
   within its tolerance at speed inside the corridor (the independent 1 kHz check), the ratio to
   ``baseline_time_optimal_s`` and the lower bound;
-* the ratio table for tolerances 0.05, 0.1 and 0.25 m (rectangle and zig-zag, S3Q prototype).
+* the ratio table for tolerances 0.05, 0.1 and 0.25 m (rectangle and zig-zag, S3Q prototype);
+* the gain of ``attitude: free`` over the level plan on both routes.
 """
 
 from __future__ import annotations
@@ -100,3 +101,24 @@ def test_bench_tolerance_table(tmp_path: Path, name: str) -> None:
         assert r.certified
         print(f"{tol:12.2f} {r.duration:10.3f} {r.baseline:11.3f} {r.duration / r.baseline:7.3f} "
               f"{r.lower_bound.duration:14.3f}")  # fmt: skip
+
+
+@pytest.mark.parametrize("name", ["rectangle-route", "zigzag-route"])
+def test_bench_free_attitude(tmp_path: Path, name: str) -> None:
+    """The gain of ``attitude: free`` (the frame tilts into the acceleration) over the level plan."""
+    pl = load_design("s3q-prototype").platform
+    level = load_route(name)
+    lv = plan_route(pl, level, tmp_path / "level")
+    fr = plan_route(pl, replace(level, attitude="free"), tmp_path / "free")
+    task = load_task(fr.task_file)
+    import numpy as np
+
+    tilt = np.degrees(np.abs(task.kinematics(np.linspace(0, task.duration, 2001)).ypr[:, 1:]).max())
+    chk = independent_check(routes_dir() / f"{name}.yaml", Path(fr.task_file))
+    print(
+        f"\n{name} on s3q-prototype: level {lv.duration:.3f} s, free {fr.duration:.3f} s "
+        f"(gain {100 * (1 - fr.duration / lv.duration):.1f} %, ratio to baseline {fr.duration / fr.baseline:.3f}, "
+        f"largest tilt {tilt:.1f} deg); free certified {fr.certified}, {fr.cpu_time:.2f} s CPU"
+    )
+    assert fr.certified and fr.duration <= lv.duration and chk["inside"]
+    assert all(d <= t + 1e-9 for d, t in zip(chk["distance"], chk["tolerance"], strict=True))

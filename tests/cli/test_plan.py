@@ -81,7 +81,6 @@ def test_unflyable_route_exits_1_with_the_reason(tmp_path):
         (("s3q-prototype", "{bad}"), "bad.yaml: points[1].bogus: unknown key"),
         (("s3q-prototype", "{route}", "--uncertainty", "no-such-set"), "no-such-set"),
         (("s2q-prototype", "{route}"), "rank 5"),
-        (("s3q-prototype", "{free}"), "free.yaml: attitude: free is not implemented"),
         (("s3q-prototype", "no-such-route"), "no such route file"),
         (("s3q-prototype", "{tool}"), "tool.yaml: point: tool-tip, but design s3q-prototype has no tool_tip"),
     ],
@@ -94,7 +93,6 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
             "bad.yaml",
         ),  # fmt: skip
         "route": _write(tmp_path, ROUTE),
-        "free": _write(tmp_path, {**ROUTE, "attitude": "free"}, "free.yaml"),
         "tool": _write(tmp_path, {**ROUTE, "point": "tool-tip"}, "tool.yaml"),
     }
     argv = [a.format(**{k: str(v) for k, v in files.items()}) for a in args]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from smqtool.errors import DesignError, InfeasibleError, TaskError
+from smqtool.errors import DesignError, InfeasibleError
 from smqtool.io.loader import load_design
 from smqtool.io.locate import routes_dir
 from smqtool.planning.plan import plan_route, retime
@@ -91,9 +91,7 @@ def test_a_pitch_no_cone_can_hold_is_unflyable(s3q, tmp_path):
         plan_route(s3q, r, tmp_path)
 
 
-def test_free_attitude_and_rank5_designs_are_refused(s3q, tmp_path):
-    with pytest.raises(TaskError, match="attitude: free is not implemented"):
-        plan_route(s3q, _route(attitude="free"), tmp_path)
+def test_rank5_designs_are_refused(s3q, tmp_path):
     s2q = load_design("s2q-prototype").platform
     with pytest.raises(DesignError, match="rank-6 design.*rank 5"):
         plan_route(s2q, _route(), tmp_path)
@@ -189,3 +187,26 @@ def test_a_stop_route_is_never_slower_than_the_baseline(s3q, tmp_path):
     k = task.kinematics(np.linspace(t1 - 1e-3, t1 + 1e-3, 2001))
     assert np.min(np.linalg.norm(k.velocity, axis=1)) < 1e-5  # a grid step of 1 us at about 5 m/s^2
     assert np.min(np.linalg.norm(k.position - [0.6, 0, -1.5], axis=1)) < 1e-9
+
+
+def test_free_attitude_tilts_into_the_acceleration(s3q, tmp_path):
+    """The tilted control angles: level at the ends, pitched forward (nose down, -pitch) while accelerating north."""
+    from smqtool.planning.free_attitude import tilted_controls
+    from smqtool.planning.spline_path import SplinePath
+    from smqtool.planning.task_files import base_task
+
+    route = parse_route({"name": "line", "points": [{"position": [0, 0, -1.5]}, {"position": [2, 0, -1.5]}]}, "l.yaml")
+    n = 11
+    P = np.column_stack([np.linspace(-0.2, 2.2, n), np.zeros(n), np.full(n, -1.5)])
+    P[0], P[1], P[2] = [0.0, 0, -1.5], [0.0, 0, -1.5], [0.0, 0, -1.5]
+    P[-1], P[-2], P[-3] = [2.0, 0, -1.5], [2.0, 0, -1.5], [2.0, 0, -1.5]
+    path = SplinePath(P, np.array([n - 3]), 0.1, 0)
+    base = base_task(route, path, tmp_path, "")
+    prof = retime(s3q, route, base, 50)
+    C = tilted_controls(path, base, prof, s3q.gravity, 0.5, 1)
+    assert C.shape == (n, 6)
+    np.testing.assert_allclose(C[:3, 3:], 0.0)
+    np.testing.assert_allclose(C[-3:, 3:], 0.0)
+    np.testing.assert_allclose(C[:, 3], 0.0)  # yaw 0
+    np.testing.assert_allclose(C[:, 5], 0.0, atol=1e-12)  # no lateral motion: no roll
+    assert C[3, 4] < 0 < C[-4, 4]  # pitched forward while speeding up north, back while braking

@@ -113,3 +113,18 @@ def test_bad_control_csv_names_the_file(tmp_path):
     (tmp_path / "b.csv").write_text("north,east,down\n0,0,nan\n1,1,1\n2,2,2\n3,3,3\n")
     with pytest.raises(TaskError, match="line 2"):
         load_task(path)
+
+
+def test_angle_columns_make_the_attitude_a_b_spline(tmp_path):
+    A = np.radians([[0, 0, 0], [0, 0, 0], [0, 0, 0], [10, -5, 3], [20, 5, -3], [20, 0, 0]])
+    path = _write(tmp_path, control=np.column_stack([P, A]))
+    task = load_task(path)
+    t = np.linspace(0.05, 2.95, 30)
+    h = 1e-5
+    k0, kp, km = task.kinematics(t), task.kinematics(t + h), task.kinematics(t - h)
+    np.testing.assert_allclose(k0.ypr_rate, (kp.ypr - km.ypr) / (2 * h), atol=1e-6)
+    np.testing.assert_allclose(k0.ypr_acc, (kp.ypr_rate - km.ypr_rate) / (2 * h), atol=1e-5)
+    _, _, e = (None, None, task.kinematics(np.array([3.0])).ypr[0])
+    np.testing.assert_allclose(e, (A[3] + 4 * A[4] + A[5]) / 6, atol=1e-12)  # the last knot
+    with pytest.raises(TaskError, match="give one"):
+        load_task(_write(tmp_path, keys=[{"u": 0.0}, {"u": 1.0}], control=np.column_stack([P, A]), name="c.yaml"))

@@ -19,6 +19,9 @@ The ZYX angles and their derivatives returned are those of this R(u) (body
 rate omega = E(eta) eta_dot solved for eta_dot), so inverse dynamics sees the geodesic
 motion exactly. Without keys the task's constant attitude applies.
 
+Or the attitude is a B-spline too: the control CSV's optional columns ``yaw_deg, pitch_deg, roll_deg``
+give the ZYX angles' control points on the same knots (C^2 angles; used by ``plan`` for ``attitude: free``).
+
 Timing along the path: u = f(t) with the task's timing law (default minimum-jerk,
 rest to rest) over ``duration_s``; a retiming (``primitive: profile``) replaces it.
 
@@ -46,17 +49,21 @@ FloatArray = NDArray[np.float64]
 __all__ = ["BSplineTrajectory", "build_bspline", "control_csv_text", "read_control_csv", "spline_points"]
 
 _COLUMNS = ("north", "east", "down")
+_ANGLE_COLUMNS = ("yaw_deg", "pitch_deg", "roll_deg")
 #: Basis of the uniform cubic B-spline: row r = coefficient of tau^r, columns the 4 control points.
 _BASIS = np.array([[1.0, 4.0, 1.0, 0.0], [-3.0, 0.0, 3.0, 0.0], [3.0, -6.0, 3.0, 0.0], [-1.0, 3.0, -3.0, 1.0]]) / 6.0
 
 
 def read_control_csv(path: Path) -> FloatArray:
-    """Read and validate a control-point CSV (columns ``north, east, down`` [m]; ``#`` comment lines).
+    """Read and validate a control-point CSV (``#`` comment lines).
+
+    Columns ``north, east, down`` [m], optionally followed by ``yaw_deg, pitch_deg, roll_deg``
+    (the attitude as a B-spline in the ZYX angles, on the same knots).
 
     Returns
     -------
-    ndarray, shape (n, 3)
-        Control points, F_W (NED) [m], n >= 4.
+    ndarray, shape (n, 3) or (n, 6)
+        Control points, F_W (NED) [m], then the angles [rad] when given; n >= 4.
 
     Raises
     ------
@@ -65,26 +72,36 @@ def read_control_csv(path: Path) -> FloatArray:
     """
     src = str(path)
     rows = read_csv_rows(path, TaskError, "control-point CSV")
-    if not rows or tuple(h.strip() for h in rows[0][1]) != _COLUMNS:
-        raise TaskError(src, "header", "must be exactly: north,east,down")
+    head = tuple(h.strip() for h in rows[0][1]) if rows else ()
+    if head not in (_COLUMNS, _COLUMNS + _ANGLE_COLUMNS):
+        raise TaskError(src, "header", f"must be exactly: {','.join(_COLUMNS)}[,{','.join(_ANGLE_COLUMNS)}]")
+    w = len(head)
     out = []
     for line, r in rows[1:]:
-        if len(r) != 3:
-            raise TaskError(src, f"line {line}", f"has {len(r)} fields, the header has 3")
+        if len(r) != w:
+            raise TaskError(src, f"line {line}", f"has {len(r)} fields, the header has {w}")
         try:
             v = [float(c) for c in r]
         except ValueError:
             raise TaskError(src, f"line {line}", f"not a number: {','.join(r)!r}") from None
         if not all(math.isfinite(x) and abs(x) <= MAX_MAGNITUDE for x in v):
             raise TaskError(src, f"line {line}", f"must be finite numbers within +-{MAX_MAGNITUDE:g}")
+        if w == 6 and not (abs(v[4]) < 89.0 and abs(v[3]) <= 360.0 and abs(v[5]) <= 360.0):
+            raise TaskError(src, f"line {line}", "angles: |pitch_deg| < 89 and |yaw_deg|, |roll_deg| <= 360")
         out.append(v)
     if len(out) < 4:
         raise TaskError(src, "", f"needs at least 4 control points (one cubic segment), got {len(out)}")
-    return np.asarray(out, dtype=float)
+    P = np.asarray(out, dtype=float)
+    if w == 6:
+        P[:, 3:] = np.radians(P[:, 3:])
+    return P
 
 
 def control_csv_text(P: FloatArray, header: str = "") -> str:
-    """The CSV text of control points ``P`` (n, 3) [m] (full precision), ``header`` as ``#`` lines."""
+    """The CSV text of control points ``P`` (n, 3) [m], or (n, 6) with angles [rad] (written in degrees)."""
+    if P.shape[1] == 6:
+        cols = tuple(P[:, c] for c in range(3)) + tuple(np.degrees(P[:, c]) for c in range(3, 6))
+        return columns_csv_text(_COLUMNS + _ANGLE_COLUMNS, cols, header)
     return columns_csv_text(_COLUMNS, tuple(P[:, c] for c in range(3)), header)
 
 
@@ -198,8 +215,8 @@ class BSplineTrajectory:
     Attributes
     ----------
     spec : BSplineSpec
-    control : ndarray, shape (n, 3)
-        Control points, F_W [m].
+    control : ndarray, shape (n, 3) or (n, 6)
+        Control points, F_W [m], and ZYX angles [rad] when the CSV gives them.
     ypr : ndarray, shape (3,)
         Constant attitude [rad] when the spec has no attitude keys.
     """
@@ -223,10 +240,13 @@ class BSplineTrajectory:
         """Sample at times ``t`` (m,) [s], clipped to [0, T]."""
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         f, fd, fdd, fddd = Timing(self.spec.timing, self.spec.duration)(tt)
-        p, d1, d2, d3 = spline_points(self.control, f)
+        p, d1, d2, d3 = spline_points(self.control[:, :3], f)
         a, b, c = fd[:, None], fdd[:, None], fddd[:, None]
         vel, acc = d1 * a, d2 * a**2 + d1 * b
         jerk = d3 * a**3 + 3 * d2 * a * b + d1 * c
+        if self.control.shape[1] == 6:  # the attitude as a B-spline in the ZYX angles
+            e, e1, e2, _ = spline_points(self.control[:, 3:], f)
+            return Kinematics(tt, p, vel, acc, jerk, e, e1 * a, e2 * a**2 + e1 * b)
         if self.keys is None:
             ang = np.tile(self.ypr, (tt.size, 1))
             z = np.zeros_like(ang)
@@ -238,4 +258,6 @@ class BSplineTrajectory:
 def build_bspline(spec: BSplineSpec, ypr: ArrayLike) -> BSplineTrajectory:
     """Read the control points of ``spec`` and build the evaluable path (constant attitude ``ypr`` (3,) [rad])."""
     P = read_control_csv(spec.control_csv)
+    if P.shape[1] == 6 and spec.attitude_keys:
+        raise TaskError(str(spec.control_csv), "header", "angle columns and attitude_keys in the task: give one")
     return BSplineTrajectory(spec, P, np.asarray(ypr, dtype=float).reshape(3), _keys(spec))
