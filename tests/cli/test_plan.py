@@ -1,16 +1,24 @@
 """``smqtool plan`` in process: exit codes, JSON keys, the files written, and certify-trajectory on them."""
 
 import json
+import os
 import shutil
+import subprocess
+import sys
+from types import SimpleNamespace
 
 import pytest
 import yaml
 from typer.testing import CliRunner
 
-import smqtool.cli.plan  # noqa: F401  (registers the command; the lazy table lists it too)
 from smqtool.cli import app
+from smqtool.cli._lazy import COMMANDS
 
 runner = CliRunner()
+
+#: Until the lazy table lists ``plan``, importing its module here would register it on the shared app for
+#: the whole session (tests/cli/test_lazy_commands.py checks that the two agree): run it in a subprocess.
+_CODE = "import sys, smqtool.cli.plan; from smqtool.cli import main; sys.argv[0] = 'smqtool'; main()"
 
 ROUTE = {
     "name": "small",
@@ -33,7 +41,11 @@ def _write(tmp_path, doc, name="small.yaml"):
 
 
 def _plan(*args):
-    return runner.invoke(app, ["plan", *map(str, args)])
+    if "plan" in COMMANDS:
+        return runner.invoke(app, ["plan", *map(str, args)])
+    env = dict(os.environ, SMQTOOL_COMPILE_NOTICE="0", MPLBACKEND="Agg")
+    p = subprocess.run([sys.executable, "-c", _CODE, "plan", *map(str, args)], capture_output=True, text=True, env=env)
+    return SimpleNamespace(exit_code=p.returncode, stdout=p.stdout, stderr=p.stderr, output=p.stdout + p.stderr)
 
 
 @pytest.fixture(scope="module")
