@@ -51,6 +51,14 @@ PROBE_S = 1.0
 STARTUP_S = 5.0
 
 
+#: Dask settings of the LocalCluster's worker processes. Dask's nanny starts each worker with
+#: ``MALLOC_TRIM_THRESHOLD_=65536``: glibc then hands freed memory back to the system at once, and the
+#: next run of a simulation faults its arrays' pages in again (a 24 s rigid run: 78 ms of CPU time
+#: instead of 58 ms, a third of it system time; tests/benchmarks/bench_campaign.py). The variable is
+#: left unset (glibc's own adaptive threshold); results do not change, only speed and memory held.
+_WORKER_ENVIRON = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
 def cores() -> int:
     """CPU cores this process may run on."""
     try:
@@ -182,6 +190,7 @@ def _start_cluster(workers: int) -> Any:
     processes exist the handler is back, and a Ctrl-C during the rest of the start-up raises
     KeyboardInterrupt here once the cluster is up and closed again.
     """
+    import dask
     from distributed import LocalCluster
 
     # The scheduler's HTTP server moves to a free port when 8787 is taken (another cluster on this machine)
@@ -190,13 +199,14 @@ def _start_cluster(workers: int) -> Any:
 
     def build() -> None:
         try:
-            box["cluster"] = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                silence_logs=logging.CRITICAL,  # worker shutdown chatter (heartbeats to a closed scheduler)
-            )
+            with dask.config.set(_WORKER_ENVIRON):
+                box["cluster"] = LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    silence_logs=logging.CRITICAL,  # worker shutdown chatter (heartbeats to a closed scheduler)
+                )
         except BaseException as exc:  # re-raised in the calling thread
             box["error"] = exc
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import socket
 import warnings
 from pathlib import Path
@@ -59,7 +60,8 @@ def test_draws_make_rows_differ_and_stay_in_range(serial_table: str, noisy: Camp
 
 
 def test_local_cluster_of_two_gives_the_serial_table(noisy: CampaignSpec, serial_table: str, tmp_path: Path) -> None:
-    """Also: no warning when port 8787 is taken (another cluster on the machine; it used to print a UserWarning)."""
+    """Also: no warning when port 8787 is taken (another cluster on the machine; it used to print a UserWarning),
+    and the workers run without Dask's MALLOC_TRIM_THRESHOLD_."""
     taken = socket.socket()
     try:
         taken.bind(("127.0.0.1", 8787))
@@ -71,10 +73,13 @@ def test_local_cluster_of_two_gives_the_serial_table(noisy: CampaignSpec, serial
             warnings.simplefilter("always")
             with open_backend(2) as b:
                 run_campaign(noisy, tmp_path, b, chunk=1)
+                trim = b.client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
     finally:
         taken.close()
     assert (tmp_path / "results.csv").read_text(encoding="utf-8") == serial_table
     assert not [w for w in caught if "already in use" in str(w.message)]
+    # the workers keep glibc's adaptive trim threshold (Dask's 65536 cost a third more CPU per run)
+    assert list(trim.values()) == [None, None]
 
 
 def test_interrupted_campaign_resumes_to_the_same_table(noisy: CampaignSpec, serial_table: str, tmp_path: Path) -> None:
