@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.errors import DesignError, InfeasibleError, TaskError
+from smqtool.errors import DesignError, InfeasibleError, SolverError, TaskError
 from smqtool.model.platform import Platform
 from smqtool.planning.baseline import Baseline, baseline
 from smqtool.planning.bounds import lower_bound
@@ -54,6 +54,8 @@ __all__ = ["EXACT_CANDIDATES", "EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "r
 EXPONENTS = (0.5, 1.0, 1.5)
 #: Average B-spline segments per leg (the outer search).
 SEGMENTS_PER_LEG = (8, 11)
+#: Halvings of the retiming grid next to the path's rests (:func:`spline_grid`).
+HALVINGS = 6
 #: Candidates (shortest point-mass durations) retimed exactly on the coarse grid.
 EXACT_CANDIDATES = 2
 
@@ -112,15 +114,16 @@ def _grid(route: RouteSpec, coarse: bool = False) -> int:
 
 
 def spline_grid(n: int, rests: FloatArray) -> FloatArray:
-    """``n`` uniform intervals on [0, 1], refined geometrically (8 halvings) next to each point of ``rests``.
+    """``n`` uniform intervals on [0, 1], refined geometrically (HALVINGS halvings) next to each point of ``rests``.
 
     At the ends and stops of the B-spline path p'(u) = 0 (rest is built into the path), so the speed
     s_dot need not vanish there; but the retiming starts and ends with s_dot = 0 and constant s_ddot on the
     first interval, which makes that interval slow (2 % of the rectangle's duration on 200 uniform
-    intervals). Halving the intervals next to these points 8 times makes the loss negligible.
+    intervals). Halving the intervals next to these points HALVINGS times makes the loss negligible
+    (should a stage there defeat the solver, the caller retimes on the uniform grid).
     """
     base = np.linspace(0.0, 1.0, n + 1)
-    steps = (1.0 / n) * 2.0 ** -np.arange(1, 9)
+    steps = (1.0 / n) * 2.0 ** -np.arange(1, 1 + HALVINGS)
     extra = np.concatenate([r + sgn * steps for r in rests for sgn in (-1.0, 1.0)]) if rests.size else np.zeros(0)
     return np.asarray(np.union1d(base, extra[(extra > 0.0) & (extra < 1.0)]), dtype=float)
 
@@ -145,8 +148,12 @@ def _retime(
 ) -> ToppResult:
     u = path.knots_at_points
     rests = np.array([0.0, 1.0, *(u[k] for k, p in enumerate(route.points) if p.stop)])
+    n = _grid(route, coarse)
     try:
-        return retime(platform, route, base, spline_grid(_grid(route, coarse), rests), uncertainty)
+        try:
+            return retime(platform, route, base, spline_grid(n, rests), uncertainty)
+        except SolverError:  # a stage of the refined grid next to a rest (p' -> 0) the solver could not take
+            return retime(platform, route, base, n, uncertainty)
     except InfeasibleError as exc:
         raise InfeasibleError(f"route {route.name}: {exc}") from None
 

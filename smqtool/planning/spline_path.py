@@ -154,8 +154,9 @@ class PathProblem:
         self.hv.value = h * (self.route.limits.max_speed or 0.0)
         self.solves += 1
         try:
-            with warnings.catch_warnings():  # an inaccurate solve counts as infeasible (below), not a warning
+            with warnings.catch_warnings():  # an inaccurate or stopped solve counts as infeasible (below)
                 warnings.simplefilter("ignore", UserWarning)
+                warnings.simplefilter("ignore", RuntimeWarning)  # cvxpy evaluating the objective of such a solve
                 self.problem.solve(solver=cp.CLARABEL)
         except cp.error.SolverError:
             return None

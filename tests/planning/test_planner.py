@@ -210,3 +210,22 @@ def test_free_attitude_tilts_into_the_acceleration(s3q, tmp_path):
     np.testing.assert_allclose(C[:, 3], 0.0)  # yaw 0
     np.testing.assert_allclose(C[:, 5], 0.0, atol=1e-12)  # no lateral motion: no roll
     assert C[3, 4] < 0 < C[-4, 4]  # pitched forward while speeding up north, back while braking
+
+
+def test_a_path_socp_stopped_by_its_iteration_limit_is_infeasible_without_warnings(recwarn):
+    """A start on the corridor's boundary: Clarabel stops at its iteration limit (user_limit) at this h.
+
+    cvxpy then evaluated the objective of the unfinished solve and warned "overflow encountered in square"
+    (a warning the user saw; the fuzz contract forbids them); the solve now counts as infeasible, silently.
+    """
+    from smqtool.planning.spline_path import PathProblem
+
+    doc = {"name": "edge", "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "tolerance_m": 0.1},
+                                      {"position": [0.6, 0.5, -1.5]}],
+           "corridor": [{"min": [0, -0.3, -1.8], "max": [0.9, 0.3, -1.2]},
+                        {"min": [0.3, -0.3, -1.8], "max": [0.9, 0.8, -1.2]}],
+           "limits": {"max_speed_mps": 3.0}}  # fmt: skip
+    prob = PathProblem(parse_route(doc, "edge.yaml"), np.array([11, 11]), 3.98)
+    assert prob.solve(0.07969) is None
+    assert prob.problem.status == "user_limit"
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
