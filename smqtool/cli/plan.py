@@ -30,7 +30,12 @@ from smqtool.errors import InfeasibleError
 def plan_cmd(
     design: Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")],
     route: Annotated[str, typer.Argument(help="Route YAML file, or the name of a bundled route (designs/routes).")],
-    out: Annotated[Path, typer.Option("--out", help="Folder for the task, its CSVs and the plot.")] = Path("."),
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out", help="Folder for the task, its CSVs and the plot (default smqtool-out/plan_<design>_<route>)."
+        ),
+    ] = None,
     json_out: Annotated[
         bool, typer.Option("--json", help="Print the result as JSON (keys in docs/planning.md).")
     ] = False,
@@ -45,13 +50,19 @@ def plan_cmd(
     Passes the waypoints within their tolerances inside the corridor, time-optimised under the exact sets;
     writes <route>-planned.yaml (+ CSVs, certify-trajectory accepts it) and <route>-planned.png.
     """
-    check_output_folder(out)
+    if out is not None:
+        check_output_folder(out)
     from smqtool.io.loader import load_design
     from smqtool.planning.plan import plan_route
     from smqtool.planning.route_file import load_route
 
     loaded = load_design(design)
     spec = load_route(route)
+    if out is None:
+        from smqtool.report.preflight import default_out_dir
+
+        out = default_out_dir("plan", "rigid", loaded.platform.name, spec.name)
+        check_output_folder(out)
     unc = None
     if uncertainty is not None:
         from smqtool.robust.uncertainty_file import load_uncertainty

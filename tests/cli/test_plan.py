@@ -1,5 +1,6 @@
 """``smqtool plan`` in process: exit codes, JSON keys, the files written, and certify-trajectory on them."""
 
+import contextlib
 import json
 import os
 import shutil
@@ -40,11 +41,13 @@ def _write(tmp_path, doc, name="small.yaml"):
     return p
 
 
-def _plan(*args):
+def _plan(*args, cwd=None):
     if "plan" in COMMANDS:
-        return runner.invoke(app, ["plan", *map(str, args)])
-    env = dict(os.environ, SMQTOOL_COMPILE_NOTICE="0", MPLBACKEND="Agg")
-    p = subprocess.run([sys.executable, "-c", _CODE, "plan", *map(str, args)], capture_output=True, text=True, env=env)
+        with contextlib.chdir(cwd or os.getcwd()):
+            return runner.invoke(app, ["plan", *map(str, args)])
+    env = dict(os.environ, SMQTOOL_COMPILE_NOTICE="0", MPLBACKEND="Agg", PYTHONPATH=os.getcwd())
+    argv = [sys.executable, "-c", _CODE, "plan", *map(str, args)]
+    p = subprocess.run(argv, capture_output=True, text=True, env=env, cwd=cwd)
     return SimpleNamespace(exit_code=p.returncode, stdout=p.stdout, stderr=p.stderr, output=p.stdout + p.stderr)
 
 
@@ -52,7 +55,7 @@ def _plan(*args):
 def planned(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("plan")
     route = _write(tmp, ROUTE)
-    r = _plan("s3q-prototype", route, "--out", tmp / "out", "--json")
+    r = _plan("s3q-prototype", route, "--json", cwd=tmp)  # default --out: smqtool-out/plan_<design>_<route>
     return tmp, r
 
 
@@ -63,7 +66,8 @@ def test_plan_json_and_files(planned):
     assert {"duration_s", "solve_time_s", "task_file", "baseline_time_optimal_s", "lower_bound_s"} <= set(d)
     assert d["certified"] and d["status"] == "certified"
     assert d["lower_bound_s"] <= d["duration_s"] < d["baseline_time_optimal_s"]
-    names = sorted(p.name for p in (tmp / "out").iterdir())
+    out = tmp / "smqtool-out" / "plan_s3q-prototype_small"
+    names = sorted(p.name for p in out.iterdir())
     assert names == ["small-planned-base.csv", "small-planned-base.yaml", "small-planned.csv", "small-planned.png",
                      "small-planned.yaml"]  # fmt: skip
     assert d["outputs"]["plot"].endswith("small-planned.png")
@@ -72,7 +76,7 @@ def test_plan_json_and_files(planned):
 def test_written_task_certifies_with_certify_trajectory_after_a_move(planned):
     tmp, r = planned
     moved = tmp / "moved"
-    shutil.copytree(tmp / "out", moved)
+    shutil.copytree(tmp / "smqtool-out" / "plan_s3q-prototype_small", moved)
     c = runner.invoke(app, ["certify-trajectory", "s3q-prototype", str(moved / "small-planned.yaml"), "--json"])
     assert c.exit_code == 0, c.output
     assert json.loads(c.stdout)["certified"]
