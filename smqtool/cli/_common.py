@@ -374,34 +374,13 @@ def load_inputs(
 def refuse_without_hover(platform: Platform) -> None:
     """Exit 1 with one line when the design cannot hover at level attitude (``simulate`` and ``run``, before any work).
 
-    The fast allocator decides the hover wrench G (``allocate(platform, platform.G())``, with its
-    SOCP hand-over near the boundary); its status and reason are the line. A hover that no solver
-    could decide is "could not decide" (exit 3).
-
-    Raises
-    ------
-    typer.Exit
-        Code 1 after ``cannot hover at level attitude: ...`` on stderr.
-    UndecidedError
-        When the allocation is undecided.
+    :func:`smqtool.allocation.hover.hover_refusal` decides; a hover that no solver could decide is "could not
+    decide" (its UndecidedError, exit 3).
     """
-    import numpy as np
+    from smqtool.allocation.hover import hover_refusal
 
-    from smqtool.allocation import allocate
-    from smqtool.allocation.result import AllocationStatus
-    from smqtool.errors import UndecidedError
-
-    res = allocate(platform, platform.G())
-    if res.feasible:
-        return
-    if res.status is AllocationStatus.UNDECIDED:
-        raise UndecidedError(f"hover allocation of {platform.name}: {res.status_text}")
-    weight = float(np.linalg.norm(platform.G()[:3]))
-    stop(
-        EXIT_VERDICT,
-        f"cannot hover at level attitude: {platform.name}'s hover wrench G (weight {weight:.4g} N) is outside "
-        f"its feasible set; {res.solver}: {res.status_text}",
-    )
+    if (why := hover_refusal(platform)) is not None:
+        stop(EXIT_VERDICT, why)
 
 
 def fly(d: Design, tk: Task, sc: ScenarioSpec, plant: str, solver: str, quiet: bool) -> SimulationResult:
