@@ -94,7 +94,7 @@ class CampaignResult:
     evaluated, resumed : int
         Runs simulated by this call, and rows kept from an earlier call.
     run_cpu_s : float
-        CPU time of the runs simulated by this call, inside ``simulate`` only, summed over processes [s].
+        CPU time of the runs simulated by this call, inside ``simulate`` only (the simulating thread's), summed [s].
     parameter_names : tuple of str
     files : dict of str to Path
         ``results`` -> results.csv.

@@ -40,7 +40,10 @@ MAX_CHUNK = 25
 
 @dataclass(frozen=True)
 class RunOutput:
-    """What a worker sends back for one run: the row's values and the run's CPU time [s] (not in the table)."""
+    """What a worker sends back for one run: the row's values and the run's CPU time [s] (not in the table).
+
+    ``cpu_s`` is the CPU time of the thread that ran the simulation, inside ``simulate`` only.
+    """
 
     run: int
     seed: int
@@ -58,12 +61,12 @@ def run_one(spec: CampaignSpec, k: int) -> RunOutput:
     from smqtool.simulation.loop.runner import simulate
 
     d = draw_run(spec, k)
-    t0 = time.process_time()
+    t0 = time.thread_time()  # this thread only: a Dask worker's own threads (heartbeats, ...) are overhead
     try:
         res = simulate(spec.platform, spec.task, d.scenario, plant=spec.plant, solver=spec.solver)
     except SolverError as exc:
-        return RunOutput(k, d.seed, d.params, "undecided", "undecided", str(exc), None, {}, time.process_time() - t0)
-    cpu = time.process_time() - t0
+        return RunOutput(k, d.seed, d.params, "undecided", "undecided", str(exc), None, {}, time.thread_time() - t0)
+    cpu = time.thread_time() - t0
     doc = res.metrics.to_dict()
     return RunOutput(
         k, d.seed, d.params, doc["status"], doc["outcome"], doc.get("reason", ""), doc.get("stopped_at_s"),

@@ -9,7 +9,10 @@ Figures, all measured here:
 - wall time of each campaign, with its Dask LocalCluster's start and close;
 - CPU time: this process (``time.process_time``) plus the worker processes (``getrusage(RUSAGE_CHILDREN)``
   after the cluster has closed, so every worker and nanny process was reaped);
-- the runs' own CPU time: the sum, over runs, of ``process_time`` around ``simulate`` inside the worker;
+- the runs' own CPU time: the sum, over runs, of ``thread_time`` around ``simulate`` inside the worker (the
+  worker's other threads, heartbeats and the like, count as overhead);
+- the cores the campaign got: its CPU time over its wall time (the machine is shared: fewer than the
+  workers when other processes run);
 - the per-run overhead: (campaign CPU - start/close CPU of an idle cluster of the same size - runs' CPU)
   / runs, as a fraction of the mean run CPU; the idle cluster is measured in this run too;
 - the serial overhead (no Dask): this process's CPU time of ``run_campaign`` minus the runs' CPU;
@@ -69,7 +72,8 @@ def _line(r: dict[str, Any], idle: dict[str, float] | None) -> str:
         f"{r['plant']:>10} {r['runs']:>5} runs, {r['workers']} worker(s): "
         f"wall {r['wall']:6.1f} s, CPU {r['cpu']:6.1f} s"
         f" (runs {r['run_cpu']:6.1f} s, {1e3 * per_run:.1f} ms each); overhead {1e3 * over:+.2f} ms/run = "
-        f"{100 * over / per_run:+.1f} % of a run's CPU; load {r['load']:.2f}; success {r['success']:.3f}"
+        f"{100 * over / per_run:+.1f} % of a run's CPU; cores used (CPU / wall) {r['cpu'] / r['wall']:.2f}; "
+        f"load {r['load']:.2f}; success {r['success']:.3f}"
     )
 
 
