@@ -53,11 +53,13 @@ __all__ = ["EXACT_CANDIDATES", "EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "r
 #: Time share of leg k proportional to (its rest-to-rest time)^p, for these p (the outer search).
 EXPONENTS = (0.5, 1.0, 1.5)
 #: Average B-spline segments per leg (the outer search).
-SEGMENTS_PER_LEG = (8, 11)
+SEGMENTS_PER_LEG = (8, 11, 14, 18)
 #: Halvings of the retiming grid next to the path's rests (:func:`spline_grid`).
 HALVINGS = 6
+#: Most B-spline segments of an allocation beyond the first (coarser) ones.
+MAX_SEGMENTS = 100
 #: Candidates (shortest point-mass durations) retimed exactly on the coarse grid.
-EXACT_CANDIDATES = 2
+EXACT_CANDIDATES = 3
 
 
 @dataclass(frozen=True)
@@ -80,7 +82,8 @@ def _search(
 ) -> tuple[_Candidate, int, int]:
     """The outer optimisation: segment allocations screened by the point-mass duration, decided by the exact retiming.
 
-    Every allocation of :data:`EXPONENTS` x :data:`SEGMENTS_PER_LEG` gets its point-mass path
+    Every allocation of :data:`EXPONENTS` x :data:`SEGMENTS_PER_LEG` (up to :data:`MAX_SEGMENTS` segments
+    once some are shaped) gets its point-mass path
     (bisection on h); the :data:`EXACT_CANDIDATES` shortest are retimed exactly on the coarse grid
     and the fastest is kept. Returns it, the SOCPs solved and the number of candidate paths shaped.
     """
@@ -88,6 +91,8 @@ def _search(
     paths: dict[tuple[int, ...], SplinePath] = {}
     solves = 0
     for per_leg in SEGMENTS_PER_LEG:
+        if paths and per_leg * (len(route.points) - 1) > MAX_SEGMENTS:
+            break  # long routes: the finer allocations cost more than they gain
         for p in EXPONENTS:
             seg = _allocation(route, a, p, per_leg)
             if tuple(seg) in paths:
