@@ -305,7 +305,7 @@ def run_robust_time_optimal(
     try:
         r = robust_time_optimal(platform, task, u, grid, limits)
     except InfeasibleError as exc:
-        why = f"no robust retiming: {exc}"
+        why = "no robust retiming: " + str(exc).removeprefix("no retiming exists: ")
         return RobustTimeOptimalRun(None, why, time.process_time() - t0, None, "", 0, nominal_duration, {}, u.name)
     cpu = time.process_time() - t0
     res = r.result
