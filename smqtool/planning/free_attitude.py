@@ -27,7 +27,7 @@ FloatArray = NDArray[np.float64]
 __all__ = ["CANDIDATES", "tilted_controls"]
 
 #: (kappa, smoothing width in control points) tried, each retimed exactly on the coarse grid.
-CANDIDATES = ((0.3, 7), (0.5, 11), (0.5, 15))
+CANDIDATES = ((0.15, 9), (0.3, 15), (0.5, 15), (0.3, 21))
 
 
 def tilted_controls(

@@ -122,3 +122,43 @@ def test_bench_free_attitude(tmp_path: Path, name: str) -> None:
     )
     assert fr.certified and fr.duration <= lv.duration and chk["inside"]
     assert all(d <= t + 1e-9 for d, t in zip(chk["distance"], chk["tolerance"], strict=True))
+
+
+def _tube(a, b, half: float, ext: float) -> dict:
+    """The polytope {A x <= b} of a tube of half-width ``half`` around the leg a -> b, ``ext`` beyond its ends."""
+    import numpy as np
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    t = (b - a) / np.linalg.norm(b - a)
+    n1 = np.cross(t, [0.0, 0.0, 1.0])
+    n1 /= np.linalg.norm(n1)
+    n2 = np.cross(t, n1)
+    rows, off = [], []
+    for n in (n1, n2):
+        rows += [n.tolist(), (-n).tolist()]
+        off += [float(n @ a + half), float(-n @ a + half)]
+    rows += [t.tolist(), (-t).tolist()]
+    off += [float(t @ b + ext), float(-t @ a + ext)]
+    return {"A": rows, "b": off}
+
+
+def test_bench_zigzag_in_a_tube_0p3_m_wide(tmp_path: Path) -> None:
+    """The bundled zig-zag's tube has half-width 0.3 m; here the tube is 0.3 m wide (half-width 0.15 m)."""
+    import yaml
+
+    doc = yaml.safe_load((routes_dir() / "zigzag-route.yaml").read_text())
+    pts = [p["position"] for p in doc["points"]]
+    doc["corridor"] = [_tube(a, b, 0.15, 0.2) for a, b in zip(pts[:-1], pts[1:], strict=True)]
+    doc["name"] = "zigzag-narrow"
+    src = tmp_path / "zigzag-narrow.yaml"
+    src.write_text(yaml.safe_dump(doc))
+    pl = load_design("s3q-prototype").platform
+    res = plan_route(pl, parse_route(doc, str(src)), tmp_path / "out")
+    chk = independent_check(src, Path(res.task_file))
+    print(
+        f"\nzig-zag in a tube of half-width 0.15 m on s3q-prototype: {res.duration:.3f} s, baseline "
+        f"{res.baseline:.3f} s, ratio {res.duration / res.baseline:.3f}; pass distances "
+        f"{[round(d, 3) for d in chk['distance'][1:-1]]} m; in corridor {chk['inside']}"
+    )
+    assert res.certified and chk["inside"]
+    assert all(d <= t + 1e-9 for d, t in zip(chk["distance"], chk["tolerance"], strict=True))
