@@ -62,8 +62,8 @@ from smqtool.trajectory.topp.stage_vertices import VertexStageSolver, shrunk
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["RobustRetiming", "RobustTimeOptimalRun", "robust_time_optimal", "run_robust_time_optimal",
-           "vertex_path_dynamics"]  # fmt: skip
+__all__ = ["RobustRetiming", "RobustTimeOptimalRun", "check_exact", "robust_time_optimal",
+           "run_robust_time_optimal", "vertex_path_dynamics"]  # fmt: skip
 
 #: Certification oversampling of the written task (as the nominal ``--time-optimal``).
 CHECK_FACTOR = 4
@@ -167,6 +167,34 @@ def _binding(check: Platform, Dv: PathDynamics, res: ToppResult) -> tuple[int, i
     return int(np.argmax(counts)), int(np.count_nonzero(counts))
 
 
+def check_exact(platform: Platform, task: Task, u: Uncertainty, grid: int = 200) -> tuple[GeometricPath, FloatArray]:
+    """Refuse what the robust retiming cannot do exactly, before any work; returns the path and its grid.
+
+    Raises
+    ------
+    DesignError
+        The uncertainty file does not fit the design.
+    TaskError
+        A rank-5 design, a task without a path, or a task whose frame rotates (on the grid) with a
+        payload in the set (module docstring: not exact, refused).
+    ArgumentError
+        An impossible grid.
+    """
+    check_against(u, platform)
+    where = task.spec.source or task.name
+    if platform.actuation.rank < 6:
+        raise TaskError(where, "", "robust retiming needs a fully actuated design (rank 6)")
+    path = geometric_path(task)
+    s = grid_points(path, grid)
+    if u.payload_mass[1] > 0:
+        k = path_kinematics(platform, path, s)
+        if max(float(np.max(np.abs(k.w1), initial=0.0)), float(np.max(np.abs(k.w2), initial=0.0))) > ROTATION_TOL:
+            raise TaskError(where, "attitude", "the frame rotates and the uncertainty set has a payload: its own "
+                            "inertia is quadratic in its position, so a robust --time-optimal would not be exact "
+                            "(refused); --time-scale gives a sound (conservative) robust alpha")  # fmt: skip
+    return path, s
+
+
 def robust_time_optimal(
     platform: Platform, task: Task, u: Uncertainty, grid: int = 200, limits: ToppLimits | None = None
 ) -> RobustRetiming:
@@ -183,19 +211,10 @@ def robust_time_optimal(
     ArgumentError
         Impossible grid or limits.
     """
-    check_against(u, platform)
-    where = task.spec.source or task.name
-    if platform.actuation.rank < 6:
-        raise TaskError(where, "", "robust retiming needs a fully actuated design (rank 6)")
+    path, s = check_exact(platform, task, u, grid)
     lim = limits or ToppLimits()
     lim.validate()
-    path = geometric_path(task)
-    s = grid_points(path, grid)
-    Dv, which, rotates = vertex_path_dynamics(platform, path, s, u)
-    if rotates and u.payload_mass[1] > 0:
-        raise TaskError(where, "attitude", "the frame rotates and the uncertainty set has a payload: its own inertia "
-                        "is quadratic in its position, so a robust --time-optimal would not be exact (refused); "
-                        "--time-scale gives a sound (conservative) robust alpha")  # fmt: skip
+    Dv, which, _ = vertex_path_dynamics(platform, path, s, u)
     Dvn = vertex_path_dynamics(platform, path, s, u, side="left")[0]
     flat = np.concatenate([X.reshape(X.shape[0], -1) for X in (Dv.a, Dv.b, Dv.c, Dvn.a, Dvn.b, Dvn.c)], axis=1)
     keep = np.sort(np.unique(flat, axis=0, return_index=True)[1])
