@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Annotated, NoReturn
 
 import typer
 from rich.markup import escape
@@ -30,15 +30,67 @@ from smqtool.cli._common import (
 )
 from smqtool.cli._interrupt import Interrupt
 from smqtool.cli._require import check_requirements, parse_requirements
+from smqtool.errors import SmqError
 from smqtool.io.schema import MAX_MAGNITUDE
 
 if TYPE_CHECKING:
     from smqtool.campaign.result import CampaignResult
     from smqtool.campaign.spec import CampaignSpec
 
-__all__ = ["PLANTS", "default_campaign_out", "run_campaign_cmd"]
+__all__ = [
+    "PLANTS",
+    "RunsOpt",
+    "SchedulerOpt",
+    "SuccessOpt",
+    "UncertaintyOpt",
+    "WorkersOpt",
+    "default_campaign_out",
+    "refuse_campaign_options",
+    "run_campaign_cmd",
+]
 
 PLANTS = ("rigid", "quadrotors", "mujoco")
+#: Environment variable naming a Dask scheduler (as ``design sweep``'s).
+SCHEDULER_ENV = "SMQTOOL_DASK_SCHEDULER"
+
+RunsOpt = Annotated[
+    int | None,
+    typer.Option("--runs", help="A campaign of N runs (seeds base_seed + k, parameters drawn per run): "
+                 "results.csv, summary.json, report.html (docs/campaigns.md)."),
+]  # fmt: skip
+UncertaintyOpt = Annotated[
+    str | None,
+    typer.Option("--uncertainty", help="With --runs: the uncertainty file the runs draw from (path or bundled name; "
+                 "its optional campaign section: fault window, gusts)."),
+]  # fmt: skip
+WorkersOpt = Annotated[
+    int | None,
+    typer.Option("--workers", help="With --runs: Dask LocalCluster worker processes; 0: serial. Default: serial, "
+                 "then one worker per core if the work left is worth the cluster's start-up."),
+]  # fmt: skip
+SchedulerOpt = Annotated[
+    str | None,
+    typer.Option("--scheduler", envvar=SCHEDULER_ENV, help="With --runs: an existing Dask scheduler (tcp://host:port)."),
+]  # fmt: skip
+SuccessOpt = Annotated[
+    list[str] | None,
+    typer.Option("--success", metavar="METRIC<op>VALUE", help="With --runs: a run succeeds when it completed and this "
+                 "threshold on its metrics holds (repeatable). Default: completed and never infeasible."),
+]  # fmt: skip
+
+
+def refuse_campaign_options(**given: object) -> None:
+    """Refuse a campaign option given without ``--runs`` (exit 2, one line naming it)."""
+    for name, value in given.items():
+        if value is not None and not (name == "scheduler" and _from_env(value)):
+            raise bad_option(f"--{name}", "only with --runs N (a campaign)")
+
+
+def _from_env(value: object) -> bool:
+    """Whether ``--scheduler``'s value came from the environment (allowed without --runs: it is not an option)."""
+    import os
+
+    return value == os.environ.get(SCHEDULER_ENV)
 
 
 def default_campaign_out(plant: str, design: str, task: str) -> Path:
@@ -65,17 +117,26 @@ def _check_options(runs: int, plant: str, workers: int | None, duration: float |
 def _interrupted(out: Path, total: int) -> NoReturn:
     """Exit 130 saying which rows are kept (the boundary's "no partial output" is not true here)."""
     from smqtool.io.sweep_table import read_table
+    from smqtool.report.campaign import discard_derived
 
     Interrupt.hit = Interrupt.reported = True
+    gone = discard_derived(out)
     path = out / "results.csv"
     try:
-        kept = len(read_table(path)[1]) if path.exists() else 0
-    except Exception:  # noqa: BLE001 - the message only
+        kept = len({r[0] for r in read_table(path)[1] if r[0].isdigit() and int(r[0]) < total}) if path.exists() else 0
+    except SmqError:
         kept = 0
+    removed = f" ({', '.join(gone)} removed: they are written once every row is done)" if gone else ""
     if kept == 0:
-        sys.stderr.write("interrupted before any run finished: nothing was written\n")
+        sys.stderr.write(f"interrupted before any run finished: nothing was written{removed}\n")
+    elif kept < total:
+        sys.stderr.write(f"interrupted: {kept} of {total} rows are kept in {path}{removed}; rerun the same command "
+                         "to resume\n")  # fmt: skip
     else:
-        sys.stderr.write(f"interrupted: {kept} of {total} rows are kept in {path}; rerun the same command to resume\n")
+        sys.stderr.write(
+            f"interrupted while writing the outputs: all {total} rows are kept in {path}{removed}; rerun the same "
+            "command to write summary.json and report.html (nothing is simulated again)\n"
+        )
     raise typer.Exit(EXIT_INTERRUPTED)
 
 

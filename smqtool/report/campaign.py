@@ -27,7 +27,18 @@ from smqtool.campaign.summary import SuccessCriterion
 from smqtool.report.figure_io import figure_png
 from smqtool.report.serialize import dumps
 
-__all__ = ["MAIN_METRICS", "campaign_html", "plot_distribution", "summary_document", "write_campaign_outputs"]
+__all__ = [
+    "DERIVED",
+    "MAIN_METRICS",
+    "campaign_html",
+    "discard_derived",
+    "plot_distribution",
+    "summary_document",
+    "write_campaign_outputs",
+]
+
+#: Outputs derived from the whole table, written once every row is done (removed when a campaign is interrupted).
+DERIVED = ("summary.json", "report.html", "worst")
 
 #: The metrics plotted in every report (those a run reports), then the success thresholds' own.
 MAIN_METRICS = ("position_rms_m", "position_max_m", "attitude_rms_deg", "attitude_max_deg")
@@ -183,3 +194,25 @@ def write_campaign_outputs(
     summary = write_text_atomic(out / "summary.json", dumps(summary_document(spec, result, worst)) + "\n")
     report = write_text_atomic(out / "report.html", campaign_html(spec, result, worst, criterion, dpi))
     return {"summary": summary, "report": report, "worst": out / "worst"}
+
+
+def discard_derived(out: Path) -> list[str]:
+    """Remove the outputs derived from the whole table (:data:`DERIVED`) from ``out``; returns those that were there.
+
+    An interrupted campaign leaves ``results.csv`` only, so that no summary describes another table.
+    """
+    gone = []
+    for name in DERIVED:
+        p = out / name
+        if p.is_dir():
+            for f in p.glob("run-*.yaml"):
+                f.unlink(missing_ok=True)
+            try:
+                p.rmdir()
+            except OSError:
+                pass  # other files in worst/: leave the folder
+            gone.append(name + "/")
+        elif p.exists():
+            p.unlink(missing_ok=True)
+            gone.append(name)
+    return gone

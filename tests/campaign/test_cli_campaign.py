@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 import typer
 
+from smqtool.cli._interrupt import Interrupt
 from smqtool.cli.campaign import run_campaign_cmd
 from smqtool.errors import ArgumentError, DesignError
 
@@ -83,3 +84,27 @@ def test_bad_uncertainty_files_name_the_file_and_field(tmp_path: Path, extra: st
         run_campaign_cmd("s3q-prototype", "s3q-hover", **{**BASE, "out": tmp_path / "c"}, uncertainty=str(path))
     assert str(path) in str(exc.value) and field in str(exc.value)
     assert not (tmp_path / "c").exists()
+
+
+def test_interrupted_while_writing_the_outputs_keeps_only_the_table(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import smqtool.report.campaign as outputs
+
+    out = tmp_path / "c"
+    run_campaign_cmd("s3q-prototype", "s3q-hover", **BASE, out=out)
+    assert (out / "summary.json").exists() and (out / "worst").is_dir()
+
+    def interrupted(*args: object, **kw: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(outputs, "write_campaign_outputs", interrupted)
+    monkeypatch.setattr(Interrupt, "hit", False)  # the command sets it (as the boundary would): restored after
+    monkeypatch.setattr(Interrupt, "reported", False)
+    with pytest.raises(typer.Exit) as exc:
+        run_campaign_cmd("s3q-prototype", "s3q-hover", **BASE, out=out)
+    assert exc.value.exit_code == 130
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line.startswith("interrupted while writing the outputs: all 4 rows are kept in ")
+    assert "(summary.json, report.html, worst/ removed" in line
+    assert sorted(p.name for p in out.iterdir()) == ["results.csv"]
