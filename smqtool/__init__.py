@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from smqtool.allocation import AllocationResult
     from smqtool.io import Design
     from smqtool.model.platform import Platform
-    from smqtool.report.compare import Comparison
+    from smqtool.studio.outputs import Comparison
     from smqtool.simulation import SimulationResult
     from smqtool.simulation.scenario.spec import ScenarioSpec
     from smqtool.studio import SweepOutcome
@@ -69,7 +69,7 @@ _TYPES = {
     "ToppLimits": "smqtool.trajectory.topp.reachability",
     "ToppResult": "smqtool.trajectory.topp.reachability",
     "SimulationResult": "smqtool.simulation",
-    "Comparison": "smqtool.report.compare",
+    "Comparison": "smqtool.studio.outputs",
     "SweepOutcome": "smqtool.studio",
 }
 
@@ -340,7 +340,7 @@ def compare(
     Comparison
         One row per figure, one value per design, with which is better.
     """
-    from smqtool.cli.compare import build_comparison
+    from smqtool.studio.outputs import build_comparison
 
     return build_comparison([str(d) for d in designs], [str(t) for t in tasks], directions, grid)[0]
 
