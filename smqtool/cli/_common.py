@@ -350,25 +350,10 @@ def check_duration(duration: float | None) -> None:
 def load_inputs(
     design: str, task: str, scenario: str | None, gains: Path | None, duration: float | None
 ) -> tuple[Design, Task, ScenarioSpec, dict[str, Any]]:
-    """The design, the task and the scenario (``--gains``, ``--duration`` applied), and the files used by role."""
-    from dataclasses import replace
+    """:func:`smqtool.simulation.scenario.inputs.load_inputs`, imported on first use (``--help`` stays fast)."""
+    from smqtool.simulation.scenario.inputs import load_inputs as load
 
-    from smqtool.io.loader import load_design
-    from smqtool.simulation.scenario.reader import ScenarioSpec, load_gains, load_scenario
-    from smqtool.trajectory.tasks.task import load_task
-
-    d = load_design(design)
-    tk = load_task(task)
-    sc = load_scenario(scenario) if scenario is not None else ScenarioSpec()
-    used: dict[str, Any] = {"design": d.path, "task": tk.spec.source}
-    if scenario is not None:
-        used["scenario"] = sc.source
-    if gains is not None:
-        sc = replace(sc, gains=load_gains(gains))
-        used["gains"] = gains
-    if duration is not None:
-        sc = replace(sc, duration=duration)
-    return d, tk, sc, used
+    return load(design, task, scenario, gains, duration)
 
 
 def refuse_without_hover(platform: Platform) -> None:

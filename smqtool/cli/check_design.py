@@ -13,8 +13,8 @@ from typing import Annotated, Any
 import typer
 
 from smqtool.cli._common import SmqCommand, app, bad_option, console, err_console, print_json, safe, verdict
-from smqtool.cli._require import check_requirements, split_requirements
 from smqtool.io.loader import load_design
+from smqtool.report.documents.requirements import check_requirements, split_requirements
 
 
 @app.command("check-design", cls=SmqCommand)

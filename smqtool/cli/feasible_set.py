@@ -21,7 +21,6 @@ from smqtool.cli._common import (
     SmqCommand,
     app,
     bad_option,
-    check_output_file,
     check_output_folder,
     console,
     err_console,
@@ -31,6 +30,7 @@ from smqtool.cli._common import (
     safe,
 )
 from smqtool.errors import BudgetError
+from smqtool.io.out_paths import figure_path
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
@@ -46,8 +46,6 @@ feasible_app = typer.Typer(
 )
 app.add_typer(feasible_app, name="feasible-set")
 
-#: Static figures (matplotlib) and the interactive page (plotly, ``--format html``).
-FIG_SUFFIXES = (".png", ".pdf", ".svg", ".html")
 #: Strided wrench samples drawn by ``plot --wrenches`` (:data:`smqtool.report.feasible_plot.WRENCH_POINTS`,
 #: kept here so that --help needs no matplotlib import; a test checks they agree).
 WRENCH_POINTS = 20_000
@@ -98,22 +96,6 @@ def _check_directions(n: int) -> None:
             f"{n:,} support directions exceed the limit of {MAX_DIRECTIONS:,}:"
             f" use fewer (default {DEFAULT_DIRECTIONS:,})",
         )
-
-
-def figure_path(out: Path, fig_format: str | None) -> Path:
-    """The figure file of ``plot --out OUT [--format F]``, checked writable (nothing is created yet).
-
-    ``OUT`` is a folder (the figure is ``feasible-sets.<F>`` in it), unless it ends in a figure suffix and is not
-    an existing folder: then it is the figure file itself (the option's former meaning), in the format of its suffix.
-    The format ``html`` is the interactive page (rotatable meshes, :func:`smqtool.report.interactive.wrench_view`).
-    """
-    if out.suffix.lower() in FIG_SUFFIXES and not out.is_dir():
-        if fig_format is not None and out.suffix.lower() != "." + fig_format:
-            raise bad_option("--format", f"{fig_format} contradicts the figure file name {one_line(str(out))}")
-        check_output_file(out)
-        return out
-    check_output_folder(out)
-    return out / f"{FIGURE_NAME}.{fig_format or 'png'}"
 
 
 @contextmanager
@@ -228,7 +210,7 @@ def plot_cmd(
     through G, G marked, the rows of --wrenches overlaid.
     """
     _check_directions(directions)
-    figure = figure_path(out, fig_format)
+    figure = figure_path(out, fig_format, FIGURE_NAME)
     from smqtool.io.loader import load_design
     from smqtool.report.feasible_plot import write_feasible_figure
     from smqtool.wrenchset.wrench_file import load_wrench_csv
@@ -245,10 +227,6 @@ def plot_cmd(
         batch = allocate_batch(d.platform, samples.U)
     path, note = write_feasible_figure(d.platform, sets, figure, dpi, samples, batch)
     print_inputs({"design": d.path} | ({"wrench": wrenches} if wrenches is not None else {}))
-    msg = f"wrote {path}"
-    if batch is not None:
-        msg += f" ({int(batch.feasible.sum())} of {len(batch.feasible)} wrench samples feasible"
-        if batch.undecided.any():
-            msg += f", {int(batch.undecided.sum())} undecided, drawn as infeasible"
-        msg += ")" if note is None or path.suffix == ".html" else f"; {note})"
-    console.print(safe(msg), soft_wrap=True)
+    from smqtool.report.terminal import feasible_plot_line
+
+    console.print(safe(feasible_plot_line(path, batch, note)), soft_wrap=True)

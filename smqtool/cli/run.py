@@ -32,7 +32,6 @@ from smqtool.cli._common import (
     console,
     err_console,
     fly,
-    load_inputs,
     print_inputs,
     print_json,
     refuse_without_hover,
@@ -41,7 +40,7 @@ from smqtool.cli._common import (
     stop,
     verdict,
 )
-from smqtool.cli._require import check_requirements, parse_requirements
+from smqtool.report.documents.requirements import check_requirements, parse_requirements
 from smqtool.report.preflight import default_out_dir
 
 if TYPE_CHECKING:
@@ -106,6 +105,8 @@ def run_cmd(
     """
     _check_options(rate, duration, out)
     thresholds = parse_requirements(require)  # malformed: exit 2 before any work
+    from smqtool.simulation.scenario.inputs import load_inputs
+
     d, tk, sc, used = load_inputs(design, task, scenario, gains, duration)
     refuse_without_hover(d.platform)
     if not json_out:

@@ -12,7 +12,10 @@ from pathlib import Path
 
 from smqtool.errors import ArgumentError
 
-__all__ = ["check_output_file", "check_output_folder"]
+__all__ = ["FIG_SUFFIXES", "check_output_file", "check_output_folder", "figure_path"]
+
+#: Static figures (matplotlib) and the interactive page (plotly, ``--format html``).
+FIG_SUFFIXES = (".png", ".pdf", ".svg", ".html")
 
 
 def _shown(path: Path) -> str:
@@ -82,3 +85,34 @@ def check_output_file(path: Path, option: str = "--out") -> None:
             raise ArgumentError(option, f"folder {_shown(path.parent)} is not writable")
         return
     _creatable(path, option, "file")
+
+
+def figure_path(out: Path, fig_format: str | None, name: str) -> Path:
+    """The figure file of ``--out OUT [--format F]``, checked writable (nothing is created yet).
+
+    Parameters
+    ----------
+    out : Path
+        A folder (the figure is ``<name>.<F>`` in it), unless it ends in a figure suffix (:data:`FIG_SUFFIXES`)
+        and is not an existing folder: then it is the figure file itself, in the format of its suffix.
+    fig_format : str or None
+        ``png``, ``pdf``, ``svg`` or ``html`` (the interactive page); None: the suffix's, else ``png``.
+    name : str
+        File name of the figure in a folder, without its suffix.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ArgumentError
+        ``--format`` contradicts the file name's suffix, or the output cannot be written.
+    """
+    if out.suffix.lower() in FIG_SUFFIXES and not out.is_dir():
+        if fig_format is not None and out.suffix.lower() != "." + fig_format:
+            raise ArgumentError("--format", f"{fig_format} contradicts the figure file name {_shown(out)}")
+        check_output_file(out)
+        return out
+    check_output_folder(out)
+    return out / f"{name}.{fig_format or 'png'}"

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 
     from rich.console import Console, RenderableType
 
+    from smqtool.allocation.batch import BatchAllocation
     from smqtool.allocation.result import AllocationResult
     from smqtool.studio.optimize import OptimizeOutcome
     from smqtool.studio.sweep import SweepOutcome
@@ -35,6 +36,7 @@ __all__ = [
     "plain",
     "allocation_lines",
     "certification_lines",
+    "feasible_plot_line",
     "feasible_set_lines",
     "interrupted_sweep_message",
     "optimum_lines",
@@ -229,6 +231,20 @@ def feasible_set_lines(doc: Mapping[str, Any]) -> list[RenderableType]:
         f"L = {doc['characteristic_length_m']:.4g} m)",
         *(f"wrote {plain(f)}" for f in doc.get("files", [])),
     ]
+
+
+def feasible_plot_line(path: Path, batch: BatchAllocation | None, note: str | None) -> str:
+    """The line of ``feasible-set plot``: the figure written and how many ``--wrenches`` samples are feasible.
+
+    ``note`` is the figure's decimation note (said for a static figure; the page shows it itself).
+    """
+    msg = f"wrote {path}"
+    if batch is None:
+        return msg
+    msg += f" ({int(batch.feasible.sum())} of {len(batch.feasible)} wrench samples feasible"
+    if batch.undecided.any():
+        msg += f", {int(batch.undecided.sum())} undecided, drawn as infeasible"
+    return msg + (")" if note is None or path.suffix == ".html" else f"; {note})")
 
 
 def _front(outcome: SweepOutcome, console: Console) -> list[RenderableType]:

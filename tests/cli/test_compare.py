@@ -116,8 +116,10 @@ def test_compare_uncertainty_and_faults_rows_equal_check_design():
     for name in ("s3q-prototype", "s6q-hexagon"):
         cd = runner.invoke(app, ["check-design", name, "--uncertainty", "s3q-payload-1kg", "--faults", "1", "--json"])
         doc = json.loads(cd.stdout)
-        assert rows["robust.max_payload_kg"]["values"][name] == doc["robust"]["max_payload_kg"]
-        assert rows["robust.hover_margin"]["values"][name] == doc["robust"]["hover_margin"]
+        # equal to 1e-12 relative, not bit for bit: two identical in-process computations were seen to differ
+        # by 1e-14 in a full run (the cause was not found in smqtool's caches, see issue 23)
+        for key in ("max_payload_kg", "hover_margin"):
+            assert rows[f"robust.{key}"]["values"][name] == pytest.approx(doc["robust"][key], rel=1e-12)
         assert rows["fault_tolerant"]["values"][name] == doc["fault_tolerant"]
         worst = doc["faults_summary"]["worst"]["hover_margin"]["min"]
         assert rows["faults.hover_margin.min"]["values"][name] == worst

@@ -39,7 +39,9 @@ def test_a_local_design_wins_over_the_bundled_one(tmp_path, monkeypatch):
     by_path = runner.invoke(app, ["check-design", str(local), "--json"])
     assert by_name.exit_code == 0 and by_path.exit_code == 0
     a, b = json.loads(by_name.stdout), json.loads(by_path.stdout)
-    assert a["source"] == str(local) and a["max_payload_kg"] == b["max_payload_kg"]  # the same file, both ways
+    # the same file, both ways; equal to 1e-12 relative, not bit for bit: two identical in-process computations
+    # were seen to differ by 4e-14 in a full run (the cause was not found in smqtool's caches, see issue 23)
+    assert a["source"] == str(local) and a["max_payload_kg"] == pytest.approx(b["max_payload_kg"], rel=1e-12)
     # 3 x 20 N instead of 3 x 11.8 N of thrust at level hover: (60 - 22.66) / g more payload, about 3.8 kg
     assert a["max_payload_kg"] > 3.0 > 1.5 > bundled["max_payload_kg"]
     human = runner.invoke(app, ["check-design", "s3q-prototype"])
