@@ -45,8 +45,8 @@ if TYPE_CHECKING:
     from smqtool.trajectory.tasks.task import Task
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "EXIT_VERDICT", "DPI_HELP", "DPI_RANGE",
-           "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName", "RequireOpt",
-           "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option", "check_duration",
+           "MAX_DIRECTIONS", "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName",
+           "RequireOpt", "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option", "check_duration",
            "check_output_file", "check_output_folder", "console", "err_console", "fly", "load_inputs", "one_line",
            "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
            "verdict"]  # fmt: skip
@@ -272,6 +272,11 @@ def bad_option(name: str, problem: str) -> ArgumentError:
     return ArgumentError(name, problem)
 
 
+#: Largest ``--directions`` of ``compare`` and ``feasible-set`` (the library's
+#: :data:`~smqtool.wrenchset.polytopes.force_moment_sets.MAX_DIRECTIONS`, kept here so that --help needs no solver
+#: import; a test checks they agree).
+MAX_DIRECTIONS = 50_000
+
 #: Raster resolutions accepted by ``--dpi`` [dots per inch]: below 10 the fonts cannot be rasterised, above 1200
 #: an 11 x 9.5 inch figure alone is over 150 megapixels.
 DPI_RANGE = (10, 1200)
@@ -309,6 +314,10 @@ SolverOpt = Annotated[
 ]
 #: The ``--json`` flag of every command that prints a document.
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of tables (stable keys, see README).")]
+#: The design argument of every command that takes one design.
+DesignArg = Annotated[
+    str, typer.Argument(help="Design YAML file, or the name of a bundled design (e.g. s3q-prototype).")
+]
 
 
 def stop(code: int, message: str | None = None) -> NoReturn:
@@ -331,7 +340,6 @@ def verdict(failed: Sequence[str], ok: bool = True) -> None:
 PlantName = Literal["rigid", "quadrotors", "mujoco"]
 PLANTS: tuple[str, ...] = get_args(PlantName)
 
-DesignArg = Annotated[str, typer.Argument(help="Design YAML file or bundled design name.")]
 TaskArg = Annotated[str, typer.Argument(help="Task YAML file or bundled task name (designs/tasks).")]
 GainsOpt = Annotated[
     Path | None, typer.Option("--gains", help="Gains YAML (k_x, k_r, k_v, eta); overrides the scenario's.")

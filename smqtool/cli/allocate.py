@@ -14,6 +14,7 @@ import typer
 
 from smqtool.cli._common import (
     EXIT_VERDICT,
+    DesignArg,
     SmqCommand,
     SolverOpt,
     app,
@@ -28,7 +29,7 @@ from smqtool.io.loader import load_design
 
 @app.command("allocate", cls=SmqCommand)
 def allocate_cmd(
-    design: Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")],
+    design: DesignArg,
     wrench: Annotated[
         tuple[float, float, float, float, float, float] | None,
         typer.Option(

@@ -12,16 +12,18 @@ from typing import Annotated, Any
 
 import typer
 
-from smqtool.cli._common import SmqCommand, app, bad_option, console, err_console, print_json, safe, verdict
+from smqtool.cli._common import DesignArg, SmqCommand, app, bad_option, console, err_console, print_json, safe, verdict
 from smqtool.io.loader import load_design
-from smqtool.report.documents.requirements import check_requirements, split_requirements
+from smqtool.report.documents.requirements import (
+    check_requirements,
+    requirement_verdicts,
+    split_requirements,
+)
 
 
 @app.command("check-design", cls=SmqCommand)
 def check_design_cmd(
-    design: Annotated[
-        str, typer.Argument(help="Design YAML file, or the name of a bundled design (e.g. s3q-prototype).")
-    ],
+    design: DesignArg,
     json_out: Annotated[
         bool, typer.Option("--json", help="Print the report as JSON (stable keys, see README).")
     ] = False,
@@ -65,17 +67,19 @@ def check_design_cmd(
     design_obj = load_design(design)  # validates before the solver stack is imported
     platform = design_obj.platform
     unc = _uncertainty(uncertainty, platform, json_out)
+    count = faults if faults is not None else (unc.fault_count if unc else 0)
+    if count >= platform.n:
+        raise bad_option("--faults", f"{count} failures leave no quadrotor of the {platform.n} of {platform.name}")
+    from smqtool.robust.worst_cases import worst_cases
     from smqtool.wrenchset.assessment import assess_design
 
     rep = assess_design(design_obj)
-    robust, fa = _robust_parts(platform, unc, faults if faults is not None else (unc.fault_count if unc else 0))
+    robust, fa = worst_cases(platform, unc, count)
     doc = check_design_document(rep, robust, fa)
     failed_named = rep.failed_requirements(named)
     failed = [*failed_named, *check_requirements(doc, thresholds)]
     if json_out:
-        verdicts = {r: r not in failed_named for r in named}
-        verdicts |= {r: not check_requirements(doc, [r]) for r in thresholds}
-        doc["requirements"] = {r: verdicts[r] for r in given}
+        doc["requirements"] = requirement_verdicts(doc, given, failed_named)
         print_json(doc)
     else:
         from smqtool.report.design import design_tables
@@ -100,19 +104,3 @@ def _uncertainty(name: str | None, platform: Any, json_out: bool) -> Any:
     if not json_out:
         err_console.print(f"uncertainty file: {safe(unc.source)}", highlight=False)
     return unc
-
-
-def _robust_parts(platform: Any, unc: Any, count: int) -> tuple[Any, Any]:
-    """The worst-case figures (with an uncertainty file) and the failure cases (with a fault count), or None."""
-    robust = fa = None
-    if unc is not None:
-        from smqtool.robust.figures import robust_capability
-
-        robust = robust_capability(platform, unc)
-    if count:
-        from smqtool.robust.faults import analyse_faults
-
-        if count >= platform.n:
-            raise bad_option("--faults", f"{count} failures leave no quadrotor of the {platform.n} of {platform.name}")
-        fa = analyse_faults(platform, count)
-    return robust, fa

@@ -10,11 +10,12 @@ and ``design sweep`` give the same numbers); the document is
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import Annotated
 
 import typer
 
 from smqtool.cli._common import (
+    MAX_DIRECTIONS,
     DpiOpt,
     SmqCommand,
     app,
@@ -26,23 +27,10 @@ from smqtool.cli._common import (
     safe,
 )
 
-if TYPE_CHECKING:
-    from smqtool.studio.outputs import build_comparison  # noqa: F401  (lazily, by __getattr__)
-
 #: Support directions per set for the feasible-set volumes: the studio's (studio/design_metrics.py).
 DEFAULT_DIRECTIONS = 1000
-#: Largest --directions and --grid (the library's MAX_DIRECTIONS and MAX_GRID, kept here so that --help needs
-#: no solver import; a test checks they agree).
-MAX_DIRECTIONS, MAX_GRID = 50_000, 20_000
-
-
-def __getattr__(name: str) -> Any:
-    """``build_comparison``: :func:`smqtool.studio.outputs.build_comparison`, under its former home (lazily)."""
-    if name == "build_comparison":
-        from smqtool.studio.outputs import build_comparison
-
-        return build_comparison
-    raise AttributeError(name)
+#: Largest --grid (the library's MAX_GRID, kept here so that --help needs no solver import; a test checks it).
+MAX_GRID = 20_000
 
 
 @app.command("compare", cls=SmqCommand)

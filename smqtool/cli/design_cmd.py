@@ -71,17 +71,10 @@ BudgetOpt = Annotated[
 def _check_out(out: Path, workers: int | None, budget: int | None) -> int | None:
     """Check --out (--budget >= 1 and --workers >= 0 are typer's); warn of more workers than cores."""
     check_output_folder(out)  # before the progress bar and any work (issue 14: read-only --out)
-    from smqtool.parallel import cores
-    from smqtool.report.studio import plural
+    from smqtool.report.studio import workers_warning
 
-    n_cores = cores()
-    if workers is not None and workers > n_cores:
-        err_console.print(
-            f"warning: --workers {workers} is more than the {plural(n_cores, 'core')} of this machine: the extra "
-            "worker processes only add start-up time and memory (leave --workers out to let the command choose)",
-            highlight=False,
-            soft_wrap=True,
-        )
+    if (warning := workers_warning(workers)) is not None:
+        err_console.print(warning, highlight=False, soft_wrap=True)
     return workers
 
 
@@ -186,13 +179,7 @@ def optimize_cmd(
     with err_console.status("differential evolution ..."), open_backend(n, scheduler) as backend:
         o = optimize(spec, backend, budget if budget is not None else spec.budget or OPTIMIZE_BUDGET)
         evaluated = backend.description
-    files: dict[str, Path] = {}
-    try:
-        write_optimum(o, out, dpi, files)
-    except KeyboardInterrupt:
-        for f in files.values():  # the boundary then says, truthfully, that no partial output was kept
-            f.unlink(missing_ok=True)
-        raise
+    files = write_optimum(o, out, dpi)  # interrupted: removes what it wrote (no partial output is kept)
     print_inputs({"sweep": spec.source, "base design": spec.base})
     console.print(f"evaluated: {escape(evaluated)}", highlight=False, soft_wrap=True)
     for line in optimum_lines(o, files):

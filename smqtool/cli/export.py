@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 
 import typer
 
-from smqtool.cli._common import SmqCommand, app, bad_option, check_output_file, console, print_inputs
+from smqtool.cli._common import DesignArg, SmqCommand, app, bad_option, check_output_file, console, print_inputs
 from smqtool.errors import ArgumentError
 from smqtool.io.loader import load_design
 
@@ -34,7 +34,7 @@ def _finite(**values: float | None) -> None:
 
 @export_app.command("mjcf", cls=SmqCommand)
 def mjcf(
-    design: Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")],
+    design: DesignArg,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output MJCF file (.xml), written atomically.")],
     joint_offset: Annotated[
         float | None,

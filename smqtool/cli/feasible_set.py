@@ -18,6 +18,8 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from smqtool.cli._common import (
     DPI_RANGE,
+    MAX_DIRECTIONS,
+    DesignArg,
     SmqCommand,
     app,
     bad_option,
@@ -29,7 +31,6 @@ from smqtool.cli._common import (
     print_json,
     safe,
 )
-from smqtool.errors import BudgetError
 from smqtool.io.out_paths import figure_path
 
 if TYPE_CHECKING:
@@ -51,15 +52,17 @@ app.add_typer(feasible_app, name="feasible-set")
 WRENCH_POINTS = 20_000
 #: File name of the figure in ``plot --out FOLDER`` (+ ``.<format>``).
 FIGURE_NAME = "feasible-sets"
-#: Largest --directions (:data:`smqtool.wrenchset.polytopes.force_moment_sets.MAX_DIRECTIONS`, kept here so
-#: that --help needs no solver import; a test checks they agree) and the default.
-MAX_DIRECTIONS, DEFAULT_DIRECTIONS = 50_000, 1000
+#: Default --directions (the library's DEFAULT_DIRECTIONS, kept here so that --help needs no solver import).
+DEFAULT_DIRECTIONS = 1000
 
-DesignArg = Annotated[str, typer.Argument(help="Design YAML file, or the name of a bundled design.")]
 DirectionsOpt = Annotated[
     int,
     typer.Option(
-        "--directions", metavar="N", min=8, help="Support directions per set (half uniform, half refined); >= 8."
+        "--directions",
+        metavar="N",
+        min=8,
+        max=MAX_DIRECTIONS,
+        help="Support directions per set (half uniform, half refined), 8 to 50,000.",
     ),
 ]
 RefineOpt = Annotated[
@@ -87,15 +90,6 @@ FigFormatOpt = Annotated[
         "the inner and outer bounds, G, the wrenches with hover text), one file that works offline.",
     ),
 ]
-
-
-def _check_directions(n: int) -> None:
-    if n > MAX_DIRECTIONS:
-        raise BudgetError(
-            "--directions",
-            f"{n:,} support directions exceed the limit of {MAX_DIRECTIONS:,}:"
-            f" use fewer (default {DEFAULT_DIRECTIONS:,})",
-        )
 
 
 @contextmanager
@@ -148,7 +142,6 @@ def compute_cmd(
 
     Volumes, Hausdorff bounds, whether G is inside, margins; optionally write meshes and tables (--out).
     """
-    _check_directions(directions)
     if out is not None:
         check_output_folder(out)
     from smqtool.io.loader import load_design
@@ -209,7 +202,6 @@ def plot_cmd(
     A figure in the style of the paper's Fig. 4: force and moment sets in 3-D and in sections
     through G, G marked, the rows of --wrenches overlaid.
     """
-    _check_directions(directions)
     figure = figure_path(out, fig_format, FIGURE_NAME)
     from smqtool.io.loader import load_design
     from smqtool.report.feasible_plot import write_feasible_figure

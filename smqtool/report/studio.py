@@ -41,6 +41,7 @@ __all__ = [
     "plural",
     "report_metrics",
     "sweep_html",
+    "workers_warning",
     "write_optimum",
     "write_sweep_report",
 ]
@@ -311,6 +312,19 @@ def outcome_figures(outcome: SweepOutcome, shown: Sequence[str]) -> list[tuple[s
     )
 
 
+def workers_warning(workers: int | None) -> str | None:
+    """The warning for ``--workers`` above this machine's cores (:func:`smqtool.parallel.cores`), or None."""
+    from smqtool.parallel import cores
+
+    n_cores = cores()
+    if workers is None or workers <= n_cores:
+        return None
+    return (
+        f"warning: --workers {workers} is more than the {plural(n_cores, 'core')} of this machine: the extra "
+        "worker processes only add start-up time and memory (leave --workers out to let the command choose)"
+    )
+
+
 def plural(k: int, word: str) -> str:
     """``1 candidate``, ``2 candidates``."""
     return f"{k} {word}" if k == 1 else f"{k} {word}s"
@@ -378,12 +392,24 @@ def write_sweep_report(
     return write_text_atomic(out / "report.html", page)
 
 
-def write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None, files: MutableMapping[str, Path]) -> None:
-    """Write ``<name>-optimum.yaml``, ``history.csv`` and ``convergence.png`` into ``out``.
+def write_optimum(o: OptimizeOutcome, out: Path, dpi: int | None) -> dict[str, Path]:
+    """Write ``<name>-optimum.yaml``, ``history.csv`` and ``convergence.png`` into ``out``: role -> path.
 
-    Each file goes into ``files`` (role -> path) as soon as it is written, so that an interrupted write
-    can be undone by the caller. ``dpi``: the plot's raster resolution [dots per inch] (default 90).
+    ``dpi``: the plot's raster resolution [dots per inch] (default 90). An interrupted write (Ctrl-C) removes
+    the files already written, so that no partial output is kept.
     """
+    files: dict[str, Path] = {}
+    try:
+        _write_optimum_files(o, out, dpi, files)
+    except KeyboardInterrupt:
+        for f in files.values():
+            f.unlink(missing_ok=True)
+        raise
+    return files
+
+
+def _write_optimum_files(o: OptimizeOutcome, out: Path, dpi: int | None, files: MutableMapping[str, Path]) -> None:
+    """:func:`write_optimum`, each file put into ``files`` as soon as it is written."""
     from smqtool._atomic import write_bytes_atomic
     from smqtool.io.design_writer import write_design
     from smqtool.io.sweep_table import write_table

@@ -101,6 +101,9 @@ def test_compute_out_writes_meshes_and_tables(tmp_path):
         (["compute", "s3q-prototype", "--refine", "-1"], "Invalid value for '--refine'"),
         (["compute", "s3q-prototype", "--slice", "top"], "Invalid value for '--slice'"),
         (["plot", "s3q-prototype", "--out", "x.png", "--directions", "0"], "'--directions'"),
+        # over the library's MAX_DIRECTIONS: typer's one line, as compare's (was a hand-written check)
+        (["compute", "s3q-prototype", "--directions", "50001"], "Invalid value for '--directions'"),
+        (["plot", "s3q-prototype", "--out", "x.png", "--directions", "50001"], "Invalid value for '--directions'"),
         (["plot", "s3q-prototype", "--out", "figs", "--format", "gif"], "'--format'"),
         (["plot", "s3q-prototype", "--out", "x.png", "--format", "pdf"], "option --format: pdf contradicts"),
         (["plot", "s3q-prototype", "--out", "x.png", "--dpi", "0"], "'--dpi'"),

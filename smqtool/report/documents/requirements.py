@@ -18,7 +18,8 @@ from typing import Any
 from smqtool.errors import ArgumentError
 from smqtool.registry import REQUIREMENTS, Threshold, flatten, parse_threshold
 
-__all__ = ["check_requirements", "is_threshold", "parse_requirement", "parse_requirements", "split_requirements"]
+__all__ = ["check_requirements", "is_threshold", "parse_requirement", "parse_requirements", "requirement_verdicts",
+           "split_requirements"]  # fmt: skip
 
 
 def is_threshold(expr: str) -> bool:
@@ -118,3 +119,17 @@ def check_requirements(figures: Mapping[str, Any], exprs: Sequence[str], option:
             shown = "n/a" if v is None else f"{v:.6g}"
             failed.append(f"{t.figure} = {shown} (required {t.op} {t.value:g})")
     return failed
+
+
+def requirement_verdicts(
+    figures: Mapping[str, Any], given: Sequence[str], failed_named: Sequence[str], option: str = "--require"
+) -> dict[str, bool]:
+    """Whether each requirement ``given`` is met, in the order given (the ``requirements`` of a ``--json``).
+
+    A named requirement (``hover``, ``full-actuation``) is met unless it is in ``failed_named``; a threshold
+    ``FIGURE<op>VALUE`` is checked on ``figures`` (:func:`check_requirements`).
+    """
+    verdicts = {}
+    for r in given:
+        verdicts[r] = not check_requirements(figures, [r], option) if is_threshold(r) else r not in failed_named
+    return verdicts
