@@ -17,9 +17,12 @@ import os
 import signal
 import sys
 import threading
-from typing import Any
+from typing import Any, NoReturn
 
-__all__ = ["EXIT_INTERRUPTED", "REDELIVER_S", "Interrupt", "exit_now", "interrupted", "late_interrupt"]
+import typer
+
+__all__ = ["EXIT_INTERRUPTED", "REDELIVER_S", "Interrupt", "exit_now", "interrupted", "kept_interrupted",
+           "late_interrupt"]  # fmt: skip
 
 EXIT_INTERRUPTED = 130
 
@@ -103,6 +106,17 @@ def interrupted(exc: BaseException | None = None) -> int:
     except (BrokenPipeError, ValueError):
         pass
     return EXIT_INTERRUPTED
+
+
+def kept_interrupted(message: str) -> NoReturn:
+    """Exit 130 with ``message`` (one line on stderr) instead of the boundary's "no partial output was kept".
+
+    For a command whose finished rows are kept for a rerun to resume (``design sweep``, campaigns): the
+    message says what is kept; the boundary then only sets the exit code.
+    """
+    Interrupt.hit = Interrupt.reported = True
+    sys.stderr.write(message + "\n")
+    raise typer.Exit(EXIT_INTERRUPTED)
 
 
 def late_interrupt(code: int) -> None:

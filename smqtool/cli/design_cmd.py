@@ -7,7 +7,6 @@ lines :func:`smqtool.report.terminal.sweep_lines` and :func:`~smqtool.report.ter
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, NoReturn
 
@@ -15,7 +14,6 @@ import typer
 from rich.markup import escape
 
 from smqtool.cli._common import (
-    EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_VERDICT,
     DpiOpt,
@@ -26,7 +24,7 @@ from smqtool.cli._common import (
     err_console,
     print_inputs,
 )
-from smqtool.cli._interrupt import Interrupt
+from smqtool.cli._interrupt import kept_interrupted
 
 if TYPE_CHECKING:
     from smqtool.studio.spec import SweepSpec
@@ -78,13 +76,6 @@ def _check_out(out: Path, workers: int | None, budget: int | None) -> int | None
     return workers
 
 
-def _interrupted(message: str) -> NoReturn:
-    """Exit 130 with ``message`` instead of the boundary's "no partial output was kept" (rows *are* kept)."""
-    Interrupt.hit = Interrupt.reported = True  # the boundary then only sets the exit code
-    sys.stderr.write(message + "\n")
-    raise typer.Exit(EXIT_INTERRUPTED)
-
-
 def _interrupted_sweep(spec: SweepSpec, out: Path, budget: int | None) -> NoReturn:
     """The truth about what an interrupted sweep left in ``out`` (the derived outputs are removed)."""
     from smqtool.report.terminal import interrupted_sweep_message
@@ -92,7 +83,7 @@ def _interrupted_sweep(spec: SweepSpec, out: Path, budget: int | None) -> NoRetu
 
     gone = discard_derived(out)
     kept, total = kept_rows(spec, out, budget)
-    _interrupted(interrupted_sweep_message(gone, kept, total, out / "results.csv"))
+    kept_interrupted(interrupted_sweep_message(gone, kept, total, out / "results.csv"))
 
 
 @design_app.command("sweep", cls=SmqCommand, short_help="Evaluate every candidate of a sweep file.")
