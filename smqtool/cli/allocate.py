@@ -52,19 +52,19 @@ def allocate_cmd(
         raise bad_option("--wrench", "components must be finite numbers")
     loaded = load_design(design)
     platform = loaded.platform
-    from smqtool.allocation import allocate, choose_solver
+    from smqtool.allocation import allocate
 
-    name = choose_solver(platform, solver)
     U = platform.G() if hover else np.asarray(wrench, dtype=float)
-    res = allocate(platform, U, solver=name)
-    names = [q.name for q in platform.quadrotors]
+    res = allocate(platform, U, solver=solver)  # a solver that cannot handle the design: exit 2, naming it
     if json_out:
-        print_json({"design": platform.name, "requested_solver": solver, **res.to_dict(names)})
+        from smqtool.report.documents.allocation import allocation_document
+
+        print_json(allocation_document(platform, solver, res))
     else:
         from smqtool.report.terminal import allocation_lines
 
         print_inputs({"design": loaded.path})
-        for line in allocation_lines(platform.name, names, res, hover):
+        for line in allocation_lines(platform.name, [q.name for q in platform.quadrotors], res, hover):
             console.print(line)
     if not res.feasible:
         why = "infeasible: no thrust vectors inside the joint cones and thrust bounds produce this wrench"
