@@ -20,6 +20,7 @@ import numpy as np
 from smqtool.errors import DesignError, SmqError
 from smqtool.io.loader import Design, parse_design
 from smqtool.studio.assess import design_figures
+from smqtool.studio.campaign_metrics import CampaignSettings, campaign_values
 from smqtool.studio.design_metrics import metric_sets, set_volumes, task_value
 from smqtool.studio.metrics import ROBUST_TASK_METRICS, SET_METRICS, task_metric
 from smqtool.studio.robust_metrics import fault_values, robust_task_value, robust_values
@@ -67,6 +68,7 @@ class EvalSettings:
     tasks: dict[str, str]
     task_options: TaskOptions
     uncertainty: str | None = None
+    campaign: CampaignSettings | None = None
 
 
 @dataclass(frozen=True)
@@ -134,6 +136,7 @@ METRIC_FAMILIES: tuple[Callable[[Design, EvalSettings], dict[str, Value]], ...] 
     _robust_metrics,
     _fault_metrics,
     _task_metrics,
+    campaign_values,
 )
 
 

@@ -22,6 +22,7 @@ from typing import Any
 from smqtool.io.files import bundled_names, resolve_named_file, tasks_dir
 from smqtool.io.loader import load_yaml
 from smqtool.io.sweep_file import load_sweep, resolve_sweep_path
+from smqtool.studio.campaign_metrics import CampaignSettings, check_campaign_metric
 from smqtool.studio.metrics import (
     CHECK_METRICS,
     DEFAULT_METRICS,
@@ -79,6 +80,8 @@ class SweepSpec:
     best: int
     #: The uncertainty file of the robust metrics (a path), or None.
     uncertainty: str | None = None
+    #: The ``campaign`` section of the campaign metrics (studio/campaign_metrics.py), or None.
+    campaign: CampaignSettings | None = None
 
     def parameter_names(self) -> list[str]:
         return [p.name for p in self.parameters]
@@ -95,6 +98,7 @@ class SweepSpec:
                 "options": vars(self.task_options),
                 "metrics": self.metrics,
                 "uncertainty": None if self.uncertainty is None else Path(self.uncertainty).read_text(encoding="utf-8"),
+                **({} if self.campaign is None else {"campaign": repr(self.campaign)}),  # old keys stay valid
             },
             sort_keys=True,
             default=str,
@@ -105,7 +109,7 @@ class SweepSpec:
 # ---- cross-checks: what needs more than one key --------------------------------------------------------
 def _check_metric(c: ReadState, name: str, fld: str, tasks: list[tuple[str, str]]) -> None:
     """Accept a metric name, or fail naming ``fld``; note the tasks it reads in ``tasks`` (task, field)."""
-    if name in CHECK_METRICS or name in SET_METRICS or name in FAULT_METRICS:
+    if name in CHECK_METRICS or name in SET_METRICS or name in FAULT_METRICS or check_campaign_metric(c, name, fld):
         return
     tm = task_metric(name)
     if (name in ROBUST_METRICS or (tm is not None and tm[1] in ROBUST_TASK_METRICS)) and not c.got["uncertainty"]:
@@ -117,7 +121,7 @@ def _check_metric(c: ReadState, name: str, fld: str, tasks: list[tuple[str, str]
         return
     hint = "a check-design --json figure (e.g. mass_kg, max_payload_kg, hover_margin), "
     hint += f"{', '.join(SET_METRICS[:2])}, robust.<figure>, fault_tolerant, faults.<figure>.min, "
-    hint += f"or tasks.<task>.{{{','.join(TASK_METRICS)}}}"
+    hint += f"tasks.<task>.{{{','.join(TASK_METRICS)}}} or campaign.<scenario>.success_rate"
     raise c.r.fail(fld, f"unknown metric {name!r} (use {hint})")
 
 

@@ -76,7 +76,7 @@ class SweepOutcome:
 
 def settings_of(spec: SweepSpec) -> EvalSettings:
     """The evaluation settings of a sweep."""
-    return EvalSettings(spec.metrics, spec.require, spec.tasks, spec.task_options, spec.uncertainty)
+    return EvalSettings(spec.metrics, spec.require, spec.tasks, spec.task_options, spec.uncertainty, spec.campaign)
 
 
 def plan(spec: SweepSpec, budget: int | None = None) -> list[Candidate]:

@@ -31,6 +31,7 @@ from smqtool.io.loader import resolve_design_path
 from smqtool.io.locate import designs_dir
 from smqtool.io.schema import Reader, join
 from smqtool.registry import OPERATORS, REQUIREMENTS, Threshold, parse_threshold
+from smqtool.studio.campaign_metrics import read_campaign
 
 __all__ = [
     "ABSENT",
@@ -398,6 +399,7 @@ SECTIONS: tuple[tuple[str, Callable[[ReadState, Any], Any], Any], ...] = (
     ("sampling", _sampling, ABSENT),
     ("tasks", _tasks, {}),
     ("uncertainty", _uncertainty, ABSENT),
+    ("campaign", read_campaign, ABSENT),  # studio/campaign_metrics.py
     ("task_options", _task_options, {}),
     ("metrics", _metrics, []),
     ("constraints", lambda c, n: _each(c, n, "constraints", _condition), []),
