@@ -19,6 +19,7 @@ import numpy as np
 
 from smqtool.errors import DesignError, SmqError
 from smqtool.io.loader import Design, parse_design
+from smqtool.planning.route_metrics import route_family
 from smqtool.studio.assess import design_figures
 from smqtool.studio.campaign_metrics import CampaignSettings, campaign_values
 from smqtool.studio.design_metrics import metric_sets, set_volumes, task_value
@@ -137,6 +138,7 @@ METRIC_FAMILIES: tuple[Callable[[Design, EvalSettings], dict[str, Value]], ...] 
     _fault_metrics,
     _task_metrics,
     campaign_values,
+    route_family,
 )
 
 

@@ -22,6 +22,7 @@ from typing import Any
 from smqtool.io.files import bundled_names, resolve_named_file, tasks_dir
 from smqtool.io.loader import load_yaml
 from smqtool.io.sweep_file import load_sweep, resolve_sweep_path
+from smqtool.planning.route_metrics import route_problem
 from smqtool.studio.campaign_metrics import CampaignSettings, check_campaign_metric
 from smqtool.studio.metrics import (
     CHECK_METRICS,
@@ -110,6 +111,10 @@ class SweepSpec:
 def _check_metric(c: ReadState, name: str, fld: str, tasks: list[tuple[str, str]]) -> None:
     """Accept a metric name, or fail naming ``fld``; note the tasks it reads in ``tasks`` (task, field)."""
     if name in CHECK_METRICS or name in SET_METRICS or name in FAULT_METRICS or check_campaign_metric(c, name, fld):
+        return
+    if name.startswith("routes."):  # routes.<route>.planned_s (smqtool.planning.route_metrics)
+        if (why := route_problem(name)) is not None:
+            raise c.r.fail(fld, why)
         return
     tm = task_metric(name)
     if (name in ROBUST_METRICS or (tm is not None and tm[1] in ROBUST_TASK_METRICS)) and not c.got["uncertainty"]:
