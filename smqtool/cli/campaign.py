@@ -26,6 +26,7 @@ from smqtool.cli._common import (
     console,
     err_console,
     print_inputs,
+    refuse_without_hover,
     safe,
 )
 from smqtool.cli._interrupt import Interrupt
@@ -197,6 +198,7 @@ def run_campaign_cmd(
         check_output_folder(out)
     spec = build_campaign(design, task, scenario, runs=runs, uncertainty=uncertainty, plant=plant, solver=solver,
                           duration=duration, gains=gains)  # fmt: skip
+    refuse_without_hover(spec.platform)  # as a single run: exit 1 with one line, before any run
     out_dir = out or default_campaign_out(plant, spec.platform.name, spec.task.spec.name)
     check_output_folder(out_dir)
     try:

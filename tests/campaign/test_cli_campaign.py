@@ -108,3 +108,19 @@ def test_interrupted_while_writing_the_outputs_keeps_only_the_table(
     assert line.startswith("interrupted while writing the outputs: all 4 rows are kept in ")
     assert "(summary.json, report.html, worst/ removed" in line
     assert sorted(p.name for p in out.iterdir()) == ["results.csv"]
+
+
+def test_a_design_that_cannot_hover_is_refused_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from smqtool.io import load_design
+    from smqtool.io.locate import designs_dir
+
+    p = load_design("s3q-prototype").platform
+    src = (designs_dir() / "s3q-prototype.yaml").read_text(encoding="utf-8")
+    weak = tmp_path / "weak.yaml"
+    weak.write_text(src.replace("  max_thrust: 11.8 ", f"  max_thrust: {0.99 * p.mbar * p.gravity / p.n!r} "))
+    with pytest.raises(typer.Exit) as exc:
+        run_campaign_cmd(str(weak), "s3q-hover", **{**BASE, "out": tmp_path / "c"})
+    assert exc.value.exit_code == 1 and "cannot hover at level attitude" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()
