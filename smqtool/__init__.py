@@ -39,10 +39,10 @@ if TYPE_CHECKING:
     from smqtool.allocation import AllocationResult
     from smqtool.io import Design
     from smqtool.model.platform import Platform
-    from smqtool.studio.outputs import Comparison
     from smqtool.simulation import SimulationResult
     from smqtool.simulation.scenario.spec import ScenarioSpec
     from smqtool.studio import SweepOutcome
+    from smqtool.studio.outputs import Comparison
     from smqtool.trajectory import Task
     from smqtool.trajectory.certify import Certification
     from smqtool.trajectory.time_scaling import TimeScaling
