@@ -14,6 +14,7 @@ from typing import Annotated
 
 import typer
 
+from smqtool.cli import campaign as campaign_cli  # simulate --runs N (not a command: it registers none)
 from smqtool.cli._common import (
     PLANTS,
     DesignArg,
@@ -84,11 +85,24 @@ def simulate_cmd(
     ] = False,
     dpi: DpiOpt = None,
     require: RequireOpt = None,
+    runs: campaign_cli.RunsOpt = None,
+    uncertainty: campaign_cli.UncertaintyOpt = None,
+    workers: campaign_cli.WorkersOpt = None,
+    scheduler: campaign_cli.SchedulerOpt = None,
+    success: campaign_cli.SuccessOpt = None,
 ) -> None:
     """Fly a task in closed loop and write its report.
 
     The S3Q/SmQ controller, Eq. (20), or the S2Q one, Eq. (37); exit 1 if the run diverges.
+    With --runs N: a Monte Carlo campaign of N runs on the Dask backend (docs/campaigns.md).
     """
+    if runs is not None:  # a campaign: smqtool/cli/campaign.py
+        campaign_cli.run_campaign_cmd(design, task, runs=runs, scenario=scenario, uncertainty=uncertainty, plant=plant,
+                                      solver=solver, duration=duration, gains=gains, workers=workers,
+                                      scheduler=scheduler, out=out, success=success, require=require, dpi=dpi,
+                                      json_out=json_out)  # fmt: skip
+        return
+    campaign_cli.refuse_campaign_options(uncertainty=uncertainty, workers=workers, scheduler=scheduler, success=success)
     check_duration(duration)
     thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
     if out is not None:
