@@ -3,13 +3,15 @@
 The run itself (retime, write, check) is :func:`smqtool.trajectory.topp.run.run_time_optimal`, the figure
 :func:`smqtool.report.topp_plot.write_speed_profile`, the JSON object
 :func:`smqtool.report.documents.certification.time_optimal_dict`, the lines
-:func:`smqtool.report.terminal.time_optimal_lines`.
+:func:`smqtool.report.terminal.time_optimal_lines`. With ``--uncertainty`` too, the retiming for every
+parameter of the set is :func:`smqtool.robust.time_optimal.run_robust_time_optimal` (its line:
+:func:`smqtool.report.robust.robust_time_optimal_line`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -18,6 +20,7 @@ from smqtool.io.schema import MAX_MAGNITUDE
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform
+    from smqtool.robust.time_optimal import RobustTimeOptimalRun
     from smqtool.trajectory.tasks.task import Task
     from smqtool.trajectory.time_scaling import TimeScaling
     from smqtool.trajectory.topp.run import TimeOptimalRun
@@ -71,3 +74,36 @@ def run(
     limits = ToppLimits(safety=safety, max_speed=max_speed, max_accel=max_accel)
     r = run_time_optimal(platform, task, folder, limits, uniform, grid)
     return r, write_speed_profile(r, task.name, platform.name, folder, dpi)
+
+
+def robust_check(platform: Platform, task: Task, u: Any, grid: int) -> None:
+    """Refuse ``--uncertainty --time-optimal`` where it would not be exact, before any work (exit 2)."""
+    from smqtool.robust.time_optimal import check_exact
+
+    check_exact(platform, task, u, grid)
+
+
+def robust_run(
+    platform: Platform,
+    task: Task,
+    u: Any,
+    folder: Path,
+    topt_args: tuple[int, float, float | None, float | None],
+    run: TimeOptimalRun | None,
+) -> RobustTimeOptimalRun:
+    """``--uncertainty --time-optimal``: the retiming for every vertex of ``u``, written into ``folder``."""
+    from smqtool.robust.time_optimal import run_robust_time_optimal
+    from smqtool.trajectory.topp.reachability import ToppLimits
+
+    grid, safety, max_speed, max_accel = topt_args
+    limits = ToppLimits(safety=safety, max_speed=max_speed, max_accel=max_accel)
+    nominal = run.result.duration if run is not None else None
+    return run_robust_time_optimal(platform, task, u, folder, limits, grid, nominal)
+
+
+def robust_dict(r: RobustTimeOptimalRun, outputs: dict[str, str]) -> dict[str, Any]:
+    """The ``robust.time_optimal`` JSON object, with the files where they end up (``outputs``)."""
+    doc = r.to_dict()
+    for key in ("robust_retimed_task", "robust_retimed_csv"):
+        doc[key] = outputs.get(key) if doc[key] is not None else None
+    return doc

@@ -110,7 +110,8 @@ UncertaintyOpt = Annotated[
     typer.Option(
         "--uncertainty",
         help="Uncertainty file (or bundled name): certify for every parameter of the set (exact, or labelled "
-        "conservative); with --time-scale also the robust alpha. The verdict is then the robust one.",
+        "conservative); with --time-scale also the robust alpha; with --time-optimal also the retiming for every "
+        "parameter (exact; refused for a rotating task with a payload). The verdict is then the robust one.",
     ),
 ]
 
@@ -136,7 +137,8 @@ def certify_trajectory(
 ) -> None:
     """Certify a task sample by sample (exit 1 if not).
 
-    Exit 0 certified, 1 not certified, 2 bad input. With --time-optimal the verdict is that of the retimed task.
+    Exit 0 certified, 1 not certified, 2 bad input. With --time-optimal the verdict is that of the retimed task
+    (with --uncertainty too: the robust retimed task's robust certificate).
     """
     _check_options(samples, rate, out)
     thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
@@ -157,6 +159,8 @@ def certify_trajectory(
     platform = loaded.platform
     tk = load_task(task)
     unc = _load_uncertainty(uncertainty) if uncertainty is not None else None  # a bad file: exit 2 before any work
+    if unc is not None and time_optimal:
+        topt.robust_check(platform, tk, unc, grid)  # not exact (a rotating task with a payload): exit 2 now
     try:
         tk.times(samples, rate)  # the sample budget, named by the option that set it
     except ArgumentError as exc:
@@ -169,15 +173,19 @@ def certify_trajectory(
     with staged_folder(dest) if writes else nullcontext(dest) as stage:  # every file, or none on Ctrl-C
         flags = (out is not None, time_scale, time_optimal)
         run, outputs = _write_outputs(platform, tk, cert, ts, stage, flags, topt_args, dpi)
+        rto = topt.robust_run(platform, tk, unc, stage, topt_args, run) if unc is not None and time_optimal else None
+        outputs |= rto.outputs if rto is not None else {}
     outputs = {k: str(dest / Path(v).name) for k, v in outputs.items()}
 
     doc = certify_document(platform.name, tk, cert, ts, run, outputs)
     robust = _robust(platform, tk, unc, samples, rate, time_scale) if unc is not None else None
     if robust is not None:
+        robust |= {"time_optimal": topt.robust_dict(rto, outputs)} if rto is not None else {}
         doc["robust"] = robust
     failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed
     _report(json_out, doc, loaded.path, cert, ts, run, outputs, robust)
-    ok = robust["certified"] if robust is not None else run.certified if run is not None else cert.certified
+    ok = rto.certified if rto is not None else robust["certified"] if robust is not None else None
+    ok = ok if ok is not None else run.certified if run is not None else cert.certified
     verdict(failed, ok)
     raise typer.Exit(EXIT_OK if ok else EXIT_VERDICT)
 
@@ -204,6 +212,10 @@ def _report(
         console.print(line)
     if robust is not None:
         console.print(robust_certificate_line(robust), highlight=False)
+    if robust is not None and "time_optimal" in robust:
+        from smqtool.report.robust import robust_time_optimal_line
+
+        console.print(robust_time_optimal_line(robust["time_optimal"]), highlight=False)
 
 
 def _load_uncertainty(name: str) -> Any:

@@ -6,6 +6,9 @@ The figures come from :func:`smqtool.robust.figures.robust_capability` and
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from rich.markup import escape
 from rich.table import Table
 
@@ -15,7 +18,7 @@ from smqtool.robust.figures import RobustCapability
 from smqtool.robust.vertices import Vertex
 from smqtool.wrenchset.assessment import DesignAssessment
 
-__all__ = ["fault_table", "robust_table", "witness_text"]
+__all__ = ["fault_table", "robust_table", "robust_time_optimal_line", "witness_text"]
 
 
 def witness_text(v: Vertex | None) -> str:
@@ -32,6 +35,26 @@ def witness_text(v: Vertex | None) -> str:
     if v.torque_Nm.any():
         parts.append(f"torque {fmt_vector(v.torque_Nm, 2)} N m")
     return ", ".join(parts) or "nominal loads"
+
+
+def robust_time_optimal_line(r: Mapping[str, Any]) -> str:
+    """One line (no markup): the robust time-optimal retiming (``robust.time_optimal`` of the JSON)."""
+    head = f"robust time optimal ({r['uncertainty']}"
+    if not r["retimed"]:
+        return f"{head}): {r['reason']}"
+    nom = r["nominal_duration_s"]
+    vs = f" (nominal time optimal {nom:.3f} s, x{r['ratio_to_nominal']:.3f})" if nom else ""
+    w = r["witness"]
+    parts = [f"payload {w['payload_kg']:g} kg at {w['payload_com_m']}"] if w["payload_kg"] else []
+    parts += [f"mass x{w['mass_scale']:g}"] if w["mass_scale"] != 1.0 else []
+    parts += [f"force {w['disturbance_force_N']} N"] if any(w["disturbance_force_N"]) else []
+    parts += [f"torque {w['disturbance_torque_Nm']} N m"] if any(w["disturbance_torque_Nm"]) else []
+    verdict = r["retimed_verdict"] or f"not checked ({r['retimed_error']})"
+    return (
+        f"{head}, {r['vertices']} vertices, exact): {r['duration_s']:.3f} s{vs} on a {r['grid_intervals']}-interval "
+        f"grid; binding vertex: {', '.join(parts) or 'nominal loads'}; written task at {r['check_samples']} "
+        f"samples, every vertex: {verdict}"
+    )
 
 
 def robust_table(rep: DesignAssessment, rob: RobustCapability) -> Table:

@@ -40,3 +40,52 @@ def test_a_bad_uncertainty_file_is_one_line_exit_2(tmp_path):
     f.write_text("name: bad\nthrust_scale: [1.0, 0.5]\n")
     r = runner.invoke(app, ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--uncertainty", str(f)])
     assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1 and "thrust_scale" in r.stderr
+
+
+BOX = """name: box
+payload: {mass_kg: [0, 0.3], com_m: {min: [-0.03, -0.03, 0.0], max: [0.03, 0.03, 0.05]}}
+mass_scale: [0.95, 1.05]
+thrust_scale: [0.9, 1.0]
+joint_range_deg_delta: [-2, 0]
+"""
+
+
+def test_time_optimal_against_the_set_writes_a_robust_task_that_certifies(tmp_path, monkeypatch):
+    from smqtool.report.robust import robust_time_optimal_line
+
+    monkeypatch.chdir(tmp_path)  # no --out: the retimed tasks go to the working folder
+    f = tmp_path / "box.yaml"
+    f.write_text(BOX)
+    r = runner.invoke(app, ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--uncertainty", str(f),
+                            "--time-optimal", "--grid", "12", "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)  # strict JSON: no NaN
+    rto = doc["robust"]["time_optimal"]
+    assert rto["retimed"] is True and rto["exact"] is True and rto["vertices"] == 18
+    assert rto["duration_s"] > doc["time_optimal"]["duration_s"] == rto["nominal_duration_s"]
+    assert rto["retimed_certified"] is True and rto["retimed_verdict"] == "certified"
+    assert rto["robust_retimed_task"] == str(tmp_path / "s3q-rectangle-robust-time-optimal.yaml")
+    assert (tmp_path / "s3q-rectangle-robust-time-optimal.csv").is_file()
+    assert robust_time_optimal_line(rto).startswith("robust time optimal (box, 18 vertices, exact): ")
+
+
+def test_time_optimal_of_the_issue_example_has_no_robust_retiming(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    argv = ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--uncertainty", "s3q-payload-1kg",
+            "--time-optimal", "--grid", "10"]  # fmt: skip
+    r = runner.invoke(app, [*argv, "--json"])
+    assert r.exit_code == 1, r.output
+    rto = json.loads(r.stdout)["robust"]["time_optimal"]
+    assert rto["retimed"] is False and rto["duration_s"] is None and "cannot be held at rest" in rto["reason"]
+    assert not (tmp_path / "s3q-rectangle-robust-time-optimal.yaml").exists()
+    human = runner.invoke(app, argv)
+    assert human.exit_code == 1 and "robust time optimal (s3q-payload-1kg): no robust retiming" in human.stdout
+
+
+def test_time_optimal_of_a_rotating_task_with_a_payload_is_refused_in_one_line(tmp_path):
+    f = tmp_path / "box.yaml"
+    f.write_text(BOX)
+    r = runner.invoke(app, ["certify-trajectory", "s3q-prototype", "s3q-figure-eight", "--uncertainty", str(f),
+                            "--time-optimal", "--grid", "10", "--out", str(tmp_path / "o")])  # fmt: skip
+    assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1 and "rotates" in r.stderr
+    assert not (tmp_path / "o").exists()
