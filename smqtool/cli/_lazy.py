@@ -45,6 +45,10 @@ COMMANDS: dict[str, CommandEntry] = {
         "smqtool.cli.certify",
         "Certify a task sample by sample (exit 1 if not).",
     ),
+    "plan": CommandEntry(
+        "smqtool.cli.plan",
+        "Plan a certified trajectory through a route (exit 1 if none).",
+    ),
     "check-design": CommandEntry(
         "smqtool.cli.check_design",
         "Check a design: actuation, hover, capability figures.",

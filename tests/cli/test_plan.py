@@ -4,22 +4,14 @@ import contextlib
 import json
 import os
 import shutil
-import subprocess
-import sys
-from types import SimpleNamespace
 
 import pytest
 import yaml
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.cli._lazy import COMMANDS
 
 runner = CliRunner()
-
-#: Until the lazy table lists ``plan``, importing its module here would register it on the shared app for
-#: the whole session (tests/cli/test_lazy_commands.py checks that the two agree): run it in a subprocess.
-_CODE = "import sys, smqtool.cli.plan; from smqtool.cli import main; sys.argv[0] = 'smqtool'; main()"
 
 ROUTE = {
     "name": "small",
@@ -42,13 +34,8 @@ def _write(tmp_path, doc, name="small.yaml"):
 
 
 def _plan(*args, cwd=None):
-    if "plan" in COMMANDS:
-        with contextlib.chdir(cwd or os.getcwd()):
-            return runner.invoke(app, ["plan", *map(str, args)])
-    env = dict(os.environ, SMQTOOL_COMPILE_NOTICE="0", MPLBACKEND="Agg", PYTHONPATH=os.getcwd())
-    argv = [sys.executable, "-c", _CODE, "plan", *map(str, args)]
-    p = subprocess.run(argv, capture_output=True, text=True, env=env, cwd=cwd)
-    return SimpleNamespace(exit_code=p.returncode, stdout=p.stdout, stderr=p.stderr, output=p.stdout + p.stderr)
+    with contextlib.chdir(cwd or os.getcwd()):
+        return runner.invoke(app, ["plan", *map(str, args)])
 
 
 @pytest.fixture(scope="module")
