@@ -33,9 +33,7 @@ def test_campaign_json_outputs_and_require(tmp_path: Path) -> None:
     doc = json.loads(r.stdout)
     assert doc["runs"] == 3 and doc["success_rate"] == 1.0 and doc["criterion"] == "completed and position_max_m<=1"
     assert sorted(p.name for p in out.iterdir()) == ["report.html", "results.csv", "summary.json", "worst"]
-    r = _smqtool([*BASE, *SERIAL, "--runs", "3", "--out", str(out), "--require", "metrics.position_max_m.max<=1e-9"])
-    assert r.returncode == 1 and "requirement not met: metrics.position_max_m.max = " in r.stderr
-    assert "3 runs (0 simulated, 3 resumed)" in r.stdout
+    # a failed --require (exit 1) and the rerun that resumes every row: tests/campaign/test_cli_campaign.py
 
 
 @pytest.mark.parametrize(

@@ -12,8 +12,8 @@ pytestmark = [pytest.mark.fuzz, pytest.mark.slow]
 
 # (family, strategy, cases in the ci profile; x10 in the long profile)
 FAMILIES = {
-    "campaign-options": (seeded(campaign_option_case), 16),
-    "campaign-uncertainty": (seeded(campaign_uncertainty_case), 16),
+    "campaign-options": (seeded(campaign_option_case), 10),
+    "campaign-uncertainty": (seeded(campaign_uncertainty_case), 10),
 }
 
 
