@@ -53,7 +53,7 @@ def plan_cmd(
     if out is not None:
         check_output_folder(out)
     from smqtool.io.loader import load_design
-    from smqtool.planning.plan import plan_route
+    from smqtool.planning.plan import check_supported, plan_route
     from smqtool.planning.route_file import load_route
 
     loaded = load_design(design)
@@ -68,6 +68,7 @@ def plan_cmd(
         from smqtool.robust.uncertainty_file import load_uncertainty
 
         unc = load_uncertainty(uncertainty)
+    check_supported(loaded.platform, spec, unc)  # exit 2 before any output
     if not json_out:
         print_inputs({"design": loaded.path, "route": spec.source} | ({"uncertainty": uncertainty} if unc else {}))
     try:

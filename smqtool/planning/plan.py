@@ -48,7 +48,15 @@ from smqtool.trajectory.topp.reachability import ToppLimits, ToppResult, time_op
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["EXACT_CANDIDATES", "EXPONENTS", "SEGMENTS_PER_LEG", "plan_route", "retime", "spline_grid"]
+__all__ = [
+    "check_supported",
+    "EXACT_CANDIDATES",
+    "EXPONENTS",
+    "SEGMENTS_PER_LEG",
+    "plan_route",
+    "retime",
+    "spline_grid",
+]
 
 #: Time share of leg k proportional to (its rest-to-rest time)^p, for these p (the outer search).
 EXPONENTS = (0.5, 1.0, 1.5)
@@ -229,11 +237,9 @@ def _tilt(
 
 def _flyable(platform: Platform, route: RouteSpec, uncertainty: Uncertainty | None) -> float:
     """Refuse what cannot be planned or flown (step 1); the guaranteed point-mass acceleration [m/s^2]."""
-    _check_supported(platform, route)
+    check_supported(platform, route, uncertainty)
     _check_corridor(route)
     S = route.limits.safety
-    if uncertainty is not None:
-        check_against(uncertainty, platform)
     reduced = platform if uncertainty is None else degraded(platform, uncertainty)
     static_check(platform, route, shrunk(reduced, S))
     return guaranteed_acceleration(reduced, S, np.array([p.ypr for p in route.points]))
@@ -249,7 +255,16 @@ def _check_corridor(route: RouteSpec) -> None:
             )
 
 
-def _check_supported(platform: Platform, route: RouteSpec) -> None:
+def check_supported(platform: Platform, route: RouteSpec, uncertainty: Uncertainty | None = None) -> None:
+    """Refuse, before any work or output, what ``plan`` cannot be asked for.
+
+    Raises
+    ------
+    TaskError
+        A tool-tip route on a design without a tool tip.
+    DesignError
+        A design of rank < 6, or an uncertainty set that does not fit the design.
+    """
     if route.point == "tool-tip" and platform.tool_tip is None:
         raise TaskError(route.source, "point", f"tool-tip, but design {platform.name} has no tool_tip")
     if platform.actuation.rank < 6:
@@ -259,6 +274,8 @@ def _check_supported(platform: Platform, route: RouteSpec) -> None:
             f"plan needs a rank-6 design; {platform.name} has rank {platform.actuation.rank} "
             "(S2Q designs: plan position and pointing with a task and certify-trajectory instead)",
         )
+    if uncertainty is not None:
+        check_against(uncertainty, platform)
 
 
 def plan_route(

@@ -104,4 +104,5 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: plan: ") and needle in lines[0], r.stderr
     assert "Traceback" not in r.output
+    assert r.stdout == ""  # no partial output (the rank-5 refusal printed the input files first)
     assert not (tmp_path / "out").exists()
