@@ -10,8 +10,8 @@ from smqtool.errors import DesignError
 from smqtool.io.loader import parse_design
 from smqtool.planning.plan import plan_route
 from smqtool.planning.route_file import load_route
-from smqtool.studio.evaluate import CandidateStatus, evaluate
 from smqtool.planning.route_metrics import route_metric, route_problem
+from smqtool.studio.evaluate import CandidateStatus, evaluate
 from smqtool.studio.spec import read_spec
 from smqtool.studio.sweep import plan, settings_of
 
