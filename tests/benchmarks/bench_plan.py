@@ -9,7 +9,8 @@ Run: pytest tests/benchmarks/bench_plan.py -o addopts="" -s
   within its tolerance at speed inside the corridor (the independent 1 kHz check), the ratio to
   ``baseline_time_optimal_s`` and the lower bound;
 * the ratio table for tolerances 0.05, 0.1 and 0.25 m (rectangle and zig-zag, S3Q prototype);
-* the gain of ``attitude: free`` over the level plan on both routes.
+* the gain of ``attitude: free`` over the level plan on both routes;
+* waypoint attitudes with a body-rate limit, and a route with a stop (never slower than its baseline).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from smqtool.io.loader import load_design
@@ -26,7 +28,7 @@ from smqtool.planning.plan import plan_route
 from smqtool.planning.route_file import bundled_routes, load_route, parse_route
 from smqtool.trajectory.certify import certify
 from smqtool.trajectory.tasks.task import load_task
-from tests.planning.route_checks import independent_check
+from tests.planning.route_checks import RATE, independent_check
 
 #: 10 waypoints, 9 axis-aligned legs climbing and descending, a box of half-width 0.25 m around each leg.
 _POINTS = [[0, 0, -1.5], [1.2, 0, -1.5], [1.2, 1.0, -1.5], [1.2, 1.0, -2.1], [2.4, 1.0, -2.1], [2.4, 0, -2.1],
@@ -162,3 +164,47 @@ def test_bench_zigzag_in_a_tube_0p3_m_wide(tmp_path: Path) -> None:
     )
     assert res.certified and chk["inside"]
     assert all(d <= t + 1e-9 for d, t in zip(chk["distance"], chk["tolerance"], strict=True))
+
+
+# ---- longer checks of the planner's options (out of the default run for its time budget) -----------------
+@pytest.fixture(scope="module")
+def s3q():
+    return load_design("s3q-prototype").platform
+
+
+def test_waypoint_attitudes_and_a_rate_limit_are_kept(s3q, tmp_path):
+    """Yaw and pitch at the waypoints (SO(3) keys), a body-rate limit (cap + repair), certified as written."""
+    from smqtool.trajectory.inverse_dynamics import attitude_kinematics
+
+    doc = {"name": "turn", "limits": {"max_angular_rate_dps": 60},
+           "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "tolerance_m": 0.1, "yaw_deg": 60,
+                       "pitch_deg": 5}, {"position": [0.6, 0.5, -1.5], "yaw_deg": 90}]}  # fmt: skip
+    res = plan_route(s3q, parse_route(doc, "turn.yaml"), tmp_path)
+    assert res.certified, res.reason
+    task = load_task(res.task_file)
+    t = np.linspace(0.0, task.duration, 5001)
+    k = task.kinematics(t)
+    _, w, _ = attitude_kinematics(k.ypr, k.ypr_rate, k.ypr_acc)
+    assert np.degrees(np.linalg.norm(w, axis=1).max()) <= 60.0
+    np.testing.assert_allclose(np.degrees(k.ypr[-1]), [90, 0, 0], atol=1e-9)
+    i = int(np.argmin(np.linalg.norm(k.position - [0.6, 0, -1.5], axis=1)))
+    assert np.degrees(k.ypr[i, 0]) == pytest.approx(60, abs=15)  # near the waypoint's yaw where it passes it
+    assert certify(s3q, task, rate=RATE).certified
+    assert res.baseline is not None and res.duration < res.baseline  # the baseline is rate-limited too
+
+
+def test_a_stop_route_is_never_slower_than_the_baseline(s3q, tmp_path):
+    """At a stop the C2 spline makes a cusp; the straight legs with their stops win and are written instead."""
+    doc = {"name": "stop", "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "stop": True},
+                                      {"position": [0.6, 0.5, -1.5]}]}  # fmt: skip
+    res = plan_route(s3q, parse_route(doc, "stop.yaml"), tmp_path)
+    assert res.certified and res.path_kind == "waypoints"
+    assert res.duration <= res.baseline
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["stop-planned-base.yaml", "stop-planned.csv",
+                                                          "stop-planned.yaml"]  # fmt: skip
+    task = load_task(res.task_file)
+    assert certify(s3q, task, rate=RATE).certified
+    t1 = res.passes.time[1]  # the closest sample of the 1 kHz check: the stop is within a millisecond of it
+    k = task.kinematics(np.linspace(t1 - 1e-3, t1 + 1e-3, 2001))
+    assert np.min(np.linalg.norm(k.velocity, axis=1)) < 1e-5  # a grid step of 1 us at about 5 m/s^2
+    assert np.min(np.linalg.norm(k.position - [0.6, 0, -1.5], axis=1)) < 1e-9

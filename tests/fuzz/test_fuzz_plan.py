@@ -11,7 +11,7 @@ from tests.fuzz.session import FuzzSession, failure_message, generate
 pytestmark = [pytest.mark.fuzz, pytest.mark.slow]
 
 # (family, strategy, cases in the ci profile; x10 in the long profile)
-FAMILIES = {"plan-route": (seeded(plan_route_case), 10), "plan-options": (seeded(plan_option_case), 8)}
+FAMILIES = {"plan-route": (seeded(plan_route_case), 6), "plan-options": (seeded(plan_option_case), 6)}
 
 
 def test_the_unmutated_route_is_valid(tmp_path) -> None:

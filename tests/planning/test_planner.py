@@ -129,34 +129,12 @@ def test_uncertainty_plans_against_every_vertex(s3q, tmp_path):
     doc = {"name": "sag", "thrust_scale": [0.95, 1.0], "disturbance": {"force_N": [1.0, 0.0, 0.0], "frame": "world"}}
     u = parse_uncertainty(doc, "sag.yaml")
     route = _route()
-    robust = plan_route(s3q, route, tmp_path, u)
+    robust = plan_route(s3q, route, tmp_path, u, compare=False)
     assert robust.certified and robust.robust is not None and robust.robust.certified
-    assert robust.to_dict()["robust"]["uncertainty"] == "sag"
+    assert robust.robust.witness is None and robust.to_dict()["robust"]["uncertainty"] == "sag"
     # the same path retimed nominally is faster: the robust profile is bound by a gust vertex
     base = load_task(tmp_path / "r-planned-base.yaml")
-    nominal = retime(s3q, route, base, 200)
-    assert nominal.duration < 0.99 * robust.task.trajectory.t[-1]
-
-
-def test_waypoint_attitudes_and_a_rate_limit_are_kept(s3q, tmp_path):
-    """Yaw and pitch at the waypoints (SO(3) keys), a body-rate limit (cap + repair), certified as written."""
-    from smqtool.trajectory.inverse_dynamics import attitude_kinematics
-
-    doc = {"name": "turn", "limits": {"max_angular_rate_dps": 60},
-           "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "tolerance_m": 0.1, "yaw_deg": 60,
-                       "pitch_deg": 5}, {"position": [0.6, 0.5, -1.5], "yaw_deg": 90}]}  # fmt: skip
-    res = plan_route(s3q, parse_route(doc, "turn.yaml"), tmp_path)
-    assert res.certified, res.reason
-    task = load_task(res.task_file)
-    t = np.linspace(0.0, task.duration, 5001)
-    k = task.kinematics(t)
-    _, w, _ = attitude_kinematics(k.ypr, k.ypr_rate, k.ypr_acc)
-    assert np.degrees(np.linalg.norm(w, axis=1).max()) <= 60.0
-    np.testing.assert_allclose(np.degrees(k.ypr[-1]), [90, 0, 0], atol=1e-9)
-    i = int(np.argmin(np.linalg.norm(k.position - [0.6, 0, -1.5], axis=1)))
-    assert np.degrees(k.ypr[i, 0]) == pytest.approx(60, abs=15)  # near the waypoint's yaw where it passes it
-    assert certify(s3q, task, rate=RATE).certified
-    assert res.baseline is not None and res.duration < res.baseline  # the baseline is rate-limited too
+    assert retime(s3q, route, base, 200).duration < 0.99 * robust.duration
 
 
 def test_a_failed_plan_leaves_no_files_or_folders(s3q, tmp_path, monkeypatch):
@@ -170,23 +148,6 @@ def test_a_failed_plan_leaves_no_files_or_folders(s3q, tmp_path, monkeypatch):
     with pytest.raises(SolverError):
         plan_route(s3q, _route(), tmp_path / "a" / "b")
     assert list(tmp_path.iterdir()) == []
-
-
-def test_a_stop_route_is_never_slower_than_the_baseline(s3q, tmp_path):
-    """At a stop the C2 spline makes a cusp; the straight legs with their stops win and are written instead."""
-    doc = {"name": "stop", "points": [{"position": [0, 0, -1.5]}, {"position": [0.6, 0, -1.5], "stop": True},
-                                      {"position": [0.6, 0.5, -1.5]}]}  # fmt: skip
-    res = plan_route(s3q, parse_route(doc, "stop.yaml"), tmp_path)
-    assert res.certified and res.path_kind == "waypoints"
-    assert res.duration <= res.baseline
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["stop-planned-base.yaml", "stop-planned.csv",
-                                                          "stop-planned.yaml"]  # fmt: skip
-    task = load_task(res.task_file)
-    assert certify(s3q, task, rate=RATE).certified
-    t1 = res.passes.time[1]  # the closest sample of the 1 kHz check: the stop is within a millisecond of it
-    k = task.kinematics(np.linspace(t1 - 1e-3, t1 + 1e-3, 2001))
-    assert np.min(np.linalg.norm(k.velocity, axis=1)) < 1e-5  # a grid step of 1 us at about 5 m/s^2
-    assert np.min(np.linalg.norm(k.position - [0.6, 0, -1.5], axis=1)) < 1e-9
 
 
 def test_free_attitude_tilts_into_the_acceleration(s3q, tmp_path):

@@ -15,14 +15,7 @@ from smqtool.studio.evaluate import CandidateStatus, evaluate
 from smqtool.studio.spec import read_spec
 from smqtool.studio.sweep import plan, settings_of
 
-ROUTE = {
-    "name": "short-corner",
-    "points": [
-        {"position": [0.0, 0.0, -1.5]},
-        {"position": [0.6, 0.0, -1.5], "tolerance_m": 0.1},
-        {"position": [0.6, 0.5, -1.5]},
-    ],  # fmt: skip
-}
+ROUTE = {"name": "short-corner", "points": [{"position": [0.0, 0.0, -1.5]}, {"position": [0.8, 0.3, -1.5]}]}
 
 SWEEP = """\
 name: routes
