@@ -57,6 +57,8 @@ nav:
       - allocate: allocate.md
       - certify-trajectory: certify-trajectory.md
       - simulate: simulate.md
+      - Campaigns (simulate --runs): campaigns.md
+      - plan: planning.md
       - run: run.md
       - compare: compare.md
       - design sweep / optimize: design.md
@@ -81,5 +83,7 @@ nav:
       - smqtool.wrenchset: api/wrenchset.md
       - smqtool.trajectory: api/trajectory.md
       - smqtool.robust: api/robust.md
+      - smqtool.planning: api/planning.md
       - smqtool.simulation: api/simulation.md
+      - smqtool.campaign: api/campaign.md
       - smqtool.studio: api/studio.md

@@ -1,6 +1,6 @@
 # As s8q-quadrotor-loss, but the failure is never detected: the allocator
 # keeps giving q2 its share of the wrench, which it does not deliver.
-# Use with: designs/fault-tolerant/s8q-octagon.yaml s3q-hover.
+# Use with: s8q-octagon s3q-hover.
 name: s8q-quadrotor-loss-undetected
 description: s8q-octagon hover, q2 dead at 5 s, never detected
 seed: 11

@@ -3,7 +3,7 @@
 # gives no thrust from t = 5 s on, keeps its mass on its joint; from
 # t = 5.1 s the allocator shares the wrench among the seven others
 # (model/failures.with_failed). MOCAP-like noise as s3q-hover-lab, no gusts.
-# Use with: designs/fault-tolerant/s8q-octagon.yaml s3q-hover.
+# Use with: s8q-octagon s3q-hover.
 name: s8q-quadrotor-loss
 description: s8q-octagon hover, q2 dead at 5 s, detected 0.1 s later
 seed: 11

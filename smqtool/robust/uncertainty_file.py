@@ -13,6 +13,11 @@ checks the schema. Every key but ``name`` is optional. Schema::
     joint_range_deg_delta: [-2, 0]    # added to every joint range [deg]
     disturbance: {force_N: [2, 2, 1], torque_Nm: [0.2, 0.2, 0.2], frame: world}   # half-widths
     faults: {count: 1}                # every single failure (2: every pair)
+    campaign: {...}                   # what a Monte Carlo campaign draws besides (smqtool.campaign.spec)
+
+The ``campaign`` section is read and checked by :mod:`smqtool.campaign.spec` (the layer that uses
+it, above this one); here it must be a mapping and is otherwise ignored, so that one file serves
+``check-design --uncertainty``, ``certify-trajectory --uncertainty`` and ``simulate --runs``.
 
 Bundled examples are in ``designs/uncertainty/``; a name is looked up like a design's.
 """
@@ -36,7 +41,7 @@ __all__ = ["bundled_uncertainties", "check_against", "load_uncertainty", "parse_
 
 _TOP = (
     "name", "description", "payload", "mass_scale", "inertia_scale", "thrust_scale",
-    "joint_range_deg_delta", "disturbance", "faults",
+    "joint_range_deg_delta", "disturbance", "faults", "campaign",
 )  # fmt: skip
 #: Bounds of the factors (the platform 100 times lighter or heavier at most).
 SCALE_MIN, SCALE_MAX = 0.01, 100.0
@@ -126,6 +131,8 @@ def parse_uncertainty(doc: Any, source: str) -> Uncertainty:
         kw["joint_range_delta"] = (float(np.radians(lo)), float(np.radians(hi)))
     if "disturbance" in top:
         _disturbance(r, top["disturbance"], kw)
+    if "campaign" in top and not isinstance(top["campaign"], Mapping):
+        raise r.fail("campaign", "must be a mapping (see docs/campaigns.md)")
     if "faults" in top:
         fl = r.mapping(top["faults"], "faults", required=("count",))
         c = fl["count"]

@@ -16,6 +16,7 @@ AUTO = {
     "s4q-square": "dual",
     "s6q-hexagon": "dual",
     "collinear-3q": "dual",
+    "s8q-octagon": "dual",
 }
 
 

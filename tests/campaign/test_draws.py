@@ -10,7 +10,7 @@ from smqtool.campaign.draws import draw_run, parameter_names
 from smqtool.campaign.setup import build_campaign
 from smqtool.io.locate import designs_dir
 
-OCTAGON = designs_dir() / "fault-tolerant" / "s8q-octagon.yaml"
+OCTAGON = designs_dir() / "s8q-octagon.yaml"
 
 TWO_FAULTS = """\
 name: two

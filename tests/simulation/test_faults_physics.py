@@ -31,7 +31,7 @@ from smqtool.simulation.scenario.spec import FaultMode, FaultSpec, PayloadSpec, 
 from smqtool.trajectory.tasks.task import load_task
 
 #: kept out of the top level of designs/ (the bundled-design parametrisations elsewhere list six designs)
-OCTAGON = str(designs_dir() / "fault-tolerant" / "s8q-octagon.yaml")
+OCTAGON = str(designs_dir() / "s8q-octagon.yaml")
 RATE = 500.0
 
 

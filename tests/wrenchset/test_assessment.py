@@ -45,7 +45,7 @@ _CASES = [load_design(n) for n in bundled_designs()] + [_random_platform(s) for 
 
 
 @pytest.mark.parametrize(
-    "d", _CASES, ids=[getattr(d, "name", None) or d.platform.name for d in _CASES[:6]] + ["r1", "r2", "r3"]
+    "d", _CASES, ids=[getattr(d, "name", None) or d.platform.name for d in _CASES[:-3]] + ["r1", "r2", "r3"]
 )
 def test_fast_figures_match_the_cvxpy_reference(d):
     a = assess_design(d, hover="fast")

@@ -1,6 +1,6 @@
 # Eight quadrotors on a regular octagon of 0.8 m circumradius, joint range 35 deg,
 # joint axes tilted +/-10 deg tangentially (alternating), as s6q-hexagon. A
-# fault-tolerant layout: `smqtool check-design designs/fault-tolerant/s8q-octagon.yaml --faults 1` finds it
+# fault-tolerant layout: `smqtool check-design s8q-octagon --faults 1` finds it
 # fully actuated and hovering after any single failure with several newtons of
 # margin (the hexagon keeps about 0.5 N). Masses and inertias are ESTIMATES.
 name: s8q-octagon
