@@ -37,6 +37,7 @@ CAMPAIGN = Command(
     (
         Opt("--runs", "int"),
         Opt("--workers", "workers"),
+        Opt("--scheduler", "choice", ()),  # junk addresses only, like design sweep's
         Opt("--uncertainty", "in"),
         Opt("--success", "choice", ("position_max_m<=0.1", "infeasible_steps==0", "bogus_metric<=1")),
         Opt("--require", "choice", ("success_rate>=0.5", "metrics.position_max_m.p95<=1", "bogus<=1")),

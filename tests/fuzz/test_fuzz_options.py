@@ -9,6 +9,8 @@ import typer.main
 
 from smqtool.cli import app
 from tests.fuzz.cases import seeded
+from tests.fuzz.cases_campaign import CAMPAIGN
+from tests.fuzz.cases_plan import PLAN
 from tests.fuzz.options import COMMANDS, option_case
 from tests.fuzz.session import FuzzSession, failure_message, generate
 
@@ -44,7 +46,11 @@ def _cli_options() -> dict[str, set[str]]:
 
 def test_every_cli_option_is_fuzzed() -> None:
     cli = _cli_options()
-    table = {c.name: {o.name for o in c.opts} for c in COMMANDS}
+    table: dict[str, set[str]] = {}
+    # the campaign options of simulate and the plan command are fuzzed by their own families
+    # (tests/fuzz/test_fuzz_campaign.py, test_fuzz_plan.py) from these tables
+    for c in (*COMMANDS, CAMPAIGN, PLAN):
+        table.setdefault(c.name, set()).update(o.name for o in c.opts)
     missing = {cmd: sorted(opts - table.get(cmd, set())) for cmd, opts in cli.items()}
     missing = {k: v for k, v in missing.items() if v}
     assert not missing, f"options with no fuzz entry in tests/fuzz/options.py: {missing}"
