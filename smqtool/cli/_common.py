@@ -47,7 +47,7 @@ if TYPE_CHECKING:
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "EXIT_VERDICT", "DPI_HELP", "DPI_RANGE",
            "MAX_DIRECTIONS", "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName",
            "RequireOpt", "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option", "check_duration",
-           "check_output_file", "check_output_folder", "console", "err_console", "fly", "load_inputs", "one_line",
+           "check_output_file", "check_output_folder", "console", "err_console", "fly", "one_line",
            "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
            "verdict"]  # fmt: skip
 
@@ -288,7 +288,9 @@ DpiOpt = Annotated[int | None, typer.Option("--dpi", metavar="N", min=DPI_RANGE[
 
 
 def require_option(example: str) -> Any:
-    """The ``--require`` threshold option, its help showing ``example`` (check it with :mod:`smqtool.cli._require`).
+    """The ``--require`` threshold option, its help showing ``example``.
+
+    The thresholds are checked by :mod:`smqtool.report.documents.requirements`.
 
     Use it as ``Annotated[list[str] | None, require_option("...")]``.
     """
@@ -353,15 +355,6 @@ def check_duration(duration: float | None) -> None:
     """Refuse a ``--duration`` outside (0, :data:`~smqtool.io.schema.MAX_MAGNITUDE`] s (NaN included), exit 2."""
     if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
         raise bad_option("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
-
-
-def load_inputs(
-    design: str, task: str, scenario: str | None, gains: Path | None, duration: float | None
-) -> tuple[Design, Task, ScenarioSpec, dict[str, Any]]:
-    """:func:`smqtool.simulation.scenario.inputs.load_inputs`, imported on first use (``--help`` stays fast)."""
-    from smqtool.simulation.scenario.inputs import load_inputs as load
-
-    return load(design, task, scenario, gains, duration)
 
 
 def refuse_without_hover(platform: Platform) -> None:

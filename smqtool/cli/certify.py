@@ -33,7 +33,7 @@ from smqtool.cli._common import (
     print_json,
     verdict,
 )
-from smqtool.cli._require import check_requirements, parse_requirements
+from smqtool.report.documents.requirements import check_requirements, parse_requirements
 
 if TYPE_CHECKING:
     from smqtool.model.platform import Platform

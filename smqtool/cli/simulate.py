@@ -14,7 +14,7 @@ from typing import Annotated
 
 import typer
 
-from smqtool.cli import campaign as campaign_cli  # simulate --runs N (not a command: it registers none)
+from smqtool.cli import _campaign as campaign_cli  # simulate --runs N (not a command: it registers none)
 from smqtool.cli._common import (
     PLANTS,
     DesignArg,
@@ -32,13 +32,12 @@ from smqtool.cli._common import (
     console,
     err_console,
     fly,
-    load_inputs,
     print_inputs,
     refuse_without_hover,
     safe,
     verdict,
 )
-from smqtool.cli._require import check_requirements, parse_requirements
+from smqtool.report.documents.requirements import check_requirements, parse_requirements
 from smqtool.report.preflight import DEFAULT_OUT, default_out_dir
 
 __all__ = ["DEFAULT_OUT", "PLANTS", "default_out_dir", "simulate_cmd"]
@@ -96,7 +95,7 @@ def simulate_cmd(
     The S3Q/SmQ controller, Eq. (20), or the S2Q one, Eq. (37); exit 1 if the run diverges.
     With --runs N: a Monte Carlo campaign of N runs on the Dask backend (docs/campaigns.md).
     """
-    if runs is not None:  # a campaign: smqtool/cli/campaign.py
+    if runs is not None:  # a campaign: smqtool/cli/_campaign.py
         campaign_cli.run_campaign_cmd(design, task, runs=runs, scenario=scenario, uncertainty=uncertainty, plant=plant,
                                       solver=solver, duration=duration, gains=gains, workers=workers,
                                       scheduler=scheduler, out=out, success=success, require=require, dpi=dpi,
@@ -107,6 +106,8 @@ def simulate_cmd(
     thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
     if out is not None:
         check_output_folder(out)
+    from smqtool.simulation.scenario.inputs import load_inputs
+
     d, tk, sc, used = load_inputs(design, task, scenario, gains, duration)
     refuse_without_hover(d.platform)
     out_dir = out or default_out_dir("simulate", plant, d.platform.name, tk.name)

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 import typer
 
+from smqtool.cli._campaign import run_campaign_cmd
 from smqtool.cli._interrupt import Interrupt
-from smqtool.cli.campaign import run_campaign_cmd
 from smqtool.errors import ArgumentError, DesignError
 
 BASE = {"runs": 4, "scenario": "s3q-hover-lab", "duration": 1.0, "workers": 0, "dpi": 30}

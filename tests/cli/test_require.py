@@ -8,8 +8,9 @@ import pytest
 from typer.testing import CliRunner
 
 from smqtool.cli import app
-from smqtool.cli._require import check_requirements, flatten_figures, parse_requirement
 from smqtool.errors import ArgumentError
+from smqtool.registry import flatten as flatten_figures
+from smqtool.report.documents.requirements import check_requirements, parse_requirement
 
 runner = CliRunner()
 

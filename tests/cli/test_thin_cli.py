@@ -13,8 +13,8 @@ from smqtool.cli import app
 
 runner = CliRunner()
 CLI = Path(__file__).resolve().parents[2] / "smqtool" / "cli"
-COMMAND_MODULES = ("allocate", "certify", "check_design", "compare", "design_cmd", "export", "feasible_set", "run",
-                   "simulate")  # fmt: skip
+COMMAND_MODULES = ("allocate", "certify", "check_design", "compare", "design_cmd", "export", "feasible_set", "plan",
+                   "run", "simulate")  # fmt: skip
 
 
 def _cli_imports(module: str) -> set[str]:
@@ -22,7 +22,12 @@ def _cli_imports(module: str) -> set[str]:
     found = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("smqtool.cli"):
-            found.add(node.module)
+            if node.module == "smqtool.cli":  # `from smqtool.cli import x`: a module x counts as smqtool.cli.x
+                found.update(
+                    f"smqtool.cli.{a.name}" if (CLI / f"{a.name}.py").exists() else node.module for a in node.names
+                )
+            else:
+                found.add(node.module)
     return found
 
 
@@ -30,8 +35,9 @@ def _cli_imports(module: str) -> set[str]:
 def test_a_command_imports_no_other_command(module):
     """``run`` used to import ``certify._cert_dict`` and ``simulate``'s helpers: a command module imports only the
     CLI's shared modules (the boundary, the thresholds, the time-optimal options) and the library."""
-    shared = {"smqtool.cli", "smqtool.cli._common", "smqtool.cli._require", "smqtool.cli._interrupt"}
-    allowed = shared | ({"smqtool.cli._time_optimal"} if module == "certify" else set())
+    shared = {"smqtool.cli", "smqtool.cli._common", "smqtool.cli._interrupt"}
+    own = {"certify": {"smqtool.cli._time_optimal"}, "simulate": {"smqtool.cli._campaign"}}
+    allowed = shared | own.get(module, set())
     assert _cli_imports(module) <= allowed
 
 

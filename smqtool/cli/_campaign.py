@@ -30,9 +30,9 @@ from smqtool.cli._common import (
     safe,
 )
 from smqtool.cli._interrupt import Interrupt
-from smqtool.cli._require import check_requirements, parse_requirements
 from smqtool.errors import SmqError
 from smqtool.io.schema import MAX_MAGNITUDE
+from smqtool.report.documents.requirements import check_requirements, parse_requirements
 
 if TYPE_CHECKING:
     from smqtool.campaign.result import CampaignResult
