@@ -33,7 +33,7 @@ from smqtool.robust.margin_bound import margin_lower_bound
 from smqtool.robust.membership import members
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
-from smqtool.robust.vertices import Vertex, degraded, hover_wrenches, vertices
+from smqtool.robust.vertices import DISTURBANCE_ONLY, Vertex, degraded, hover_wrenches, hull_rows, vertices
 from smqtool.wrenchset.figures import AXES, LATERAL_SAMPLES
 from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
@@ -188,13 +188,18 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
     After a ray at vertex k (value t_k, supporting normal w with w.e3 = 0), the support point of the set
     along w gives a vertical force z* of a point where the ray ends; every other vertex's point
     ``S_v + b (1 - 1e-9) u + z* e3`` (b the smallest value so far) in the set proves ``t_v >= b (1 - 1e-9)``
-    (a sufficient test: some z works). The vertices not proved get rays, the one with the smallest
-    upper bound ``h(w) - w.S_v`` first. At worst one ray per vertex, as before; exact either way.
+    (a sufficient test: some z works). Every normal so far bounds every ray from above,
+    ``t_v <= h(w) - w.S_v``: a vertex whose bound is below b gets its ray before any test (the smallest
+    bound first), and otherwise the vertices not proved get rays, the smallest bound first. At worst one
+    ray per vertex, as before; exact either way.
     """
     P = shoot.platform
     best, arg, k, w = math.inf, 0, 0, None
     open_ = np.ones(len(starts), dtype=bool)
+    ub = np.full(len(starts), math.inf)  # certified upper bounds of t_v
     zs: list[float] = []
+    zsv: list[float] = []
+    shot: list[int] = []
     for _ in range(len(starts)):
         br = shoot.bracket(starts[k], u, start=w)
         open_[k] = False
@@ -203,20 +208,27 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
             return -math.inf, k
         if max(t, 0.0) < best:
             best, arg = max(t, 0.0), k
-        w = br.normal if math.isfinite(br.lo) else w
+        if math.isfinite(br.lo):
+            w = br.normal
+            zs.append(float(support_point(P, w[None])[0, 2]))
+            zsv.append(zs[-1])
+            shot.append(k)
+            ub = np.minimum(ub, float(support(P, w)) - starts @ w)
         rest = np.flatnonzero(open_)
         if rest.size == 0:
             break
-        if w is not None:
-            zs.append(float(support_point(P, w[None])[0, 2]))
-        for z in zs[-3:]:  # the last support points' vertical forces
+        below = rest[ub[rest] < best]
+        if below.size:  # certainly below the best so far: its ray first, no membership test
+            k = int(below[int(np.argmin(ub[below]))])
+            continue
+        if zs:  # each row with the vertical force of the nearest vertex shot so far
+            d = ((starts[rest][:, None, :] - starts[shot][None, :, :]) ** 2).sum(axis=2)
             test = starts[rest] + best * (1.0 - 1e-9) * u[None, :]
-            test[:, 2] += z
+            test[:, 2] += np.asarray(zsv)[np.argmin(d, axis=1)]
             rest = rest[~members(P, test)]
             if rest.size == 0:
                 return best, arg
-        ub = float(support(P, w)) - starts[rest] @ w if w is not None else np.zeros(rest.size)
-        k = int(rest[int(np.argmin(ub))])
+        k = int(rest[int(np.argmin(ub[rest]))])
         open_[:] = False
         open_[rest] = True
     return best, arg
@@ -224,10 +236,15 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
 
 def _distinct(starts: FloatArray, offset: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
     """Equal starts kept once, with their largest offset: ``min_v (t_v - c_v)`` is unchanged (t_v depends on
-    S_v alone). Returns the distinct starts, their offsets and the index of the vertex each stands for."""
+    S_v alone); then only the vertices of the hull of the points ``(S_v, c_v)``
+    (:func:`smqtool.robust.vertices.hull_rows`): ``t_v - c_v`` is concave in them, so its minimum is at one.
+    Returns the kept starts, their offsets and the index of the vertex each stands for."""
     order = np.argsort(-offset, kind="stable")
     _, first = np.unique(starts[order], axis=0, return_index=True)
     keep = np.sort(order[first])
+    X = np.column_stack([starts[keep], offset[keep]])
+    rest = tuple(j for j in range(X.shape[1]) if j not in DISTURBANCE_ONLY)
+    keep = keep[hull_rows(X, (DISTURBANCE_ONLY, rest))]
     return starts[keep], offset[keep], keep
 
 

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import ConvexHull, QhullError
 
 from smqtool.errors import BudgetError
 from smqtool.model.platform import Platform
@@ -40,7 +41,7 @@ from smqtool.robust.spec import Uncertainty
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["MAX_VERTICES", "Vertex", "degraded", "hover_wrenches", "vertices"]
+__all__ = ["MAX_VERTICES", "Vertex", "degraded", "hull_rows", "hover_wrenches", "vertices"]
 
 #: Vertices at most (payload 16 x mass 2 x disturbance 64 = 2,048 for the largest set a file can give).
 MAX_VERTICES = 4096
@@ -127,3 +128,54 @@ def hover_wrenches(platform: Platform, verts: list[Vertex]) -> FloatArray:
     W[:, :3] = -((k * platform.mbar + m) * g)[:, None] * _E3[None, :] - np.array([v.force_N for v in verts])
     W[:, 3:] = -(m * g)[:, None] * np.cross(r - platform.x_c, _E3) - np.array([v.torque_Nm for v in verts])
     return W
+
+
+#: Columns of the hover wrench that only the disturbance moves (fx, fy, tau_z): the rest (fz, tau_x,
+#: tau_y, and any offset column after them) also carry the platform's and the payload's weight.
+DISTURBANCE_ONLY = (0, 1, 5)
+
+
+def hull_rows(X: FloatArray, groups: tuple[tuple[int, ...], ...]) -> NDArray[np.intp]:
+    """Rows of the distinct points X (m, d) that may be vertices of their convex hull: every vertex is kept.
+
+    A function concave in the points (a ray length, a margin, a ray length minus an affine offset) has
+    its minimum over X at a vertex of conv(X): the robust figures need only these rows. When X is the
+    Cartesian product of its projections on the column groups (the disturbance box against the weight
+    and payload columns, :data:`DISTURBANCE_ONLY`), the vertices are the products of the projections'
+    vertices, each found in its own affine hull (dimension <= 4 here; qhull keeps the points it finds
+    coplanar with a facet too). Otherwise, or where qhull fails, every row is kept (no pruning, still exact).
+    """
+    m = X.shape[0]
+    parts = [np.unique(X[:, list(g)], axis=0, return_inverse=True) for g in groups]
+    if int(np.prod([len(p[0]) for p in parts])) != m:  # not the product of its projections
+        return np.arange(m)
+    keep = np.ones(m, dtype=bool)
+    for P, inv in parts:
+        keep &= np.isin(inv.reshape(-1), _hull_vertices(P))
+    return np.flatnonzero(keep)
+
+
+def _hull_vertices(P: FloatArray) -> NDArray[np.intp]:
+    """Indices of the rows of the distinct points P (k, d) that may be vertices of conv(P) (a superset)."""
+    k = P.shape[0]
+    Y = P - P.mean(axis=0)
+    _, sv, Vt = np.linalg.svd(Y, full_matrices=False)
+    scale = max(float(np.abs(P).max()), 1.0)
+    r = int(np.sum(sv > 1e-11 * scale))
+    if r == 0:
+        return np.arange(k)
+    Z = Y @ Vt[:r].T
+    if r == 1:
+        z = Z[:, 0]
+        tol = 1e-12 * scale
+        return np.flatnonzero((z <= z.min() + tol) | (z >= z.max() - tol))
+    if k <= r + 1 or r > 4:
+        return np.arange(k)
+    try:
+        h = ConvexHull(Z, qhull_options="Qc")
+    except QhullError:
+        return np.arange(k)
+    out = set(h.vertices.tolist())
+    if len(h.coplanar):
+        out |= set(h.coplanar[:, 0].tolist())
+    return np.array(sorted(out), dtype=np.intp)
