@@ -104,19 +104,32 @@ def _cheap(platform: Platform, T: FloatArray) -> NDArray[np.bool_]:
     L0 = base.Lambda[0].reshape(-1)
     L0 = L0 + k.Bp @ (-T0 - k.B @ L0)  # -B L0 = T0 to round-off
     move = k.N @ (k.N.T @ (k.Lc - L0))
-    inside = np.zeros(m, dtype=bool)
-    for a in ALPHAS:
-        La = L0 + a * move
-        rho = sector_slack(platform, La.reshape(1, n, 3))[0]
-        for M in (k.Bp, _weighted_inverse(k.B, rho)):
-            if M is None:
-                continue
-            todo = np.flatnonzero(~inside)
-            if todo.size == 0:
-                return inside
-            Lam = La[None, :] + (T0[None, :] - T[todo]) @ M.T
-            inside[todo] = np.all(sector_slack(platform, Lam.reshape(todo.size, n, 3)) > k.tol, axis=1)
+    inside = _proved(platform, T0 - T, [L0], [k.Bp], k.tol)  # alpha 0 and the pseudo-inverse on every row
+    todo = np.flatnonzero(~inside)
+    if todo.size == 0:
+        return inside
+    La = L0[None, :] + np.asarray(ALPHAS)[:, None] * move[None, :]  # (a, 3n)
+    rho = sector_slack(platform, La.reshape(len(ALPHAS), n, 3))
+    bases, Ms = [], []
+    for j in range(len(ALPHAS)):
+        for M in (k.Bp, _weighted_inverse(k.B, rho[j])):
+            if M is not None and not (j == 0 and M is k.Bp):  # that one is done (ALPHAS[0] = 0)
+                bases.append(La[j])
+                Ms.append(M)
+    if Ms:  # every other candidate at once on the rows the first one left
+        inside[todo] = _proved(platform, T0 - T[todo], bases, Ms, k.tol)
     return inside
+
+
+def _proved(
+    platform: Platform, D: FloatArray, bases: list[FloatArray], Ms: list[FloatArray], tol: FloatArray
+) -> NDArray[np.bool_]:
+    """Rows r of D = T0 - T (m, 6) with some candidate allocation ``bases[c] + Ms[c] D_r`` (3n,) strictly inside
+    every sector (slack above tol (n,) [N]), shape (m,)."""
+    m, n = D.shape[0], platform.n
+    Lam = np.asarray(bases)[:, None, :] + D[None, :, :] @ np.asarray(Ms).transpose(0, 2, 1)  # (c, m, 3n)
+    slack = sector_slack(platform, Lam.reshape(len(Ms) * m, n, 3)).reshape(len(Ms), m, n)
+    return np.asarray(np.any(np.all(slack > tol, axis=2), axis=0), dtype=bool)
 
 
 def _weighted_inverse(B: FloatArray, rho: FloatArray) -> FloatArray | None:

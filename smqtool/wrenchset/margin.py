@@ -46,6 +46,7 @@ same laws.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -182,9 +183,11 @@ def wrench_margin_bracket(
     shoot = shooter or FastRayShooter(platform)
     ray_best, stat = float("inf"), float("inf")
     for k in _distinct_starts(Wd, vals, MARGIN_STARTS):
-        d = Wd[k]
+        d, warm = Wd[k], None
         for it in range(MARGIN_ITERS):
-            br = shoot.bracket(U0, D @ d)  # ray in scaled direction d: D d in wrench units
+            # ray in scaled direction d: D d in wrench units; warm from this start's previous ray (d is its normal)
+            br = shoot.bracket(U0, D @ d, start=warm)
+            warm = br.normal if math.isfinite(br.lo) else None
             t = br.value
             if t == float("-inf"):  # a hyperplane puts U0 beyond the boundary by round-off: on it
                 return Margin(0.0, 0.0, d, L, 0.0, sampled, 0.0)
