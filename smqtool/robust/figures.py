@@ -225,7 +225,7 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
             d = ((starts[rest][:, None, :] - starts[shot][None, :, :]) ** 2).sum(axis=2)
             test = starts[rest] + best * (1.0 - 1e-9) * u[None, :]
             test[:, 2] += np.asarray(zsv)[np.argmin(d, axis=1)]
-            rest = rest[~members(P, test)]
+            rest = rest[~members(P, test, cheap=False)]  # points near the boundary: the allocator's verdict
             if rest.size == 0:
                 return best, arg
         k = int(rest[int(np.argmin(ub[rest]))])

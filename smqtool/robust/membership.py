@@ -48,11 +48,15 @@ def sector_slack(platform: Platform, Lam: FloatArray) -> FloatArray:
     return np.asarray(np.minimum(cone, platform.max_thrust - nrm), dtype=float)
 
 
-def members(platform: Platform, T: FloatArray) -> NDArray[np.bool_]:
-    """Which rows of T (m, 6) [N, N m] (F_O at x_c) lie in the feasible set of ``platform`` (module docstring)."""
+def members(platform: Platform, T: FloatArray, cheap: bool = True) -> NDArray[np.bool_]:
+    """Which rows of T (m, 6) [N, N m] (F_O at x_c) lie in the feasible set of ``platform`` (module docstring).
+
+    ``cheap=False`` skips the cheap certificate (rows known to lie near the boundary, where it proves
+    few): the allocator's verdict on every row.
+    """
     m = T.shape[0]
     inside = np.zeros(m, dtype=bool)
-    if m >= MIN_ROWS and platform.actuation.rank == 6:
+    if cheap and m >= MIN_ROWS and platform.actuation.rank == 6:
         inside = _cheap(platform, T)
     rest = np.flatnonzero(~inside)
     if rest.size:
@@ -111,8 +115,8 @@ def _cheap(platform: Platform, T: FloatArray) -> NDArray[np.bool_]:
     La = L0[None, :] + np.asarray(ALPHAS)[:, None] * move[None, :]  # (a, 3n)
     rho = sector_slack(platform, La.reshape(len(ALPHAS), n, 3))
     bases, Ms = [], []
-    for j in range(len(ALPHAS)):
-        for M in (k.Bp, _weighted_inverse(k.B, rho[j])):
+    for j, Mw in enumerate(_weighted_inverses(k.B, rho)):
+        for M in (k.Bp, Mw):
             if M is not None and not (j == 0 and M is k.Bp):  # that one is done (ALPHAS[0] = 0)
                 bases.append(La[j])
                 Ms.append(M)
@@ -130,6 +134,19 @@ def _proved(
     Lam = np.asarray(bases)[:, None, :] + D[None, :, :] @ np.asarray(Ms).transpose(0, 2, 1)  # (c, m, 3n)
     slack = sector_slack(platform, Lam.reshape(len(Ms) * m, n, 3)).reshape(len(Ms), m, n)
     return np.asarray(np.any(np.all(slack > tol, axis=2), axis=0), dtype=bool)
+
+
+def _weighted_inverses(B: FloatArray, rho: FloatArray) -> list[FloatArray | None]:
+    """:func:`_weighted_inverse` of every row of rho (a, n) at once (one stacked factorisation), a list of a."""
+    BW = B[None, :, :] * np.repeat(np.maximum(rho, 0.0) ** 2, 3, axis=1)[:, None, :]  # (a, 6, 3n)
+    try:
+        C = np.linalg.cholesky(BW @ B.T)
+    except np.linalg.LinAlgError:  # some row not positive definite: each on its own
+        return [_weighted_inverse(B, r) for r in rho]
+    d = np.diagonal(C, axis1=1, axis2=2)
+    X = np.linalg.solve(C.transpose(0, 2, 1), np.linalg.solve(C, BW))  # G^-1 B Wt, (a, 6, 3n)
+    ok = d.min(axis=1) > 1e-6 * d.max(axis=1)  # ill-conditioned: B M = I would not hold to round-off
+    return [np.asarray(X[j].T, dtype=float) if ok[j] else None for j in range(len(rho))]
 
 
 def _weighted_inverse(B: FloatArray, rho: FloatArray) -> FloatArray | None:
