@@ -70,7 +70,8 @@ _COMMANDS += [
 _COMMANDS += [
     (
         "certify-trajectory",
-        ["certify-trajectory", D, "s3q-rectangle", "--time-scale", "--json", "--solver", solver, "--out", "{tmp}/c"],
+        ["certify-trajectory", D, "s3q-rectangle", "--time-scale", "--json", "--solver", solver, "--out", "{tmp}/c"]
+        + (["--samples", "300"] if solver == "socp" else []),  # cvxpy per sample: the fast solvers take every sample
         {},
     )
     for solver in ("socp", "barrier", "dual")

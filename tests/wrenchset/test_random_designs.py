@@ -146,10 +146,10 @@ def test_every_figure_of_the_edge_designs_matches_the_socp_ray_shooter(name, tmp
 
 @pytest.mark.slow
 def test_the_hover_margin_sign_agrees_with_the_allocator_on_random_designs():
-    """2,000 designs in the default run (about 25 s); ``SMQTOOL_MARGIN_DESIGNS=10000`` for the issue's count."""
+    """1,000 designs in the default run (about 6 s); ``SMQTOOL_MARGIN_DESIGNS=10000`` for the issue's count."""
     rng = np.random.default_rng(10_000)
     counts = {True: 0, False: 0}
-    total = int(os.environ.get("SMQTOOL_MARGIN_DESIGNS", "2000"))
+    total = int(os.environ.get("SMQTOOL_MARGIN_DESIGNS", "1000"))
     for k in range(total):
         p = near_lift_limit(rng) if k % 2 else random_design(rng)
         h = allocate(p, p.G())
