@@ -28,7 +28,7 @@ returning to Python only for infeasible or handed-over commands; for
 control step and once per MuJoCo step (:mod:`smqtool.simulation.loop.mujoco_compiled`).
 ``engine="python"`` is the readable reference loop
 (:mod:`smqtool.simulation.loop.python_loop`); both give the same results to
-rounding (``tests/simulation/test_compiled_loop.py``).
+rounding (``tests/simulation/loop/test_compiled_loop.py``).
 
 Wall time: ``metrics.wall_time_s`` is the loop's wall time without numba's compilations
 (:mod:`smqtool.simulation.loop.compile_clock`; the first run after an install compiles its

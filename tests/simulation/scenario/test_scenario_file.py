@@ -86,6 +86,6 @@ def test_gain_precedence_task_then_scenario(tmp_path):
     task = load_task(t)
     g = gains_for(ScenarioSpec(), task)
     assert (g.k_x, g.k_v, g.k_r) == (11.0, 3.0, 12.0)  # k_r from the defaults
-    sc = load_scenario(Path(__file__).parents[2] / "designs" / "scenarios" / "s3q-hover-lab.yaml")
+    sc = load_scenario(Path(__file__).parents[3] / "designs" / "scenarios" / "s3q-hover-lab.yaml")
     g = gains_for(sc, task)
     assert g.k_x == sc.gains.k_x and g.k_v == sc.gains.k_v  # scenario wins over the task

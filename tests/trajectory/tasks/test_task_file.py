@@ -13,7 +13,7 @@ from smqtool.trajectory.tasks.spec import HoverSpec, SampledSpec, WaypointsSpec
 from smqtool.trajectory.tasks.task import build_task
 from smqtool.trajectory.tasks.writer import dump_task
 
-BAD = Path(__file__).parent / "bad_tasks"
+BAD = Path(__file__).parents[1] / "bad_tasks"
 
 # file -> (field named in the message, words of the problem)
 YAML_CASES = {
