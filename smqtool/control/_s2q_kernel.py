@@ -10,7 +10,9 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.control._vec3 import V3, add, cross, dot, mat, mtm, mtv, mv, scale, sub, vec
+from smqtool.control._se3_kernel import desired_twist_t
+from smqtool.control._vec3 import V3, add, cross, dot, mat, mtv, mv, scale, sub, vec
+from smqtool.control.records import ControllerData
 
 FloatArray = NDArray[np.float64]
 
@@ -28,33 +30,23 @@ def s2q_control(
     Rd: FloatArray,
     wd: FloatArray,
     wdd: FloatArray,
-    d_e: FloatArray,
-    mbar: float,
-    J: FloatArray,
-    g: float,
-    kx: float,
-    kr: float,
-    kv: float,
-    mats: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    ctrl: ControllerData,
     Fe: FloatArray,
 ) -> tuple[FloatArray, float, float]:
-    """U (6,), V [J] and k_v |e_a|^2 [W] of Eq. (37); arguments as S2QController.__call__.
+    """U (6,), V [J] and k_v |e_a|^2 [W] of Eq. (37); state and reference as S2QController.__call__.
 
-    ``mats`` (from :meth:`smqtool.control.s2q.S2QController.packed`) holds the decomposition's
+    ``ctrl`` is the controller's record (:class:`~smqtool.control.records.ControllerData`); its ``mats``
+    (from :meth:`smqtool.control.s2q.S2QController.packed`) holds the decomposition's
     constant matrices (contiguous, F_O): Omega_a^T (6, 5), Delta_a (6, 5), S_bar Delta_a (6, 5),
     M_a (5, 5), Omega_u (6,), Delta_u (6,), r_e (3,).
     """
-    OaT, Da, SbDa, Ma, Ou, Du, r_e = mats
+    d_e, mbar, J, g, kx, kr, kv = ctrl.d_e, ctrl.mbar, ctrl.J, ctrl.g, ctrl.k_x, ctrl.k_r, ctrl.k_v
+    OaT, Da, SbDa, Ma, Ou, Du, r_e = ctrl.mats
     Rt, Rdt, Jt = mat(R), mat(Rd), mat(J)
     w, de = (xi[3], xi[4], xi[5]), vec(d_e)
-    # desired twist along the actual attitude (se3.desired_twist)
-    A = mtm(Rt, Rdt)
-    wdo = mv(A, vec(wd))
-    wdo_dot = add(scale(-1.0, cross(w, wdo)), mv(A, vec(wdd)))
-    vw = mtv(Rt, vec(vd))
-    vw_dot = add(scale(-1.0, cross(w, vw)), mtv(Rt, vec(ad)))
-    xi_d = _six(add(cross(de, wdo), vw), wdo)
-    xi_d_dot = _six(add(cross(de, wdo_dot), vw_dot), wdo_dot)
+    v_d, v_d_dot, wdo, wdo_dot = desired_twist_t(Rt, Rdt, w, de, vd, ad, wd, wdd)  # se3.desired_twist
+    xi_d = _six(v_d, wdo)
+    xi_d_dot = _six(v_d_dot, wdo_dot)
     nu_a = _mtv(OaT, xi)
     nu_u = _dot(Ou, xi)
     nu_ad = _mtv(OaT, xi_d)

@@ -10,11 +10,34 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.control._vec3 import add, cross, dot, mat, mtm, mtv, mv, scale, sub, vec
+from smqtool.control._vec3 import M3, V3, add, cross, dot, mat, mtm, mtv, mv, scale, sub, vec
+from smqtool.control.records import ControllerData
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["se3_control"]
+__all__ = ["desired_twist_t", "se3_control"]
+
+
+@nb.njit(cache=True)
+def desired_twist_t(Rt: M3, Rdt: M3, w: V3, de: V3, vd: FloatArray, ad: FloatArray, wd: FloatArray,
+                    wdd: FloatArray) -> tuple[V3, V3, V3, V3]:  # fmt: skip
+    """The desired twist along the actual attitude and its derivative, as tuples (both laws' first step).
+
+    Parameters as :func:`smqtool.control.se3.desired_twist` (``Rt``, ``Rdt``: R and R_d as 9-tuples,
+    :func:`smqtool.control._vec3.mat`; ``w``: omega, F_O [rad/s]; ``de``: d_e, F_O [m]).
+
+    Returns
+    -------
+    v_d, v_d_dot, w_d, w_d_dot : 3-tuples
+        Linear part of xi_d (of the tracked point's motion, at the CoM) and its derivative, F_O [m/s, m/s^2];
+        desired rate and its derivative along the actual attitude, F_O [rad/s, rad/s^2].
+    """
+    A = mtm(Rt, Rdt)
+    wdo = mv(A, vec(wd))
+    wdo_dot = add(scale(-1.0, cross(w, wdo)), mv(A, vec(wdd)))
+    vw = mtv(Rt, vec(vd))
+    vw_dot = add(scale(-1.0, cross(w, vw)), mtv(Rt, vec(ad)))
+    return add(cross(de, wdo), vw), add(cross(de, wdo_dot), vw_dot), wdo, wdo_dot
 
 
 @nb.njit(cache=True)
@@ -28,29 +51,19 @@ def se3_control(
     Rd: FloatArray,
     wd: FloatArray,
     wdd: FloatArray,
-    d_e: FloatArray,
-    mbar: float,
-    J: FloatArray,
-    g: float,
-    kx: float,
-    kr: float,
-    kv: float,
-    eta: FloatArray,
+    c: ControllerData,
     Fe: FloatArray,
 ) -> tuple[FloatArray, float, float]:
-    """U (6,), V [J] and k_v |e_xi|^2 [W]; arguments as SE3Controller.__call__ (eta: diagonal (3,)).
+    """U (6,), V [J] and k_v |e_xi|^2 [W]; state and reference as SE3Controller.__call__.
 
-    Works on tuples (:mod:`smqtool.control._vec3`): no small arrays, no BLAS calls.
+    ``c`` is the controller's record (:class:`~smqtool.control.records.ControllerData`: d_e, mbar, J,
+    gravity, gains, eta the diagonal (3,) attitude weights). Works on tuples (:mod:`smqtool.control._vec3`):
+    no small arrays, no BLAS calls.
     """
+    d_e, mbar, J, g, kx, kr, kv, eta = c.d_e, c.mbar, c.J, c.g, c.k_x, c.k_r, c.k_v, c.eta
     Rt, Rdt, Jt = mat(R), mat(Rd), mat(J)
     v, w, de = (xi[0], xi[1], xi[2]), (xi[3], xi[4], xi[5]), vec(d_e)
-    A = mtm(Rt, Rdt)
-    wdo = mv(A, vec(wd))
-    wdo_dot = add(scale(-1.0, cross(w, wdo)), mv(A, vec(wdd)))
-    vw = mtv(Rt, vec(vd))
-    vw_dot = add(scale(-1.0, cross(w, vw)), mtv(Rt, vec(ad)))
-    xid_v = add(cross(de, wdo), vw)
-    xid_v_dot = add(cross(de, wdo_dot), vw_dot)
+    xid_v, xid_v_dot, wdo, wdo_dot = desired_twist_t(Rt, Rdt, w, de, vd, ad, wd, wdd)
     e_v = sub(v, xid_v)
     e_w = sub(w, wdo)
     # potential and one-form

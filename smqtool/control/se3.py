@@ -147,11 +147,11 @@ class SE3Controller:
         self._M = platform.M
         self._eta = np.diag(np.asarray(gains.eta, dtype=float))
         self._Sde = hat(self.d_e)
-        self._eta_diag = np.asarray(gains.eta, dtype=float)
+        self._data = controller_data(LAW_SE3, platform, gains, self.d_e)
 
     def kernel_data(self) -> ControllerData:
         """The record of this law in the compiled closed loop (:mod:`smqtool.control.records`)."""
-        return controller_data(LAW_SE3, self.platform, self.gains, self.d_e)
+        return self._data
 
     def potential(self, x_c: FloatArray, R: FloatArray, xd: FloatArray, Rd: FloatArray) -> float:
         """Phi = 1/2 k_x |e_x|^2 + k_r 1/2 tr(eta - eta R_d^T R) [J]."""
@@ -174,11 +174,9 @@ class SE3Controller:
 
         U is shape (6,), F_O at x_c [N, N m]; V [J]; dissipation ``k_v |e_xi|^2`` [W].
         """
-        p, g = self.platform, self.gains
         U, V, diss = se3_control(
             state.x, state.R, np.concatenate([state.v, state.w]), ref.x, ref.v, ref.a, ref.R, ref.w, ref.w_dot,
-            self.d_e, p.mbar, p.Jbar, p.gravity, g.k_x, g.k_r, g.k_v, self._eta_diag,
-            _ZERO6 if ref.F_e is None else ref.F_e,
+            self._data, _ZERO6 if ref.F_e is None else ref.F_e,
         )  # fmt: skip
         return U, float(V), float(diss)
 
@@ -196,12 +194,8 @@ class SE3Controller:
         F_e: FloatArray | None = None,
     ) -> tuple[FloatArray, float, float]:
         """(U, V, dissipation) of Eq. (20) through the compiled kernel (the simulation's hot path)."""
-        p, g = self.platform, self.gains
         Fe = _ZERO6 if F_e is None else F_e
-        U, V, diss = se3_control(
-            x_c, R, xi, xd, vd_w, ad_w, Rd, wd, wd_dot, self.d_e, p.mbar, p.Jbar, p.gravity,
-            g.k_x, g.k_r, g.k_v, self._eta_diag, Fe,
-        )  # fmt: skip
+        U, V, diss = se3_control(x_c, R, xi, xd, vd_w, ad_w, Rd, wd, wd_dot, self._data, Fe)
         return U, float(V), float(diss)
 
     def __call__(

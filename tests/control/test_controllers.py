@@ -138,14 +138,13 @@ def test_compiled_s2q_kernel_matches_numpy_reference():
     g = Gains(k_x=9.0, k_r=4.0, k_v=2.5)
     for d_e in (np.zeros(3), p.d_e):
         ctrl = S2QController(p, g, d_e)
-        mats = ctrl.packed()
+        data = ctrl.kernel_data()
         for _ in range(30):
             c = _random_case(rng)
             a, wdd, Fe = rng.standard_normal(3), rng.standard_normal(3), rng.standard_normal(6)
             xi = np.concatenate([c["v"], c["w"]])
             ref = ctrl(c["x"], c["R"], xi, c["xd"], c["vd"], a, c["Rd"], c["wd"], wdd, Fe)
-            U, V, diss = s2q_control(c["x"], c["R"], xi, c["xd"], c["vd"], a, c["Rd"], c["wd"], wdd, ctrl.d_e,
-                                     p.mbar, p.Jbar, p.gravity, g.k_x, g.k_r, g.k_v, mats, Fe)  # fmt: skip
+            U, V, diss = s2q_control(c["x"], c["R"], xi, c["xd"], c["vd"], a, c["Rd"], c["wd"], wdd, data, Fe)
             np.testing.assert_allclose(U, ref.U, rtol=1e-12, atol=1e-11)
             assert V == pytest.approx(ref.V, rel=1e-12)
             assert diss == pytest.approx(ref.dissipation, rel=1e-12)

@@ -81,10 +81,10 @@ def _make_step(law: int, akind: int) -> Any:
             xi[a], xi[3 + a] = mv[a], mw[a]
         if law == LAW_SE3:
             Uc, V, diss = se3_control(mx, mR, xi, ref.x[k], ref.v[k], ref.a[k], ref.R[k], ref.w[k], ref.w_dot[k],
-                                      c.d_e, c.mbar, c.J, c.g, c.k_x, c.k_r, c.k_v, c.eta, ref.F_e[k])  # fmt: skip
+                                      c, ref.F_e[k])  # fmt: skip
         else:
             Uc, V, diss = s2q_control(mx, mR, xi, ref.x[k], ref.v[k], ref.a[k], ref.R[k], ref.w[k], ref.w_dot[k],
-                                      c.d_e, c.mbar, c.J, c.g, c.k_x, c.k_r, c.k_v, c.mats, ref.F_e[k])  # fmt: skip
+                                      c, ref.F_e[k])  # fmt: skip
         copy_vec(U, Uc)
         if akind == ALLOC_PYTHON:
             return NOT_FINITE, at, V, diss
