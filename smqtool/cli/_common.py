@@ -21,13 +21,11 @@ from __future__ import annotations
 import os
 import signal
 import sys
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, NoReturn, get_args
 
 import typer
-from rich.console import Console, ConsoleDimensions
-from rich.markup import escape
 from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer's own copy of click
 from typer.core import TyperArgument, TyperCommand, TyperGroup
 
@@ -35,7 +33,7 @@ from smqtool.cli._interrupt import EXIT_INTERRUPTED, Interrupt, interrupted, lat
 from smqtool.errors import ArgumentError, SmqError, SolverError
 from smqtool.io.out_paths import check_output_file, check_output_folder
 from smqtool.io.schema import MAX_MAGNITUDE
-from smqtool.report.serialize import dumps
+from smqtool.report.console.streams import console, err_console, one_line, print_inputs, print_json, safe
 
 if TYPE_CHECKING:
     from smqtool.io.loader import Design
@@ -52,16 +50,6 @@ __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "E
            "verdict"]  # fmt: skip
 
 EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
-
-
-def one_line(text: str) -> str:
-    """``text`` with every non-printable character (newline, tab, ESC, ...) escaped, so it stays one line."""
-    return "".join(ch if ch.isprintable() or ch == " " else ch.encode("unicode_escape").decode("ascii") for ch in text)
-
-
-def safe(text: str) -> str:
-    """``text`` for a rich console: one line (:func:`one_line`) and no markup (``[bold]`` printed as is)."""
-    return escape(one_line(text))
 
 
 def _command_name(group: TyperGroup, args: Sequence[str]) -> str:
@@ -220,53 +208,6 @@ app = typer.Typer(
 )
 
 
-#: Width of output that is not a terminal (a pipe, a log file): wide enough that nothing is cut.
-PIPE_WIDTH = 1000
-
-
-class _Console(Console):
-    """A rich console that reports a closed pipe as :class:`BrokenPipeError` (rich alone exits 1), and is
-    :data:`PIPE_WIDTH` wide when its stream is not a terminal (rich would cut tables at the terminal's or 80
-    columns in a log); ``COLUMNS`` still rules when set."""
-
-    def on_broken_pipe(self) -> None:
-        self.quiet = True
-        raise BrokenPipeError
-
-    @property
-    def size(self) -> ConsoleDimensions:
-        dims = super().size
-        if self._width is None and "COLUMNS" not in os.environ and not self.is_terminal:
-            return ConsoleDimensions(PIPE_WIDTH, dims.height)
-        return dims
-
-    @size.setter
-    def size(self, new_size: tuple[int, int]) -> None:
-        Console.size.fset(self, new_size)  # type: ignore[attr-defined]
-
-
-console = _Console()
-err_console = _Console(stderr=True)
-
-
-def print_inputs(files: Mapping[str, object] | Iterable[tuple[str, object]]) -> None:
-    """Say which file each input came from, one ``<role> file: <path>`` line each (human output, not ``--json``).
-
-    Parameters
-    ----------
-    files : Mapping or iterable of (str, path) pairs
-        Role (``design``, ``task``, ``scenario``, ``gains``, ``sweep`` ...) -> the file used (a name given on the
-        command line resolves to ``./designs/...`` or the bundled copy, :mod:`smqtool.io.locate`).
-    """
-    for role, path in files.items() if isinstance(files, Mapping) else files:
-        console.print(f"{safe(role)} file: {safe(str(path))}", highlight=False, soft_wrap=True)
-
-
-def print_json(data: Any) -> None:
-    """Write ``data`` as indented JSON to stdout (keys in insertion order; never NaN or Infinity)."""
-    sys.stdout.write(dumps(data) + "\n")
-
-
 def bad_option(name: str, problem: str) -> ArgumentError:
     """An error for an impossible option value (exit 2 through the boundary)."""
     return ArgumentError(name, problem)
@@ -371,18 +312,11 @@ def refuse_without_hover(platform: Platform) -> None:
 
 def fly(d: Design, tk: Task, sc: ScenarioSpec, plant: str, solver: str, quiet: bool) -> SimulationResult:
     """The closed-loop run, with a progress bar on a terminal's stderr (none with ``--json``)."""
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
+    from smqtool.report.console.progress import fraction_bar
     from smqtool.simulation.loop.runner import simulate
 
-    with Progress(
-        TextColumn("simulating"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(),
-        console=err_console, transient=True, disable=quiet or not err_console.is_terminal,
-    ) as prog:  # fmt: skip
-        bar = prog.add_task("sim", total=1.0)
-        return simulate(
-            d.platform, tk, sc, plant=plant, solver=solver, progress=lambda f: prog.update(bar, completed=f)
-        )
+    with fraction_bar("simulating", quiet) as progress:
+        return simulate(d.platform, tk, sc, plant=plant, solver=solver, progress=progress)
 
 
 def _version(value: bool) -> None:

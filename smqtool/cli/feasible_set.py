@@ -8,13 +8,10 @@ Calls :func:`smqtool.wrenchset.polytopes.force_moment_sets.feasible_sets` (and
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from smqtool.cli._common import (
     DPI_RANGE,
@@ -25,7 +22,6 @@ from smqtool.cli._common import (
     bad_option,
     check_output_folder,
     console,
-    err_console,
     one_line,
     print_inputs,
     print_json,
@@ -92,31 +88,11 @@ FigFormatOpt = Annotated[
 ]
 
 
-@contextmanager
-def _progress(active: bool, total: int) -> Iterator[Callable[[str, int], None] | None]:
-    """A rich progress bar on stderr for the SOCP path (one task per set)."""
-    if not active:
-        yield None
-        return
-    with Progress(
-        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        console=err_console, transient=True,
-        disable=not err_console.is_terminal,  # a non-terminal would get a stray empty line
-    ) as bar:  # fmt: skip
-        tasks: dict[str, Any] = {}
-
-        def update(block: str, done: int) -> None:
-            if block not in tasks:
-                tasks[block] = bar.add_task(f"SOCP support, {block} set", total=total)
-            bar.update(tasks[block], completed=min(done, total))
-
-        yield update
-
-
 def _build(platform: Platform, directions: int, refine: int, slice_: str, method: str) -> FeasibleSets:
+    from smqtool.report.console.progress import block_bars
     from smqtool.wrenchset.polytopes.force_moment_sets import expected_solves, feasible_sets
 
-    with _progress(slice_ == "hover" or method == "socp", expected_solves(directions)) as cb:
+    with block_bars(slice_ == "hover" or method == "socp", expected_solves(directions), "SOCP support") as cb:
         return feasible_sets(platform, directions=directions, refine=refine, slice=slice_, method=method, progress=cb)
 
 

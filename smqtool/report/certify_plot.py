@@ -9,7 +9,8 @@ The plots are functions of the data that return a matplotlib ``Figure`` (object
 API with the Agg canvas, never pyplot: headless, no global state);
 :func:`write_certification_outputs` saves them with the CSV, atomically (temporary
 files, then rename; see :mod:`smqtool._atomic`): an error or interrupt leaves no partial file.
-:func:`write_retimed_task` writes the task retimed by ``--time-scale``.
+:func:`write_retimed_task` writes the task retimed by ``--time-scale``, and :func:`write_certificate_files`
+every file of one ``certify-trajectory`` run.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -35,8 +37,11 @@ from smqtool.trajectory.time_scaling import TimeScaling
 from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.wrench_file import WrenchSamples
 
-__all__ = ["csv_header", "orbit_page", "plot_utilisation", "write_certification_csv", "write_certification_outputs",
-           "write_retimed_task"]  # fmt: skip
+if TYPE_CHECKING:
+    from smqtool.robust.certification import TaskCertificate
+
+__all__ = ["csv_header", "orbit_page", "plot_utilisation", "write_certificate_files", "write_certification_csv",
+           "write_certification_outputs", "write_retimed_task"]  # fmt: skip
 
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 
@@ -176,3 +181,47 @@ def write_retimed_task(platform: Platform, task: Task, ts: TimeScaling, folder: 
         f"for design {platform.name}: alpha = {ts.alpha:.9g} (x_d(t / alpha)); {ts.reason}"
     )
     return str(write_task(ts.retimed.spec, folder / f"{task.name}-retimed.yaml", header)[-1])
+
+
+def write_certificate_files(
+    platform: Platform, task: Task, c: TaskCertificate, folder: Path, report: bool, time_scale: bool, dpi: int | None
+) -> dict[str, str]:
+    """Write the files of one ``certify-trajectory`` run into ``folder``; returns them by role.
+
+    Parameters
+    ----------
+    platform : Platform
+    task : Task
+    c : TaskCertificate
+        :func:`smqtool.robust.certification.certify_task`'s result (its retimings already wrote their tasks
+        into ``folder``).
+    folder : Path
+    report : bool
+        ``--out``: the certification files (:func:`write_certification_outputs`; the orbit with ``c.sets``).
+    time_scale : bool
+        ``--time-scale``: the task retimed by alpha, when there is one (:func:`write_retimed_task`).
+    dpi : int or None
+        Raster resolution of the figures (default: each figure's own).
+
+    Returns
+    -------
+    dict of str to str
+        The certification files (``csv``, ``plot``, ``orbit``, ``orbit_html``), the time-optimal run's
+        (:func:`smqtool.report.topp_plot.write_speed_profile`), ``retimed_task`` (``--time-scale``'s replaces
+        the time-optimal one) and the robust retiming's, in that order.
+    """
+    from smqtool.report.topp_plot import write_speed_profile
+
+    run = c.time_optimal
+    run_outputs = write_speed_profile(run, task.name, platform.name, folder, dpi) if run is not None else {}
+    outputs: dict[str, str] = {}
+    if report:
+        written = write_certification_outputs(folder, platform, c.certification, c.sets, dpi=dpi)
+        outputs |= {k: str(v) for k, v in written.items()}
+    outputs |= run_outputs
+    ts = c.time_scaling
+    if time_scale and ts is not None and ts.retimed is not None:
+        outputs["retimed_task"] = write_retimed_task(platform, task, ts, folder)
+    if c.robust_time_optimal is not None:
+        outputs |= c.robust_time_optimal.outputs
+    return outputs

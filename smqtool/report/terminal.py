@@ -2,9 +2,9 @@
 
 Each function builds the renderables of one command's human output from its result objects and
 returns them in print order; the command prints them (``for r in lines: console.print(r)``):
-``allocate`` (:func:`allocation_lines`), ``certify-trajectory`` (:func:`certification_lines`,
-:func:`time_optimal_lines`, :func:`robust_certificate_line`) and ``feasible-set compute``
-(:func:`feasible_set_lines`), ``design sweep`` (:func:`sweep_lines`,
+``allocate`` (:func:`allocation_lines`), ``certify-trajectory`` (:func:`task_certificate_lines`: the
+:func:`certification_lines`, :func:`time_optimal_lines` and :func:`robust_certificate_line`) and
+``feasible-set compute`` (:func:`feasible_set_lines`), ``design sweep`` (:func:`sweep_lines`,
 :func:`interrupted_sweep_message`) and ``design optimize`` (:func:`optimum_lines`). The ``--json``
 documents are in :mod:`smqtool.report.documents`.
 """
@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 
     from smqtool.allocation.batch import BatchAllocation
     from smqtool.allocation.result import AllocationResult
+    from smqtool.robust.certification import TaskCertificate
     from smqtool.studio.optimize import OptimizeOutcome
     from smqtool.studio.sweep import SweepOutcome
     from smqtool.trajectory.certify import Certification
@@ -42,6 +43,7 @@ __all__ = [
     "optimum_lines",
     "robust_certificate_line",
     "sweep_lines",
+    "task_certificate_lines",
     "time_optimal_lines",
 ]
 
@@ -188,6 +190,33 @@ def robust_certificate_line(r: Mapping[str, Any]) -> str:
     if ts is not None:
         text += f"; robust alpha = {ts['alpha']:.6g}" if ts["alpha"] is not None else f"; no alpha: {ts['reason']}"
     return text
+
+
+def task_certificate_lines(
+    c: TaskCertificate, outputs: Mapping[str, str], robust: Mapping[str, Any] | None
+) -> list[RenderableType]:
+    """``certify-trajectory``: :func:`certification_lines`, :func:`time_optimal_lines` and the robust lines.
+
+    Parameters
+    ----------
+    c : TaskCertificate
+        :func:`smqtool.robust.certification.certify_task`'s result.
+    outputs : Mapping of str to str
+        The files written, by role.
+    robust : Mapping or None
+        The document's ``robust`` object (:func:`smqtool.report.documents.certification.robust_document`).
+    """
+    from rich.text import Text
+
+    from smqtool.report.robust import robust_time_optimal_line
+
+    out = certification_lines(c.certification, c.time_scaling, outputs)
+    out += time_optimal_lines(c.time_optimal) if c.time_optimal is not None else []
+    if robust is not None:  # Text: printed without rich's highlighting
+        out.append(Text.from_markup(robust_certificate_line(robust)))
+    if robust is not None and "time_optimal" in robust:
+        out.append(Text.from_markup(robust_time_optimal_line(robust["time_optimal"])))
+    return out
 
 
 def _vec(v: Sequence[float]) -> str:

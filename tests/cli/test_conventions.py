@@ -236,12 +236,12 @@ def test_reader_gone_after_the_first_bytes_of_a_long_output_exits_0_quietly(args
 
 
 def test_broken_pipe_in_process_is_exit_0(monkeypatch):
-    from smqtool.cli import _common
+    from smqtool.report.console import streams
 
     def gone(*a, **k):
         raise BrokenPipeError
 
-    monkeypatch.setattr(_common, "dumps", gone)
+    monkeypatch.setattr(streams, "dumps", gone)
     r = runner.invoke(app, ["allocate", "s3q-prototype", "--hover", "--json"])
     assert r.exit_code == 0 and r.stderr == ""
 

@@ -36,7 +36,7 @@ def test_a_command_imports_no_other_command(module):
     """``run`` used to import ``certify._cert_dict`` and ``simulate``'s helpers: a command module imports only the
     CLI's shared modules (the boundary, the thresholds, the time-optimal options) and the library."""
     shared = {"smqtool.cli", "smqtool.cli._common", "smqtool.cli._interrupt"}
-    own = {"certify": {"smqtool.cli._time_optimal"}, "simulate": {"smqtool.cli._campaign"}}
+    own = {"simulate": {"smqtool.cli._campaign"}}
     allowed = shared | own.get(module, set())
     assert _cli_imports(module) <= allowed
 

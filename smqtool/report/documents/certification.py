@@ -1,6 +1,8 @@
 """The document of ``certify-trajectory --json``: the certificate, the time scale, the time-optimal run.
 
-The same certificate dict is ``run --json``'s ``certification`` part (:func:`certification_dict`).
+The same certificate dict is ``run --json``'s ``certification`` part (:func:`certification_dict`);
+:func:`task_certificate_document` is the whole document of a
+:class:`~smqtool.robust.certification.TaskCertificate`, its ``robust`` object included.
 """
 
 from __future__ import annotations
@@ -12,12 +14,15 @@ from typing import TYPE_CHECKING, Any
 from smqtool.report.serialize import num
 
 if TYPE_CHECKING:
+    from smqtool.robust.certification import TaskCertificate
+    from smqtool.robust.time_optimal import RobustTimeOptimalRun
     from smqtool.trajectory.certify import Certification
     from smqtool.trajectory.tasks.task import Task
     from smqtool.trajectory.time_scaling import TimeScaling
     from smqtool.trajectory.topp.run import TimeOptimalRun
 
-__all__ = ["certification_dict", "certify_document", "time_optimal_dict", "time_scale_dict"]
+__all__ = ["certification_dict", "certify_document", "robust_document", "task_certificate_document",
+           "time_optimal_dict", "time_scale_dict"]  # fmt: skip
 
 
 def certification_dict(c: Certification) -> dict[str, Any]:
@@ -147,4 +152,51 @@ def certify_document(
     if run is not None:
         doc["time_optimal"] = time_optimal_dict(run)
     doc["outputs"] = dict(outputs or {})
+    return doc
+
+
+def _robust_time_optimal_dict(r: RobustTimeOptimalRun, outputs: Mapping[str, str]) -> dict[str, Any]:
+    """The ``robust.time_optimal`` object, with the files where they end up (``outputs``)."""
+    doc = r.to_dict()
+    for key in ("robust_retimed_task", "robust_retimed_csv"):
+        doc[key] = outputs.get(key) if doc[key] is not None else None
+    return doc
+
+
+def robust_document(c: TaskCertificate, outputs: Mapping[str, str]) -> dict[str, Any] | None:
+    """The ``robust`` object of ``certify-trajectory --uncertainty --json``; None without an uncertainty set.
+
+    The robust certificate, ``uncertainty_file``, with ``--time-scale`` the robust alpha (``time_scale``) and
+    with ``--time-optimal`` the robust retiming (``time_optimal``, its files as in ``outputs``).
+    """
+    if c.robust is None or c.uncertainty is None:
+        return None
+    doc = c.robust.to_dict()
+    doc["uncertainty_file"] = c.uncertainty.source
+    if c.robust_time_scale is not None:
+        doc["time_scale"] = c.robust_time_scale.to_dict()
+    if c.robust_time_optimal is not None:
+        doc["time_optimal"] = _robust_time_optimal_dict(c.robust_time_optimal, outputs)
+    return doc
+
+
+def task_certificate_document(
+    design: str, task: Task, c: TaskCertificate, outputs: Mapping[str, str]
+) -> dict[str, Any]:
+    """The ``certify-trajectory --json`` document of ``c`` (:func:`certify_document`, plus ``robust``).
+
+    Parameters
+    ----------
+    design : str
+        The design's name.
+    task : Task
+    c : TaskCertificate
+        :func:`smqtool.robust.certification.certify_task`'s result.
+    outputs : Mapping of str to str
+        The files written, by role, where they end up.
+    """
+    doc = certify_document(design, task, c.certification, c.time_scaling, c.time_optimal, outputs)
+    robust = robust_document(c, outputs)
+    if robust is not None:
+        doc["robust"] = robust
     return doc
