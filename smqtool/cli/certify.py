@@ -115,11 +115,9 @@ def certify_trajectory(
     if samples is None and rate is None:
         rate = DEFAULT_RATE
 
-    from smqtool.errors import ArgumentError
     from smqtool.io.loader import load_design
     from smqtool.report.certify_plot import write_certificate_files
     from smqtool.report.documents.certification import task_certificate_document
-    from smqtool.robust.time_optimal import check_exact
     from smqtool.robust.uncertainty_file import load_uncertainty
     from smqtool.trajectory.tasks.task import load_task
 
@@ -127,15 +125,10 @@ def certify_trajectory(
     platform = loaded.platform
     tk = load_task(task)
     unc = load_uncertainty(uncertainty) if uncertainty is not None else None  # a bad file: exit 2 before any work
-    if unc is not None and time_optimal:
-        check_exact(platform, tk, unc, grid)  # not exact (a rotating task with a payload): exit 2 now
-    try:
-        tk.times(samples, rate)  # the sample budget, named by the option that set it
-    except ArgumentError as exc:
-        raise bad_option("--samples" if samples is not None else "--rate", exc.problem) from None
     dest = out if out is not None else Path.cwd()
     writes = out is not None or time_scale or time_optimal
     with staged_folder(dest) if writes else nullcontext(dest) as stage:  # every file, or none on Ctrl-C
+        # a robust retiming that is not exact, a sampling over the budget: exit 2 before any work
         c = certify_task(platform, tk, stage, samples=samples, rate=rate, solver=solver, time_scale=time_scale,
                          retiming=retiming, uncertainty=unc, sets=out is not None)  # fmt: skip
         outputs = write_certificate_files(platform, tk, c, stage, out is not None, time_scale, dpi)

@@ -1,24 +1,28 @@
 """Tables of ``check-design --uncertainty`` and ``--faults``: worst cases with their witness, failure cases.
 
 The figures come from :func:`smqtool.robust.figures.robust_capability` and
-:func:`smqtool.robust.faults.analyse_faults`; this module only presents them.
+:func:`smqtool.robust.faults.analyse_faults`; this module only presents them. :func:`design_check_tables`
+is every table ``check-design`` prints.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.markup import escape
 from rich.table import Table
 
-from smqtool.report.design import LABELS, PlainTable, fmt_vector
+from smqtool.report.design import LABELS, PlainTable, design_tables, fmt_vector
 from smqtool.robust.faults import FaultAnalysis
 from smqtool.robust.figures import RobustCapability
 from smqtool.robust.vertices import Vertex
 from smqtool.wrenchset.assessment import DesignAssessment
 
-__all__ = ["fault_table", "robust_table", "robust_time_optimal_line", "witness_text"]
+if TYPE_CHECKING:
+    from smqtool.robust.design_check import DesignCheck
+
+__all__ = ["design_check_tables", "fault_table", "robust_table", "robust_time_optimal_line", "witness_text"]
 
 
 def witness_text(v: Vertex | None) -> str:
@@ -95,3 +99,11 @@ def fault_table(fa: FaultAnalysis) -> Table:
             escape(c.lost),
         )
     return t
+
+
+def design_check_tables(c: DesignCheck) -> list[object]:
+    """What ``check-design`` prints: the design's tables (:func:`smqtool.report.design.design_tables`), then
+    the worst cases (:func:`robust_table`, ``--uncertainty``) and the failure cases (:func:`fault_table`)."""
+    tables: list[object] = design_tables(c.assessment)
+    tables += [robust_table(c.assessment, c.robust)] if c.robust is not None else []
+    return tables + ([fault_table(c.faults)] if c.faults is not None else [])

@@ -163,12 +163,23 @@ def certify_task(
 
     Raises
     ------
-    TaskError, ArgumentError, BudgetError, SolverError
+    ArgumentError
+        A robust retiming that would not be exact (a rotating task with a payload), before any work; a sampling
+        over the budget, named by the option that set it (``--samples``, else ``--rate``).
+    TaskError, BudgetError, SolverError
         As the functions composed.
     """
     from smqtool.trajectory.certify import certify
     from smqtool.trajectory.time_scaling import time_scale as find_time_scale
 
+    if uncertainty is not None and retiming is not None:
+        from smqtool.robust.time_optimal import check_exact
+
+        check_exact(platform, task, uncertainty, retiming.grid)
+    try:
+        task.times(samples, rate)  # the sample budget
+    except ArgumentError as exc:
+        raise ArgumentError("--samples" if samples is not None else "--rate", exc.problem) from None
     cert = certify(platform, task, samples=samples, rate=rate, solver=solver)
     want_ts = time_scale or retiming is not None
     ts = find_time_scale(platform, task, samples=samples, rate=rate, solver=solver) if want_ts else None

@@ -70,6 +70,28 @@ def test_bad_fault_counts_exit_2_with_one_line():
         assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1 and "--faults" in r.stderr
 
 
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["s2q-prototype", "--uncertainty", "s3q-payload-1kg", "--faults", "2"],  # the uncertainty line came first
+        ["s2q-prototype", "--uncertainty", "s3q-payload-1kg", "--require", "no_such_figure>=1"],
+    ],
+)
+def test_bad_input_with_an_uncertainty_file_is_one_line_on_stderr(args):
+    """The human output used to say ``uncertainty file: ...`` on stderr before the options were checked,
+    so bad input gave two lines."""
+    r = runner.invoke(app, ["check-design", *args])
+    assert r.exit_code == 2, r.output
+    (line,) = r.stderr.strip().splitlines()
+    assert line.startswith("error: check-design: option ") and r.stdout == ""
+
+
+def test_the_uncertainty_file_is_named_on_stderr_in_the_human_output():
+    r = runner.invoke(app, ["check-design", "s2q-prototype", "--uncertainty", "s3q-payload-1kg"])
+    assert r.exit_code == 0, r.output
+    assert r.stderr.startswith("uncertainty file: ") and r.stderr.strip().endswith("s3q-payload-1kg.yaml")
+
+
 def test_as_a_real_process():
     r = subprocess.run(
         [sys.executable, "-m", "smqtool", "check-design", "s4q-square", "--faults", "1", "--json"],
