@@ -6,15 +6,18 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from smqtool.allocation.batch import SOLVERS
 from smqtool.campaign.spec import MAX_RUNS, CampaignDraws, CampaignSpec, check_campaign, load_campaign_uncertainty
 from smqtool.errors import ArgumentError, TaskError
 from smqtool.io.loader import load_design, load_yaml
+from smqtool.io.schema import MAX_MAGNITUDE
 from smqtool.model.platform import Platform
+from smqtool.simulation.loop.runner import PLANTS
 from smqtool.simulation.scenario.reader import check_faults, load_gains, parse_scenario, resolve_scenario_path
 from smqtool.simulation.scenario.spec import ScenarioSpec
 from smqtool.trajectory.tasks.task import Task, load_task
 
-__all__ = ["build_campaign", "campaign_for"]
+__all__ = ["build_campaign", "campaign_for", "check_arguments"]
 
 
 def build_campaign(
@@ -50,17 +53,34 @@ def build_campaign(
     Raises
     ------
     ArgumentError
-        ``runs`` out of range.
+        ``runs``, ``plant``, ``solver`` or ``duration`` impossible (naming the option).
     DesignError, TaskError
         A file, naming it and the field.
     """
-    if not 1 <= runs <= MAX_RUNS:
-        raise ArgumentError("--runs", f"must be in [1, {MAX_RUNS:,}], got {runs}")
+    check_arguments(runs, plant, solver, duration)
     d = load_design(design)
     tk = load_task(task)
     inputs = [Path(d.path) if d.path else Path(design), Path(tk.spec.source)]
     return campaign_for(d.platform, tk, scenario, runs=runs, uncertainty=uncertainty, plant=plant, solver=solver,
                         duration=duration, gains=gains, refs=(design, task), inputs=inputs)  # fmt: skip
+
+
+def check_arguments(runs: int, plant: str, solver: str, duration: float | None) -> None:
+    """Refuse an impossible ``--runs``, ``--plant``, ``--solver`` or ``--duration`` before any file is read.
+
+    Raises
+    ------
+    ArgumentError
+        Naming the option and its allowed values.
+    """
+    if not 1 <= runs <= MAX_RUNS:
+        raise ArgumentError("--runs", f"must be in [1, {MAX_RUNS:,}], got {runs}")
+    if plant not in PLANTS:
+        raise ArgumentError("--plant", f"unknown plant {plant!r} (one of: {', '.join(PLANTS)})")
+    if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
+        raise ArgumentError("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
+    if solver not in SOLVERS:
+        raise ArgumentError("--solver", f"unknown solver {solver!r} (one of: {', '.join(SOLVERS)})")
 
 
 def campaign_for(

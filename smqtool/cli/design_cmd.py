@@ -8,7 +8,7 @@ lines :func:`smqtool.report.terminal.sweep_lines` and :func:`~smqtool.report.ter
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, NoReturn
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.markup import escape
@@ -37,8 +37,6 @@ app.add_typer(design_app, name="design")
 
 #: Environment variable naming a Dask scheduler (same as --scheduler).
 SCHEDULER_ENV = "SMQTOOL_DASK_SCHEDULER"
-#: Default budget of ``design optimize`` (objective evaluations).
-OPTIMIZE_BUDGET = 5000
 
 SweepArg = Annotated[
     Path,
@@ -66,24 +64,21 @@ BudgetOpt = Annotated[
 ]
 
 
-def _check_out(out: Path, workers: int | None, budget: int | None) -> int | None:
-    """Check --out (--budget >= 1 and --workers >= 0 are typer's); warn of more workers than cores."""
+def _read(sweep_file: Path, out: Path, workers: int | None) -> SweepSpec:
+    """Check --out (--budget >= 1 and --workers >= 0 are typer's), warn of more workers than cores, read the file."""
     check_output_folder(out)  # before the progress bar and any work (issue 14: read-only --out)
     from smqtool.report.studio import workers_warning
+    from smqtool.studio.spec import read_spec
 
     if (warning := workers_warning(workers)) is not None:
         err_console.print(warning, highlight=False, soft_wrap=True)
-    return workers
+    return read_spec(sweep_file)
 
 
-def _interrupted_sweep(spec: SweepSpec, out: Path, budget: int | None) -> NoReturn:
-    """The truth about what an interrupted sweep left in ``out`` (the derived outputs are removed)."""
-    from smqtool.report.terminal import interrupted_sweep_message
-    from smqtool.studio.sweep import discard_derived, kept_rows
-
-    gone = discard_derived(out)
-    kept, total = kept_rows(spec, out, budget)
-    kept_interrupted(interrupted_sweep_message(gone, kept, total, out / "results.csv"))
+def _header(spec: SweepSpec, evaluated: str) -> None:
+    """The sweep file, its base design and where the candidates were evaluated."""
+    print_inputs({"sweep": spec.source, "base design": spec.base})
+    console.print(f"evaluated: {escape(evaluated)}", highlight=False, soft_wrap=True)
 
 
 @design_app.command("sweep", cls=SmqCommand, short_help="Evaluate every candidate of a sweep file.")
@@ -100,7 +95,7 @@ def sweep_cmd(
     Exit 0 when some candidate meets every constraint, 1 when none does, 2 on bad input, 130 when interrupted
     (finished rows are kept; rerun the same command to resume).
     """
-    n = _check_out(out, workers, budget)
+    spec = _read(sweep_file, out, workers)
     from rich.progress import (
         BarColumn,
         MofNCompleteColumn,
@@ -112,12 +107,10 @@ def sweep_cmd(
 
     from smqtool.parallel import open_backend
     from smqtool.report.studio import write_sweep_report
-    from smqtool.report.terminal import sweep_lines
+    from smqtool.report.terminal import interrupted_sweep_message, sweep_lines
     from smqtool.studio.outputs import best_design_sets
-    from smqtool.studio.spec import read_spec
-    from smqtool.studio.sweep import plan, run_sweep
+    from smqtool.studio.sweep import interrupted, plan, run_sweep
 
-    spec = read_spec(sweep_file)
     plan(spec, budget)  # budget and sampling errors before any worker starts
     columns = (
         TextColumn("{task.description}"),
@@ -128,7 +121,7 @@ def sweep_cmd(
         TimeRemainingColumn(),
     )
     try:
-        with open_backend(n, scheduler) as backend, Progress(*columns, console=err_console) as bar:
+        with open_backend(workers, scheduler) as backend, Progress(*columns, console=err_console) as bar:
             task = bar.add_task(f"candidates ({backend.label})", total=None)
 
             def progress(done: int, total: int) -> None:
@@ -136,10 +129,9 @@ def sweep_cmd(
 
             outcome = run_sweep(spec, out, backend, budget=budget, progress=progress)
         report = write_sweep_report(outcome, best_design_sets(outcome), out, dpi)
-    except KeyboardInterrupt:
-        _interrupted_sweep(spec, out, budget)
-    print_inputs({"sweep": spec.source, "base design": spec.base})
-    console.print(f"evaluated: {escape(backend.description)}", highlight=False, soft_wrap=True)
+    except KeyboardInterrupt:  # the finished rows are kept, the derived outputs removed
+        kept_interrupted(interrupted_sweep_message(*interrupted(spec, out, budget), out / "results.csv"))
+    _header(spec, backend.description)
     for line in sweep_lines(outcome, report, console):
         console.print(line, highlight=False, soft_wrap=True)
     raise typer.Exit(EXIT_OK if any(r.feasible for r in outcome.rows) else EXIT_VERDICT)
@@ -159,20 +151,16 @@ def optimize_cmd(
     Writes <name>-optimum.yaml, history.csv and convergence.png. Exit 0 when the optimum meets every constraint,
     1 when it does not, 2 on bad input.
     """
-    n = _check_out(out, workers, budget)
+    spec = _read(sweep_file, out, workers)
     from smqtool.parallel import open_backend
     from smqtool.report.studio import write_optimum
     from smqtool.report.terminal import optimum_lines
     from smqtool.studio.optimize import optimize
-    from smqtool.studio.spec import read_spec
 
-    spec = read_spec(sweep_file)
-    with err_console.status("differential evolution ..."), open_backend(n, scheduler) as backend:
-        o = optimize(spec, backend, budget if budget is not None else spec.budget or OPTIMIZE_BUDGET)
-        evaluated = backend.description
+    with err_console.status("differential evolution ..."), open_backend(workers, scheduler) as backend:
+        o = optimize(spec, backend, budget)
     files = write_optimum(o, out, dpi)  # interrupted: removes what it wrote (no partial output is kept)
-    print_inputs({"sweep": spec.source, "base design": spec.base})
-    console.print(f"evaluated: {escape(evaluated)}", highlight=False, soft_wrap=True)
+    _header(spec, backend.description)
     for line in optimum_lines(o, files):
         console.print(line)
     raise typer.Exit(EXIT_OK if o.feasible else EXIT_VERDICT)

@@ -129,9 +129,8 @@ def run_cmd(
     if not cert.certified:
         why = "the task is not feasible as given (try certify-trajectory --time-scale)"
         _stop(run_document(rep, tk, cert), json_out, why)
-    from smqtool.report.preflight import preflight_sections, write_simulation_report
+    from smqtool.report.preflight import flight_lines, preflight_sections, write_simulation_report
     from smqtool.report.provenance import collect_provenance
-    from smqtool.report.simulation.tables import metrics_table, outcome_markup
     from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
     res = fly(d, tk, sc, plant, solver, quiet=json_out)
@@ -139,12 +138,9 @@ def run_cmd(
     paths = write_simulation_report(res, p, out_dir, feasible_sets(p), prov, preflight_sections(rep, cert), dpi)
     doc = run_document(rep, tk, cert, (res, prov, paths["report"]))
     failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed
+    for line in flight_lines(res, paths["report"], step=True):
+        show(line)
     m = res.metrics
-    outcome = outcome_markup(m, res.quadrotor_names)
-    show(f"[bold]3. simulate[/bold] ({safe(m.scenario)}, {safe(m.plant)} plant): {outcome}")
-    for table in metrics_table(m, res.quadrotor_names, res.compile_time_s):
-        show(table)
-    show(f"report: {safe(str(paths['report']))}")
     if not m.completed:
         err_console.print(f"simulation did not complete: {safe(m.reason or str(m.status))}")
     if json_out:

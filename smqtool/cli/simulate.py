@@ -1,8 +1,8 @@
 """``smqtool simulate``: fly a task in closed loop and write a report (HTML, metrics, time series).
 
 Calls :func:`smqtool.simulation.loop.runner.simulate`; the files are
-:func:`smqtool.report.preflight.write_simulation_report`, the tables
-:func:`smqtool.report.simulation.tables.metrics_table`.
+:func:`smqtool.report.preflight.write_simulation_report`, the lines
+:func:`smqtool.report.preflight.flight_lines`. With ``--runs N``: a campaign (:mod:`smqtool.cli._campaign`).
 """
 
 from __future__ import annotations
@@ -112,7 +112,7 @@ def simulate_cmd(
     refuse_without_hover(d.platform)
     out_dir = out or default_out_dir("simulate", plant, d.platform.name, tk.name)
     check_output_folder(out_dir)
-    from smqtool.report.preflight import write_simulation_report
+    from smqtool.report.preflight import flight_lines, write_simulation_report
     from smqtool.report.provenance import collect_provenance
     from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
@@ -125,12 +125,9 @@ def simulate_cmd(
     if json_out:
         sys.stdout.write(text)
     else:
-        from smqtool.report.simulation.tables import metrics_table
-
         print_inputs(used)
-        for table in metrics_table(res.metrics, res.quadrotor_names, res.compile_time_s):
-            console.print(table)
-        console.print(f"report: {safe(str(paths['report']))}")
+        for line in flight_lines(res, paths["report"]):
+            console.print(line)
     m = res.metrics
     if not m.completed:
         err_console.print(f"simulation did not complete: {safe(m.reason or str(m.status))}")

@@ -12,33 +12,32 @@ from __future__ import annotations
 
 import base64
 import html
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from rich.markup import escape
 
 from smqtool._atomic import write_text_atomic
 from smqtool.campaign.reproduce import write_reproduction
 from smqtool.campaign.result import CampaignResult, RunRow
+from smqtool.campaign.resume import Interrupted
 from smqtool.campaign.spec import CampaignSpec
 from smqtool.campaign.summary import SuccessCriterion
 from smqtool.report.figure_io import figure_png
 from smqtool.report.serialize import dumps
 
 __all__ = [
-    "DERIVED",
     "MAIN_METRICS",
     "campaign_html",
-    "discard_derived",
+    "campaign_lines",
+    "interrupted_message",
     "plot_distribution",
     "summary_document",
     "write_campaign_outputs",
 ]
-
-#: Outputs derived from the whole table, written once every row is done (removed when a campaign is interrupted).
-DERIVED = ("summary.json", "report.html", "worst")
 
 #: The metrics plotted in every report (those a run reports), then the success thresholds' own.
 MAIN_METRICS = ("position_rms_m", "position_max_m", "attitude_rms_deg", "attitude_max_deg")
@@ -196,23 +195,36 @@ def write_campaign_outputs(
     return {"summary": summary, "report": report, "worst": out / "worst"}
 
 
-def discard_derived(out: Path) -> list[str]:
-    """Remove the outputs derived from the whole table (:data:`DERIVED`) from ``out``; returns those that were there.
+def campaign_lines(spec: CampaignSpec, result: CampaignResult, where: str, files: Mapping[str, Path]) -> list[str]:
+    """The terminal lines of a finished campaign (rich markup): where it ran, the success rate, the main metrics, files.
 
-    An interrupted campaign leaves ``results.csv`` only, so that no summary describes another table.
+    ``where`` is the backend's description; ``files`` maps ``results``, ``summary``, ``report``, ``worst`` to paths.
     """
-    gone = []
-    for name in DERIVED:
-        p = out / name
-        if p.is_dir():
-            for f in p.glob("run-*.yaml"):
-                f.unlink(missing_ok=True)
-            try:
-                p.rmdir()
-            except OSError:
-                pass  # other files in worst/: leave the folder
-            gone.append(name + "/")
-        elif p.exists():
-            p.unlink(missing_ok=True)
-            gone.append(name)
-    return gone
+    s = result.summary
+    lines = [
+        f"simulated: {escape(where)}",
+        f"{s.runs} runs ({result.evaluated} simulated, {result.resumed} resumed); success ({escape(s.criterion)}): "
+        f"[bold]{s.success_rate:.4f}[/bold] ({s.successes} of {s.runs}), Wilson 95 % "
+        f"[{s.wilson95[0]:.4f}, {s.wilson95[1]:.4f}]",
+    ]
+    for key in ("position_max_m", "attitude_max_deg"):
+        st = s.metrics.get(key)
+        if st is not None and st.n:
+            lines.append(f"  {key}: mean {st.mean:.4g}, p95 {st.p95:.4g}, p99 {st.p99:.4g}, max {st.max:.4g}")
+    lines += [f"wrote {what}: {escape(str(files[what]))}" for what in ("results", "summary", "report", "worst")
+              if what in files]  # fmt: skip
+    return lines
+
+
+def interrupted_message(state: Interrupted) -> str:
+    """The one line of an interrupted campaign: which rows are kept, which outputs were removed, how to resume."""
+    k, total, path = state.kept, state.total, state.table
+    removed = f" ({', '.join(state.removed)} removed: they are written once every row is done)" if state.removed else ""
+    if k == 0:
+        return f"interrupted before any run finished: nothing was written{removed}"
+    if k < total:
+        return f"interrupted: {k} of {total} rows are kept in {path}{removed}; rerun the same command to resume"
+    return (
+        f"interrupted while writing the outputs: all {total} rows are kept in {path}{removed}; rerun the same "
+        "command to write summary.json and report.html (nothing is simulated again)"
+    )

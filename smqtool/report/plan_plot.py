@@ -1,10 +1,15 @@
-"""Figure of ``smqtool plan``: the path with the waypoints and the corridor, the speed, thrust and tilt use.
+"""What ``smqtool plan`` shows: its figure (the path with the waypoints and the corridor, the speed, thrust and
+tilt use) and its terminal lines (:func:`plan_lines`).
 
-matplotlib object API (``Figure`` with the Agg canvas, never pyplot); the caller saves it
-(:func:`smqtool.report.figure_io.save_figure`).
+matplotlib object API (``Figure`` with the Agg canvas, never pyplot); :func:`write_plan_plot` saves it
+(:func:`smqtool.report.figure_io.save_figure`). The ``--json`` document is :mod:`smqtool.report.documents.plan`.
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -17,7 +22,7 @@ from smqtool.planning.route import RouteSpec
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["plot_plan"]
+__all__ = ["plan_lines", "plot_plan", "write_plan_plot"]
 
 
 def _corridor(ax: object, route: RouteSpec, cols: tuple[int, int]) -> None:
@@ -104,3 +109,38 @@ def plot_plan(result: PlanResult, route: RouteSpec) -> Figure:
         ratio = f", {result.duration / result.baseline:.3f}x the stop-at-every-waypoint baseline"
     fig.suptitle(f"{route.name} on {result.design}: {result.duration:.3f} s{ratio}", fontsize=11)
     return fig
+
+
+def write_plan_plot(result: PlanResult, route: RouteSpec, folder: Path, dpi: int | None = None) -> Path:
+    """Save :func:`plot_plan` as ``<route>-planned.png`` in ``folder`` (``dpi`` default 110); returns the path."""
+    from smqtool.report.figure_io import save_figure
+
+    return save_figure(plot_plan(result, route), folder / f"{route.name}-planned.png", dpi or 110)
+
+
+def plan_lines(doc: Mapping[str, Any]) -> list[str]:
+    """The terminal lines of a plan document (:func:`smqtool.report.documents.plan.plan_document`)."""
+    verdict = "CERTIFIED" if doc["certified"] else "NOT CERTIFIED"
+    base = doc["baseline_time_optimal_s"]
+    vs = f"baseline {base:.3f} s (ratio {doc['ratio_to_baseline']:.3f})" if base is not None else "no baseline"
+    lb = doc["lower_bound_s"]
+    bound = f"; lower bound {lb:.3f} s" if lb is not None else ""
+    c = doc["certification"]
+    out = [
+        f"{doc['route']} on {doc['design']}: {verdict}, {doc['duration_s']:.3f} s; {vs}{bound}",
+        f"  solved in {doc['solve_time_s']:.2f} s ({doc['cpu_time_s']:.2f} s CPU), {doc['iterations']} candidate "
+        f"paths, {doc['socp_solves']} SOCPs; path: {doc['path']}; repair: {doc['repair']['local_rounds']} local "
+        f"rounds, alpha {doc['repair']['alpha']:.4g}",
+        f"  certified at {c['samples']} samples and {c['dense_samples']} between them: "
+        f"{c['infeasible_samples']} + {c['dense_infeasible']} infeasible, peak use {100 * c['worst_utilisation']:.1f}%",
+    ]
+    for k, w in enumerate(doc["waypoints"][1:-1], start=1):
+        out.append(
+            f"  points[{k}]: passed at {w['distance_m']:.3f} m, t = {w['time_s']:.3f} s, {w['speed_m_s']:.2f} m/s"
+        )
+    if doc["robust"] is not None:
+        r = doc["robust"]
+        out.append(f"  robust ({r['uncertainty']}, {r['vertices']} vertices): {r['verdict']}")
+    for key, path in doc["outputs"].items():
+        out.append(f"wrote {key}: {path}")
+    return out

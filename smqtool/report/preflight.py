@@ -6,7 +6,8 @@ The figures come from :func:`smqtool.wrenchset.assessment.assess_design` and
 :func:`smqtool.trajectory.certify.certify`; this module only lays them out, as
 :class:`~smqtool.report.simulation.tables.TableSection` values that the simulation
 report shows before its metrics (units in the column headers, 3-4 significant
-digits); :func:`check_line` and :func:`certification_line` are the same steps on a terminal.
+digits); :func:`check_line` and :func:`certification_line` are the same steps on a terminal, and
+:func:`flight_lines` the run's own lines (``run``'s third step, the metrics tables, the report's path).
 :func:`default_out_dir` names the report's folder and :func:`write_simulation_report` writes the report
 (:func:`smqtool.report.simulation.outputs.simulation_files`) with one atomic rename, all files or none.
 """
@@ -24,13 +25,15 @@ from smqtool.trajectory.certify import Certification
 from smqtool.wrenchset.assessment import DesignAssessment
 
 if TYPE_CHECKING:
+    from rich.console import RenderableType
+
     from smqtool.model.platform import Platform
     from smqtool.report.provenance import Provenance
     from smqtool.simulation.result import SimulationResult
     from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
 __all__ = ["DEFAULT_OUT", "certification_line", "certification_section", "check_line", "default_out_dir",
-           "design_section", "preflight_sections", "write_simulation_report"]  # fmt: skip
+           "design_section", "flight_lines", "preflight_sections", "write_simulation_report"]  # fmt: skip
 
 
 def design_section(rep: DesignAssessment) -> TableSection:
@@ -108,6 +111,22 @@ def certification_line(cert: Certification) -> str:
         f"{'CERTIFIED' if cert.certified else 'NOT CERTIFIED'} ({cert.t.size} samples, "
         f"{cert.n_infeasible} infeasible; worst at t = {sig(w.time)} s, {escape(str(w.quadrotor))} {escape(w.limit)})"
     )
+
+
+def flight_lines(res: SimulationResult, report: Path, step: bool = False) -> list[RenderableType]:
+    """A run on a terminal: its metrics tables (:func:`~smqtool.report.simulation.tables.metrics_table`) and
+    ``report: <path>``; with ``step``, first ``run``'s third step (scenario, plant, outcome; markup)."""
+    from smqtool.report.simulation.tables import metrics_table, outcome_markup
+    from smqtool.report.terminal import plain as escape
+
+    m = res.metrics
+    head: list[RenderableType] = []
+    if step:
+        head.append(
+            f"[bold]3. simulate[/bold] ({escape(m.scenario)}, {escape(m.plant)} plant): "
+            f"{outcome_markup(m, res.quadrotor_names)}"
+        )
+    return [*head, *metrics_table(m, res.quadrotor_names, res.compile_time_s), f"report: {escape(str(report))}"]
 
 
 #: The default ``--out`` folder, named by command and plant so that ``run`` and ``simulate`` (or two

@@ -34,7 +34,10 @@ from smqtool.studio.family import candidate_doc
 from smqtool.studio.spec import Parameter, SweepSpec
 from smqtool.studio.sweep import settings_of
 
-__all__ = ["GenerationRecord", "OptimizeOutcome", "optimize", "rank_key"]
+__all__ = ["OPTIMIZE_BUDGET", "GenerationRecord", "OptimizeOutcome", "optimize", "rank_key"]
+
+#: Budget of :func:`optimize` (objective evaluations) when neither the call nor the sweep file gives one.
+OPTIMIZE_BUDGET = 5000
 
 
 @dataclass(frozen=True)
@@ -144,8 +147,11 @@ class _Evaluator:
         return [rank_key(self.spec, self.cache[x])[0] for x in xs]
 
 
-def optimize(spec: SweepSpec, backend: Backend, budget: int) -> OptimizeOutcome:
+def optimize(spec: SweepSpec, backend: Backend, budget: int | None = None) -> OptimizeOutcome:
     """Minimise the sweep's single objective over its bounded parameters (module docstring).
+
+    ``budget``: the largest number of evaluations (default: the sweep file's ``budget``, else
+    :data:`OPTIMIZE_BUDGET`).
 
     Raises
     ------
@@ -154,6 +160,7 @@ def optimize(spec: SweepSpec, backend: Backend, budget: int) -> OptimizeOutcome:
     BudgetError
         ``(maxiter + 1) * population`` evaluations would exceed ``budget``.
     """
+    budget = budget if budget is not None else spec.budget or OPTIMIZE_BUDGET
     free, fixed = _variables(spec)
     opt = spec.optimizer
     d = len(free)

@@ -34,6 +34,7 @@ __all__ = [
     "Shortfall",
     "SweepOutcome",
     "discard_derived",
+    "interrupted",
     "kept_rows",
     "plan",
     "run_sweep",
@@ -182,6 +183,19 @@ def kept_rows(spec: SweepSpec, out: Path, budget: int | None = None) -> tuple[in
     except (ArgumentError, DesignError):
         kept = {}
     return len(kept), len(cands)
+
+
+def interrupted(spec: SweepSpec, out: Path, budget: int | None = None) -> tuple[list[str], int, int]:
+    """After an interruption: remove the derived outputs from ``out`` (:func:`discard_derived`), count the rows kept.
+
+    Returns
+    -------
+    tuple
+        ``(removed, kept, total)``: the derived outputs removed, the rows of ``out/results.csv`` a rerun keeps
+        (:func:`kept_rows`) and the sweep's number of candidates.
+    """
+    gone = discard_derived(out)
+    return (gone, *kept_rows(spec, out, budget))
 
 
 def discard_derived(out: Path) -> list[str]:
