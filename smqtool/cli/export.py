@@ -1,18 +1,17 @@
 """``smqtool export mjcf``: write a design's MuJoCo multibody model (MJCF XML, ``docs/mujoco.md``).
 
-Calls :func:`smqtool.simulation.plants.mjcf.export_mjcf`.
+Calls :func:`smqtool.simulation.plants.mjcf_options.export_design_mjcf` (its options checked by
+:func:`~smqtool.simulation.plants.mjcf_options.check_mjcf_options`).
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated, Literal
 
 import typer
 
 from smqtool.cli._common import DesignArg, SmqCommand, app, bad_option, check_output_file, console, print_inputs
-from smqtool.errors import ArgumentError
 from smqtool.io.loader import load_design
 
 __all__ = ["export_app"]
@@ -21,16 +20,6 @@ export_app = typer.Typer(
     help="Export a design to other tools' formats (MuJoCo MJCF).", no_args_is_help=True, rich_markup_mode=None
 )
 app.add_typer(export_app, name="export")
-
-_OPTION_NAMES = ("joint_offset", "joint_friction", "thrust_lag", "solref_stop", "cone_sides", "cone_fit", "timestep")
-
-
-def _finite(**values: float | None) -> None:
-    """Refuse a NaN or infinite option value (typer's float parser takes them), naming the option."""
-    for name, v in values.items():
-        if v is not None and not math.isfinite(v):
-            raise bad_option("--" + name.replace("_", "-"), f"must be a finite number (got {v})")
-
 
 @export_app.command("mjcf", cls=SmqCommand)
 def mjcf(
@@ -77,24 +66,16 @@ def mjcf(
 
     Free frame, quadrotors on cone-limited spherical joints, rotor actuators.
     """
+    from smqtool.simulation.plants.mjcf_options import check_mjcf_options, export_design_mjcf  # not for --help
+
     opts = dict(joint_offset=joint_offset, joint_friction=joint_friction, thrust_lag=thrust_lag,
                 solref_stop=solref_stop, timestep=timestep)  # fmt: skip
-    _finite(**opts)
-    for name in ("solref_stop", "timestep"):
-        if opts[name] is not None and opts[name] <= 0:  # type: ignore[operator]
-            raise bad_option("--" + name.replace("_", "-"), f"must be a finite number > 0 (got {opts[name]:g})")
+    check_mjcf_options(**opts)
     if out.is_dir():
         raise bad_option("--out", f"{out} is a directory; give a file name")
     check_output_file(out)  # a parent that is a file, or a read-only folder: refused before any work
-    from smqtool.simulation.plants.mjcf import export_mjcf  # here: keeps --help free of the solver imports
-
     loaded = load_design(design)
     platform = loaded.platform
-    try:
-        path = export_mjcf(platform, out, cone_sides=cone_sides, cone_fit=cone_fit, fixed_frame=fixed_frame, **opts)
-    except ArgumentError as exc:  # library argument names -> the CLI's option names
-        if exc.name not in _OPTION_NAMES:
-            raise
-        raise bad_option("--" + exc.name.replace("_", "-"), exc.problem) from None
+    path = export_design_mjcf(platform, out, cone_sides=cone_sides, cone_fit=cone_fit, fixed_frame=fixed_frame, **opts)
     print_inputs({"design": loaded.path})
     console.print(f"wrote {path} ({platform.n} quadrotors, {cone_sides}-sided {cone_fit} joint cones)", highlight=False)
