@@ -9,7 +9,6 @@ and ``--uncertainty`` in one result); the document is
 
 from __future__ import annotations
 
-import math
 from contextlib import nullcontext
 from pathlib import Path
 from typing import Annotated
@@ -26,7 +25,6 @@ from smqtool.cli._common import (
     SmqCommand,
     SolverOpt,
     app,
-    bad_option,
     check_output_folder,
     console,
     print_inputs,
@@ -37,16 +35,6 @@ from smqtool.report.documents.requirements import check_requirements, parse_requ
 
 #: Sample rate used when neither --samples nor --rate is given [Hz].
 DEFAULT_RATE = 100.0
-
-
-def _check_options(samples: int | None, rate: float | None, out: Path | None) -> None:
-    """Reject impossible --samples/--rate/--out values (exit 2); --samples >= 2 is typer's."""
-    if samples is not None and rate is not None:
-        raise bad_option("--samples/--rate", "give one of them, not both")
-    if rate is not None and not (rate > 0 and math.isfinite(rate)):
-        raise bad_option("--rate", f"must be a finite number > 0, got {rate}")
-    if out is not None:
-        check_output_folder(out)
 
 
 OutOpt = Annotated[
@@ -107,10 +95,12 @@ def certify_trajectory(
     Exit 0 certified, 1 not certified, 2 bad input. With --time-optimal the verdict is that of the retimed task
     (with --uncertainty too: the robust retimed task's robust certificate).
     """
-    _check_options(samples, rate, out)
-    thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
-    from smqtool.robust.certification import certify_task, retiming_limits
+    from smqtool.robust.certification import certify_task, check_sampling, retiming_limits
 
+    check_sampling(samples, rate)  # --samples >= 2 is typer's
+    if out is not None:
+        check_output_folder(out)
+    thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
     retiming = retiming_limits(grid, safety, max_speed, max_accel) if time_optimal else None
     if samples is None and rate is None:
         rate = DEFAULT_RATE

@@ -6,11 +6,13 @@ scale, the time-optimal retiming and, over an uncertainty set, their robust coun
 :func:`smqtool.robust.certify.robust_certify`, :func:`smqtool.robust.time_scale.robust_time_scale` and
 :func:`smqtool.robust.time_optimal.run_robust_time_optimal`, and returns what they computed as one
 frozen :class:`TaskCertificate`, whose :attr:`~TaskCertificate.certified` is the verdict.
-:func:`retiming_limits` checks the time-optimal options before any work.
+:func:`check_sampling` and :func:`retiming_limits` check the sampling and the time-optimal options before
+any work.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -31,10 +33,24 @@ if TYPE_CHECKING:
     from smqtool.trajectory.topp.run import TimeOptimalRun
     from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
-__all__ = ["MIN_LIMIT", "Retiming", "TaskCertificate", "certify_task", "retiming_limits"]
+__all__ = ["MIN_LIMIT", "Retiming", "TaskCertificate", "certify_task", "check_sampling", "retiming_limits"]
 
 #: Smallest --max-speed [m/s] / --max-accel [m/s^2] (below it the retimed profile stalls numerically).
 MIN_LIMIT = 1.0e-2
+
+
+def check_sampling(samples: int | None, rate: float | None) -> None:
+    """Refuse ``--samples`` together with ``--rate``, and a ``--rate`` that is not a finite number > 0.
+
+    Raises
+    ------
+    ArgumentError
+        Named ``--samples/--rate`` or ``--rate``.
+    """
+    if samples is not None and rate is not None:
+        raise ArgumentError("--samples/--rate", "give one of them, not both")
+    if rate is not None and not (rate > 0 and math.isfinite(rate)):
+        raise ArgumentError("--rate", f"must be a finite number > 0, got {rate}")
 
 
 @dataclass(frozen=True)

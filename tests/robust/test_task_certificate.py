@@ -7,7 +7,7 @@ import pytest
 
 from smqtool.errors import ArgumentError
 from smqtool.io.loader import load_design
-from smqtool.robust.certification import MIN_LIMIT, TaskCertificate, certify_task, retiming_limits
+from smqtool.robust.certification import MIN_LIMIT, TaskCertificate, certify_task, check_sampling, retiming_limits
 from smqtool.trajectory.certify import certify
 from smqtool.trajectory.tasks.task import load_task
 
@@ -57,3 +57,22 @@ def test_certify_task_is_the_certificate_and_time_scale_of_the_library(tmp_path)
     assert c.time_scaling is not None and c.time_scaling.alpha > 0
     assert c.time_optimal is c.robust is c.sets is None
     assert list(tmp_path.iterdir()) == []  # only a retiming writes into the folder
+
+
+@pytest.mark.parametrize(
+    "samples, rate, option",
+    [(10, 50.0, "--samples/--rate"), (None, 0.0, "--rate"), (None, float("inf"), "--rate"), (None, -1.0, "--rate")],
+)
+def test_check_sampling_names_the_option(samples, rate, option):
+    with pytest.raises(ArgumentError) as exc:
+        check_sampling(samples, rate)
+    assert exc.value.name == option
+
+
+def test_a_sampling_over_the_budget_is_named_by_the_option_that_set_it(tmp_path):
+    platform = load_design("s3q-prototype").platform
+    task = load_task("s3q-rectangle")
+    for samples, rate, option in ((10**9, None, "--samples"), (None, 1e9, "--rate")):
+        with pytest.raises(ArgumentError) as exc:
+            certify_task(platform, task, tmp_path, samples=samples, rate=rate)
+        assert exc.value.name == option
