@@ -1,15 +1,17 @@
 """``smqtool feasible-set compute|plot``: the feasible force and moment sets of a design (Fig. 4).
 
-Calls :func:`smqtool.wrenchset.polytopes.force_moment_sets.feasible_sets` (and
-:func:`smqtool.wrenchset.queries.summarise`); the document is
+Calls :func:`smqtool.wrenchset.design_sets.compute_sets` (the sets, their summary, the files; ``plot``: and
+:func:`~smqtool.wrenchset.design_sets.overlay` for ``--wrenches``); the document is
 :func:`smqtool.report.documents.feasible_set.feasible_set_document`, the table
 :func:`smqtool.report.terminal.feasible_set_lines`, the figures :mod:`smqtool.report.feasible_plot`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Literal
+from typing import Annotated, Literal
 
 import typer
 
@@ -19,19 +21,13 @@ from smqtool.cli._common import (
     DesignArg,
     SmqCommand,
     app,
-    bad_option,
     check_output_folder,
     console,
-    one_line,
     print_inputs,
     print_json,
     safe,
 )
 from smqtool.io.out_paths import figure_path
-
-if TYPE_CHECKING:
-    from smqtool.model.platform import Platform
-    from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
 __all__ = ["feasible_app"]
 
@@ -88,12 +84,12 @@ FigFormatOpt = Annotated[
 ]
 
 
-def _build(platform: Platform, directions: int, refine: int, slice_: str, method: str) -> FeasibleSets:
+def _bar(directions: int, slice_: str, method: str) -> AbstractContextManager[Callable[[str, int], None] | None]:
+    """The progress bars of the SOCP path (one per set), on a terminal's stderr."""
     from smqtool.report.console.progress import block_bars
-    from smqtool.wrenchset.polytopes.force_moment_sets import expected_solves, feasible_sets
+    from smqtool.wrenchset.polytopes.force_moment_sets import expected_solves
 
-    with block_bars(slice_ == "hover" or method == "socp", expected_solves(directions), "SOCP support") as cb:
-        return feasible_sets(platform, directions=directions, refine=refine, slice=slice_, method=method, progress=cb)
+    return block_bars(slice_ == "hover" or method == "socp", expected_solves(directions), "SOCP support")
 
 
 @feasible_app.command("compute", cls=SmqCommand)
@@ -122,16 +118,12 @@ def compute_cmd(
         check_output_folder(out)
     from smqtool.io.loader import load_design
     from smqtool.report.documents.feasible_set import feasible_set_document
-    from smqtool.wrenchset.queries import summarise
+    from smqtool.wrenchset.design_sets import compute_sets
 
     d = load_design(design)
-    sets = _build(d.platform, directions, refine, slice_, method)
-    files = None
-    if out is not None:
-        from smqtool.wrenchset.polytopes.export import export_sets
-
-        files = [str(p) for p in export_sets(sets, out, mesh_format, table_format)]
-    doc = feasible_set_document(d.platform, sets, summarise(d.platform, sets), str(d.path), refine, files)
+    with _bar(directions, slice_, method) as cb:
+        r = compute_sets(d.platform, directions, refine, slice_, method, cb, out, (mesh_format, table_format))
+    doc = feasible_set_document(d.platform, r.summary.sets, r.summary, str(d.path), refine, r.files)
     if json_out:
         print_json(doc)
         return
@@ -181,18 +173,14 @@ def plot_cmd(
     figure = figure_path(out, fig_format, FIGURE_NAME)
     from smqtool.io.loader import load_design
     from smqtool.report.feasible_plot import write_feasible_figure
-    from smqtool.wrenchset.wrench_file import load_wrench_csv
+    from smqtool.wrenchset.design_sets import overlay, read_overlay
+    from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
-    if wrenches is not None and wrenches.is_dir():
-        raise bad_option("--wrenches", f"{one_line(str(wrenches)) or repr(str(wrenches))} is a folder, not a CSV file")
-    samples = load_wrench_csv(wrenches) if wrenches is not None else None
+    samples = read_overlay(wrenches)  # a folder or a malformed CSV: exit 2 before any work
     d = load_design(design)
-    sets = _build(d.platform, directions, refine, slice_, method)
-    batch = None
-    if samples is not None:
-        from smqtool.allocation import allocate_batch
-
-        batch = allocate_batch(d.platform, samples.U)
+    with _bar(directions, slice_, method) as cb:
+        sets = feasible_sets(d.platform, directions=directions, refine=refine, slice=slice_, method=method, progress=cb)
+    batch = overlay(d.platform, samples)
     path, note = write_feasible_figure(d.platform, sets, figure, dpi, samples, batch)
     print_inputs({"design": d.path} | ({"wrench": wrenches} if wrenches is not None else {}))
     from smqtool.report.terminal import feasible_plot_line
