@@ -29,12 +29,13 @@ from numpy.typing import NDArray
 
 from smqtool.allocation.batch import allocate_batch
 from smqtool.model.platform import Platform
+from smqtool.robust.lateral import min_lateral
 from smqtool.robust.margin_bound import margin_lower_bound
 from smqtool.robust.membership import members
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import DISTURBANCE_ONLY, Vertex, degraded, hover_wrenches, hull_rows, vertices
-from smqtool.wrenchset.figures import AXES, LATERAL_SAMPLES
+from smqtool.wrenchset.figures import AXES
 from smqtool.wrenchset.margin import MARGIN_SAMPLES, scaled_basis, wrench_margin_bracket
 from smqtool.wrenchset.rays import FastRayShooter
 from smqtool.wrenchset.support import support, support_point
@@ -47,8 +48,8 @@ _E3 = np.array([[0.0], [0.0], [1.0], [0.0], [0.0], [0.0]])
 _UP = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
 #: Vertices whose hover margin is refined (those with the smallest sampled gaps).
 MARGIN_VERTICES = 4
-#: The golden-section ratio of :func:`smqtool.wrenchset.figures.golden_minimum`.
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+#: OpenBLAS runs a product of m n k at least this on every thread (SMP_THRESHOLD_MIN x GEMM_MULTITHREAD_THRESHOLD).
+BLAS_THREADED_MNK = 262_144
 #: Rays per round at the vertices a membership test failed (the smallest upper bounds first).
 RAYS_PER_ROUND = 4
 
@@ -273,8 +274,7 @@ def _hover_margin(
     D, Q = scaled_basis(P)
     Y = np.random.default_rng(0).standard_normal((MARGIN_SAMPLES, Q.shape[1]))
     Wu = ((Y / np.linalg.norm(Y, axis=1, keepdims=True)) @ Q.T) @ np.linalg.inv(D)
-    gaps = np.asarray(support(P, Wu), dtype=float)[:, None] - Wu @ W.T  # (samples, vertices)
-    order = np.argsort(gaps.min(axis=0))[:MARGIN_VERTICES]
+    order = np.argsort(_gap_minima(np.asarray(support(P, Wu), dtype=float), Wu, W))[:MARGIN_VERTICES]
     first = wrench_margin_bracket(P, W[order[0]], Lam[order[0]], shooter=shoot)
     m, k = first.value, int(order[0])
     for j in order[1:]:
@@ -282,6 +282,21 @@ def _hover_margin(
             mj = wrench_margin_bracket(P, W[j], Lam[j], shooter=shoot).value
             m, k = min((m, k), (mj, int(j)))
     return m, min(margin_lower_bound(P, Lam, D, Q), m), k
+
+
+def _gap_minima(h: FloatArray, Wu: FloatArray, W: FloatArray) -> FloatArray:
+    """``min_s (h_s - Wu_s . W_v)`` per vertex v (m,): sampled support gaps, support values h (s,) along Wu (s, 6).
+
+    In blocks of vertices: one (s, 6) x (6, m) product is large enough for OpenBLAS to run it on every
+    thread, whose threads then spin and cost CPU time (on s4q-square under field-conditions the hover
+    margin took 68 ms of CPU time in one product, 26 ms in blocks); each block's product stays below
+    OpenBLAS's threading threshold (:data:`BLAS_THREADED_MNK`).
+    """
+    out = np.empty(W.shape[0])
+    blk = max(1, (BLAS_THREADED_MNK - 1) // (Wu.shape[0] * Wu.shape[1]))
+    for j in range(0, W.shape[0], blk):
+        out[j : j + blk] = (h[:, None] - Wu @ W[j : j + blk].T).min(axis=0)
+    return out
 
 
 def robust_capability(platform: Platform, u: Uncertainty) -> RobustCapability:
@@ -345,56 +360,5 @@ def _hovering(
         tn, kn = _min_over_vertices(shoot, W, -e)
         tp, kp = _min_over_vertices(shoot, W, e)
         figs[f"max_torque_Nm.{ax}"] = RobustFigure(max(min(tn, tp), 0.0), verts[kn if tn <= tp else kp])
-    figs["max_lateral_force_N.min_over_directions"] = _min_lateral(shoot, W, verts)
-
-
-def _min_lateral(shoot: FastRayShooter, W: FloatArray, verts: list[Vertex]) -> RobustFigure:
-    """min over headings of min over vertices: the nominal sampling and golden-section search of
-    :func:`smqtool.wrenchset.figures.golden_minimum`, each heading's value the minimum over vertices.
-
-    The search is the nominal one, with one shortcut that keeps its outcome: where it only needs to
-    know that a heading is no better than a value v it holds (a sample against the best sample so
-    far; a new golden-section point against the point it is compared with), every vertex's point at
-    v along that heading is tested at once (:func:`smqtool.robust.membership.members`): all inside
-    proves ``f(heading) >= v (1 - 1e-9)``, and the heading is passed over without a ray. Otherwise
-    its value is computed exactly (:func:`_min_over_vertices`).
-    """
-    P = shoot.platform
-    last = [0]
-    warm: list[FloatArray | None] = [None]
-
-    def u_of(a: float) -> FloatArray:
-        return np.array([math.cos(a), math.sin(a), 0, 0, 0, 0])
-
-    def exact(a: float) -> float:
-        t, k = _min_over_vertices(shoot, W, u_of(a), first=last[0], warm=warm)
-        last[0] = k
-        return max(t, 0.0)
-
-    def no_better(a: float, v: float) -> bool:
-        return bool(np.all(members(P, W + (v * (1.0 - 1e-9)) * u_of(a)[None, :])))
-
-    hs = np.linspace(0.0, 2 * np.pi, LATERAL_SAMPLES, endpoint=False)
-    vals = np.full(hs.size, math.inf)
-    for j, a in enumerate(hs):
-        best = float(vals.min())
-        if not (math.isfinite(best) and best > 0 and no_better(float(a), best)):
-            vals[j] = exact(float(a))
-    k = int(np.argmin(vals))
-    step = float(hs[1] - hs[0])
-    lo, hi = hs[k] - step, hs[k] + step
-    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1 = exact(x1)
-    f2 = math.inf if f1 > 0 and no_better(x2, f1) else exact(x2)  # inf: known to be no better than f1
-    while hi - lo > 1e-7:
-        if f1 <= f2:
-            hi, x2, f2 = x2, x1, f1
-            x1 = hi - _GOLDEN * (hi - lo)
-            f1 = math.inf if f2 > 0 and no_better(x1, f2) else exact(x1)
-        else:
-            lo, x1, f1 = x1, x2, f2
-            x2 = lo + _GOLDEN * (hi - lo)
-            f2 = math.inf if f1 > 0 and no_better(x2, f1) else exact(x2)
-    value, heading = min((float(vals[k]), float(hs[k])), (f1, x1), (f2, x2))
-    exact(heading)  # its witness vertex
-    return RobustFigure(value, verts[last[0]])
+    t, k = min_lateral(shoot, W, _min_over_vertices)
+    figs["max_lateral_force_N.min_over_directions"] = RobustFigure(t, verts[k])

@@ -36,23 +36,41 @@ LOWER_ALPHAS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
 
 def slack_bound(P: Platform, Lam: FloatArray, D: FloatArray, Q: FloatArray) -> float:
-    """The bound of the module docstring over wrenches with allocations Lam (m, n, 3) [N]: the smallest over them."""
+    """The bound of the module docstring over wrenches with allocations Lam (m, n, 3) [N]: the smallest over them.
+
+    Each wrench's bound is the largest over :data:`LOWER_ALPHAS` (and 0), the result the smallest over
+    the wrenches. The first alpha (the optimal allocation) is computed at every wrench, the others first
+    at the wrench with the smallest first bound, then only at the wrenches whose first bound is below the
+    smallest full bound so far (a wrench whose first bound is above it cannot be the minimum: its full
+    bound is at least its first). The result is that of every alpha at every wrench.
+    """
     m, n = Lam.shape[0], P.n
     B = P.B
     N = np.linalg.svd(B)[2][P.actuation.rank :].T  # (3n, 3n - r)
     L0 = Lam.reshape(m, -1)
     Lc = (P.p * (0.5 * P.max_thrust)[:, None]).reshape(-1)
-    move = (Lc[None, :] - L0) @ N @ N.T
     A = Q.T @ np.linalg.solve(D, B)  # (r, 3n)
-    best = np.zeros(m)
-    for a in LOWER_ALPHAS:
-        La = L0 + a * move
-        rho = np.maximum(sector_slack(P, La.reshape(m, n, 3)), 0.0)  # (m, n)
+
+    def bound(L: FloatArray, La: FloatArray) -> FloatArray:
+        rho = np.maximum(sector_slack(P, La.reshape(La.shape[0], n, 3)), 0.0)  # (k, n)
         M = A[None, :, :] * np.repeat(rho, 3, axis=1)[:, None, :]
         sig = np.linalg.svd(M, compute_uv=False)[:, -1]
-        off = np.linalg.norm(np.linalg.solve(D, B @ (La - L0).T), axis=0)  # round-off of the move [N]
-        best = np.maximum(best, sig - off)
-    return float(best.min())
+        off = np.linalg.norm(np.linalg.solve(D, B @ (La - L).T), axis=0)  # round-off of the move [N]
+        return np.asarray(sig - off, dtype=float)
+
+    first = np.maximum(0.0, bound(L0, L0))
+    result, done = np.inf, np.zeros(m, dtype=bool)
+    rows = np.argsort(first, kind="stable")[:1]
+    while rows.size:
+        L = L0[rows]
+        move = (Lc[None, :] - L) @ N @ N.T
+        best = first[rows]
+        for a in LOWER_ALPHAS[1:]:
+            best = np.maximum(best, bound(L, L + a * move))
+        done[rows] = True
+        result = min(result, float(best.min()))
+        rows = np.flatnonzero(~done & (first < result))
+    return float(result)
 
 
 def margin_lower_bound(P: Platform, Lam: FloatArray, D: FloatArray, Q: FloatArray) -> float:

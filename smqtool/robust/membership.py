@@ -15,6 +15,11 @@ allocator (:func:`smqtool.allocation.batch.allocate_batch`), whose verdict is fi
 is the allocator's, except that some rows the allocator would have accepted within its tolerance
 are accepted here with a strictly feasible allocation.
 
+Where the design's allocator is the dual (every rank-6 bundled design but the S2Q), the certificate
+and the dual run in one compiled pass (:func:`smqtool.allocation.kernels.membership.member_rows`):
+no Python work per row. :func:`member_status` also reports the rows the dual leaves undecided
+(near the boundary) instead of handing them to the SOCP, for callers that settle them with a ray.
+
 Differences to the paper: none (the paper has no batch membership test).
 """
 
@@ -23,12 +28,15 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.allocation.batch import allocate_batch
+from smqtool.allocation.batch import allocate_batch, choose_solver
+from smqtool.allocation.dual import DualAllocator
+from smqtool.allocation.kernels.core import INFEASIBLE, OPTIMAL, TOO_LARGE
+from smqtool.allocation.kernels.membership import CERTIFIED, MemberData, member_data, member_rows
 from smqtool.model.platform import Platform
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["members", "sector_slack"]
+__all__ = ["INSIDE", "OUTSIDE", "UNDECIDED", "member_status", "members", "sector_slack"]
 
 #: Rows below which the cheap certificate is not worth its base allocation.
 MIN_ROWS = 8
@@ -36,6 +44,8 @@ MIN_ROWS = 8
 SLACK_TOL = 1e-9
 #: Steps along null(B) from the base allocation towards the sectors' centres.
 ALPHAS = (0.0, 0.5, 1.0)
+#: Values of :func:`member_status`.
+INSIDE, OUTSIDE, UNDECIDED = 1, 0, -1
 
 
 def sector_slack(platform: Platform, Lam: FloatArray) -> FloatArray:
@@ -54,27 +64,62 @@ def members(platform: Platform, T: FloatArray, cheap: bool = True) -> NDArray[np
     ``cheap=False`` skips the cheap certificate (rows known to lie near the boundary, where it proves
     few): the allocator's verdict on every row.
     """
+    st = member_status(platform, T, cheap)
+    und = np.flatnonzero(st == UNDECIDED)
+    if und.size:  # the batch allocator's own hand-over (the SOCP) settles them
+        st[und] = np.where(allocate_batch(platform, T[und]).feasible, INSIDE, OUTSIDE)
+    return np.asarray(st == INSIDE, dtype=bool)
+
+
+def member_status(platform: Platform, T: FloatArray, cheap: bool = True) -> NDArray[np.int8]:
+    """:func:`members` without the SOCP: per row of T (m, 6), INSIDE, OUTSIDE or UNDECIDED (int8, (m,)).
+
+    UNDECIDED rows are those the dual allocator could neither allocate nor certify infeasible (near the
+    boundary of the set); on a design whose allocator is not the dual, every row is decided (the batch
+    allocator's verdict, its hand-overs included).
+    """
+    T = np.ascontiguousarray(T, dtype=float)
     m = T.shape[0]
-    inside = np.zeros(m, dtype=bool)
-    if cheap and m >= MIN_ROWS and platform.actuation.rank == 6:
-        inside = _cheap(platform, T)
-    rest = np.flatnonzero(~inside)
-    if rest.size:
-        inside[rest] = np.asarray(allocate_batch(platform, T[rest]).feasible, dtype=bool)
-    return inside
+    k = _basis(platform)
+    if k.rec is None:  # not the dual: the certificate in numpy, the batch allocator on the rest
+        inside = np.zeros(m, dtype=bool)
+        if cheap and m >= MIN_ROWS and k.rank6:
+            inside = _cheap(platform, T)
+        rest = np.flatnonzero(~inside)
+        if rest.size:
+            inside[rest] = np.asarray(allocate_batch(platform, T[rest]).feasible, dtype=bool)
+        return np.where(inside, INSIDE, OUTSIDE).astype(np.int8)
+    T0 = T.mean(axis=0) if m else np.zeros(6)
+    bases, Ms = _candidates(k, T0) if cheap and m >= MIN_ROWS and k.rank6 else (k.no_bases, k.no_Ms)
+    status = np.empty(m, dtype=np.int64)
+    member_rows(T, T0, bases, Ms, k.rec, status)
+    out = np.full(m, UNDECIDED, dtype=np.int8)
+    out[(status == CERTIFIED) | (status == OPTIMAL)] = INSIDE
+    out[(status == INFEASIBLE) | (status == TOO_LARGE)] = OUTSIDE
+    return out
 
 
 class _Basis:
-    """What the certificate needs of a design, computed once: B, its pseudo-inverse, null(B), the sectors' centres."""
+    """What the certificate needs of a design, computed once: B, its pseudo-inverse, null(B), the sectors' centres
+    (rank 6 only), and the compiled pass's record (None when the design's allocator is not the dual)."""
 
     def __init__(self, platform: Platform) -> None:
         self.platform = platform
         self.B = platform.B
-        U, sv, Vt = np.linalg.svd(self.B)
-        self.Bp = (Vt[:6].T / sv) @ U.T
-        self.N = Vt[6:].T  # (3n, 3n - 6)
+        self.rank6 = platform.actuation.rank == 6
+        if self.rank6:
+            U, sv, Vt = np.linalg.svd(self.B)
+            self.Bp = (Vt[:6].T / sv) @ U.T
+            self.N = Vt[6:].T  # (3n, 3n - 6)
         self.Lc = (platform.p * (0.5 * platform.max_thrust)[:, None]).reshape(-1)
         self.tol = SLACK_TOL * platform.max_thrust
+        self.rec: MemberData | None = None
+        self.no_bases, self.no_Ms = np.zeros((0, 3 * platform.n)), np.zeros((0, 3 * platform.n, 6))
+        if choose_solver(platform) == "dual":
+            kd = DualAllocator(platform).kernel_data()
+            self.rec = member_data(
+                platform.p, platform.joint_range, platform.max_thrust, self.tol, kd.D, kd.tol, kd.cert_tol, kd.width
+            )
 
 
 _BASES: dict[int, _Basis] = {}
@@ -90,39 +135,45 @@ def _basis(platform: Platform) -> _Basis:
 
 
 def _cheap(platform: Platform, T: FloatArray) -> NDArray[np.bool_]:
-    """The sufficient test of the module docstring; the base allocation moved inside along null(B).
+    """The sufficient test of the module docstring in numpy (the candidates of :func:`_candidates`): rows proved."""
+    k = _basis(platform)
+    T0 = T.mean(axis=0)
+    bases, Ms = _candidates(k, T0)
+    if len(bases) == 0:
+        return np.zeros(T.shape[0], dtype=bool)
+    inside = _proved(platform, T0 - T, [bases[0]], [Ms[0]], k.tol)  # alpha 0 and the pseudo-inverse on every row
+    todo = np.flatnonzero(~inside)
+    if todo.size and len(bases) > 1:  # every other candidate at once on the rows the first one left
+        inside[todo] = _proved(platform, T0 - T[todo], list(bases[1:]), list(Ms[1:]), k.tol)
+    return inside
+
+
+def _candidates(k: _Basis, T0: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The certificate's candidates for base wrench T0 (6,): allocations (c, 3n) [N] and right inverses (c, 3n, 6).
 
     The optimal allocation of T0 often leaves a quadrotor at zero thrust (the apex of its sector: no
     slack). ``Lambda0 + alpha N N^T (Lambda_c - Lambda0)`` (N a basis of null(B), Lambda_c every thrust at
-    half its bound along its joint axis) allocates T0 as well for every alpha; each row is tried with
-    a few alphas, and with two inverses of B (the pseudo-inverse, and one that moves each thrust in
-    proportion to its slack): each is a valid allocation of the row, and any one inside its sectors
-    proves it.
+    half its bound along its joint axis) allocates T0 as well for every alpha; each is paired with two
+    inverses of B (the pseudo-inverse, and one that moves each thrust in proportion to its slack): each
+    gives a valid allocation of every row, and any one inside its sectors proves it. The first candidate
+    is alpha 0 with the pseudo-inverse; none (c = 0) when T0 itself is not feasible.
     """
-    m, n = T.shape[0], platform.n
-    T0 = T.mean(axis=0)
+    platform = k.platform
     base = allocate_batch(platform, T0[None])
     if not base.feasible[0]:
-        return np.zeros(m, dtype=bool)
-    k = _basis(platform)
+        return k.no_bases, k.no_Ms
     L0 = base.Lambda[0].reshape(-1)
     L0 = L0 + k.Bp @ (-T0 - k.B @ L0)  # -B L0 = T0 to round-off
     move = k.N @ (k.N.T @ (k.Lc - L0))
-    inside = _proved(platform, T0 - T, [L0], [k.Bp], k.tol)  # alpha 0 and the pseudo-inverse on every row
-    todo = np.flatnonzero(~inside)
-    if todo.size == 0:
-        return inside
     La = L0[None, :] + np.asarray(ALPHAS)[:, None] * move[None, :]  # (a, 3n)
-    rho = sector_slack(platform, La.reshape(len(ALPHAS), n, 3))
-    bases, Ms = [], []
+    rho = sector_slack(platform, La.reshape(len(ALPHAS), platform.n, 3))
+    bases, Ms = [L0], [k.Bp]
     for j, Mw in enumerate(_weighted_inverses(k.B, rho)):
         for M in (k.Bp, Mw):
-            if M is not None and not (j == 0 and M is k.Bp):  # that one is done (ALPHAS[0] = 0)
+            if M is not None and not (j == 0 and M is k.Bp):  # that one is the first (ALPHAS[0] = 0)
                 bases.append(La[j])
                 Ms.append(M)
-    if Ms:  # every other candidate at once on the rows the first one left
-        inside[todo] = _proved(platform, T0 - T[todo], bases, Ms, k.tol)
-    return inside
+    return np.ascontiguousarray(bases, dtype=float), np.ascontiguousarray(Ms, dtype=float)
 
 
 def _proved(

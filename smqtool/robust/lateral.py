@@ -1,0 +1,151 @@
+"""The robust minimum lateral force over headings: min over headings of min over vertices.
+
+The search is the nominal one (:func:`smqtool.wrenchset.figures.golden_minimum`: 72 headings
+sampled, then a golden-section search in the two sample steps around the best), each heading's
+value ``f(a) = min_v t_v(a)``, ``t_v(a)`` the ray length from vertex v's hover wrench ``W_v`` along
+the horizontal heading ``u(a)``. Two shortcuts keep its outcome:
+
+* where the search only needs to know that a heading is no better than a value c it holds (a
+  sample against the best sample so far; a golden-section point against the one it is compared
+  with), every vertex's point ``W_v + c (1 - 1e-9) u(a)`` is tested at once
+  (:func:`smqtool.robust.membership.members`): all inside proves ``f(a) >= c (1 - 1e-9)``;
+* **the golden-section phase runs on a few candidate vertices.** Before it, one membership batch
+  proves that every other vertex has ``t_v(a) >= c`` on the whole bracket, ``c = f`` at the best
+  sample: the arc ``{W_v + c u(a)}`` over the bracket lies in the convex hull of the points
+  ``W_v + c u(a_i)`` (:data:`ARC_PIECES` + 1 headings a_i) and the tangents' crossings
+  ``W_v + c / cos(delta / 2) u(mid_i)``, so these points in the (convex) feasible set prove it. The
+  candidates are the best sample's vertex and the vertices this batch did not prove (at most
+  :data:`MAX_CANDIDATES`, else no shortcut). Then, on the bracket, a test at a value at most c
+  needs the candidates' points only (every other vertex is at least c), and the minimum over the
+  candidates, when it is at most c, is ``f(a)``, exactly; elsewhere the plain evaluation over every
+  vertex runs. The search takes the same steps as over every vertex.
+
+Differences to the paper: none (the paper has no robust figures).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from smqtool.robust.membership import members
+from smqtool.wrenchset.figures import LATERAL_SAMPLES
+from smqtool.wrenchset.rays import FastRayShooter
+
+FloatArray = NDArray[np.float64]
+#: ``(shoot, starts, u, first=, warm=) -> (min_v t_v, v)``: :func:`smqtool.robust.figures._min_over_vertices`.
+MinOver = Callable[..., tuple[float, int]]
+
+__all__ = ["ARC_PIECES", "MAX_CANDIDATES", "min_lateral"]
+
+#: The golden-section ratio of :func:`smqtool.wrenchset.figures.golden_minimum`.
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+#: Sub-arcs of the golden-section bracket in the proof of the other vertices (2 ARC_PIECES + 1 points each).
+ARC_PIECES = 4
+#: Most candidate vertices whose rays stand for every vertex in the golden-section phase.
+MAX_CANDIDATES = 48
+_REL = 1.0 - 1e-9
+
+
+def _u(a: float) -> FloatArray:
+    return np.array([math.cos(a), math.sin(a), 0.0, 0.0, 0.0, 0.0])
+
+
+def arc_points(lo: float, hi: float, c: float, pieces: int = ARC_PIECES) -> FloatArray:
+    """Horizontal force offsets (2 pieces + 1, 6) [N] whose convex hull holds the arc ``c u(a)``, a in [lo, hi]."""
+    d = (hi - lo) / pieces
+    a = lo + d * np.arange(pieces + 1)
+    m = a[:-1] + d / 2
+    r = np.r_[np.full(a.size, c), np.full(m.size, c / math.cos(d / 2))]
+    h = np.r_[a, m]
+    out = np.zeros((h.size, 6))
+    out[:, 0], out[:, 1] = r * np.cos(h), r * np.sin(h)
+    return out
+
+
+def _candidates(
+    shoot: FastRayShooter, W: FloatArray, k: int, lo: float, hi: float, c: float
+) -> NDArray[np.intp] | None:
+    """Vertex k and every vertex not proved ``t_v >= c`` on [lo, hi] by :func:`arc_points` (module docstring);
+    None when there are more than :data:`MAX_CANDIDATES` or c is not positive."""
+    if not (math.isfinite(c) and c > 0):
+        return None
+    others = np.flatnonzero(np.arange(len(W)) != k)
+    A = arc_points(lo, hi, c)
+    rows = (W[others][:, None, :] + A[None, :, :]).reshape(-1, 6)
+    ok = members(shoot.platform, rows).reshape(others.size, A.shape[0]).all(axis=1)
+    bad = others[~ok]
+    if bad.size + 1 > MAX_CANDIDATES:
+        return None
+    return np.r_[k, bad].astype(np.intp)
+
+
+def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tuple[float, int]:
+    """``(min over headings of min over vertices of t_v, witness index into W)`` (module docstring).
+
+    Parameters
+    ----------
+    shoot : FastRayShooter
+        On the degraded design.
+    W : ndarray, shape (m, 6)
+        The distinct hover wrenches of the vertices, F_O at x_c [N, N m]; every one feasible.
+    min_over : callable
+        The exact minimum over vertices along one direction
+        (:func:`smqtool.robust.figures._min_over_vertices`).
+    """
+    P = shoot.platform
+    last = [0]
+    warm: list[FloatArray | None] = [None]
+
+    def exact(a: float, S: FloatArray = W, idx: NDArray[np.intp] | None = None) -> tuple[float, int]:
+        t, k = min_over(shoot, S, _u(a), first=0 if idx is not None else last[0], warm=warm)
+        if idx is None:
+            last[0] = k
+        return max(t, 0.0), (k if idx is None else int(idx[k]))
+
+    def no_better(a: float, v: float, S: FloatArray = W) -> bool:
+        return bool(np.all(members(P, S + (v * _REL) * _u(a)[None, :])))
+
+    hs = np.linspace(0.0, 2 * np.pi, LATERAL_SAMPLES, endpoint=False)
+    vals = np.full(hs.size, math.inf)
+    wit = np.zeros(hs.size, dtype=int)
+    for j, a in enumerate(hs):
+        best = float(vals.min())
+        if not (math.isfinite(best) and best > 0 and no_better(float(a), best)):
+            vals[j], wit[j] = exact(float(a))
+    k = int(np.argmin(vals))
+    step = float(hs[1] - hs[0])
+    lo, hi = hs[k] - step, hs[k] + step
+    c = float(vals[k])
+    idx = _candidates(shoot, W, int(wit[k]), lo, hi, c)
+    Wc = W if idx is None else W[idx]
+
+    def point(a: float, fp: float) -> tuple[float, int]:
+        """f at a, or (inf, -1) when known to be no better than the value fp > 0 it is compared with.
+
+        On the candidates alone where that is exact: a test at fp (1 - 1e-9) <= c, a value <= c."""
+        if fp > 0 and no_better(a, fp, Wc if idx is not None and fp * _REL <= c else W):
+            return math.inf, -1
+        if idx is not None:
+            t, v = exact(a, Wc, idx)
+            if t <= c:
+                return t, v
+        return exact(a)
+
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1, w1 = point(x1, 0.0)  # nothing to compare with
+    f2, w2 = point(x2, f1)
+    while hi - lo > 1e-7:
+        if f1 <= f2:
+            hi, x2, f2, w2 = x2, x1, f1, w1
+            x1 = hi - _GOLDEN * (hi - lo)
+            f1, w1 = point(x1, f2)
+        else:
+            lo, x1, f1, w1 = x1, x2, f2, w2
+            x2 = lo + _GOLDEN * (hi - lo)
+            f2, w2 = point(x2, f1)
+    value, _, w = min((float(vals[k]), 0, int(wit[k])), (f1, 1, w1), (f2, 2, w2))
+    return value, w
