@@ -9,14 +9,15 @@ the horizontal heading ``u(a)``. Two shortcuts keep its outcome:
   sample against the best sample so far; a golden-section point against the one it is compared
   with), every vertex's point ``W_v + c (1 - 1e-9) u(a)`` is tested at once
   (:func:`smqtool.robust.membership.members`): all inside proves ``f(a) >= c (1 - 1e-9)``;
-* **the golden-section phase runs on a few candidate vertices.** Before it, one membership batch
-  proves that every other vertex has ``t_v(a) >= c`` on the whole bracket, ``c = f`` at the best
-  sample: the arc ``{W_v + c u(a)}`` over the bracket lies in the convex hull of the points
-  ``W_v + c u(a_i)`` (:data:`ARC_PIECES` + 1 headings a_i) and the tangents' crossings
+* **the golden-section phase runs on a few candidate vertices.** After its first point x1, one
+  membership batch proves that every other vertex has ``t_v(a) >= c`` on the whole bracket,
+  ``c = max(f(best sample), f(x1))`` (every later test is at a value at most f(x1): the value the
+  search keeps only falls): the arc ``{W_v + c u(a)}`` over the bracket lies in the convex hull of
+  the points ``W_v + c u(a_i)`` (:data:`ARC_PIECES` + 1 headings a_i) and the tangents' crossings
   ``W_v + c / cos(delta / 2) u(mid_i)``, so these points in the (convex) feasible set prove it. The
   candidates are the best sample's vertex and the vertices this batch did not prove (at most
-  :data:`MAX_CANDIDATES`, else no shortcut). Then, on the bracket, a test at a value at most c
-  needs the candidates' points only (every other vertex is at least c), and the minimum over the
+  :data:`MAX_CANDIDATES`, else no shortcut). Then, on the bracket, a test at a value at most c needs
+  the candidates' points only (every other vertex is at least c), and the minimum over the
   candidates, when it is at most c, is ``f(a)``, exactly; elsewhere the plain evaluation over every
   vertex runs. The search takes the same steps as over every vertex.
 
@@ -76,7 +77,8 @@ def _candidates(
     others = np.flatnonzero(np.arange(len(W)) != k)
     A = arc_points(lo, hi, c)
     rows = (W[others][:, None, :] + A[None, :, :]).reshape(-1, 6)
-    ok = members(shoot.platform, rows).reshape(others.size, A.shape[0]).all(axis=1)
+    point = np.tile(np.arange(A.shape[0]), others.size)  # one base wrench per arc point
+    ok = members(shoot.platform, rows, groups=point).reshape(others.size, A.shape[0]).all(axis=1)
     bad = others[~ok]
     if bad.size + 1 > MAX_CANDIDATES:
         return None
@@ -119,7 +121,10 @@ def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tupl
     k = int(np.argmin(vals))
     step = float(hs[1] - hs[0])
     lo, hi = hs[k] - step, hs[k] + step
-    c = float(vals[k])
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1, w1 = exact(x1)  # nothing to compare with
+    # every later test is at a value <= f1 (the value kept only falls): the others proved above max(best sample, f1)
+    c = max(float(vals[k]), f1)
     idx = _candidates(shoot, W, int(wit[k]), lo, hi, c)
     Wc = W if idx is None else W[idx]
 
@@ -135,8 +140,6 @@ def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tupl
                 return t, v
         return exact(a)
 
-    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1, w1 = point(x1, 0.0)  # nothing to compare with
     f2, w2 = point(x2, f1)
     while hi - lo > 1e-7:
         if f1 <= f2:

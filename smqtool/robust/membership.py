@@ -58,20 +58,25 @@ def sector_slack(platform: Platform, Lam: FloatArray) -> FloatArray:
     return np.asarray(np.minimum(cone, platform.max_thrust - nrm), dtype=float)
 
 
-def members(platform: Platform, T: FloatArray, cheap: bool = True) -> NDArray[np.bool_]:
+def members(
+    platform: Platform, T: FloatArray, cheap: bool = True, groups: NDArray[np.intp] | None = None
+) -> NDArray[np.bool_]:
     """Which rows of T (m, 6) [N, N m] (F_O at x_c) lie in the feasible set of ``platform`` (module docstring).
 
     ``cheap=False`` skips the cheap certificate (rows known to lie near the boundary, where it proves
-    few): the allocator's verdict on every row.
+    few): the allocator's verdict on every row. ``groups`` (m,) labels rows that are near each other
+    (say, one heading each): each group gets its own base wrench (the mean of its rows).
     """
-    st = member_status(platform, T, cheap)
+    st = member_status(platform, T, cheap, groups)
     und = np.flatnonzero(st == UNDECIDED)
     if und.size:  # the batch allocator's own hand-over (the SOCP) settles them
         st[und] = np.where(allocate_batch(platform, T[und]).feasible, INSIDE, OUTSIDE)
     return np.asarray(st == INSIDE, dtype=bool)
 
 
-def member_status(platform: Platform, T: FloatArray, cheap: bool = True) -> NDArray[np.int8]:
+def member_status(
+    platform: Platform, T: FloatArray, cheap: bool = True, groups: NDArray[np.intp] | None = None
+) -> NDArray[np.int8]:
     """:func:`members` without the SOCP: per row of T (m, 6), INSIDE, OUTSIDE or UNDECIDED (int8, (m,)).
 
     UNDECIDED rows are those the dual allocator could neither allocate nor certify infeasible (near the
@@ -84,19 +89,44 @@ def member_status(platform: Platform, T: FloatArray, cheap: bool = True) -> NDAr
     if k.rec is None:  # not the dual: the certificate in numpy, the batch allocator on the rest
         inside = np.zeros(m, dtype=bool)
         if cheap and m >= MIN_ROWS and k.rank6:
-            inside = _cheap(platform, T)
+            for rows in _group_rows(m, groups):
+                inside[rows] = _cheap(platform, T[rows])
         rest = np.flatnonzero(~inside)
         if rest.size:
             inside[rest] = np.asarray(allocate_batch(platform, T[rest]).feasible, dtype=bool)
         return np.where(inside, INSIDE, OUTSIDE).astype(np.int8)
-    T0 = T.mean(axis=0) if m else np.zeros(6)
-    bases, Ms = _candidates(k, T0) if cheap and m >= MIN_ROWS and k.rank6 else (k.no_bases, k.no_Ms)
+    label = np.zeros(m, dtype=np.int64)
+    parts = _group_rows(m, groups)
+    T0 = np.zeros((len(parts), 6))
+    cands = []
+    for g, rows in enumerate(parts):
+        label[rows] = g
+        if rows.size:
+            T0[g] = T[rows].mean(axis=0)
+        cands.append(_candidates(k, T0[g]) if cheap and rows.size >= MIN_ROWS and k.rank6 else (k.no_bases, k.no_Ms))
+    c = max(len(b) for b, _ in cands)
+    bases = np.zeros((len(parts), c, 3 * platform.n))
+    Ms = np.zeros((len(parts), c, 3 * platform.n, 6))
+    count = np.zeros(len(parts), dtype=np.int64)
+    for g, (b, M) in enumerate(cands):
+        count[g] = len(b)
+        bases[g, : len(b)], Ms[g, : len(b)] = b, M
     status = np.empty(m, dtype=np.int64)
-    member_rows(T, T0, bases, Ms, k.rec, status)
+    member_rows(T, label, T0, bases, Ms, count, k.rec, status)
     out = np.full(m, UNDECIDED, dtype=np.int8)
     out[(status == CERTIFIED) | (status == OPTIMAL)] = INSIDE
     out[(status == INFEASIBLE) | (status == TOO_LARGE)] = OUTSIDE
     return out
+
+
+def _group_rows(m: int, groups: NDArray[np.intp] | None) -> list[NDArray[np.intp]]:
+    """The row indices of each group (one group of every row when groups is None)."""
+    if groups is None:
+        return [np.arange(m)]
+    _, inv = np.unique(groups, return_inverse=True)
+    order = np.argsort(inv, kind="stable")
+    cuts = np.flatnonzero(np.diff(inv[order])) + 1
+    return list(np.split(order, cuts))
 
 
 class _Basis:

@@ -102,21 +102,29 @@ def _inside(base: np.ndarray, M: np.ndarray, d: np.ndarray, rec: MemberData) -> 
 
 @jit_kernel
 def member_rows(
-    T: np.ndarray, T0: np.ndarray, bases: np.ndarray, Ms: np.ndarray, rec: MemberData, status: np.ndarray
+    T: np.ndarray,
+    group: np.ndarray,
+    T0: np.ndarray,
+    bases: np.ndarray,
+    Ms: np.ndarray,
+    count: np.ndarray,
+    rec: MemberData,
+    status: np.ndarray,
 ) -> None:
     """Status of every row of T (m, 6) [N, N m] (module docstring) into ``status`` (m,) int64.
 
-    ``bases`` (c, 3n) [N] and ``Ms`` (c, 3n, 6) are the candidates, tried in order (c may be 0: the
-    dual on every row); T0 (6,) is their base wrench.
+    Row r belongs to group ``group[r]``; group g has the base wrench ``T0[g]`` (6,) and ``count[g]``
+    candidates ``bases[g, c]`` (3n,) [N] and ``Ms[g, c]`` (3n, 6), tried in order (0: the dual on every row).
     """
     d = np.empty(6)
     out = np.empty(rec.width)
     for r in range(T.shape[0]):
+        g = group[r]
         for j in range(6):
-            d[j] = T0[j] - T[r, j]
+            d[j] = T0[g, j] - T[r, j]
         done = False
-        for c in range(bases.shape[0]):
-            if _inside(bases[c], Ms[c], d, rec):
+        for c in range(count[g]):
+            if _inside(bases[g, c], Ms[g, c], d, rec):
                 done = True
                 break
         if done:
