@@ -69,6 +69,20 @@ def test_the_compiled_pass_is_the_allocators_verdict(square):
     np.testing.assert_array_equal(members(P, ends), ref.feasible)
 
 
+def test_grouped_batches_are_the_allocators_verdict(square):
+    _, _, P, W, _ = square
+    rng = np.random.default_rng(4)
+    heads = rng.uniform(0, 2 * np.pi, 6)
+    T = np.vstack([W + 19.0 * np.array([math.cos(h), math.sin(h), 0, 0, 0, 0]) for h in heads])
+    groups = np.repeat(np.arange(heads.size), len(W))
+    ref = allocate_batch(P, T).feasible
+    assert 0 < ref.sum() < len(T)  # some rows in, some out
+    for g in (groups, groups[::-1].copy(), None):
+        st = member_status(P, T, groups=g)
+        assert not np.any((st == INSIDE) & ~ref) and not np.any((st == OUTSIDE) & ref)
+        np.testing.assert_array_equal(members(P, T, groups=g), ref)
+
+
 def test_arc_points_hold_the_arc_in_their_hull():
     lo, hi, c = 0.3, 0.3 + 2 * math.radians(5), 7.0
     A = lateral.arc_points(lo, hi, c)[:, :2]
