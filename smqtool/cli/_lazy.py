@@ -5,9 +5,9 @@ Each command module registers its command (or command group) on the shared typer
 start-up costs about a second (they import numpy, the solvers, the simulation ...),
 so the root group (:class:`LazyGroup`) knows them by :data:`COMMANDS` only: name,
 module and the first paragraph of its help, enough for ``smqtool --help`` to list
-every command without importing any. Looking a command up by name (to run it, or
-for its own ``--help``) imports just its module; asking for all of them (iterating
-``group.commands``, shell completion, a misspelt name's suggestions) imports all.
+every command without importing any. ``group.commands`` knows every name from the start;
+reading a command (to run it, or for its own ``--help``) imports just its module, and
+reading all of them (``group.commands.items()``, shell completion) imports all.
 
 A test checks that :data:`COMMANDS` lists exactly the commands the modules
 register, with their help text (``tests/cli/test_lazy_commands.py``).
@@ -16,7 +16,7 @@ register, with their help text (``tests/cli/test_lazy_commands.py``).
 from __future__ import annotations
 
 import importlib
-from collections.abc import ItemsView, Iterator, KeysView, ValuesView
+from collections.abc import ItemsView, Mapping, ValuesView
 from typing import Any, NamedTuple
 
 import typer.main
@@ -77,60 +77,41 @@ COMMANDS: dict[str, CommandEntry] = {
 }
 
 
+#: The value of a command not loaded yet (its name is known from :data:`COMMANDS`).
+_UNLOADED: Any = object()
+
+
 def _load(name: str, into: dict[str, Any]) -> None:
-    """Import the module of command ``name`` and add the click commands it registered to ``into``."""
+    """Import the module of command ``name`` and put the click commands it registered into ``into``."""
     importlib.import_module(COMMANDS[name].module)
     from smqtool.cli._common import app
 
     fresh = typer.main.get_command(app)  # a group of every command registered so far
     for key, cmd in dict.items(getattr(fresh, "commands", {})):
-        if not dict.__contains__(into, key):
+        if cmd is not _UNLOADED and dict.get(into, key, _UNLOADED) is _UNLOADED:
             dict.__setitem__(into, key, cmd)
 
 
 class _LazyCommands(dict):
-    """``group.commands``: a name lookup loads that command; iteration loads them all."""
+    """``group.commands``: every name from the start, in :data:`COMMANDS` order (looking names up imports
+    nothing); reading a command imports its module, reading them all (``items``, ``values``) every module."""
 
-    def _one(self, name: object) -> None:
-        if isinstance(name, str) and name in COMMANDS and not dict.__contains__(self, name):
-            _load(name, self)
-
-    def _all(self) -> None:
-        for name in COMMANDS:
-            self._one(name)
-
-    def __contains__(self, name: object) -> bool:
-        self._one(name)
-        return dict.__contains__(self, name)
+    def __init__(self, registered: Mapping[str, Any]) -> None:
+        super().__init__(dict.fromkeys(COMMANDS, _UNLOADED) | dict(registered))
 
     def __getitem__(self, name: str) -> Any:
-        self._one(name)
+        if dict.get(self, name) is _UNLOADED:
+            _load(name, self)
         return dict.__getitem__(self, name)
 
     def get(self, name: str, default: Any = None) -> Any:
-        self._one(name)
-        return dict.get(self, name, default)
-
-    def _order(self) -> list[str]:
-        self._all()
-        keys = [k for k in COMMANDS if dict.__contains__(self, k)]
-        return keys + [k for k in dict.keys(self) if k not in COMMANDS]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._order())
-
-    def __len__(self) -> int:
-        self._all()
-        return dict.__len__(self)
-
-    def keys(self) -> KeysView[str]:  # type: ignore[override]
-        return {k: None for k in self._order()}.keys()
+        return self[name] if dict.__contains__(self, name) else default
 
     def items(self) -> ItemsView[str, Any]:  # type: ignore[override]
-        return {k: dict.__getitem__(self, k) for k in self._order()}.items()
+        return {k: self[k] for k in dict.keys(self)}.items()
 
     def values(self) -> ValuesView[Any]:  # type: ignore[override]
-        return {k: dict.__getitem__(self, k) for k in self._order()}.values()
+        return {k: self[k] for k in dict.keys(self)}.values()
 
 
 class LazyGroup(_SmqGroup):
