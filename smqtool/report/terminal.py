@@ -212,10 +212,10 @@ def task_certificate_lines(
 
     out = certification_lines(c.certification, c.time_scaling, outputs)
     out += time_optimal_lines(c.time_optimal) if c.time_optimal is not None else []
-    if robust is not None:  # Text: printed without rich's highlighting
-        out.append(Text.from_markup(robust_certificate_line(robust)))
+    if robust is not None:  # plain Text: the names in it are not read as markup, and not highlighted
+        out.append(Text(robust_certificate_line(robust)))
     if robust is not None and "time_optimal" in robust:
-        out.append(Text.from_markup(robust_time_optimal_line(robust["time_optimal"])))
+        out.append(Text(robust_time_optimal_line(robust["time_optimal"])))
     return out
 
 

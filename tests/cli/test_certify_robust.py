@@ -35,6 +35,16 @@ def test_a_disturbance_box_certifies_and_gives_the_robust_alpha(tmp_path):
     assert "robust (box, 64 vertices): certified" in human.stdout
 
 
+def test_the_robust_line_shows_the_uncertainty_name_as_written(tmp_path):
+    """The robust line used to be printed as rich markup: a name such as ``[bold]m`` lost its brackets."""
+    f = tmp_path / "m.yaml"
+    f.write_text('name: "[bold]m"\nmass_scale: [1.0, 1.02]\n')
+    r = runner.invoke(app, ["certify-trajectory", "s3q-prototype", "s3q-hover", "--samples", "5", "--uncertainty",
+                            str(f)])  # fmt: skip
+    assert r.exit_code in (0, 1), r.output
+    assert "robust ([bold]m, 2 vertices): " in r.stdout, r.stdout
+
+
 def test_a_bad_uncertainty_file_is_one_line_exit_2(tmp_path):
     f = tmp_path / "bad.yaml"
     f.write_text("name: bad\nthrust_scale: [1.0, 0.5]\n")
