@@ -31,7 +31,7 @@ from smqtool.allocation.batch import allocate_batch
 from smqtool.model.platform import Platform
 from smqtool.robust.lateral import min_lateral
 from smqtool.robust.margin_bound import margin_lower_bound
-from smqtool.robust.membership import members
+from smqtool.robust.membership import OUTSIDE, UNDECIDED, member_status, members
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import DISTURBANCE_ONLY, Vertex, degraded, hover_wrenches, hull_rows, vertices
@@ -141,8 +141,10 @@ def _min_over_vertices(
     """``min_v (t_v - c_v)`` over the starts (m, 6) along u, by few rays and batched membership tests.
 
     Shoot the ray of one vertex (value ``b = t_k - c_k``); then every other vertex's point
-    ``S_v + (b + c_v)(1 - 1e-9) u`` is tested at once (:func:`smqtool.robust.membership.members`: a
-    cheap certificate, then the fast batch allocator): if all are feasible, every
+    ``S_v + (b + c_v)(1 - 1e-9) u`` is tested at once (:func:`smqtool.robust.membership.member_status`:
+    a cheap certificate, then the dual; a point the dual leaves undecided, next to the boundary, is
+    settled by its vertex's ray, which then counts as shot, its value a new b only where the point is
+    outside, as the SOCP's verdict would have it): if all are feasible, every
     ``t_v >= (b + c_v)(1 - 1e-9)`` and b is the minimum (to 1e-9 relative, as the rays themselves);
     otherwise the next rays go to failing vertices (up to :data:`RAYS_PER_ROUND`, the smallest
     upper bounds from the normals so far first: closed-form support function), which lowers b. A vertex
@@ -176,9 +178,22 @@ def _min_over_vertices(
         if below.size:  # certainly below the best so far: their rays first, no membership test yet
             queue = [int(j) for j in below[np.argsort(ub[below])][:RAYS_PER_ROUND]]
             continue
-        test = starts[rest] + ((best + c[rest]) * (1.0 - 1e-9))[:, None] * u[None, :]
-        bad = rest[~members(P, test)]
-        if bad.size == 0:
+        need = (best + c[rest]) * (1.0 - 1e-9)
+        st = member_status(P, starts[rest] + need[:, None] * u[None, :])
+        was = best
+        for j, t_need in zip(rest[st == UNDECIDED], need[st == UNDECIDED], strict=True):
+            br = shoot.bracket(starts[j], u, start=w)  # settles the point (cheaper than the SOCP)
+            if br.lo == -math.inf:
+                return -math.inf, int(j)
+            w = br.normal
+            if warm is not None:
+                warm[0] = w
+            open_[j] = False
+            ub = np.minimum(ub, (float(support(P, w)) - starts @ w) - c)
+            if br.value < t_need and br.value - c[j] < best:  # outside: its ray is a new best
+                best, arg = br.value - c[j], int(j)
+        bad = rest[st == OUTSIDE]
+        if bad.size == 0 and best == was:
             return best, arg
         queue = [int(j) for j in bad[np.argsort(ub[bad])][:RAYS_PER_ROUND]]
 

@@ -8,7 +8,8 @@ the horizontal heading ``u(a)``. Two shortcuts keep its outcome:
 * where the search only needs to know that a heading is no better than a value c it holds (a
   sample against the best sample so far; a golden-section point against the one it is compared
   with), every vertex's point ``W_v + c (1 - 1e-9) u(a)`` is tested at once
-  (:func:`smqtool.robust.membership.members`): all inside proves ``f(a) >= c (1 - 1e-9)``;
+  (:func:`smqtool.robust.membership.member_status`; a point the dual leaves undecided, next to the
+  boundary, by its vertex's ray): all inside proves ``f(a) >= c (1 - 1e-9)``;
 * **the golden-section phase runs on a few candidate vertices.** After its first point x1, one
   membership batch proves that every other vertex has ``t_v(a) >= c`` on the whole bracket,
   ``c = max(f(best sample), f(x1))`` (every later test is at a value at most f(x1): the value the
@@ -32,7 +33,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from smqtool.robust.membership import members
+from smqtool.robust.membership import OUTSIDE, UNDECIDED, member_status, members
 from smqtool.wrenchset.figures import LATERAL_SAMPLES
 from smqtool.wrenchset.rays import FastRayShooter
 
@@ -109,7 +110,17 @@ def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tupl
         return max(t, 0.0), (k if idx is None else int(idx[k]))
 
     def no_better(a: float, v: float, S: FloatArray = W) -> bool:
-        return bool(np.all(members(P, S + (v * _REL) * _u(a)[None, :])))
+        st = member_status(P, S + (v * _REL) * _u(a)[None, :])
+        if np.any(st == OUTSIDE):
+            return False
+        for j in np.flatnonzero(st == UNDECIDED):  # next to the boundary: its ray settles it
+            br = shoot.bracket(S[j], _u(a), start=warm[0])
+            if br.lo == -math.inf:
+                return False
+            warm[0] = br.normal
+            if br.value < v * _REL:
+                return False
+        return True
 
     hs = np.linspace(0.0, 2 * np.pi, LATERAL_SAMPLES, endpoint=False)
     vals = np.full(hs.size, math.inf)

@@ -180,3 +180,18 @@ def test_the_blocked_gap_minima_are_the_single_product(square):
     got = F._gap_minima(h, Wu, W)
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(np.argsort(got)[: F.MARGIN_VERTICES], np.argsort(want)[: F.MARGIN_VERTICES])
+
+
+def test_points_the_dual_leaves_undecided_are_settled_by_rays_exactly(square, monkeypatch):
+    _, _, P, W, _ = square
+    shoot = FastRayShooter(P)
+    seen = []
+    real = F.member_status
+    monkeypatch.setattr(F, "member_status", lambda *a, **k: seen.append(real(*a, **k)) or seen[-1])
+    for heading in (0.0, math.pi / 2, 1.1, 4.0):  # north and east: symmetric near-ties
+        u = np.array([math.cos(heading), math.sin(heading), 0, 0, 0, 0])
+        got, k = F._min_over_vertices(shoot, W, u)
+        every = np.array([shoot.bracket(S, u).value for S in W])
+        assert got == pytest.approx(every.min(), rel=1e-8)
+        assert every[k] == pytest.approx(got, rel=1e-8)  # the witness attains it
+    assert any(np.any(s == UNDECIDED) for s in seen)  # the ray path ran
