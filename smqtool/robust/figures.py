@@ -31,7 +31,7 @@ from smqtool.allocation.batch import allocate_batch
 from smqtool.model.platform import Platform
 from smqtool.robust.lateral import min_lateral
 from smqtool.robust.margin_bound import margin_lower_bound
-from smqtool.robust.membership import OUTSIDE, UNDECIDED, member_status, members
+from smqtool.robust.membership import INSIDE, OUTSIDE, UNDECIDED, member_status
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import DISTURBANCE_ONLY, Vertex, degraded, hover_wrenches, hull_rows, vertices
@@ -206,24 +206,30 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
     ``S_v + b (1 - 1e-9) u + z* e3`` (b the smallest value so far) in the set proves ``t_v >= b (1 - 1e-9)``
     (a sufficient test: some z works). Every normal so far bounds every ray from above,
     ``t_v <= h(w) - w.S_v``: a vertex whose bound is below b gets its ray before any test (the smallest
-    bound first), and otherwise the vertices not proved get rays, the smallest bound first. At worst one
-    ray per vertex, as before; exact either way.
+    bound first), and otherwise the vertices not proved get rays, the smallest bound first. A point the
+    dual leaves undecided (next to the boundary) is settled by its vertex's ray, whose value then counts
+    only below the level it was tested at (above it, the point was inside); after a test that proved
+    nothing, :data:`RAYS_PER_ROUND` rays run before the next (near-tied vertices: each needs its ray). At
+    worst one ray per vertex, as before; exact either way.
     """
     P = shoot.platform
     best, arg, k, w = math.inf, 0, 0, None
     open_ = np.ones(len(starts), dtype=bool)
     ub = np.full(len(starts), math.inf)  # certified upper bounds of t_v
+    level = np.full(len(starts), math.inf)  # a level at which the dual left the vertex's point undecided
     zs: list[float] = []
     zsv: list[float] = []
     shot: list[int] = []
+    idle = 0  # rays since a test that proved nothing (0: test after the next ray)
     for _ in range(len(starts)):
         br = shoot.bracket(starts[k], u, start=w)
         open_[k] = False
         t = br.value
         if t == -math.inf:
             return -math.inf, k
-        if max(t, 0.0) < best:
+        if max(t, 0.0) < best and not t >= level[k]:  # t >= level: the point was next to the boundary, inside
             best, arg = max(t, 0.0), k
+            idle = 0
         if math.isfinite(br.lo):
             w = br.normal
             zs.append(float(support_point(P, w[None])[0, 2]))
@@ -237,13 +243,18 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
         if below.size:  # certainly below the best so far: its ray first, no membership test
             k = int(below[int(np.argmin(ub[below]))])
             continue
-        if zs:  # each row with the vertical force of the nearest vertex shot so far
+        if zs and idle == 0:  # each row with the vertical force of the nearest vertex shot so far
             d = ((starts[rest][:, None, :] - starts[shot][None, :, :]) ** 2).sum(axis=2)
             test = starts[rest] + best * (1.0 - 1e-9) * u[None, :]
             test[:, 2] += np.asarray(zsv)[np.argmin(d, axis=1)]
-            rest = rest[~members(P, test, cheap=False)]  # points near the boundary: the allocator's verdict
+            st = member_status(P, test, cheap=False)  # points near the boundary: the dual's verdict
+            und = rest[st == UNDECIDED]  # next to the boundary: their rays settle them
+            level[und] = np.minimum(level[und], best * (1.0 - 1e-9))
+            idle = RAYS_PER_ROUND if np.all(st != INSIDE) else 0  # nothing proved: a few rays before the next test
+            rest = rest[st != INSIDE]
             if rest.size == 0:
                 return best, arg
+        idle = max(idle - 1, 0)
         k = int(rest[int(np.argmin(ub[rest]))])
         open_[:] = False
         open_[rest] = True
