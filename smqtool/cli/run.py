@@ -3,8 +3,8 @@
 Composes the library calls of ``check-design`` (:func:`smqtool.wrenchset.assessment.assess_design`),
 ``certify-trajectory`` (:func:`smqtool.trajectory.certify.certify`) and ``simulate``
 (:func:`smqtool.simulation.loop.runner.simulate`); the document is
-:func:`smqtool.report.documents.run.run_document`, the files
-:func:`smqtool.report.preflight.write_simulation_report`.
+:func:`smqtool.report.documents.run.run_document`; the inputs and the files are
+:func:`smqtool.report.preflight.flight_inputs` and :func:`~smqtool.report.preflight.write_flight`.
 """
 
 from __future__ import annotations
@@ -28,7 +28,6 @@ from smqtool.cli._common import (
     app,
     bad_option,
     check_duration,
-    check_output_folder,
     console,
     err_console,
     fly,
@@ -41,7 +40,6 @@ from smqtool.cli._common import (
     verdict,
 )
 from smqtool.report.documents.requirements import check_requirements, parse_requirements
-from smqtool.report.preflight import default_out_dir
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -65,13 +63,11 @@ JsonOpt = Annotated[
 ]
 
 
-def _check_options(rate: float, duration: float | None, out: Path | None) -> None:
-    """Every option's value, before any work (exit 2 on the first bad one); spelled as ``simulate`` spells them."""
+def _check_options(rate: float, duration: float | None) -> None:
+    """The numbers' values, before any work (exit 2 on the first bad one); spelled as ``simulate`` spells them."""
     if not (rate > 0 and rate < 1e6):
         raise bad_option("--rate", f"must be a finite number in (0, 1e6) Hz, got {rate:g}")
     check_duration(duration)
-    if out is not None:
-        check_output_folder(out)
 
 
 def _stop(doc: dict[str, Any], json_out: bool, why: str) -> None:
@@ -103,42 +99,35 @@ def run_cmd(
     before any work; task not certified; simulation diverged or stopped); prints the report's
     path on success. The report holds all three steps' results.
     """
-    _check_options(rate, duration, out)
+    _check_options(rate, duration)
     thresholds = parse_requirements(require)  # malformed: exit 2 before any work
-    from smqtool.simulation.scenario.inputs import load_inputs
-
-    d, tk, sc, used = load_inputs(design, task, scenario, gains, duration)
-    refuse_without_hover(d.platform)
-    if not json_out:
-        print_inputs(used)
-    p = d.platform
-    out_dir = out or default_out_dir("run", plant, p.name, tk.name)
-    check_output_folder(out_dir)
+    from smqtool.report import preflight
     from smqtool.report.documents.run import run_document
-    from smqtool.report.preflight import certification_line, check_line
     from smqtool.trajectory.certify import certify
     from smqtool.wrenchset.assessment import assess_design
+    from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
+    f = preflight.flight_inputs("run", design, task, scenario, gains, duration, plant, out)
+    d, tk, p = f.design, f.task, f.design.platform
+    refuse_without_hover(p)
+    if not json_out:
+        print_inputs(f.used)
     show: Callable[..., None] = console.print if not json_out else (lambda *a, **k: None)
     rep = assess_design(d)
-    show(check_line(rep))
+    show(preflight.check_line(rep))
     if not rep.hover.feasible:
         _stop(run_document(rep), json_out, "the design cannot hover")
     cert = certify(p, tk, rate=rate, solver=solver)
-    show(certification_line(cert))
+    show(preflight.certification_line(cert))
     if not cert.certified:
         why = "the task is not feasible as given (try certify-trajectory --time-scale)"
         _stop(run_document(rep, tk, cert), json_out, why)
-    from smqtool.report.preflight import flight_lines, preflight_sections, write_simulation_report
-    from smqtool.report.provenance import collect_provenance
-    from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
-
-    res = fly(d, tk, sc, plant, solver, quiet=json_out)
-    prov = collect_provenance(used, sys.argv)
-    paths = write_simulation_report(res, p, out_dir, feasible_sets(p), prov, preflight_sections(rep, cert), dpi)
+    res = fly(d, tk, f.scenario, plant, solver, quiet=json_out)
+    steps = preflight.preflight_sections(rep, cert)  # the report shows the first two steps before the flight
+    prov, paths = preflight.write_flight(f, res, sys.argv, feasible_sets(p), steps, dpi)
     doc = run_document(rep, tk, cert, (res, prov, paths["report"]))
     failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed
-    for line in flight_lines(res, paths["report"], step=True):
+    for line in preflight.flight_lines(res, paths["report"], step=True):
         show(line)
     m = res.metrics
     if not m.completed:

@@ -1,7 +1,8 @@
 """``smqtool simulate``: fly a task in closed loop and write a report (HTML, metrics, time series).
 
-Calls :func:`smqtool.simulation.loop.runner.simulate`; the files are
-:func:`smqtool.report.preflight.write_simulation_report`, the lines
+Calls :func:`smqtool.simulation.loop.runner.simulate` on the inputs of
+:func:`smqtool.report.preflight.flight_inputs`; the files are
+:func:`smqtool.report.preflight.write_flight`, the lines
 :func:`smqtool.report.preflight.flight_lines`. With ``--runs N``: a campaign (:mod:`smqtool.cli._campaign`).
 """
 
@@ -16,7 +17,6 @@ import typer
 
 from smqtool.cli import _campaign as campaign_cli  # simulate --runs N (not a command: it registers none)
 from smqtool.cli._common import (
-    PLANTS,
     DesignArg,
     DpiOpt,
     DurationOpt,
@@ -28,7 +28,6 @@ from smqtool.cli._common import (
     TaskArg,
     app,
     check_duration,
-    check_output_folder,
     console,
     err_console,
     fly,
@@ -38,9 +37,9 @@ from smqtool.cli._common import (
     verdict,
 )
 from smqtool.report.documents.requirements import check_requirements, parse_requirements
-from smqtool.report.preflight import DEFAULT_OUT, default_out_dir
+from smqtool.report.preflight import default_out_dir
 
-__all__ = ["DEFAULT_OUT", "PLANTS", "default_out_dir", "simulate_cmd"]
+__all__ = ["default_out_dir", "simulate_cmd"]
 
 ScenarioOpt = Annotated[
     str | None,
@@ -104,28 +103,20 @@ def simulate_cmd(
     campaign_cli.refuse_campaign_options(uncertainty=uncertainty, workers=workers, scheduler=scheduler, success=success)
     check_duration(duration)
     thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
-    if out is not None:
-        check_output_folder(out)
-    from smqtool.simulation.scenario.inputs import load_inputs
-
-    d, tk, sc, used = load_inputs(design, task, scenario, gains, duration)
-    refuse_without_hover(d.platform)
-    out_dir = out or default_out_dir("simulate", plant, d.platform.name, tk.name)
-    check_output_folder(out_dir)
-    from smqtool.report.preflight import flight_lines, write_simulation_report
-    from smqtool.report.provenance import collect_provenance
+    from smqtool.report.preflight import flight_inputs, flight_lines, write_flight
     from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets
 
-    res = fly(d, tk, sc, plant, solver, quiet=json_out)
-    sets = None if no_sets else feasible_sets(d.platform)
-    prov = collect_provenance(used, sys.argv)  # the input files: version, hashes
-    paths = write_simulation_report(res, d.platform, out_dir, sets, prov, dpi=dpi)
+    f = flight_inputs("simulate", design, task, scenario, gains, duration, plant, out)
+    refuse_without_hover(f.design.platform)
+    res = fly(f.design, f.task, f.scenario, plant, solver, quiet=json_out)
+    sets = None if no_sets else feasible_sets(f.design.platform)
+    _, paths = write_flight(f, res, sys.argv, sets, dpi=dpi)  # the input files' provenance: version, hashes
     text = paths["metrics"].read_text(encoding="utf-8")
     failed = check_requirements(json.loads(text), thresholds)
     if json_out:
         sys.stdout.write(text)
     else:
-        print_inputs(used)
+        print_inputs(f.used)
         for line in flight_lines(res, paths["report"]):
             console.print(line)
     m = res.metrics

@@ -9,7 +9,9 @@ report shows before its metrics (units in the column headers, 3-4 significant
 digits); :func:`check_line` and :func:`certification_line` are the same steps on a terminal, and
 :func:`flight_lines` the run's own lines (``run``'s third step, the metrics tables, the report's path).
 :func:`default_out_dir` names the report's folder and :func:`write_simulation_report` writes the report
-(:func:`smqtool.report.simulation.outputs.simulation_files`) with one atomic rename, all files or none.
+(:func:`smqtool.report.simulation.outputs.simulation_files`) with one atomic rename, all files or none;
+:func:`flight_inputs` (the inputs loaded, the folder checked) and :func:`write_flight` (the provenance and the
+report) are the two halves that ``simulate`` and ``run`` share around the flight.
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from smqtool.report.simulation.tables import TableSection, sig
 from smqtool.trajectory.certify import Certification
@@ -27,13 +30,17 @@ from smqtool.wrenchset.assessment import DesignAssessment
 if TYPE_CHECKING:
     from rich.console import RenderableType
 
+    from smqtool.io.loader import Design
     from smqtool.model.platform import Platform
     from smqtool.report.provenance import Provenance
     from smqtool.simulation.result import SimulationResult
+    from smqtool.simulation.scenario.spec import ScenarioSpec
+    from smqtool.trajectory.tasks.task import Task
     from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 
-__all__ = ["DEFAULT_OUT", "certification_line", "certification_section", "check_line", "default_out_dir",
-           "design_section", "flight_lines", "preflight_sections", "write_simulation_report"]  # fmt: skip
+__all__ = ["DEFAULT_OUT", "Flight", "certification_line", "certification_section", "check_line", "default_out_dir",
+           "design_section", "flight_inputs", "flight_lines", "preflight_sections", "write_flight",
+           "write_simulation_report"]  # fmt: skip
 
 
 def design_section(rep: DesignAssessment) -> TableSection:
@@ -181,3 +188,79 @@ def write_simulation_report(
     files = simulation_files(res, platform, sets, provenance=provenance, preflight=preflight, dpi=dpi)
     written = write_folder_atomic(out_dir, files)
     return {role: written[name] for role, name in FILES.items()}
+
+
+@dataclass(frozen=True)
+class Flight:
+    """The inputs of one closed-loop run (``simulate``, ``run``) and the folder of its report.
+
+    Attributes
+    ----------
+    design : Design
+    task : Task
+    scenario : ScenarioSpec
+        ``--gains`` and ``--duration`` applied.
+    used : dict
+        Each input's role (``design``, ``task``, ``scenario``, ``gains``) -> the file read.
+    out_dir : Path
+        The report's folder (checked writable; not created).
+    """
+
+    design: Design
+    task: Task
+    scenario: ScenarioSpec
+    used: dict[str, Any]
+    out_dir: Path
+
+
+def flight_inputs(
+    command: str,
+    design: str,
+    task: str,
+    scenario: str | None,
+    gains: Path | None,
+    duration: float | None,
+    plant: str,
+    out: Path | None,
+) -> Flight:
+    """Check ``--out`` (when given), load the inputs (:func:`smqtool.simulation.scenario.inputs.load_inputs`),
+    then name and check the report's folder (``out``, else :func:`default_out_dir` of ``command``).
+
+    Raises
+    ------
+    ArgumentError
+        A folder that cannot be written (naming ``--out``).
+    SmqError
+        A file is missing or malformed (its reader's error).
+    """
+    from smqtool.io.out_paths import check_output_folder
+    from smqtool.simulation.scenario.inputs import load_inputs
+
+    if out is not None:
+        check_output_folder(out)
+    d, tk, sc, used = load_inputs(design, task, scenario, gains, duration)
+    out_dir = out or default_out_dir(command, plant, d.platform.name, tk.name)
+    check_output_folder(out_dir)
+    return Flight(d, tk, sc, used, out_dir)
+
+
+def write_flight(
+    flight: Flight,
+    res: SimulationResult,
+    argv: Sequence[str],
+    sets: FeasibleSets | None = None,
+    preflight: Sequence[TableSection] = (),
+    dpi: int | None = None,
+) -> tuple[Provenance, dict[str, Path]]:
+    """The run's provenance (its input files, version, ``argv``) and its report (:func:`write_simulation_report`).
+
+    Returns
+    -------
+    tuple
+        ``(provenance, paths)``, ``paths`` as :func:`write_simulation_report` returns them.
+    """
+    from smqtool.report.provenance import collect_provenance
+
+    prov = collect_provenance(flight.used, argv)
+    paths = write_simulation_report(res, flight.design.platform, flight.out_dir, sets, prov, preflight, dpi)
+    return prov, paths
