@@ -21,6 +21,7 @@ export_app = typer.Typer(
 )
 app.add_typer(export_app, name="export")
 
+
 @export_app.command("mjcf", cls=SmqCommand)
 def mjcf(
     design: DesignArg,
