@@ -98,21 +98,14 @@ def member_status(
     label = np.zeros(m, dtype=np.int64)
     parts = _group_rows(m, groups)
     T0 = np.zeros((len(parts), 6))
-    cands = []
+    use = np.zeros(len(parts), dtype=np.bool_)
     for g, rows in enumerate(parts):
         label[rows] = g
         if rows.size:
             T0[g] = T[rows].mean(axis=0)
-        cands.append(_candidates(k, T0[g]) if cheap and rows.size >= MIN_ROWS and k.rank6 else (k.no_bases, k.no_Ms))
-    c = max(len(b) for b, _ in cands)
-    bases = np.zeros((len(parts), c, 3 * platform.n))
-    Ms = np.zeros((len(parts), c, 3 * platform.n, 6))
-    count = np.zeros(len(parts), dtype=np.int64)
-    for g, (b, M) in enumerate(cands):
-        count[g] = len(b)
-        bases[g, : len(b)], Ms[g, : len(b)] = b, M
+        use[g] = cheap and rows.size >= MIN_ROWS and k.rank6
     status = np.empty(m, dtype=np.int64)
-    member_rows(T, label, T0, bases, Ms, count, k.rec, status)
+    member_rows(T, label, T0, use, k.rec, status)
     out = np.full(m, UNDECIDED, dtype=np.int8)
     out[(status == CERTIFIED) | (status == OPTIMAL)] = INSIDE
     out[(status == INFEASIBLE) | (status == TOO_LARGE)] = OUTSIDE
@@ -147,9 +140,12 @@ class _Basis:
         self.no_bases, self.no_Ms = np.zeros((0, 3 * platform.n)), np.zeros((0, 3 * platform.n, 6))
         if choose_solver(platform) == "dual":
             kd = DualAllocator(platform).kernel_data()
+            n3 = 3 * platform.n
+            Bp, NNt = (self.Bp, self.N @ self.N.T) if self.rank6 else (np.zeros((n3, 6)), np.zeros((n3, n3)))
             self.rec = member_data(
-                platform.p, platform.joint_range, platform.max_thrust, self.tol, kd.D, kd.tol, kd.cert_tol, kd.width
-            )
+                platform.p, platform.joint_range, platform.max_thrust, self.tol, kd.D, kd.tol, kd.cert_tol, kd.width,
+                self.B, Bp, NNt, self.Lc, np.asarray(ALPHAS, dtype=float),
+            )  # fmt: skip
 
 
 _BASES: dict[int, _Basis] = {}

@@ -195,3 +195,19 @@ def test_points_the_dual_leaves_undecided_are_settled_by_rays_exactly(square, mo
         assert got == pytest.approx(every.min(), rel=1e-8)
         assert every[k] == pytest.approx(got, rel=1e-8)  # the witness attains it
     assert any(np.any(s == UNDECIDED) for s in seen)  # the ray path ran
+
+
+def test_the_compiled_candidates_are_the_numpy_ones(square):
+    from smqtool.allocation.kernels import membership as K
+    from smqtool.robust import membership as M
+
+    _, _, P, W, _ = square
+    k = M._basis(P)
+    n3 = 3 * P.n
+    for T0 in (W.mean(axis=0), W[0] + np.r_[8.0, -3.0, 0, 0, 0, 0], W[3] + np.r_[0, 0, 0, 0.3, 0, 0.1]):
+        want_b, want_M = M._candidates(k, T0)
+        bases, Ms = np.zeros((2 * len(M.ALPHAS), n3)), np.zeros((2 * len(M.ALPHAS), n3, 6))
+        c = K._candidates(np.ascontiguousarray(T0), k.rec, bases, Ms, np.empty(k.rec.width))
+        assert c == len(want_b) > 1
+        np.testing.assert_allclose(bases[:c], want_b, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(Ms[:c], want_M, rtol=1e-7, atol=1e-9)
