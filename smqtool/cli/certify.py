@@ -116,12 +116,15 @@ def certify_trajectory(
     tk = load_task(task)
     unc = load_uncertainty(uncertainty) if uncertainty is not None else None  # a bad file: exit 2 before any work
     dest = out if out is not None else Path.cwd()
-    writes = out is not None or time_scale or time_optimal
-    with staged_folder(dest) if writes else nullcontext(dest) as stage:  # every file, or none on Ctrl-C
+    early = out is not None or time_optimal  # the retimings write their tasks while they run
+    with staged_folder(dest) if early else nullcontext(dest) as stage:  # every file, or none on Ctrl-C
         # a robust retiming that is not exact, a sampling over the budget: exit 2 before any work
         c = certify_task(platform, tk, stage, samples=samples, rate=rate, solver=solver, time_scale=time_scale,
                          retiming=retiming, uncertainty=unc, sets=out is not None)  # fmt: skip
-        outputs = write_certificate_files(platform, tk, c, stage, out is not None, time_scale, dpi)
+        ts = c.time_scaling
+        late = not early and time_scale and ts is not None and ts.retimed is not None  # only --time-scale's task
+        with staged_folder(dest) if late else nullcontext(stage) as folder:
+            outputs = write_certificate_files(platform, tk, c, folder, out is not None, time_scale, dpi)
     outputs = {k: str(dest / Path(v).name) for k, v in outputs.items()}
     doc = task_certificate_document(platform.name, tk, c, outputs)
     failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed

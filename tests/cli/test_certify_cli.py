@@ -150,3 +150,25 @@ def test_bad_input_exits_2_with_one_line_in_a_real_process(case, tmp_path):
     assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], p.stderr
     assert "Traceback" not in p.stderr and p.stdout == ""
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_time_scale_stages_a_folder_only_when_there_is_a_retimed_task_to_write(tmp_path, monkeypatch):
+    """A static task has no retimed task: nothing is written, so no temporary folder may be made in the working
+    folder (it may be read-only). The first certify_task version staged one for every --time-scale."""
+    import smqtool.cli.certify as cmd
+
+    staged = []
+    real = cmd.staged_folder
+
+    def spy(folder):
+        staged.append(folder)
+        return real(folder)
+
+    monkeypatch.setattr(cmd, "staged_folder", spy)
+    monkeypatch.chdir(tmp_path)
+    r = runner.invoke(app, ["certify-trajectory", "s3q-prototype", "s3q-hover", "--time-scale", "--samples", "5"])
+    assert r.exit_code == 0, r.output
+    assert staged == [] and list(tmp_path.iterdir()) == []
+    r = runner.invoke(app, ["certify-trajectory", "s3q-prototype", "s3q-rectangle", "--time-scale", "--samples", "20"])
+    assert r.exit_code in (0, 1), r.output
+    assert staged == [tmp_path] and [p.name for p in tmp_path.iterdir()] == ["s3q-rectangle-retimed.yaml"]
