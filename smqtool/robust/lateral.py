@@ -10,6 +10,11 @@ the horizontal heading ``u(a)``. Two shortcuts keep its outcome:
   with), every vertex's point ``W_v + c (1 - 1e-9) u(a)`` is tested at once
   (:func:`smqtool.robust.membership.member_status`; a point the dual leaves undecided, next to the
   boundary, by its vertex's ray): all inside proves ``f(a) >= c (1 - 1e-9)``;
+* **vertices that cannot matter are left out of the sample tests.** After the first heading's exact
+  value f(h_0), one membership batch proves, for most vertices, ``t_v(a) >= f(h_0) (1 - 1e-9)`` at
+  every heading (:func:`_unpruned`: a regular polygon around W_v whose inscribed circle has that
+  radius); every later sample test is at a value at most that, so it needs the other vertices only,
+  and a sample's minimum over them, when at most that level, is its exact value;
 * **the golden-section phase runs on a few candidate vertices.** After its first point x1, one
   membership batch proves that every other vertex has ``t_v(a) >= c`` on the whole bracket,
   ``c = max(f(best sample), f(x1))`` (every later test is at a value at most f(x1): the value the
@@ -33,6 +38,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.model.platform import Platform
 from smqtool.robust.membership import OUTSIDE, UNDECIDED, member_status, members
 from smqtool.wrenchset.figures import LATERAL_SAMPLES
 from smqtool.wrenchset.rays import FastRayShooter
@@ -50,6 +56,8 @@ ARC_PIECES = 4
 #: Most candidate vertices whose rays stand for every vertex in the golden-section phase.
 MAX_CANDIDATES = 48
 _REL = 1.0 - 1e-9
+#: Corners of the polygon that proves a vertex irrelevant to the heading samples (:func:`_unpruned`).
+PRUNE_SIDES = 24
 
 
 def _u(a: float) -> FloatArray:
@@ -86,6 +94,22 @@ def _candidates(
     return np.r_[k, bad].astype(np.intp)
 
 
+def _unpruned(P: Platform, W: FloatArray, c: float) -> NDArray[np.intp]:
+    """The vertices (sorted indices into W) not proved ``t_v(a) >= c`` at every heading a.
+
+    The regular :data:`PRUNE_SIDES`-gon of radius ``c / cos(pi / K)`` around W_v has the circle of radius c
+    inside: its corners ``W_v + R u(2 pi i / K)`` in the (convex) feasible set prove every ray from W_v at
+    least c long (one membership batch, one base wrench per corner heading).
+    """
+    K = PRUNE_SIDES
+    h = 2 * np.pi * np.arange(K) / K
+    A = np.zeros((K, 6))
+    A[:, 0], A[:, 1] = np.cos(h), np.sin(h)
+    rows = (W[:, None, :] + (c / math.cos(math.pi / K)) * A[None, :, :]).reshape(-1, 6)
+    ok = members(P, rows, groups=np.tile(np.arange(K), len(W))).reshape(len(W), K).all(axis=1)
+    return np.flatnonzero(~ok)
+
+
 def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tuple[float, int]:
     """``(min over headings of min over vertices of t_v, witness index into W)`` (module docstring).
 
@@ -102,14 +126,28 @@ def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tupl
     P = shoot.platform
     last = [0]
     warm: list[FloatArray | None] = [None]
+    every = np.arange(len(W))
 
-    def exact(a: float, S: FloatArray = W, idx: NDArray[np.intp] | None = None) -> tuple[float, int]:
-        t, k = min_over(shoot, S, _u(a), first=0 if idx is not None else last[0], warm=warm)
-        if idx is None:
-            last[0] = k
-        return max(t, 0.0), (k if idx is None else int(idx[k]))
+    def over(a: float, idx: NDArray[np.intp]) -> tuple[float, int]:
+        """min over the vertices idx (sorted) along heading a, from the last witness when it is among them."""
+        pos = int(np.searchsorted(idx, last[0]))
+        first = pos if pos < idx.size and idx[pos] == last[0] else 0
+        t, k = min_over(shoot, W[idx], _u(a), first=first, warm=warm)
+        last[0] = int(idx[k])
+        return max(t, 0.0), last[0]
 
-    def no_better(a: float, v: float, S: FloatArray = W) -> bool:
+    def exact(a: float, tiers: list[tuple[NDArray[np.intp], float]]) -> tuple[float, int]:
+        """f(a): the minimum over the smallest tier (vertices, level: every other vertex is at least the level)
+        whose minimum is at most its level, exact there."""
+        for idx, level in tiers:
+            t, k = over(a, idx)
+            if t <= level or idx.size == len(W):
+                return t, k
+        return over(a, every)
+
+    def no_better(a: float, v: float, tiers: list[tuple[NDArray[np.intp], float]]) -> bool:
+        idx = next((i for i, level in tiers if v * _REL <= level), every)  # the others are at least v there
+        S = W[idx]
         st = member_status(P, S + (v * _REL) * _u(a)[None, :])
         if np.any(st == OUTSIDE):
             return False
@@ -125,31 +163,31 @@ def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tupl
     hs = np.linspace(0.0, 2 * np.pi, LATERAL_SAMPLES, endpoint=False)
     vals = np.full(hs.size, math.inf)
     wit = np.zeros(hs.size, dtype=int)
-    for j, a in enumerate(hs):
+    vals[0], wit[0] = over(float(hs[0]), every)
+    tiers = [(every, math.inf)]
+    if math.isfinite(vals[0]) and vals[0] > 0:  # every later sample test is at most at f(h_0) (1 - 1e-9)
+        tiers.insert(0, (_unpruned(P, W, float(vals[0]) * _REL), float(vals[0]) * _REL))
+    for j in range(1, hs.size):
         best = float(vals.min())
-        if not (math.isfinite(best) and best > 0 and no_better(float(a), best)):
-            vals[j], wit[j] = exact(float(a))
+        if not (math.isfinite(best) and best > 0 and no_better(float(hs[j]), best, tiers)):
+            vals[j], wit[j] = exact(float(hs[j]), tiers)
     k = int(np.argmin(vals))
     step = float(hs[1] - hs[0])
     lo, hi = hs[k] - step, hs[k] + step
     x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1, w1 = exact(x1)  # nothing to compare with
+    f1, w1 = exact(x1, tiers)  # nothing to compare with
     # every later test is at a value <= f1 (the value kept only falls): the others proved above max(best sample, f1)
     c = max(float(vals[k]), f1)
-    idx = _candidates(shoot, W, int(wit[k]), lo, hi, c)
-    Wc = W if idx is None else W[idx]
+    pool = next((i for i, level in tiers if c <= level and wit[k] in i), every)
+    idx = _candidates(shoot, W[pool], int(np.searchsorted(pool, wit[k])), lo, hi, c)
+    if idx is not None:
+        tiers.insert(0, (np.sort(pool[idx]), c))
 
     def point(a: float, fp: float) -> tuple[float, int]:
-        """f at a, or (inf, -1) when known to be no better than the value fp > 0 it is compared with.
-
-        On the candidates alone where that is exact: a test at fp (1 - 1e-9) <= c, a value <= c."""
-        if fp > 0 and no_better(a, fp, Wc if idx is not None and fp * _REL <= c else W):
+        """f at a, or (inf, -1) when known to be no better than the value fp > 0 it is compared with."""
+        if fp > 0 and no_better(a, fp, tiers):
             return math.inf, -1
-        if idx is not None:
-            t, v = exact(a, Wc, idx)
-            if t <= c:
-                return t, v
-        return exact(a)
+        return exact(a, tiers)
 
     f2, w2 = point(x2, f1)
     while hi - lo > 1e-7:

@@ -211,3 +211,16 @@ def test_the_compiled_candidates_are_the_numpy_ones(square):
         assert c == len(want_b) > 1
         np.testing.assert_allclose(bases[:c], want_b, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(Ms[:c], want_M, rtol=1e-7, atol=1e-9)
+
+
+def test_pruned_vertices_are_at_least_the_level_at_every_heading(square):
+    _, _, P, W, _ = square
+    shoot = FastRayShooter(P)
+    c = F._min_over_vertices(shoot, W, np.array([1.0, 0, 0, 0, 0, 0]))[0] * (1 - 1e-9)
+    keep = lateral._unpruned(P, W, c)
+    pruned = np.setdiff1d(np.arange(len(W)), keep)
+    assert 0 < pruned.size < len(W)
+    for a in np.random.default_rng(8).uniform(0, 2 * np.pi, 16):
+        u = np.array([math.cos(a), math.sin(a), 0, 0, 0, 0])
+        t = np.array([shoot.bracket(W[v], u).value for v in pruned])
+        assert np.all(t >= c * (1 - 1e-9))
