@@ -110,6 +110,59 @@ def _unpruned(P: Platform, W: FloatArray, c: float) -> NDArray[np.intp]:
     return np.flatnonzero(~ok)
 
 
+class _Search:
+    """The evaluations of the lateral search: f(a) and "no better than v" on tiers of vertices.
+
+    A tier is ``(indices into W (sorted), level)``: every vertex outside it is proved at least ``level``
+    wherever the tier is used; the tiers are tried smallest first, ``(every vertex, inf)`` last.
+    """
+
+    def __init__(self, shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> None:
+        self.shoot, self.W, self.min_over = shoot, W, min_over
+        self.every = np.arange(len(W))
+        self.tiers: list[tuple[NDArray[np.intp], float]] = [(self.every, math.inf)]
+        self.last = 0
+        self.warm: list[FloatArray | None] = [None]
+
+    def over(self, a: float, idx: NDArray[np.intp]) -> tuple[float, int]:
+        """min over the vertices idx along heading a, from the last witness when it is among them."""
+        pos = int(np.searchsorted(idx, self.last))
+        first = pos if pos < idx.size and idx[pos] == self.last else 0
+        t, k = self.min_over(self.shoot, self.W[idx], _u(a), first=first, warm=self.warm)
+        self.last = int(idx[k])
+        return max(t, 0.0), self.last
+
+    def exact(self, a: float) -> tuple[float, int]:
+        """f(a) and its witness: the minimum over the smallest tier whose minimum is at most its level."""
+        for idx, level in self.tiers:
+            t, k = self.over(a, idx)
+            if t <= level or idx.size == len(self.W):
+                return t, k
+        return self.over(a, self.every)
+
+    def no_better(self, a: float, v: float) -> bool:
+        """Proves ``f(a) >= v (1 - 1e-9)`` (module docstring), on the smallest tier whose level is at least that."""
+        idx = next((i for i, level in self.tiers if v * _REL <= level), self.every)
+        S = self.W[idx]
+        st = member_status(self.shoot.platform, S + (v * _REL) * _u(a)[None, :])
+        if np.any(st == OUTSIDE):
+            return False
+        for j in np.flatnonzero(st == UNDECIDED):  # next to the boundary: its ray settles it
+            br = self.shoot.bracket(S[j], _u(a), start=self.warm[0])
+            if br.lo == -math.inf:
+                return False
+            self.warm[0] = br.normal
+            if br.value < v * _REL:
+                return False
+        return True
+
+    def point(self, a: float, fp: float) -> tuple[float, int]:
+        """f at a, or (inf, -1) when known to be no better than the value fp > 0 it is compared with."""
+        if fp > 0 and self.no_better(a, fp):
+            return math.inf, -1
+        return self.exact(a)
+
+
 def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tuple[float, int]:
     """``(min over headings of min over vertices of t_v, witness index into W)`` (module docstring).
 
@@ -123,81 +176,37 @@ def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tupl
         The exact minimum over vertices along one direction
         (:func:`smqtool.robust.figures._min_over_vertices`).
     """
-    P = shoot.platform
-    last = [0]
-    warm: list[FloatArray | None] = [None]
-    every = np.arange(len(W))
-
-    def over(a: float, idx: NDArray[np.intp]) -> tuple[float, int]:
-        """min over the vertices idx (sorted) along heading a, from the last witness when it is among them."""
-        pos = int(np.searchsorted(idx, last[0]))
-        first = pos if pos < idx.size and idx[pos] == last[0] else 0
-        t, k = min_over(shoot, W[idx], _u(a), first=first, warm=warm)
-        last[0] = int(idx[k])
-        return max(t, 0.0), last[0]
-
-    def exact(a: float, tiers: list[tuple[NDArray[np.intp], float]]) -> tuple[float, int]:
-        """f(a): the minimum over the smallest tier (vertices, level: every other vertex is at least the level)
-        whose minimum is at most its level, exact there."""
-        for idx, level in tiers:
-            t, k = over(a, idx)
-            if t <= level or idx.size == len(W):
-                return t, k
-        return over(a, every)
-
-    def no_better(a: float, v: float, tiers: list[tuple[NDArray[np.intp], float]]) -> bool:
-        idx = next((i for i, level in tiers if v * _REL <= level), every)  # the others are at least v there
-        S = W[idx]
-        st = member_status(P, S + (v * _REL) * _u(a)[None, :])
-        if np.any(st == OUTSIDE):
-            return False
-        for j in np.flatnonzero(st == UNDECIDED):  # next to the boundary: its ray settles it
-            br = shoot.bracket(S[j], _u(a), start=warm[0])
-            if br.lo == -math.inf:
-                return False
-            warm[0] = br.normal
-            if br.value < v * _REL:
-                return False
-        return True
-
+    s = _Search(shoot, W, min_over)
     hs = np.linspace(0.0, 2 * np.pi, LATERAL_SAMPLES, endpoint=False)
     vals = np.full(hs.size, math.inf)
     wit = np.zeros(hs.size, dtype=int)
-    vals[0], wit[0] = over(float(hs[0]), every)
-    tiers = [(every, math.inf)]
+    vals[0], wit[0] = s.over(float(hs[0]), s.every)
     if math.isfinite(vals[0]) and vals[0] > 0:  # every later sample test is at most at f(h_0) (1 - 1e-9)
-        tiers.insert(0, (_unpruned(P, W, float(vals[0]) * _REL), float(vals[0]) * _REL))
+        s.tiers.insert(0, (_unpruned(shoot.platform, W, float(vals[0]) * _REL), float(vals[0]) * _REL))
     for j in range(1, hs.size):
         best = float(vals.min())
-        if not (math.isfinite(best) and best > 0 and no_better(float(hs[j]), best, tiers)):
-            vals[j], wit[j] = exact(float(hs[j]), tiers)
+        if not (math.isfinite(best) and best > 0 and s.no_better(float(hs[j]), best)):
+            vals[j], wit[j] = s.exact(float(hs[j]))
     k = int(np.argmin(vals))
     step = float(hs[1] - hs[0])
     lo, hi = hs[k] - step, hs[k] + step
     x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1, w1 = exact(x1, tiers)  # nothing to compare with
+    f1, w1 = s.exact(x1)  # nothing to compare with
     # every later test is at a value <= f1 (the value kept only falls): the others proved above max(best sample, f1)
     c = max(float(vals[k]), f1)
-    pool = next((i for i, level in tiers if c <= level and wit[k] in i), every)
+    pool = next((i for i, level in s.tiers if c <= level and wit[k] in i), s.every)
     idx = _candidates(shoot, W[pool], int(np.searchsorted(pool, wit[k])), lo, hi, c)
     if idx is not None:
-        tiers.insert(0, (np.sort(pool[idx]), c))
-
-    def point(a: float, fp: float) -> tuple[float, int]:
-        """f at a, or (inf, -1) when known to be no better than the value fp > 0 it is compared with."""
-        if fp > 0 and no_better(a, fp, tiers):
-            return math.inf, -1
-        return exact(a, tiers)
-
-    f2, w2 = point(x2, f1)
+        s.tiers.insert(0, (np.sort(pool[idx]), c))
+    f2, w2 = s.point(x2, f1)
     while hi - lo > 1e-7:
         if f1 <= f2:
             hi, x2, f2, w2 = x2, x1, f1, w1
             x1 = hi - _GOLDEN * (hi - lo)
-            f1, w1 = point(x1, f2)
+            f1, w1 = s.point(x1, f2)
         else:
             lo, x1, f1, w1 = x1, x2, f2, w2
             x2 = lo + _GOLDEN * (hi - lo)
-            f2, w2 = point(x2, f1)
+            f2, w2 = s.point(x2, f1)
     value, _, w = min((float(vals[k]), 0, int(wit[k])), (f1, 1, w1), (f2, 2, w2))
     return value, w
