@@ -10,6 +10,7 @@ Also the Dask progress bar that ``design sweep`` shares (:func:`backend_progress
 
 from __future__ import annotations
 
+import json
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -136,16 +137,15 @@ def run_campaign_cmd(
 ) -> None:
     """Run a campaign and write its outputs (module docstring); raises ``typer.Exit`` with the exit code."""
     from smqtool.campaign import parse_success, run_campaign
-
-    thresholds = parse_requirements(require)
-    criterion = parse_success(success)
-    if out is not None:
-        check_output_folder(out)
     from smqtool.campaign.resume import interrupted
     from smqtool.campaign.setup import build_campaign
     from smqtool.report import campaign as report
     from smqtool.report.preflight import default_out_dir
 
+    thresholds = parse_requirements(require)
+    criterion = parse_success(success)
+    if out is not None:
+        check_output_folder(out)
     spec = build_campaign(design, task, scenario, runs=runs, uncertainty=uncertainty, plant=plant, solver=solver,
                           duration=duration, gains=gains)  # fmt: skip
     refuse_without_hover(spec.platform)  # as a single run: exit 1 with one line, before any run
@@ -159,8 +159,6 @@ def run_campaign_cmd(
     except KeyboardInterrupt:
         kept_interrupted(report.interrupted_message(interrupted(out_dir, runs)))
     text = files["summary"].read_text(encoding="utf-8")
-    import json
-
     failed = check_requirements(json.loads(text), thresholds)
     if json_out:
         sys.stdout.write(text)
