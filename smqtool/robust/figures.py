@@ -217,8 +217,8 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
     open_ = np.ones(len(starts), dtype=bool)
     ub = np.full(len(starts), math.inf)  # certified upper bounds of t_v
     level = np.full(len(starts), math.inf)  # a level at which the dual left the vertex's point undecided
-    zs: list[float] = []
-    zsv: list[float] = []
+    zs: list[float] = []  # vertical force of the support point along each normal (computed when a test needs it)
+    normals: list[FloatArray] = []
     shot: list[int] = []
     idle = 0  # rays since a test that proved nothing (0: test after the next ray)
     for _ in range(len(starts)):
@@ -232,8 +232,7 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
             idle = 0
         if math.isfinite(br.lo):
             w = br.normal
-            zs.append(float(support_point(P, w[None])[0, 2]))
-            zsv.append(zs[-1])
+            normals.append(w)
             shot.append(k)
             ub = np.minimum(ub, float(support(P, w)) - starts @ w)
         rest = np.flatnonzero(open_)
@@ -243,10 +242,12 @@ def _min_free_rays(shoot: FastRayShooter, starts: FloatArray, u: FloatArray) -> 
         if below.size:  # certainly below the best so far: its ray first, no membership test
             k = int(below[int(np.argmin(ub[below]))])
             continue
-        if zs and idle == 0:  # each row with the vertical force of the nearest vertex shot so far
+        if shot and idle == 0:  # each row with the vertical force of the nearest vertex shot so far
+            if len(zs) < len(normals):  # the support points of the normals since the last test, at once
+                zs.extend(float(z) for z in support_point(P, np.asarray(normals[len(zs) :]))[:, 2])
             d = ((starts[rest][:, None, :] - starts[shot][None, :, :]) ** 2).sum(axis=2)
             test = starts[rest] + best * (1.0 - 1e-9) * u[None, :]
-            test[:, 2] += np.asarray(zsv)[np.argmin(d, axis=1)]
+            test[:, 2] += np.asarray(zs)[np.argmin(d, axis=1)]
             st = member_status(P, test, cheap=False)  # points near the boundary: the dual's verdict
             und = rest[st == UNDECIDED]  # next to the boundary: their rays settle them
             level[und] = np.minimum(level[und], best * (1.0 - 1e-9))
