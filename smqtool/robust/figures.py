@@ -180,7 +180,7 @@ def _min_over_vertices(
             continue
         need = (best + c[rest]) * (1.0 - 1e-9)
         st = member_status(P, starts[rest] + need[:, None] * u[None, :])
-        was = best
+        was, pending = best, []
         for j, t_need in zip(rest[st == UNDECIDED], need[st == UNDECIDED], strict=True):
             br = shoot.bracket(starts[j], u, start=w)  # settles the point (cheaper than the SOCP)
             if br.lo == -math.inf:
@@ -189,12 +189,15 @@ def _min_over_vertices(
             if warm is not None:
                 warm[0] = w
             open_[j] = False
-            ub = np.minimum(ub, (float(support(P, w)) - starts @ w) - c)
+            pending.append(w)
             if br.value < t_need and br.value - c[j] < best:  # outside: its ray is a new best
                 best, arg = br.value - c[j], int(j)
         bad = rest[st == OUTSIDE]
         if bad.size == 0 and best == was:
             return best, arg
+        for wp in pending:  # the settling rays' bounds, needed only now
+            ub = np.minimum(ub, (float(support(P, wp)) - starts @ wp) - c)
+        pending.clear()
         queue = [int(j) for j in bad[np.argsort(ub[bad])][:RAYS_PER_ROUND]]
 
 
