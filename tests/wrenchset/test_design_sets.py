@@ -36,7 +36,8 @@ def test_read_overlay_refuses_a_folder_naming_the_option(tmp_path):
 def test_overlay_allocates_every_row(platform, tmp_path):
     f = tmp_path / "w.csv"
     G = platform.G()
-    f.write_text("t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3\n" + "".join(f"{k},{','.join(map(str, G))}\n" for k in range(3)))
+    rows = "".join(f"{k},{','.join(map(str, G))}\n" for k in range(3))
+    f.write_text("t,u_f1,u_f2,u_f3,u_tau1,u_tau2,u_tau3\n" + rows)
     batch = overlay(platform, read_overlay(f))
     assert batch is not None and np.all(batch.feasible) and batch.feasible.shape == (3,)
     assert overlay(platform, None) is None
