@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.model.platform import Platform
-from smqtool.robust.membership import OUTSIDE, UNDECIDED, member_status, members
+from smqtool.robust.membership import INSIDE, OUTSIDE, UNDECIDED, member_status
 from smqtool.wrenchset.figures import LATERAL_SAMPLES
 from smqtool.wrenchset.rays import FastRayShooter
 
@@ -87,7 +87,8 @@ def _candidates(
     A = arc_points(lo, hi, c)
     rows = (W[others][:, None, :] + A[None, :, :]).reshape(-1, 6)
     point = np.tile(np.arange(A.shape[0]), others.size)  # one base wrench per arc point
-    ok = members(shoot.platform, rows, groups=point).reshape(others.size, A.shape[0]).all(axis=1)
+    st = member_status(shoot.platform, rows, groups=point, block=A.shape[0])  # a vertex's points: one block
+    ok = (st == INSIDE).reshape(others.size, A.shape[0]).all(axis=1)  # undecided: a candidate
     bad = others[~ok]
     if bad.size + 1 > MAX_CANDIDATES:
         return None
@@ -99,14 +100,16 @@ def _unpruned(P: Platform, W: FloatArray, c: float) -> NDArray[np.intp]:
 
     The regular :data:`PRUNE_SIDES`-gon of radius ``c / cos(pi / K)`` around W_v has the circle of radius c
     inside: its corners ``W_v + R u(2 pi i / K)`` in the (convex) feasible set prove every ray from W_v at
-    least c long (one membership batch, one base wrench per corner heading).
+    least c long (one membership batch, one base wrench per corner heading; a vertex's corners after
+    one that is not inside are not examined, and a corner the dual leaves undecided keeps the vertex).
     """
     K = PRUNE_SIDES
     h = 2 * np.pi * np.arange(K) / K
     A = np.zeros((K, 6))
     A[:, 0], A[:, 1] = np.cos(h), np.sin(h)
     rows = (W[:, None, :] + (c / math.cos(math.pi / K)) * A[None, :, :]).reshape(-1, 6)
-    ok = members(P, rows, groups=np.tile(np.arange(K), len(W))).reshape(len(W), K).all(axis=1)
+    st = member_status(P, rows, groups=np.tile(np.arange(K), len(W)), block=K)  # a vertex's corners: one block
+    ok = (st == INSIDE).reshape(len(W), K).all(axis=1)  # a corner left undecided keeps the vertex
     return np.flatnonzero(~ok)
 
 

@@ -75,13 +75,15 @@ def members(
 
 
 def member_status(
-    platform: Platform, T: FloatArray, cheap: bool = True, groups: NDArray[np.intp] | None = None
+    platform: Platform, T: FloatArray, cheap: bool = True, groups: NDArray[np.intp] | None = None, block: int = 0
 ) -> NDArray[np.int8]:
     """:func:`members` without the SOCP: per row of T (m, 6), INSIDE, OUTSIDE or UNDECIDED (int8, (m,)).
 
     UNDECIDED rows are those the dual allocator could neither allocate nor certify infeasible (near the
     boundary of the set); on a design whose allocator is not the dual, every row is decided (the batch
-    allocator's verdict, its hand-overs included).
+    allocator's verdict, its hand-overs included). With ``block`` > 0 (dual designs) the rows come in
+    consecutive blocks of that many whose only question is "all inside": the rows of a block after one
+    that is not inside are not examined (UNDECIDED).
     """
     T = np.ascontiguousarray(T, dtype=float)
     m = T.shape[0]
@@ -105,7 +107,7 @@ def member_status(
             T0[g] = T[rows].mean(axis=0)
         use[g] = cheap and rows.size >= MIN_ROWS and k.rank6
     status = np.empty(m, dtype=np.int64)
-    member_rows(T, label, T0, use, k.rec, status)
+    member_rows(T, label, T0, use, int(block), k.rec, status)
     out = np.full(m, UNDECIDED, dtype=np.int8)
     out[(status == CERTIFIED) | (status == OPTIMAL)] = INSIDE
     out[(status == INFEASIBLE) | (status == TOO_LARGE)] = OUTSIDE

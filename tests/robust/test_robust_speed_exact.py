@@ -224,3 +224,22 @@ def test_pruned_vertices_are_at_least_the_level_at_every_heading(square):
         u = np.array([math.cos(a), math.sin(a), 0, 0, 0, 0])
         t = np.array([shoot.bracket(W[v], u).value for v in pruned])
         assert np.all(t >= c * (1 - 1e-9))
+
+
+def test_blocks_stop_at_their_first_row_not_inside_and_keep_the_verdict(square):
+    _, _, P, W, _ = square
+    K = 8
+    h = 2 * np.pi * np.arange(K) / K
+    A = np.zeros((K, 6))
+    A[:, 0], A[:, 1] = np.cos(h), np.sin(h)
+    rows = (W[:, None, :] + 18.0 * A[None, :, :]).reshape(-1, 6)  # some vertices all inside, some not
+    g = np.tile(np.arange(K), len(W))
+    full = member_status(P, rows, groups=g).reshape(len(W), K)
+    blk = member_status(P, rows, groups=g, block=K).reshape(len(W), K)
+    every_in = (full == INSIDE).all(axis=1)
+    assert 0 < every_in.sum() < len(W)
+    np.testing.assert_array_equal((blk == INSIDE).all(axis=1), every_in)
+    for f, b in zip(full, blk, strict=True):  # the same verdicts up to the first row not inside, nothing after
+        j = int(np.argmax(f != INSIDE)) if np.any(f != INSIDE) else K
+        np.testing.assert_array_equal(b[: j + 1], f[: j + 1])
+        assert np.all(b[j + 1 :] == UNDECIDED)

@@ -28,10 +28,12 @@ from smqtool.allocation.kernels.dual import dual_one
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["CERTIFIED", "MemberData", "member_data", "member_rows"]
+__all__ = ["CERTIFIED", "SKIPPED", "MemberData", "member_data", "member_rows"]
 
 #: Row status: proved by a candidate of the cheap certificate (the dual's statuses are >= 0).
 CERTIFIED = -1
+#: Row status: not examined (its block already has a row that is not inside).
+SKIPPED = -2
 
 
 class MemberData(NamedTuple):
@@ -208,12 +210,20 @@ def _inside(base: np.ndarray, M: np.ndarray, d: np.ndarray, rec: MemberData) -> 
 
 @jit_kernel
 def member_rows(
-    T: np.ndarray, group: np.ndarray, T0: np.ndarray, cheap: np.ndarray, rec: MemberData, status: np.ndarray
+    T: np.ndarray,
+    group: np.ndarray,
+    T0: np.ndarray,
+    cheap: np.ndarray,
+    block: int,
+    rec: MemberData,
+    status: np.ndarray,
 ) -> None:
     """Status of every row of T (m, 6) [N, N m] (module docstring) into ``status`` (m,) int64.
 
     Row r belongs to group ``group[r]``; group g has the base wrench ``T0[g]`` (6,), and the certificate's
-    candidates (:func:`_candidates`) where ``cheap[g]`` (else the dual on every row of the group).
+    candidates (:func:`_candidates`) where ``cheap[g]`` (else the dual on every row of the group). With
+    ``block`` > 0 the rows come in consecutive blocks of that many, of which only "all inside" matters:
+    after a row of a block that is not inside, the block's remaining rows get :data:`SKIPPED`.
     """
     n3 = 3 * rec.n
     G, c = T0.shape[0], 2 * rec.alphas.size
@@ -225,7 +235,11 @@ def member_rows(
         if cheap[g]:
             count[g] = _candidates(T0[g], rec, bases[g], Ms[g], out)
     d = np.empty(6)
+    failed = -1  # the block with a row not inside
     for r in range(T.shape[0]):
+        if block > 0 and r // block == failed:
+            status[r] = SKIPPED
+            continue
         g = group[r]
         for j in range(6):
             d[j] = T0[g, j] - T[r, j]
@@ -238,3 +252,5 @@ def member_rows(
             status[r] = CERTIFIED
         else:
             status[r] = dual_one(T[r], rec.D, rec.n, rec.tol, rec.cert_tol, False, out)
+            if block > 0 and status[r] != OPTIMAL:
+                failed = r // block
