@@ -382,13 +382,16 @@ def _hovering(
         for key in keys:
             figs[key] = RobustFigure(None, verts[k], "cannot hover at some vertex of the uncertainty set")
         return
+    north: tuple[float, int, FloatArray | None] = (math.inf, 0, None)
     for key, a in (("north", 0.0), ("east", math.pi / 2)):
-        t, k = _min_over_vertices(shoot, W, np.array([math.cos(a), math.sin(a), 0, 0, 0, 0]))
+        warm: list[FloatArray | None] = [None]
+        t, k = _min_over_vertices(shoot, W, np.array([math.cos(a), math.sin(a), 0, 0, 0, 0]), warm=warm)
         figs[f"max_lateral_force_N.{key}"] = RobustFigure(max(t, 0.0), verts[k])
+        north = (t, k, warm[0]) if key == "north" else north
     for j, ax in enumerate(AXES):
         e = np.eye(6)[3 + j]
         tn, kn = _min_over_vertices(shoot, W, -e)
         tp, kp = _min_over_vertices(shoot, W, e)
         figs[f"max_torque_Nm.{ax}"] = RobustFigure(max(min(tn, tp), 0.0), verts[kn if tn <= tp else kp])
-    t, k = min_lateral(shoot, W, _min_over_vertices)
+    t, k = min_lateral(shoot, W, _min_over_vertices, north=north)  # heading 0 is north: computed once
     figs["max_lateral_force_N.min_over_directions"] = RobustFigure(t, verts[k])

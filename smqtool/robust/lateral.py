@@ -166,7 +166,9 @@ class _Search:
         return self.exact(a)
 
 
-def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tuple[float, int]:
+def min_lateral(
+    shoot: FastRayShooter, W: FloatArray, min_over: MinOver, north: tuple[float, int, FloatArray | None] | None = None
+) -> tuple[float, int]:
     """``(min over headings of min over vertices of t_v, witness index into W)`` (module docstring).
 
     Parameters
@@ -178,12 +180,19 @@ def min_lateral(shoot: FastRayShooter, W: FloatArray, min_over: MinOver) -> tupl
     min_over : callable
         The exact minimum over vertices along one direction
         (:func:`smqtool.robust.figures._min_over_vertices`).
+    north : (float, int, ndarray or None), optional
+        ``min_over`` along heading 0 already run (cold, from vertex 0): its value, witness and last normal;
+        the search starts from them instead of running it again (the same computation).
     """
     s = _Search(shoot, W, min_over)
     hs = np.linspace(0.0, 2 * np.pi, LATERAL_SAMPLES, endpoint=False)
     vals = np.full(hs.size, math.inf)
     wit = np.zeros(hs.size, dtype=int)
-    vals[0], wit[0] = s.over(float(hs[0]), s.every)
+    if north is None:
+        vals[0], wit[0] = s.over(float(hs[0]), s.every)
+    else:
+        vals[0], wit[0], s.warm[0] = max(north[0], 0.0), north[1], north[2]
+        s.last = north[1]
     if math.isfinite(vals[0]) and vals[0] > 0:  # every later sample test is at most at f(h_0) (1 - 1e-9)
         s.tiers.insert(0, (_unpruned(shoot.platform, W, float(vals[0]) * _REL), float(vals[0]) * _REL))
     for j in range(1, hs.size):
