@@ -37,43 +37,19 @@ class CommandEntry(NamedTuple):
 
 #: Every top-level command, in the order of ``smqtool --help``.
 COMMANDS: dict[str, CommandEntry] = {
-    "allocate": CommandEntry(
-        "smqtool.cli.allocate",
-        "Allocate a wrench (or hover) to thrust vectors.",
-    ),
-    "certify-trajectory": CommandEntry(
-        "smqtool.cli.certify",
-        "Certify a task sample by sample (exit 1 if not).",
-    ),
-    "plan": CommandEntry(
-        "smqtool.cli.plan",
-        "Plan a certified trajectory through a route (exit 1 if none).",
-    ),
-    "check-design": CommandEntry(
-        "smqtool.cli.check_design",
-        "Check a design: actuation, hover, capability figures.",
-    ),
-    "compare": CommandEntry(
-        "smqtool.cli.compare",
-        "Compare designs side by side, figure by figure.",
-    ),
-    "simulate": CommandEntry(
-        "smqtool.cli.simulate",
-        "Fly a task in closed loop and write its report.",
-    ),
-    "run": CommandEntry(
-        "smqtool.cli.run",
-        "Check the design, certify the task, simulate it.",
-    ),
+    "allocate": CommandEntry("smqtool.cli.allocate", "Allocate a wrench (or hover) to thrust vectors."),
+    "certify-trajectory": CommandEntry("smqtool.cli.certify", "Certify a task sample by sample (exit 1 if not)."),
+    "plan": CommandEntry("smqtool.cli.plan", "Plan a certified trajectory through a route (exit 1 if none)."),
+    "check-design": CommandEntry("smqtool.cli.check_design", "Check a design: actuation, hover, capability figures."),
+    "compare": CommandEntry("smqtool.cli.compare", "Compare designs side by side, figure by figure."),
+    "simulate": CommandEntry("smqtool.cli.simulate", "Fly a task in closed loop and write its report."),
+    "run": CommandEntry("smqtool.cli.run", "Check the design, certify the task, simulate it."),
     "design": CommandEntry(
         "smqtool.cli.design_cmd",
         "Design studio: sweep and optimise design families described by a sweep file (docs/studio.md).",
     ),
     "export": CommandEntry("smqtool.cli.export", "Export a design to other tools' formats (MuJoCo MJCF)."),
-    "feasible-set": CommandEntry(
-        "smqtool.cli.feasible_set",
-        "Feasible force and moment sets, meshes and figures.",
-    ),
+    "feasible-set": CommandEntry("smqtool.cli.feasible_set", "Feasible force and moment sets, meshes and figures."),
 }
 
 
