@@ -5,34 +5,26 @@ on the Dask backend (:func:`smqtool.campaign.run_campaign`), writes ``summary.js
 and ``worst/`` (:func:`smqtool.report.campaign.write_campaign_outputs`) and prints the success rate.
 Exit 0, or 1 when a ``--require`` threshold on ``summary.json`` is not met; 2 on bad input; 130 when
 interrupted (the finished rows are kept in ``results.csv``; the same command resumes).
-Also the Dask progress bar that ``design sweep`` shares (:func:`backend_progress`).
 """
 
 from __future__ import annotations
 
-import json
-import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 
 from smqtool.cli._common import (
+    SCHEDULER_ENV,
     bad_option,
     check_output_folder,
-    console,
+    emit,
     err_console,
-    print_inputs,
     refuse_without_hover,
-    verdict,
 )
 from smqtool.cli._interrupt import kept_interrupted
-from smqtool.report.documents.requirements import check_requirements, parse_requirements
-
-if TYPE_CHECKING:
-    from smqtool.parallel import Backend
+from smqtool.report.documents.requirements import parse_requirements
 
 __all__ = [
     "RunsOpt",
@@ -40,13 +32,9 @@ __all__ = [
     "SuccessOpt",
     "UncertaintyOpt",
     "WorkersOpt",
-    "backend_progress",
     "refuse_campaign_options",
     "run_campaign_cmd",
 ]
-
-#: Environment variable naming a Dask scheduler (``--scheduler`` of campaigns and ``design sweep|optimize``).
-SCHEDULER_ENV = "SMQTOOL_DASK_SCHEDULER"
 
 RunsOpt = Annotated[
     int | None,
@@ -86,36 +74,6 @@ def refuse_campaign_options(**given: object) -> None:
             raise bad_option(f"--{name}", "only with --runs N (a campaign)")
 
 
-@contextmanager
-def backend_progress(
-    workers: int | None, scheduler: str | None, what: str, total: int | None, quiet: bool = False
-) -> Iterator[tuple[Backend, Callable[[int, int], None]]]:
-    """The Dask backend (:func:`smqtool.parallel.open_backend`) and a progress bar of ``what`` on stderr.
-
-    Yields the backend and ``progress(done, total)``, the library's progress callback; ``quiet`` hides the bar.
-    """
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    from smqtool.parallel import open_backend
-
-    columns = (TextColumn("{task.description}"), BarColumn(bar_width=20), MofNCompleteColumn(),
-               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())  # fmt: skip
-    with open_backend(workers, scheduler) as backend, Progress(*columns, console=err_console, disable=quiet) as bar:
-        task = bar.add_task(f"{what} ({backend.label})", total=total)
-
-        def progress(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total, description=f"{what} ({backend.label})")
-
-        yield backend, progress
-
-
 def run_campaign_cmd(
     design: str,
     task: str,
@@ -140,6 +98,7 @@ def run_campaign_cmd(
     from smqtool.campaign.resume import interrupted
     from smqtool.campaign.setup import build_campaign
     from smqtool.report import campaign as report
+    from smqtool.report.console.progress import backend_bar
     from smqtool.report.preflight import default_out_dir
 
     thresholds = parse_requirements(require)
@@ -153,18 +112,13 @@ def run_campaign_cmd(
     check_output_folder(out_dir)
     quiet = json_out or not err_console.is_terminal
     try:
-        with backend_progress(workers, scheduler, "runs", runs, quiet) as (backend, progress):
+        with backend_bar(workers, scheduler, "runs", runs, quiet) as (backend, progress):
             result = run_campaign(spec, out_dir, backend, criterion, progress)
         files = report.write_campaign_outputs(spec, result, out_dir, criterion, dpi)
     except KeyboardInterrupt:
         kept_interrupted(report.interrupted_message(interrupted(out_dir, runs)))
+    inputs = {"design": spec.design_ref, "task": spec.task_ref, "scenario": spec.scenario_ref,
+              "uncertainty": spec.uncertainty.source if spec.uncertainty else ""}  # fmt: skip
+    lines = partial(report.campaign_lines, spec, result, backend.description, files | result.files)
     text = files["summary"].read_text(encoding="utf-8")
-    failed = check_requirements(json.loads(text), thresholds)
-    if json_out:
-        sys.stdout.write(text)
-    else:
-        print_inputs({"design": spec.design_ref, "task": spec.task_ref, "scenario": spec.scenario_ref,
-                      "uncertainty": spec.uncertainty.source if spec.uncertainty else ""})  # fmt: skip
-        for line in report.campaign_lines(spec, result, backend.description, files | result.files):
-            console.print(line, highlight=False, soft_wrap=True)
-    verdict(failed)
+    emit(text, json_out, lines, inputs=inputs, thresholds=thresholds, highlight=False, soft_wrap=True)

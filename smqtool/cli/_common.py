@@ -18,10 +18,11 @@ Every error is ONE line on stderr, ``error: <command>: <problem>``, control char
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, NoReturn, get_args
 
@@ -44,9 +45,9 @@ if TYPE_CHECKING:
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "EXIT_VERDICT", "DPI_HELP", "DPI_RANGE",
            "MAX_DIRECTIONS", "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName",
-           "RequireOpt", "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option", "check_duration",
-           "check_output_file", "check_output_folder", "console", "err_console", "fly", "one_line",
-           "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
+           "RequireOpt", "SCHEDULER_ENV", "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option",
+           "check_duration", "check_output_file", "check_output_folder", "console", "emit", "err_console", "fly",
+           "one_line", "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
            "verdict"]  # fmt: skip
 
 EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
@@ -270,6 +271,55 @@ def stop(code: int, message: str | None = None) -> NoReturn:
     raise typer.Exit(code)
 
 
+def emit(
+    doc: Mapping[str, Any] | str,
+    json_out: bool,
+    lines: Callable[[], Iterable[Any]] | None = None,
+    *,
+    inputs: Mapping[str, object] | Iterable[tuple[str, object]] | None = None,
+    thresholds: Sequence[str] = (),
+    ok: bool = True,
+    why: str | None = None,
+    why_always: bool = False,
+    **print_kw: Any,
+) -> None:
+    """The end of a command: check ``--require`` on its document, print it, exit 1 on a failed verdict.
+
+    Parameters
+    ----------
+    doc : Mapping or str
+        The command's JSON document (or its text, as written to a file); the thresholds are checked on it first,
+        so that an unknown figure exits 2 before anything is printed.
+    json_out : bool
+        Print ``doc`` (``--json``); else the ``inputs`` lines (:func:`print_inputs`) and ``lines()``.
+    lines : callable, optional
+        The human output (rich renderables or text), computed only without ``--json``.
+    thresholds : sequence of str
+        The parsed ``--require`` expressions.
+    ok : bool
+        The command's own verdict; when False, ``why`` (if given) is said on stderr: without ``--json`` (the
+        document says it), or always with ``why_always`` (a run that did not complete).
+    **print_kw
+        Passed to ``console.print`` for each line (``highlight``, ``soft_wrap``).
+    """
+    from smqtool.report.documents.requirements import check_requirements
+
+    figures = json.loads(doc) if isinstance(doc, str) else doc
+    failed = check_requirements(figures, thresholds) if thresholds else []
+    if json_out and isinstance(doc, str):
+        sys.stdout.write(doc)
+    elif json_out:
+        print_json(doc)
+    else:
+        if inputs is not None:
+            print_inputs(inputs)
+        for line in lines() if lines is not None else ():
+            console.print(line, **print_kw)
+    if not ok and why and (why_always or not json_out):
+        err_console.print(safe(why), highlight=False, soft_wrap=True)
+    verdict(failed, ok)
+
+
 def verdict(failed: Sequence[str], ok: bool = True) -> None:
     """Say which ``--require`` thresholds were not met (one line) and exit 1 unless all are and ``ok``."""
     if failed:
@@ -279,6 +329,9 @@ def verdict(failed: Sequence[str], ok: bool = True) -> None:
 
 
 # ---- simulate and run: their shared options, the inputs they load, the hover refusal, the flight ------------
+
+#: Environment variable naming a Dask scheduler (``--scheduler`` of campaigns and ``design sweep|optimize``).
+SCHEDULER_ENV = "SMQTOOL_DASK_SCHEDULER"
 
 PlantName = Literal["rigid", "quadrotors", "mujoco"]
 PLANTS: tuple[str, ...] = get_args(PlantName)

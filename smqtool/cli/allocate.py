@@ -7,23 +7,13 @@ Calls :func:`smqtool.allocation.allocate`; the document is
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Annotated
 
 import numpy as np
 import typer
 
-from smqtool.cli._common import (
-    EXIT_VERDICT,
-    DesignArg,
-    SmqCommand,
-    SolverOpt,
-    app,
-    bad_option,
-    console,
-    print_inputs,
-    print_json,
-    stop,
-)
+from smqtool.cli._common import DesignArg, SmqCommand, SolverOpt, app, bad_option, emit
 from smqtool.io.loader import load_design
 
 
@@ -56,16 +46,10 @@ def allocate_cmd(
 
     U = platform.G() if hover else np.asarray(wrench, dtype=float)
     res = allocate(platform, U, solver=solver)  # a solver that cannot handle the design: exit 2, naming it
-    if json_out:
-        from smqtool.report.documents.allocation import allocation_document
+    from smqtool.report.documents.allocation import allocation_document
+    from smqtool.report.terminal import allocation_lines
 
-        print_json(allocation_document(platform, solver, res))
-    else:
-        from smqtool.report.terminal import allocation_lines
-
-        print_inputs({"design": loaded.path})
-        for line in allocation_lines(platform.name, [q.name for q in platform.quadrotors], res, hover):
-            console.print(line)
-    if not res.feasible:
-        why = "infeasible: no thrust vectors inside the joint cones and thrust bounds produce this wrench"
-        stop(EXIT_VERDICT, None if json_out else why)
+    lines = partial(allocation_lines, platform.name, [q.name for q in platform.quadrotors], res, hover)
+    why = "infeasible: no thrust vectors inside the joint cones and thrust bounds produce this wrench"
+    doc = allocation_document(platform, solver, res)
+    emit(doc, json_out, lines, inputs={"design": loaded.path}, ok=res.feasible, why=why)

@@ -10,28 +10,15 @@ and ``--uncertainty`` in one result); the document is
 from __future__ import annotations
 
 from contextlib import nullcontext
+from functools import partial
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from smqtool._atomic import staged_folder
-from smqtool.cli._common import (
-    EXIT_OK,
-    EXIT_VERDICT,
-    DpiOpt,
-    JsonOpt,
-    RequireOpt,
-    SmqCommand,
-    SolverOpt,
-    app,
-    check_output_folder,
-    console,
-    print_inputs,
-    print_json,
-    verdict,
-)
-from smqtool.report.documents.requirements import check_requirements, parse_requirements
+from smqtool.cli._common import DpiOpt, JsonOpt, RequireOpt, SmqCommand, SolverOpt, app, check_output_folder, emit
+from smqtool.report.documents.requirements import parse_requirements
 
 #: Sample rate used when neither --samples nor --rate is given [Hz].
 DEFAULT_RATE = 100.0
@@ -108,6 +95,7 @@ def certify_trajectory(
     from smqtool.io.loader import load_design
     from smqtool.report.certify_plot import write_certificate_files
     from smqtool.report.documents.certification import task_certificate_document
+    from smqtool.report.terminal import task_certificate_lines
     from smqtool.robust.uncertainty_file import load_uncertainty
     from smqtool.trajectory.tasks.task import load_task
 
@@ -127,14 +115,6 @@ def certify_trajectory(
             outputs = write_certificate_files(platform, tk, c, folder, out is not None, time_scale, dpi)
     outputs = {k: str(dest / Path(v).name) for k, v in outputs.items()}
     doc = task_certificate_document(platform.name, tk, c, outputs)
-    failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed
-    if json_out:
-        print_json(doc)
-    else:
-        from smqtool.report.terminal import task_certificate_lines
-
-        print_inputs({"design": loaded.path, "task": doc["task_file"]})
-        for line in task_certificate_lines(c, outputs, doc.get("robust")):
-            console.print(line)
-    verdict(failed, c.certified)
-    raise typer.Exit(EXIT_OK if c.certified else EXIT_VERDICT)
+    inputs = {"design": loaded.path, "task": doc["task_file"]}
+    lines = partial(task_certificate_lines, c, outputs, doc.get("robust"))
+    emit(doc, json_out, lines, inputs=inputs, thresholds=thresholds, ok=c.certified)

@@ -8,11 +8,12 @@ Calls :func:`smqtool.robust.design_check.check_design` (the assessment, with ``-
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Annotated
 
 import typer
 
-from smqtool.cli._common import DesignArg, SmqCommand, app, console, err_console, print_json, safe, verdict
+from smqtool.cli._common import DesignArg, SmqCommand, app, emit, err_console, safe, verdict
 from smqtool.io.loader import load_design
 from smqtool.report.documents.requirements import split_requirements
 
@@ -60,17 +61,12 @@ def check_design_cmd(
     split_requirements(given)  # malformed: exit 2 before any work
     design_obj = load_design(design)  # validates before the solver stack is imported
     from smqtool.report.documents.check_design import design_check_document
+    from smqtool.report.robust import design_check_tables
     from smqtool.robust.design_check import check_design
 
     c = check_design(design_obj, uncertainty, faults)  # a bad --uncertainty or --faults: exit 2 before any work
     doc, failed = design_check_document(c, given)
     if c.uncertainty is not None and not json_out:
         err_console.print(f"uncertainty file: {safe(c.uncertainty.source)}", highlight=False)
-    if json_out:
-        print_json(doc)
-    else:
-        from smqtool.report.robust import design_check_tables
-
-        for table in design_check_tables(c):
-            console.print(table)
+    emit(doc, json_out, partial(design_check_tables, c))
     verdict(failed)

@@ -16,6 +16,7 @@ from rich.markup import escape
 from smqtool.cli._common import (
     EXIT_OK,
     EXIT_VERDICT,
+    SCHEDULER_ENV,
     DpiOpt,
     SmqCommand,
     app,
@@ -34,9 +35,6 @@ design_app = typer.Typer(
     no_args_is_help=True,
 )
 app.add_typer(design_app, name="design")
-
-#: Environment variable naming a Dask scheduler (same as --scheduler).
-SCHEDULER_ENV = "SMQTOOL_DASK_SCHEDULER"
 
 SweepArg = Annotated[
     Path,
@@ -96,37 +94,15 @@ def sweep_cmd(
     (finished rows are kept; rerun the same command to resume).
     """
     spec = _read(sweep_file, out, workers)
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    from smqtool.parallel import open_backend
+    from smqtool.report.console.progress import backend_bar
     from smqtool.report.studio import write_sweep_report
     from smqtool.report.terminal import interrupted_sweep_message, sweep_lines
     from smqtool.studio.outputs import best_design_sets
     from smqtool.studio.sweep import interrupted, plan, run_sweep
 
     plan(spec, budget)  # budget and sampling errors before any worker starts
-    columns = (
-        TextColumn("{task.description}"),
-        BarColumn(bar_width=20),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TextColumn("ETA"),
-        TimeRemainingColumn(),
-    )
     try:
-        with open_backend(workers, scheduler) as backend, Progress(*columns, console=err_console) as bar:
-            task = bar.add_task(f"candidates ({backend.label})", total=None)
-
-            def progress(done: int, total: int) -> None:
-                bar.update(task, completed=done, total=total, description=f"candidates ({backend.label})")
-
+        with backend_bar(workers, scheduler, "candidates", None) as (backend, progress):
             outcome = run_sweep(spec, out, backend, budget=budget, progress=progress)
         report = write_sweep_report(outcome, best_design_sets(outcome), out, dpi)
     except KeyboardInterrupt:  # the finished rows are kept, the derived outputs removed

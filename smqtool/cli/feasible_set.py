@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from contextlib import AbstractContextManager
+from functools import partial
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -23,8 +24,8 @@ from smqtool.cli._common import (
     app,
     check_output_folder,
     console,
+    emit,
     print_inputs,
-    print_json,
     safe,
 )
 from smqtool.io.out_paths import figure_path
@@ -118,20 +119,14 @@ def compute_cmd(
         check_output_folder(out)
     from smqtool.io.loader import load_design
     from smqtool.report.documents.feasible_set import feasible_set_document
+    from smqtool.report.terminal import feasible_set_lines
     from smqtool.wrenchset.design_sets import compute_sets
 
     d = load_design(design)
     with _bar(directions, slice_, method) as cb:
         r = compute_sets(d.platform, directions, refine, slice_, method, cb, out, (mesh_format, table_format))
     doc = feasible_set_document(d.platform, r.summary.sets, r.summary, str(d.path), refine, r.files)
-    if json_out:
-        print_json(doc)
-        return
-    from smqtool.report.terminal import feasible_set_lines
-
-    print_inputs({"design": d.path})
-    for line in feasible_set_lines(doc):
-        console.print(line)
+    emit(doc, json_out, partial(feasible_set_lines, doc), inputs={"design": d.path})
 
 
 WrenchesOpt = Annotated[

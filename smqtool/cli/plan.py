@@ -8,6 +8,7 @@ Calls :func:`smqtool.planning.plan.plan_route` on the inputs of
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import Annotated
 
@@ -19,7 +20,7 @@ from smqtool.cli._common import (
     SmqCommand,
     app,
     check_output_folder,
-    console,
+    emit,
     print_inputs,
     print_json,
     stop,
@@ -71,10 +72,5 @@ def plan_cmd(
             print_json(unflyable_document(p.route.name, p.platform.name, str(exc)))
         stop(EXIT_VERDICT, f"cannot fly: {exc}")
     doc = plan_document(res, write_plan_plot(res, p.route, out, dpi))
-    if json_out:
-        print_json(doc)
-    else:
-        for line in plan_lines(doc):
-            console.print(line, highlight=False, soft_wrap=True)
-    if not res.certified:
-        stop(EXIT_VERDICT, None if json_out else f"not certified: {res.reason}")
+    why = f"not certified: {res.reason}"
+    emit(doc, json_out, partial(plan_lines, doc), ok=res.certified, why=why, highlight=False, soft_wrap=True)

@@ -10,13 +10,13 @@ Composes the library calls of ``check-design`` (:func:`smqtool.wrenchset.assessm
 from __future__ import annotations
 
 import sys
+from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from smqtool.cli._common import (
-    EXIT_VERDICT,
     DesignArg,
     DpiOpt,
     DurationOpt,
@@ -29,17 +29,13 @@ from smqtool.cli._common import (
     bad_option,
     check_duration,
     console,
-    err_console,
+    emit,
     fly,
     print_inputs,
-    print_json,
     refuse_without_hover,
     require_option,
-    safe,
-    stop,
-    verdict,
 )
-from smqtool.report.documents.requirements import check_requirements, parse_requirements
+from smqtool.report.documents.requirements import parse_requirements
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -68,13 +64,6 @@ def _check_options(rate: float, duration: float | None) -> None:
     if not (rate > 0 and rate < 1e6):
         raise bad_option("--rate", f"must be a finite number in (0, 1e6) Hz, got {rate:g}")
     check_duration(duration)
-
-
-def _stop(doc: dict[str, Any], json_out: bool, why: str) -> None:
-    """A step before the simulation failed: the JSON document so far (``--json``), the reason, exit 1."""
-    if json_out:
-        print_json(doc)
-    stop(EXIT_VERDICT, f"stopped: {why}")
 
 
 @app.command("run", cls=SmqCommand)
@@ -116,22 +105,16 @@ def run_cmd(
     rep = assess_design(d)
     show(preflight.check_line(rep))
     if not rep.hover.feasible:
-        _stop(run_document(rep), json_out, "the design cannot hover")
+        emit(run_document(rep), json_out, ok=False, why="stopped: the design cannot hover", why_always=True)
     cert = certify(p, tk, rate=rate, solver=solver)
     show(preflight.certification_line(cert))
     if not cert.certified:
-        why = "the task is not feasible as given (try certify-trajectory --time-scale)"
-        _stop(run_document(rep, tk, cert), json_out, why)
+        why = "stopped: the task is not feasible as given (try certify-trajectory --time-scale)"
+        emit(run_document(rep, tk, cert), json_out, ok=False, why=why, why_always=True)
     res = fly(d, tk, f.scenario, plant, solver, quiet=json_out)
     steps = preflight.preflight_sections(rep, cert)  # the report shows the first two steps before the flight
     prov, paths = preflight.write_flight(f, res, sys.argv, feasible_sets(p), steps, dpi)
     doc = run_document(rep, tk, cert, (res, prov, paths["report"]))
-    failed = check_requirements(doc, thresholds)  # an unknown figure: exit 2 before anything is printed
-    for line in preflight.flight_lines(res, paths["report"], step=True):
-        show(line)
-    m = res.metrics
-    if not m.completed:
-        err_console.print(f"simulation did not complete: {safe(m.reason or str(m.status))}")
-    if json_out:
-        print_json(doc)
-    verdict(failed, m.completed)
+    m, lines = res.metrics, partial(preflight.flight_lines, res, paths["report"], step=True)
+    why = f"simulation did not complete: {m.reason or str(m.status)}"
+    emit(doc, json_out, lines, thresholds=thresholds, ok=m.completed, why=why, why_always=True)

@@ -8,8 +8,8 @@ Calls :func:`smqtool.simulation.loop.runner.simulate` on the inputs of
 
 from __future__ import annotations
 
-import json
 import sys
+from functools import partial
 from pathlib import Path
 from typing import Annotated
 
@@ -28,15 +28,11 @@ from smqtool.cli._common import (
     TaskArg,
     app,
     check_duration,
-    console,
-    err_console,
+    emit,
     fly,
-    print_inputs,
     refuse_without_hover,
-    safe,
-    verdict,
 )
-from smqtool.report.documents.requirements import check_requirements, parse_requirements
+from smqtool.report.documents.requirements import parse_requirements
 from smqtool.report.preflight import default_out_dir
 
 __all__ = ["default_out_dir", "simulate_cmd"]
@@ -111,15 +107,7 @@ def simulate_cmd(
     res = fly(f.design, f.task, f.scenario, plant, solver, quiet=json_out)
     sets = None if no_sets else feasible_sets(f.design.platform)
     _, paths = write_flight(f, res, sys.argv, sets, dpi=dpi)  # the input files' provenance: version, hashes
+    m, lines = res.metrics, partial(flight_lines, res, paths["report"])
+    why = f"simulation did not complete: {m.reason or str(m.status)}"
     text = paths["metrics"].read_text(encoding="utf-8")
-    failed = check_requirements(json.loads(text), thresholds)
-    if json_out:
-        sys.stdout.write(text)
-    else:
-        print_inputs(f.used)
-        for line in flight_lines(res, paths["report"]):
-            console.print(line)
-    m = res.metrics
-    if not m.completed:
-        err_console.print(f"simulation did not complete: {safe(m.reason or str(m.status))}")
-    verdict(failed, m.completed)
+    emit(text, json_out, lines, inputs=f.used, thresholds=thresholds, ok=m.completed, why=why, why_always=True)

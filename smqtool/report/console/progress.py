@@ -1,20 +1,24 @@
 """Progress bars on a terminal's stderr (transient: nothing is left once the work is done; none in a pipe or log).
 
 :func:`fraction_bar` shows one bar of a fraction done (``simulate``, ``run``); :func:`block_bars` one bar per
-block of solves (``feasible-set``'s SOCP support functions).
+block of solves (``feasible-set``'s SOCP support functions); :func:`backend_bar` opens the Dask backend with a bar of
+the tasks done on it (campaigns, ``design sweep``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from smqtool.report.console.streams import err_console
 
-__all__ = ["block_bars", "fraction_bar"]
+if TYPE_CHECKING:
+    from smqtool.parallel import Backend
+
+__all__ = ["backend_bar", "block_bars", "fraction_bar"]
 
 
 @contextmanager
@@ -66,3 +70,41 @@ def block_bars(active: bool, total: int, label: str) -> Iterator[Callable[[str, 
             bar.update(tasks[block], completed=min(done, total))
 
         yield update
+
+
+@contextmanager
+def backend_bar(
+    workers: int | None, scheduler: str | None, what: str, total: int | None, quiet: bool = False
+) -> Iterator[tuple[Backend, Callable[[int, int], None]]]:
+    """The Dask backend (:func:`smqtool.parallel.open_backend`) and a bar ``<what> (<backend>)  12/500  ETA``.
+
+    Parameters
+    ----------
+    workers, scheduler
+        As :func:`~smqtool.parallel.open_backend`: worker processes (0: serial, None: decided by the work), or the
+        address of an existing scheduler.
+    what : str
+        What each task is, e.g. ``"runs"``, ``"candidates"``.
+    total : int or None
+        Tasks to do, when known before the backend starts (the library's callback gives it too).
+    quiet : bool
+        No bar (``--json``, or stderr not a terminal).
+
+    Yields
+    ------
+    backend : Backend
+        The open backend (closed on exit, also on Ctrl-C).
+    progress : callable
+        ``progress(done, total)``, the library's progress callback.
+    """
+    from smqtool.parallel import open_backend
+
+    columns = (TextColumn("{task.description}"), BarColumn(bar_width=20), MofNCompleteColumn(),
+               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())  # fmt: skip
+    with open_backend(workers, scheduler) as backend, Progress(*columns, console=err_console, disable=quiet) as bar:
+        task = bar.add_task(f"{what} ({backend.label})", total=total)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total, description=f"{what} ({backend.label})")
+
+        yield backend, progress
