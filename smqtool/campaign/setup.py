@@ -10,9 +10,9 @@ from smqtool.allocation.batch import SOLVERS
 from smqtool.campaign.spec import MAX_RUNS, CampaignDraws, CampaignSpec, check_campaign, load_campaign_uncertainty
 from smqtool.errors import ArgumentError, TaskError
 from smqtool.io.loader import load_design, load_yaml
-from smqtool.io.schema import MAX_MAGNITUDE
 from smqtool.model.platform import Platform
 from smqtool.simulation.loop.runner import PLANTS
+from smqtool.simulation.scenario.inputs import check_duration
 from smqtool.simulation.scenario.reader import check_faults, load_gains, parse_scenario, resolve_scenario_path
 from smqtool.simulation.scenario.spec import ScenarioSpec
 from smqtool.trajectory.tasks.task import Task, load_task
@@ -77,8 +77,7 @@ def check_arguments(runs: int, plant: str, solver: str, duration: float | None) 
         raise ArgumentError("--runs", f"must be in [1, {MAX_RUNS:,}], got {runs}")
     if plant not in PLANTS:
         raise ArgumentError("--plant", f"unknown plant {plant!r} (one of: {', '.join(PLANTS)})")
-    if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
-        raise ArgumentError("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
+    check_duration(duration)
     if solver not in SOLVERS:
         raise ArgumentError("--solver", f"unknown solver {solver!r} (one of: {', '.join(SOLVERS)})")
 

@@ -33,7 +33,6 @@ from typer.core import TyperArgument, TyperCommand, TyperGroup
 from smqtool.cli._interrupt import EXIT_INTERRUPTED, Interrupt, interrupted, late_interrupt
 from smqtool.errors import ArgumentError, SmqError, SolverError
 from smqtool.io.out_paths import check_output_file, check_output_folder
-from smqtool.io.schema import MAX_MAGNITUDE
 from smqtool.report.console.streams import console, err_console, one_line, print_inputs, print_json, safe
 
 if TYPE_CHECKING:
@@ -46,7 +45,7 @@ if TYPE_CHECKING:
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "EXIT_VERDICT", "DPI_HELP", "DPI_RANGE",
            "MAX_DIRECTIONS", "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName",
            "RequireOpt", "SCHEDULER_ENV", "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option",
-           "check_duration", "check_output_file", "check_output_folder", "console", "emit", "err_console", "fly",
+           "check_output_file", "check_output_folder", "console", "emit", "err_console", "fly",
            "one_line", "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
            "verdict"]  # fmt: skip
 
@@ -343,12 +342,6 @@ GainsOpt = Annotated[
 DurationOpt = Annotated[
     float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")
 ]
-
-
-def check_duration(duration: float | None) -> None:
-    """Refuse a ``--duration`` outside (0, :data:`~smqtool.io.schema.MAX_MAGNITUDE`] s (NaN included), exit 2."""
-    if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
-        raise bad_option("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
 
 
 def refuse_without_hover(platform: Platform) -> None:

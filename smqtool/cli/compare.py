@@ -9,6 +9,7 @@ and ``design sweep`` give the same numbers); the document is
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import Annotated
 
@@ -19,12 +20,8 @@ from smqtool.cli._common import (
     DpiOpt,
     SmqCommand,
     app,
-    bad_option,
     check_output_folder,
-    console,
-    print_inputs,
-    print_json,
-    safe,
+    emit,
 )
 
 #: Support directions per set for the feasible-set volumes: the studio's (studio/design_metrics.py).
@@ -76,30 +73,14 @@ def compare_cmd(
 
     Every check-design figure, feasible-set volumes, hover margins and task results.
     """
-    if len(designs) < 2:
-        raise bad_option("DESIGNS", f"give at least two designs to compare, got {len(designs)}")
-    if len(set(designs)) != len(designs):
-        raise bad_option("DESIGNS", "a design is given twice")
     if out is not None:
         check_output_folder(out)
-    unc = None
-    if uncertainty is not None:
-        from smqtool.robust.uncertainty_file import load_uncertainty
-
-        unc = load_uncertainty(uncertainty).source  # a bad file: exit 2 before any work
-    from smqtool.report.compare import compare_table, write_compare_files
+    from smqtool.report.compare import compare_lines, write_compare_files
     from smqtool.report.documents.compare import compare_document
     from smqtool.studio.outputs import build_comparison, set_outlines
-
-    cmp, platforms, sets = build_comparison(list(designs), list(task or []), directions, grid, unc, faults or 0)
-    files = write_compare_files(cmp, [set_outlines(p) for p in platforms], out, dpi, sets) if out is not None else {}
-    if json_out:
-        print_json(compare_document(cmp, files))
-        return
     from smqtool.trajectory.tasks.reader import resolve_task_path
 
-    print_inputs([("design", src) for src in cmp.sources] + [("task", resolve_task_path(t)) for t in task or []])
-    console.print(compare_table(cmp))
-    if files:
-        names = ", ".join(Path(f).name for f in files.values())
-        console.print(safe(f"wrote {len(files)} files into {out}: {names}"), soft_wrap=True)
+    cmp, platforms, sets = build_comparison(list(designs), list(task or []), directions, grid, uncertainty, faults or 0)
+    files = write_compare_files(cmp, [set_outlines(p) for p in platforms], out, dpi, sets) if out is not None else {}
+    inputs = [("design", src) for src in cmp.sources] + [("task", resolve_task_path(t)) for t in task or []]
+    emit(compare_document(cmp, files), json_out, partial(compare_lines, cmp, files, out), inputs=inputs)

@@ -27,7 +27,6 @@ from smqtool.cli._common import (
     TaskArg,
     app,
     bad_option,
-    check_duration,
     console,
     emit,
     fly,
@@ -59,13 +58,6 @@ JsonOpt = Annotated[
 ]
 
 
-def _check_options(rate: float, duration: float | None) -> None:
-    """The numbers' values, before any work (exit 2 on the first bad one); spelled as ``simulate`` spells them."""
-    if not (rate > 0 and rate < 1e6):
-        raise bad_option("--rate", f"must be a finite number in (0, 1e6) Hz, got {rate:g}")
-    check_duration(duration)
-
-
 @app.command("run", cls=SmqCommand)
 def run_cmd(
     design: DesignArg,
@@ -88,7 +80,8 @@ def run_cmd(
     before any work; task not certified; simulation diverged or stopped); prints the report's
     path on success. The report holds all three steps' results.
     """
-    _check_options(rate, duration)
+    if not 0 < rate < 1e6:  # NaN included; --duration is checked with the inputs (flight_inputs)
+        raise bad_option("--rate", f"must be a finite number in (0, 1e6) Hz, got {rate:g}")
     thresholds = parse_requirements(require)  # malformed: exit 2 before any work
     from smqtool.report import preflight
     from smqtool.report.documents.run import run_document

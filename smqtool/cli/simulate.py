@@ -27,7 +27,6 @@ from smqtool.cli._common import (
     SolverOpt,
     TaskArg,
     app,
-    check_duration,
     emit,
     fly,
     refuse_without_hover,
@@ -97,7 +96,6 @@ def simulate_cmd(
                                       json_out=json_out)  # fmt: skip
         return
     campaign_cli.refuse_campaign_options(uncertainty=uncertainty, workers=workers, scheduler=scheduler, success=success)
-    check_duration(duration)
     thresholds = parse_requirements(require)  # a malformed one: exit 2 before any work
     from smqtool.report.preflight import flight_inputs, flight_lines, write_flight
     from smqtool.wrenchset.polytopes.force_moment_sets import feasible_sets

@@ -30,8 +30,8 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["FIGURE_ROWS", "Comparison", "Row", "best_index", "compare_html", "compare_table", "plot_bars",
-           "plot_set_outlines", "write_compare_files"]  # fmt: skip
+__all__ = ["FIGURE_ROWS", "Comparison", "Row", "best_index", "compare_html", "compare_lines", "compare_table",
+           "plot_bars", "plot_set_outlines", "write_compare_files"]  # fmt: skip
 
 
 def _cell(v: float | bool | None, note: str) -> str:
@@ -61,6 +61,15 @@ def compare_table(cmp: Comparison) -> Table:
         ]
         t.add_row(row.label, row.better, *cells)
     return t
+
+
+def compare_lines(cmp: Comparison, files: dict[str, str], out: Path | None) -> list[Table | str]:
+    """What ``compare`` prints: the table (:func:`compare_table`), then the files written into ``out``, if any."""
+    from smqtool.report.console.streams import safe
+
+    names = ", ".join(Path(f).name for f in files.values())
+    wrote = [safe(f"wrote {len(files)} files into {out}: {names}")] if files else []
+    return [compare_table(cmp), *wrote]
 
 
 def plot_bars(cmp: Comparison, row: Row) -> Figure:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from smqtool.errors import ArgumentError
 from smqtool.registry import figure
 
 if TYPE_CHECKING:
@@ -187,13 +188,26 @@ def build_comparison(
 ) -> tuple[Comparison, list[Any], list[FeasibleSets]]:
     """Compute every row of the comparison; also returns the platforms and their feasible sets (for the figures).
 
-    ``uncertainty`` (a file) adds the worst-case rows, ``faults`` (1 or 2) the failure rows.
+    ``uncertainty`` (a file or bundled name) adds the worst-case rows, ``faults`` (1 or 2) the failure rows.
+
+    Raises
+    ------
+    ArgumentError
+        Fewer than two designs, or one given twice (naming ``DESIGNS``), before any work.
+    SmqError
+        A file is missing or malformed (its reader's error; the uncertainty file before any design is read).
     """
     from smqtool.io.loader import load_design
+    from smqtool.robust.uncertainty_file import load_uncertainty
     from smqtool.studio.design_metrics import metric_sets, set_volumes
     from smqtool.trajectory.tasks.task import load_task
     from smqtool.wrenchset.assessment import assess_design
 
+    if len(designs) < 2:
+        raise ArgumentError("DESIGNS", f"give at least two designs to compare, got {len(designs)}")
+    if len(set(designs)) != len(designs):
+        raise ArgumentError("DESIGNS", "a design is given twice")
+    uncertainty = load_uncertainty(uncertainty).source if uncertainty is not None else None
     loaded = [load_design(d) for d in designs]
     tks = [load_task(t) for t in tasks]
     per: list[dict[str, tuple[Any, str]]] = []

@@ -6,12 +6,26 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from smqtool.errors import ArgumentError
 from smqtool.io.loader import Design, load_design
+from smqtool.io.schema import MAX_MAGNITUDE
 from smqtool.simulation.scenario.reader import load_gains, load_scenario
 from smqtool.simulation.scenario.spec import ScenarioSpec
 from smqtool.trajectory.tasks.task import Task, load_task
 
-__all__ = ["load_inputs"]
+__all__ = ["check_duration", "load_inputs"]
+
+
+def check_duration(duration: float | None) -> None:
+    """Refuse a ``--duration`` outside (0, :data:`~smqtool.io.schema.MAX_MAGNITUDE`] s (NaN included).
+
+    Raises
+    ------
+    ArgumentError
+        Naming ``--duration``.
+    """
+    if duration is not None and not 0 < duration <= MAX_MAGNITUDE:
+        raise ArgumentError("--duration", f"must be in (0, {MAX_MAGNITUDE:g}] s, got {duration:g}")
 
 
 def load_inputs(
@@ -38,9 +52,12 @@ def load_inputs(
 
     Raises
     ------
+    ArgumentError
+        An impossible ``duration`` (:func:`check_duration`), before any file is read.
     SmqError
         A file is missing or malformed (its reader's error).
     """
+    check_duration(duration)
     d = load_design(design)
     tk = load_task(task)
     sc = load_scenario(scenario) if scenario is not None else ScenarioSpec()
