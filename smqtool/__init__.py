@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from smqtool.errors import DesignError, InfeasibleError, SmqError, SolverError, TaskError
+from smqtool.limits import DEFAULT_DIRECTIONS
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -180,7 +181,9 @@ def assess(design: Design | Platform | str | Path, *, hover: str = "fast") -> De
     return assess_design(design if not isinstance(design, str | Path) else load_design(design), hover=hover)
 
 
-def feasible_sets(design: Design | Platform | str | Path, directions: int = 1000, refine: int = 4) -> FeasibleSets:
+def feasible_sets(
+    design: Design | Platform | str | Path, directions: int = DEFAULT_DIRECTIONS, refine: int = 4
+) -> FeasibleSets:
     """The feasible force set U_f and moment set U_tau (Fig. 4), as ``feasible-set compute``.
 
     Parameters
@@ -320,7 +323,11 @@ def simulate(
 
 
 def compare(
-    designs: Sequence[str | Path], tasks: Sequence[str | Path] = (), *, directions: int = 1000, grid: int = 200
+    designs: Sequence[str | Path],
+    tasks: Sequence[str | Path] = (),
+    *,
+    directions: int = DEFAULT_DIRECTIONS,
+    grid: int = 200,
 ) -> Comparison:
     """Designs side by side, figure by figure and task by task (``smqtool compare``).
 

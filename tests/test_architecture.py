@@ -34,7 +34,7 @@ LAYERS = [
     "cli",
 ]
 #: Top-level modules below every layer (imported from anywhere).
-BASE = {"errors", "_atomic", "_version", "_jit", "registry", "parallel"}
+BASE = {"errors", "_atomic", "_version", "_jit", "registry", "parallel", "limits"}
 MAX_MODULE_LINES = 450
 MAX_FUNCTION_LINES = 80
 

@@ -43,7 +43,7 @@ if TYPE_CHECKING:
     from smqtool.trajectory.tasks.task import Task
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "EXIT_VERDICT", "DPI_HELP", "DPI_RANGE",
-           "MAX_DIRECTIONS", "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName",
+           "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName",
            "RequireOpt", "SCHEDULER_ENV", "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option",
            "check_output_file", "check_output_folder", "console", "emit", "err_console", "fly",
            "one_line", "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
@@ -212,11 +212,6 @@ def bad_option(name: str, problem: str) -> ArgumentError:
     """An error for an impossible option value (exit 2 through the boundary)."""
     return ArgumentError(name, problem)
 
-
-#: Largest ``--directions`` of ``compare`` and ``feasible-set`` (the library's
-#: :data:`~smqtool.wrenchset.polytopes.force_moment_sets.MAX_DIRECTIONS`, kept here so that --help needs no solver
-#: import; a test checks they agree).
-MAX_DIRECTIONS = 50_000
 
 #: Raster resolutions accepted by ``--dpi`` [dots per inch]: below 10 the fonts cannot be rasterised, above 1200
 #: an 11 x 9.5 inch figure alone is over 150 megapixels.

@@ -16,18 +16,13 @@ from typing import Annotated
 import typer
 
 from smqtool.cli._common import (
-    MAX_DIRECTIONS,
     DpiOpt,
     SmqCommand,
     app,
     check_output_folder,
     emit,
 )
-
-#: Support directions per set for the feasible-set volumes: the studio's (studio/design_metrics.py).
-DEFAULT_DIRECTIONS = 1000
-#: Largest --grid (the library's MAX_GRID, kept here so that --help needs no solver import; a test checks it).
-MAX_GRID = 20_000
+from smqtool.limits import DEFAULT_DIRECTIONS, MAX_DIRECTIONS, MAX_GRID
 
 
 @app.command("compare", cls=SmqCommand)

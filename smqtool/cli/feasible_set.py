@@ -18,7 +18,6 @@ import typer
 
 from smqtool.cli._common import (
     DPI_RANGE,
-    MAX_DIRECTIONS,
     DesignArg,
     SmqCommand,
     app,
@@ -29,6 +28,7 @@ from smqtool.cli._common import (
     safe,
 )
 from smqtool.io.out_paths import figure_path
+from smqtool.limits import DEFAULT_DIRECTIONS, MAX_DIRECTIONS, WRENCH_POINTS
 
 __all__ = ["feasible_app"]
 
@@ -40,13 +40,8 @@ feasible_app = typer.Typer(
 )
 app.add_typer(feasible_app, name="feasible-set")
 
-#: Strided wrench samples drawn by ``plot --wrenches`` (:data:`smqtool.report.feasible_plot.WRENCH_POINTS`,
-#: kept here so that --help needs no matplotlib import; a test checks they agree).
-WRENCH_POINTS = 20_000
 #: File name of the figure in ``plot --out FOLDER`` (+ ``.<format>``).
 FIGURE_NAME = "feasible-sets"
-#: Default --directions (the library's DEFAULT_DIRECTIONS, kept here so that --help needs no solver import).
-DEFAULT_DIRECTIONS = 1000
 
 DirectionsOpt = Annotated[
     int,

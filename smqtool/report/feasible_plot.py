@@ -42,6 +42,7 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from mpl_toolkits.mplot3d.axes3d import Axes3D
 from numpy.typing import NDArray
 
+from smqtool.limits import WRENCH_POINTS
 from smqtool.report.simulation.display import sample_index
 from smqtool.wrenchset.polytopes.force_moment_sets import FeasibleSets
 from smqtool.wrenchset.polytopes.polytope import Polytope, SetApproximation
@@ -55,8 +56,6 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["WRENCH_POINTS", "SampleDecimation", "decimate_samples", "plot_feasible_sets", "write_feasible_figure"]
 
-#: Wrench samples drawn from a long file, besides every infeasible one (:func:`decimate_samples`).
-WRENCH_POINTS = 20_000
 
 _AXES = ("N", "E", "D")
 #: Axis symbols in plain text (no mathtext: parsing it costs ~0.2 s per process), e.g. "f_N [N]", "τ_E [N m]".

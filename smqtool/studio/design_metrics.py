@@ -22,6 +22,7 @@ import math
 from typing import TYPE_CHECKING
 
 from smqtool.errors import InfeasibleError, TaskError
+from smqtool.limits import DEFAULT_DIRECTIONS
 from smqtool.model.platform import Platform
 from smqtool.studio.spec import TaskOptions
 from smqtool.trajectory import Task
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
 __all__ = ["SET_DIRECTIONS", "SET_REFINE", "metric_sets", "set_volumes", "task_value"]
 
 #: Support directions per set, and refinement rounds, of the set volumes (compare and sweeps).
-SET_DIRECTIONS = 1000
+SET_DIRECTIONS = DEFAULT_DIRECTIONS
 SET_REFINE = 4
 
 Value = float | bool | int | None

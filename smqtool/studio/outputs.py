@@ -125,8 +125,6 @@ def best_index(row: Row) -> list[int]:
     return [i for i, v in vals if abs(v - best) <= tol or v == best]
 
 
-#: Support directions per set for the feasible-set volumes: the studio's (studio/design_metrics.py).
-DEFAULT_DIRECTIONS = 1000
 #: Boundary points per outline in the set figure.
 _OUTLINE_POINTS = 180
 

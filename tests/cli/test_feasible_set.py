@@ -273,12 +273,10 @@ def test_long_wrench_file_is_drawn_decimated_with_every_infeasible_row(tmp_path)
     assert cpu < 45.0, f"{cpu:.1f} s of CPU time for {m} rows"
 
 
-def test_decimation_keeps_every_infeasible_row_and_the_constant_matches():
-    from smqtool.cli.feasible_set import WRENCH_POINTS as CLI_POINTS
-    from smqtool.report.feasible_plot import WRENCH_POINTS, decimate_samples
+def test_decimation_keeps_every_infeasible_row():
+    from smqtool.report.feasible_plot import decimate_samples
     from smqtool.wrenchset.wrench_file import WrenchSamples
 
-    assert CLI_POINTS == WRENCH_POINTS
     m = 10_001
     inside = np.ones(m, dtype=bool)
     inside[[1, 2, 3, 5000, 9999]] = False
@@ -288,14 +286,3 @@ def test_decimation_keeps_every_infeasible_row_and_the_constant_matches():
     assert (~d.inside).sum() == 5 and set(d.samples.t[~d.inside]) == {1.0, 2.0, 3.0, 5000.0, 9999.0}
     assert np.all(np.diff(d.samples.t) > 0) and "one row in every 11 and all 5 infeasible ones" in (d.note or "")
     assert decimate_samples(s, inside).note is None  # under WRENCH_POINTS rows: all drawn
-
-
-def test_the_option_bounds_kept_in_the_cli_match_the_library():
-    """--directions' bound and default (and compare's --directions and --grid) are written in the CLI so that
-    --help imports no solver; they must be the library's."""
-    from smqtool.cli import compare, feasible_set
-    from smqtool.trajectory.topp.reachability import MAX_GRID
-    from smqtool.wrenchset.polytopes.force_moment_sets import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
-
-    assert feasible_set.MAX_DIRECTIONS == compare.MAX_DIRECTIONS == MAX_DIRECTIONS
-    assert feasible_set.DEFAULT_DIRECTIONS == DEFAULT_DIRECTIONS and compare.MAX_GRID == MAX_GRID

@@ -55,6 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.errors import ArgumentError, BudgetError, InfeasibleError, SolverError
+from smqtool.limits import MAX_GRID
 from smqtool.model.platform import Platform
 from smqtool.trajectory.status import StageStatus
 from smqtool.trajectory.topp.path_dynamics import GeometricPath, PathDynamics, path_dynamics
@@ -67,8 +68,6 @@ __all__ = [
     "StageSolver",
 ]  # fmt: skip
 
-#: Most grid intervals (two SOCPs per interval and point, plus the maximum velocity curve).
-MAX_GRID = 20_000
 #: Relative shrink of the controllable sets, so that round-off does not push the forward pass out of them.
 _SHRINK = 1e-7
 

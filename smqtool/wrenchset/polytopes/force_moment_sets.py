@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from smqtool.errors import ArgumentError, BudgetError
+from smqtool.limits import DEFAULT_DIRECTIONS, MAX_DIRECTIONS
 from smqtool.model.platform import Platform
 from smqtool.wrenchset.polytopes.polytope import Oracle, SetApproximation, approximate_set
 from smqtool.wrenchset.reference.cvxpy_support import SocpSupport
@@ -50,10 +51,7 @@ __all__ = [
     "set_oracle",
 ]
 
-#: Default number of support directions per set and of refinement rounds (README, "feasible-set").
-DEFAULT_DIRECTIONS = 1000
-#: Most support directions per set one call may ask for (memory and qhull time grow with it).
-MAX_DIRECTIONS = 50_000
+#: Default number of refinement rounds (README, "feasible-set"); the directions' default and bound: smqtool.limits.
 DEFAULT_REFINE = 4
 METHODS = ("closed-form", "socp")
 SLICES = ("none", "hover")
