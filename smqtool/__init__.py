@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from smqtool.errors import DesignError, InfeasibleError, SmqError, SolverError, TaskError
-from smqtool.limits import DEFAULT_DIRECTIONS
+from smqtool.limits import DEFAULT_DIRECTIONS, DEFAULT_RATE
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -53,8 +53,6 @@ if TYPE_CHECKING:
 
 __version__ = "0.1.0"
 
-#: The sampling rate of ``certify-trajectory`` (and of :func:`certify`, :func:`time_scale`) [Hz].
-DEFAULT_RATE = 100.0
 
 #: Result and input types, imported on first access: name -> module.
 _TYPES = {

@@ -17,24 +17,17 @@ import typer
 
 from smqtool.cli._common import (
     SCHEDULER_ENV,
-    bad_option,
     check_output_folder,
     emit,
     err_console,
     refuse_without_hover,
 )
 from smqtool.cli._interrupt import kept_interrupted
+from smqtool.errors import ArgumentError
 from smqtool.report.documents.requirements import parse_requirements
 
-__all__ = [
-    "RunsOpt",
-    "SchedulerOpt",
-    "SuccessOpt",
-    "UncertaintyOpt",
-    "WorkersOpt",
-    "refuse_campaign_options",
-    "run_campaign_cmd",
-]
+__all__ = ["RunsOpt", "SchedulerOpt", "SuccessOpt", "UncertaintyOpt", "WorkersOpt", "refuse_campaign_options",
+           "run_campaign_cmd"]  # fmt: skip
 
 RunsOpt = Annotated[
     int | None,
@@ -71,7 +64,7 @@ def refuse_campaign_options(**given: object) -> None:
 
     for name, value in given.items():
         if value is not None and not (name == "scheduler" and value == os.environ.get(SCHEDULER_ENV)):
-            raise bad_option(f"--{name}", "only with --runs N (a campaign)")
+            raise ArgumentError(f"--{name}", "only with --runs N (a campaign)")
 
 
 def run_campaign_cmd(

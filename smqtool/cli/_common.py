@@ -31,7 +31,7 @@ from typer._click.exceptions import NoArgsIsHelpError, UsageError  # typer's own
 from typer.core import TyperArgument, TyperCommand, TyperGroup
 
 from smqtool.cli._interrupt import EXIT_INTERRUPTED, Interrupt, interrupted, late_interrupt
-from smqtool.errors import ArgumentError, SmqError, SolverError
+from smqtool.errors import SmqError, SolverError
 from smqtool.io.out_paths import check_output_file, check_output_folder
 from smqtool.report.console.streams import console, err_console, one_line, print_inputs, print_json, safe
 
@@ -43,10 +43,10 @@ if TYPE_CHECKING:
     from smqtool.trajectory.tasks.task import Task
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_UNDECIDED", "EXIT_VERDICT", "DPI_HELP", "DPI_RANGE",
-           "PLANTS", "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName",
-           "RequireOpt", "SCHEDULER_ENV", "SOLVER_CHOICES", "SmqCommand", "SolverOpt", "TaskArg", "app", "bad_option",
-           "check_output_file", "check_output_folder", "console", "emit", "err_console", "fly",
-           "one_line", "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
+           "DesignArg", "DpiOpt", "DurationOpt", "GainsOpt", "JsonOpt", "PlantName", "PlantOpt", "RequireOpt",
+           "SCHEDULER_ENV", "SOLVER_CHOICES", "ScenarioOpt", "SmqCommand", "SolverOpt", "TaskArg", "app",
+           "check_output_file", "check_output_folder", "console", "emit", "err_console", "fly", "one_line",
+           "print_inputs", "print_json", "refuse_without_hover", "require_option", "safe", "stop",
            "verdict"]  # fmt: skip
 
 EXIT_OK, EXIT_VERDICT, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
@@ -208,15 +208,10 @@ app = typer.Typer(
 )
 
 
-def bad_option(name: str, problem: str) -> ArgumentError:
-    """An error for an impossible option value (exit 2 through the boundary)."""
-    return ArgumentError(name, problem)
-
-
 #: Raster resolutions accepted by ``--dpi`` [dots per inch]: below 10 the fonts cannot be rasterised, above 1200
 #: an 11 x 9.5 inch figure alone is over 150 megapixels.
 DPI_RANGE = (10, 1200)
-#: Help text of every ``--dpi`` option but ``feasible-set plot``'s (whose default is 100).
+#: Help text of every ``--dpi`` option.
 DPI_HELP = "Raster resolution of the figures written [dots per inch], 10 to 1200 (default: each figure's own, 70-110)."
 
 #: The ``--dpi`` option of every command that writes figures (typer refuses a value outside :data:`DPI_RANGE`).
@@ -266,7 +261,7 @@ def stop(code: int, message: str | None = None) -> NoReturn:
 
 
 def emit(
-    doc: Mapping[str, Any] | str,
+    doc: Mapping[str, Any] | str | None,
     json_out: bool,
     lines: Callable[[], Iterable[Any]] | None = None,
     *,
@@ -281,9 +276,9 @@ def emit(
 
     Parameters
     ----------
-    doc : Mapping or str
+    doc : Mapping, str or None
         The command's JSON document (or its text, as written to a file); the thresholds are checked on it first,
-        so that an unknown figure exits 2 before anything is printed.
+        so that an unknown figure exits 2 before anything is printed. None: a command without ``--json``.
     json_out : bool
         Print ``doc`` (``--json``); else the ``inputs`` lines (:func:`print_inputs`) and ``lines()``.
     lines : callable, optional
@@ -299,10 +294,10 @@ def emit(
     from smqtool.report.documents.requirements import check_requirements
 
     figures = json.loads(doc) if isinstance(doc, str) else doc
-    failed = check_requirements(figures, thresholds) if thresholds else []
+    failed = check_requirements(figures, thresholds) if thresholds and figures is not None else []
     if json_out and isinstance(doc, str):
         sys.stdout.write(doc)
-    elif json_out:
+    elif json_out and doc is not None:
         print_json(doc)
     else:
         if inputs is not None:
@@ -328,11 +323,26 @@ def verdict(failed: Sequence[str], ok: bool = True) -> None:
 SCHEDULER_ENV = "SMQTOOL_DASK_SCHEDULER"
 
 PlantName = Literal["rigid", "quadrotors", "mujoco"]
-PLANTS: tuple[str, ...] = get_args(PlantName)
 
 TaskArg = Annotated[str, typer.Argument(help="Task YAML file or bundled task name (designs/tasks).")]
 GainsOpt = Annotated[
     Path | None, typer.Option("--gains", help="Gains YAML (k_x, k_r, k_v, eta); overrides the scenario's.")
+]
+ScenarioOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--scenario",
+        help="Scenario YAML file or bundled name (designs/scenarios): noise, delay, "
+        "pushes, mismatch, gains, rates. Default: ideal, noise-free.",
+    ),
+]
+PlantOpt = Annotated[
+    PlantName,
+    typer.Option(
+        "--plant",
+        help="'rigid': reduced dynamics (4), exact thrust; 'quadrotors': + attitude dynamics (8), lag, stops; "
+        "'mujoco': MuJoCo multibody model with joint-stop torques (pip install mujoco).",
+    ),
 ]
 DurationOpt = Annotated[
     float | None, typer.Option("--duration", help="Simulated time [s] (default: scenario's, else the task's).")

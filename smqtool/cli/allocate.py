@@ -13,7 +13,8 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from smqtool.cli._common import DesignArg, SmqCommand, SolverOpt, app, bad_option, emit
+from smqtool.cli._common import DesignArg, SmqCommand, SolverOpt, app, emit
+from smqtool.errors import ArgumentError
 from smqtool.io.loader import load_design
 
 
@@ -37,9 +38,9 @@ def allocate_cmd(
     Minimum 1/2|Lambda|^2 inside the joint cones and thrust bounds, Eqs. (9)-(12). Exit 1 if infeasible.
     """
     if (wrench is None) == (not hover):
-        raise bad_option("--wrench/--hover", "give exactly one of --wrench FX FY FZ TX TY TZ or --hover")
+        raise ArgumentError("--wrench/--hover", "give exactly one of --wrench FX FY FZ TX TY TZ or --hover")
     if wrench is not None and not np.all(np.isfinite(wrench)):
-        raise bad_option("--wrench", "components must be finite numbers")
+        raise ArgumentError("--wrench", "components must be finite numbers")
     loaded = load_design(design)
     platform = loaded.platform
     from smqtool.allocation import allocate

@@ -18,11 +18,8 @@ import typer
 
 from smqtool._atomic import staged_folder
 from smqtool.cli._common import DpiOpt, JsonOpt, RequireOpt, SmqCommand, SolverOpt, app, check_output_folder, emit
+from smqtool.limits import DEFAULT_RATE
 from smqtool.report.documents.requirements import parse_requirements
-
-#: Sample rate used when neither --samples nor --rate is given [Hz].
-DEFAULT_RATE = 100.0
-
 
 OutOpt = Annotated[
     Path | None,

@@ -13,7 +13,7 @@ from typing import Annotated
 
 import typer
 
-from smqtool.cli._common import DesignArg, SmqCommand, app, emit, err_console, safe, verdict
+from smqtool.cli._common import DesignArg, JsonOpt, SmqCommand, app, emit, err_console, safe, verdict
 from smqtool.io.loader import load_design
 from smqtool.report.documents.requirements import split_requirements
 
@@ -21,9 +21,7 @@ from smqtool.report.documents.requirements import split_requirements
 @app.command("check-design", cls=SmqCommand)
 def check_design_cmd(
     design: DesignArg,
-    json_out: Annotated[
-        bool, typer.Option("--json", help="Print the report as JSON (stable keys, see README).")
-    ] = False,
+    json_out: JsonOpt = False,
     require: Annotated[
         list[str] | None,
         typer.Option(

@@ -17,6 +17,7 @@ import typer
 
 from smqtool.cli._common import (
     DpiOpt,
+    JsonOpt,
     SmqCommand,
     app,
     check_output_folder,
@@ -34,9 +35,7 @@ def compare_cmd(
         list[str] | None,
         typer.Option("--task", help="Task file or bundled task name to certify on every design. Repeatable."),
     ] = None,
-    json_out: Annotated[
-        bool, typer.Option("--json", help="Print the comparison as JSON (stable keys, see README).")
-    ] = False,
+    json_out: JsonOpt = False,
     out: Annotated[
         Path | None,
         typer.Option(

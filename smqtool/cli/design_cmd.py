@@ -14,14 +14,13 @@ import typer
 from rich.markup import escape
 
 from smqtool.cli._common import (
-    EXIT_OK,
-    EXIT_VERDICT,
     SCHEDULER_ENV,
     DpiOpt,
     SmqCommand,
     app,
     check_output_folder,
     console,
+    emit,
     err_console,
     print_inputs,
 )
@@ -73,10 +72,9 @@ def _read(sweep_file: Path, out: Path, workers: int | None) -> SweepSpec:
     return read_spec(sweep_file)
 
 
-def _header(spec: SweepSpec, evaluated: str) -> None:
-    """The sweep file, its base design and where the candidates were evaluated."""
-    print_inputs({"sweep": spec.source, "base design": spec.base})
-    console.print(f"evaluated: {escape(evaluated)}", highlight=False, soft_wrap=True)
+def _inputs(spec: SweepSpec) -> dict[str, object]:
+    """The files a sweep reads: the sweep file and its base design."""
+    return {"sweep": spec.source, "base design": spec.base}
 
 
 @design_app.command("sweep", cls=SmqCommand, short_help="Evaluate every candidate of a sweep file.")
@@ -107,10 +105,9 @@ def sweep_cmd(
         report = write_sweep_report(outcome, best_design_sets(outcome), out, dpi)
     except KeyboardInterrupt:  # the finished rows are kept, the derived outputs removed
         kept_interrupted(interrupted_sweep_message(*interrupted(spec, out, budget), out / "results.csv"))
-    _header(spec, backend.description)
-    for line in sweep_lines(outcome, report, console):
-        console.print(line, highlight=False, soft_wrap=True)
-    raise typer.Exit(EXIT_OK if any(r.feasible for r in outcome.rows) else EXIT_VERDICT)
+    lines = [f"evaluated: {escape(backend.description)}", *sweep_lines(outcome, report, console)]
+    ok = any(r.feasible for r in outcome.rows)
+    emit(None, False, lambda: lines, inputs=_inputs(spec), ok=ok, highlight=False, soft_wrap=True)
 
 
 @design_app.command("optimize", cls=SmqCommand, short_help="Optimise a sweep's bounded parameters.")
@@ -136,7 +133,6 @@ def optimize_cmd(
     with err_console.status("differential evolution ..."), open_backend(workers, scheduler) as backend:
         o = optimize(spec, backend, budget)
     files = write_optimum(o, out, dpi)  # interrupted: removes what it wrote (no partial output is kept)
-    _header(spec, backend.description)
-    for line in optimum_lines(o, files):
-        console.print(line)
-    raise typer.Exit(EXIT_OK if o.feasible else EXIT_VERDICT)
+    print_inputs(_inputs(spec))
+    console.print(f"evaluated: {escape(backend.description)}", highlight=False, soft_wrap=True)
+    emit(None, False, lambda: optimum_lines(o, files), ok=o.feasible)

@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 
 import typer
 
-from smqtool.cli._common import DesignArg, SmqCommand, app, bad_option, check_output_file, console, print_inputs
+from smqtool.cli._common import DesignArg, SmqCommand, app, console, print_inputs
 from smqtool.io.loader import load_design
 
 __all__ = ["export_app"]
@@ -71,10 +71,7 @@ def mjcf(
 
     opts = dict(joint_offset=joint_offset, joint_friction=joint_friction, thrust_lag=thrust_lag,
                 solref_stop=solref_stop, timestep=timestep)  # fmt: skip
-    check_mjcf_options(**opts)
-    if out.is_dir():
-        raise bad_option("--out", f"{out} is a directory; give a file name")
-    check_output_file(out)  # a parent that is a file, or a read-only folder: refused before any work
+    check_mjcf_options(out, **opts)  # and --out: a folder, or a read-only one, refused before any work
     loaded = load_design(design)
     platform = loaded.platform
     path = export_design_mjcf(platform, out, cone_sides=cone_sides, cone_fit=cone_fit, fixed_frame=fixed_frame, **opts)

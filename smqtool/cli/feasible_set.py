@@ -17,8 +17,8 @@ from typing import Annotated, Literal
 import typer
 
 from smqtool.cli._common import (
-    DPI_RANGE,
     DesignArg,
+    DpiOpt,
     SmqCommand,
     app,
     check_output_folder,
@@ -59,12 +59,6 @@ RefineOpt = Annotated[
 SliceOpt = Annotated[
     Literal["none", "hover"],
     typer.Option("--slice", help="none: projections U_f, U_tau; hover: the other block held at G (SOCP)."),
-]
-PlotDpiOpt = Annotated[
-    int,
-    typer.Option(
-        "--dpi", metavar="N", min=DPI_RANGE[0], max=DPI_RANGE[1], help="Raster resolution [dots per inch], 10 to 1200."
-    ),
 ]
 MethodOpt = Annotated[
     Literal["closed-form", "socp"],
@@ -152,7 +146,7 @@ def plot_cmd(
     slice_: SliceOpt = "none",
     method: MethodOpt = "closed-form",
     wrenches: WrenchesOpt = None,
-    dpi: PlotDpiOpt = 100,
+    dpi: DpiOpt = None,
     fig_format: FigFormatOpt = None,
 ) -> None:
     """Plot the sets in 3-D and in sections, wrenches overlaid.

@@ -21,12 +21,12 @@ from smqtool.cli._common import (
     DpiOpt,
     DurationOpt,
     GainsOpt,
-    PlantName,
+    PlantOpt,
+    ScenarioOpt,
     SmqCommand,
     SolverOpt,
     TaskArg,
     app,
-    bad_option,
     console,
     emit,
     fly,
@@ -34,15 +34,13 @@ from smqtool.cli._common import (
     refuse_without_hover,
     require_option,
 )
+from smqtool.errors import ArgumentError
+from smqtool.limits import DEFAULT_RATE
 from smqtool.report.documents.requirements import parse_requirements
 
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-ScenarioOpt = Annotated[
-    str | None, typer.Option("--scenario", help="Scenario for the simulation (file or bundled name).")
-]
-PlantOpt = Annotated[PlantName, typer.Option("--plant", help="Simulation plant: rigid, quadrotors or mujoco.")]
 OutOpt = Annotated[
     Path | None,
     typer.Option(
@@ -51,7 +49,6 @@ OutOpt = Annotated[
         "run-<plant>_<design>_<task>).",
     ),
 ]
-RateOpt = Annotated[float, typer.Option("--rate", help="Certification sample rate [Hz].")]
 RunRequireOpt = Annotated[list[str] | None, require_option("simulation.position_rms_m<=0.05")]
 JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print one JSON document: check_design, certification, simulation, report.")
@@ -66,7 +63,7 @@ def run_cmd(
     gains: GainsOpt = None,
     plant: PlantOpt = "rigid",
     out: OutOpt = None,
-    rate: RateOpt = 100.0,
+    rate: Annotated[float, typer.Option("--rate", help="Certification sample rate [Hz].")] = DEFAULT_RATE,
     duration: DurationOpt = None,
     solver: SolverOpt = "auto",
     json_out: JsonOpt = False,
@@ -81,7 +78,7 @@ def run_cmd(
     path on success. The report holds all three steps' results.
     """
     if not 0 < rate < 1e6:  # NaN included; --duration is checked with the inputs (flight_inputs)
-        raise bad_option("--rate", f"must be a finite number in (0, 1e6) Hz, got {rate:g}")
+        raise ArgumentError("--rate", f"must be a finite number in (0, 1e6) Hz, got {rate:g}")
     thresholds = parse_requirements(require)  # malformed: exit 2 before any work
     from smqtool.report import preflight
     from smqtool.report.documents.run import run_document

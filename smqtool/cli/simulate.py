@@ -21,8 +21,9 @@ from smqtool.cli._common import (
     DpiOpt,
     DurationOpt,
     GainsOpt,
-    PlantName,
+    PlantOpt,
     RequireOpt,
+    ScenarioOpt,
     SmqCommand,
     SolverOpt,
     TaskArg,
@@ -36,22 +37,6 @@ from smqtool.report.preflight import default_out_dir
 
 __all__ = ["default_out_dir", "simulate_cmd"]
 
-ScenarioOpt = Annotated[
-    str | None,
-    typer.Option(
-        "--scenario",
-        help="Scenario YAML file or bundled name (designs/scenarios): noise, delay, "
-        "pushes, mismatch, gains, rates. Default: ideal, noise-free.",
-    ),
-]
-PlantOpt = Annotated[
-    PlantName,
-    typer.Option(
-        "--plant",
-        help="'rigid': reduced dynamics (4), exact thrust; 'quadrotors': + attitude dynamics (8), lag, stops; "
-        "'mujoco': MuJoCo multibody model with joint-stop torques (pip install mujoco).",
-    ),
-]
 OutOpt = Annotated[
     Path | None,
     typer.Option(

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from smqtool.limits import DEFAULT_RATE
 from smqtool.model.platform import Platform
 from smqtool.planning.route import RouteSpec
 from smqtool.planning.task_files import write_planned
@@ -39,7 +40,7 @@ FloatArray = NDArray[np.float64]
 __all__ = ["RATE", "Repaired", "certify_and_repair", "peak_rate", "rate_cap"]
 
 #: Certification rate [Hz] (certify-trajectory's default).
-RATE = 100.0
+RATE = DEFAULT_RATE
 ROUNDS = 8
 #: Uniform slow-downs tried after the local rounds (alpha up by the largest local slow-down, >= 1 %, each).
 UNIFORM_ROUNDS = 4

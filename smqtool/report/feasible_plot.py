@@ -54,7 +54,11 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["WRENCH_POINTS", "SampleDecimation", "decimate_samples", "plot_feasible_sets", "write_feasible_figure"]
+__all__ = ["FIGURE_DPI", "WRENCH_POINTS", "SampleDecimation", "decimate_samples", "plot_feasible_sets",
+           "write_feasible_figure"]  # fmt: skip
+
+#: Raster resolution of the ``feasible-set plot`` figure unless ``--dpi`` is given [dots per inch].
+FIGURE_DPI = 100
 
 
 _AXES = ("N", "E", "D")
@@ -310,7 +314,7 @@ def write_feasible_figure(
     platform: Platform,
     sets: FeasibleSets,
     path: Path,
-    dpi: int,
+    dpi: int | None,
     samples: WrenchSamples | None = None,
     batch: BatchAllocation | None = None,
 ) -> tuple[Path, str | None]:
@@ -323,8 +327,8 @@ def write_feasible_figure(
     path : Path
         ``.png``, ``.pdf``, ``.svg`` (:func:`plot_feasible_sets`, decimated wrenches) or ``.html``
         (rotatable meshes, G and every wrench allocated, :func:`smqtool.report.interactive.wrench_view`).
-    dpi : int
-        Raster resolution [dots per inch].
+    dpi : int or None
+        Raster resolution [dots per inch]; None: :data:`FIGURE_DPI`.
     samples : WrenchSamples, optional
         Wrenches to overlay, with ``batch`` (:func:`smqtool.allocation.allocate_batch` of ``samples.U``).
     batch : BatchAllocation, optional
@@ -347,4 +351,4 @@ def write_feasible_figure(
     fig = (
         plot_feasible_sets(sets) if drawn is None else plot_feasible_sets(sets, drawn.samples, drawn.inside, note=note)
     )
-    return save_figure(fig, path, dpi=dpi), note
+    return save_figure(fig, path, dpi=FIGURE_DPI if dpi is None else dpi), note

@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 
 from smqtool.allocation.batch import allocate_batch
 from smqtool.errors import BudgetError, TaskError
+from smqtool.limits import DEFAULT_RATE
 from smqtool.model.platform import Platform
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
@@ -47,8 +48,6 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["RobustCertification", "RobustWitness", "robust_certify", "vertex_wrenches"]
 
-#: Sample rate when neither samples nor rate is given [Hz] (certify-trajectory's default).
-DEFAULT_RATE = 100.0
 #: Vertex-sample pairs allocated at most (about 4 us each).
 MAX_ROWS = 20_000_000
 #: Rotation below this (|omega|, |omega_dot| at every sample) counts as none [rad/s, rad/s^2].

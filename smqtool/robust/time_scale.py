@@ -26,8 +26,9 @@ from numpy.typing import NDArray
 
 from smqtool.allocation.batch import allocate_batch
 from smqtool.errors import BudgetError, SolverError
+from smqtool.limits import DEFAULT_RATE
 from smqtool.model.platform import Platform
-from smqtool.robust.certify import DEFAULT_RATE, RobustCertification, robust_certify, vertex_wrenches
+from smqtool.robust.certify import RobustCertification, robust_certify, vertex_wrenches
 from smqtool.robust.spec import Uncertainty
 from smqtool.robust.uncertainty_file import check_against
 from smqtool.robust.vertices import Vertex, degraded

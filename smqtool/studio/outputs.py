@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from smqtool.errors import ArgumentError
+from smqtool.limits import DEFAULT_RATE
 from smqtool.registry import figure
 
 if TYPE_CHECKING:
@@ -29,7 +30,7 @@ __all__ = ["FAULT_ROWS", "FIGURE_ROWS", "ROBUST_ROWS", "TASK_ROWS", "Comparison"
            "best_index", "build_comparison", "set_outlines"]  # fmt: skip
 
 #: Sample rate of the task rows [Hz]: ``certify-trajectory``'s default.
-TASK_RATE = 100.0
+TASK_RATE = DEFAULT_RATE
 
 #: Design rows: (key, label, better) with better "larger" or "smaller" (the direction that wins).
 FIGURE_ROWS: tuple[tuple[str, str, str], ...] = tuple(

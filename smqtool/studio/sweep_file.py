@@ -30,6 +30,7 @@ from smqtool.io.files import resolve_named_file
 from smqtool.io.loader import resolve_design_path
 from smqtool.io.locate import designs_dir
 from smqtool.io.schema import Reader, join
+from smqtool.limits import DEFAULT_RATE
 from smqtool.registry import OPERATORS, REQUIREMENTS, Threshold, parse_threshold
 from smqtool.studio.campaign_metrics import read_campaign
 
@@ -163,7 +164,7 @@ class FrameModel:
 class TaskOptions:
     """Sampling of the per-task metrics: certification rate [Hz], time-optimal grid intervals and safety."""
 
-    rate_hz: float = 100.0
+    rate_hz: float = DEFAULT_RATE
     grid: int = 200
     safety: float = 0.1
 

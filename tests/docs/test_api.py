@@ -72,13 +72,11 @@ def test_assess_as_in_the_issue() -> None:
 
 
 def test_functions_match_the_library() -> None:
-    from smqtool.cli.certify import DEFAULT_RATE
     from smqtool.trajectory.certify import certify
 
     d = smqtool.load_design("s3q-prototype")
-    assert smqtool.DEFAULT_RATE == DEFAULT_RATE
     c = smqtool.certify(d, "s3q-hover")
-    ref = certify(d.platform, smqtool.load_task("s3q-hover"), rate=DEFAULT_RATE)
+    ref = certify(d.platform, smqtool.load_task("s3q-hover"), rate=100.0)  # the documented default
     assert isinstance(c, smqtool.Certification) and c.certified == ref.certified
     assert np.array_equal(c.t, ref.t)
     r = smqtool.allocate(d.platform, d.platform.G())

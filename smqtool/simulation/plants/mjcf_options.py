@@ -26,9 +26,12 @@ def _option(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def check_mjcf_options(**values: float | None) -> None:
+def check_mjcf_options(out: Path | None = None, **values: float | None) -> None:
     """Refuse a NaN or infinite value (typer's float parser takes them), and ``solref_stop`` or ``timestep``
-    <= 0, naming the option (:class:`ArgumentError`); None is the default, accepted."""
+    <= 0, naming the option (:class:`ArgumentError`); None is the default, accepted. ``out``, the file to write,
+    must not be a folder, and its folder must be writable (``--out``)."""
+    from smqtool.io.out_paths import check_output_file
+
     for name, v in values.items():
         if v is not None and not math.isfinite(v):
             raise ArgumentError(_option(name), f"must be a finite number (got {v})")
@@ -36,6 +39,10 @@ def check_mjcf_options(**values: float | None) -> None:
         v = values.get(name)
         if v is not None and v <= 0:
             raise ArgumentError(_option(name), f"must be a finite number > 0 (got {v:g})")
+    if out is not None and out.is_dir():
+        raise ArgumentError("--out", f"{out} is a directory; give a file name")
+    if out is not None:
+        check_output_file(out)  # a parent that is a file, or a read-only folder
 
 
 def export_design_mjcf(platform: Platform, path: Path, **options: Any) -> Path:

@@ -35,3 +35,17 @@ def test_the_model_s_own_refusals_are_renamed_to_options(tmp_path):
     assert exc.value.name == "--cone-sides" and str(exc.value).startswith("option --cone-sides: ")
     assert not (tmp_path / "m.xml").exists()
     assert export_design_mjcf(platform, tmp_path / "m.xml").read_text().startswith("<")
+
+
+def test_out_must_be_a_writable_file_name(tmp_path):
+    with pytest.raises(ArgumentError) as exc:
+        check_mjcf_options(tmp_path, timestep=0.001)  # a folder
+    assert exc.value.name == "--out" and "is a directory" in str(exc.value)
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(ArgumentError) as exc:
+        check_mjcf_options(tmp_path / "f" / "m.xml")  # its parent is a file
+    assert exc.value.name == "--out"
+    check_mjcf_options(tmp_path / "m.xml")  # a new file in a writable folder
+    with pytest.raises(ArgumentError) as exc:  # the values first, as before
+        check_mjcf_options(tmp_path, timestep=0.0)
+    assert exc.value.name == "--timestep"
