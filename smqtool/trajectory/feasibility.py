@@ -48,6 +48,7 @@ __all__ = [
     "probe",
     "static_inside",
     "unactuated_flags",
+    "unique_rows",
 ]
 
 #: A wrench component along an unactuated direction above this, relative to 1 + max|U|, is infeasible.
@@ -109,6 +110,35 @@ def unactuated_flags(platform: Platform, W: RequiredWrench) -> tuple[BoolArray, 
     return np.abs(W.U_static @ N).max(axis=1) > tol, np.abs(W.U_dyn @ N).max(axis=1) > tol
 
 
+def unique_rows(U: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+    """``np.unique(U, axis=0, return_inverse=True)`` for finite rows: the same rows in the same order, faster.
+
+    numpy sorts the rows as records (a comparison function call per pair of rows); here
+    :func:`numpy.lexsort` sorts them by their columns, the first column the primary key, which is
+    the same lexicographic order (a test checks the result equals numpy's).
+
+    Parameters
+    ----------
+    U : ndarray, shape (m, k)
+        Finite rows (wrenches (m, 6), F_O [N, N m]), m >= 1.
+
+    Returns
+    -------
+    uniq : ndarray, shape (u, k)
+        The distinct rows, in numpy's order.
+    inv : ndarray, shape (m,)
+        ``uniq[inv] == U``.
+    """
+    U = np.asarray(U, dtype=np.float64)
+    order = np.lexsort(U.T[::-1])
+    s = U[order]
+    new = np.ones(s.shape[0], dtype=bool)
+    new[1:] = np.any(s[1:] != s[:-1], axis=1)
+    inv = np.empty(U.shape[0], dtype=np.intp)
+    inv[order] = np.cumsum(new) - 1
+    return s[new], inv
+
+
 def probe(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
     """Feasibility of probe wrenches (m, 6) for the bisections; a row both the chosen solver and
     FALLBACK_SOLVER fail on counts as infeasible.
@@ -126,7 +156,7 @@ def probe(platform: Platform, U: FloatArray, solver: str) -> BoolArray:
     certification from 2.5 s to 0.8 s (same run).
     """
     if U.shape[0] > 1:
-        uniq, inv = np.unique(U, axis=0, return_inverse=True)
+        uniq, inv = unique_rows(U)
         if uniq.shape[0] < U.shape[0]:
             return _probe_rows(platform, uniq, solver)[inv.reshape(-1)]
     return _probe_rows(platform, U, solver)
@@ -227,7 +257,7 @@ def allocate_decided(platform: Platform, U: FloatArray, solver: str) -> BatchAll
         When both fail on a row (naming its wrench): could not decide.
     """
     if U.shape[0] > 1:  # each distinct wrench once (see probe)
-        uniq, inv = np.unique(U, axis=0, return_inverse=True)
+        uniq, inv = unique_rows(U)
         if uniq.shape[0] < U.shape[0]:
             return _rows_of(allocate_decided(platform, uniq, solver), U, inv.reshape(-1))
     try:

@@ -50,6 +50,7 @@ from smqtool.trajectory.feasibility import (
     probe,
     static_inside,
     unactuated_flags,
+    unique_rows,
 )
 from smqtool.trajectory.inverse_dynamics import RequiredWrench
 from smqtool.trajectory.status import ScaleStatus
@@ -178,7 +179,7 @@ def _bracket(test: _BetaTest, times: FloatArray) -> tuple[float, float] | TimeSc
 
 def _feasible_static(platform: Platform, Us: FloatArray, solver: str) -> NDArray[np.bool_]:
     """allocate_batch(...).feasible of the static parts, each distinct one allocated once (one per attitude)."""
-    uniq, inv = np.unique(Us, axis=0, return_inverse=True)
+    uniq, inv = unique_rows(Us)
     return np.asarray(allocate_decided(platform, uniq, solver).feasible, dtype=bool)[inv.reshape(-1)]
 
 

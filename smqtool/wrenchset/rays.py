@@ -150,6 +150,7 @@ class FastRayShooter:
         W = np.linalg.svd(self._B)[0]
         r = int(platform.actuation.rank)
         self._R = np.ascontiguousarray(W[:, :r])
+        self._full = r == 6  # range(B) is all of R^6: every start wrench is in it
         F = np.zeros((6, 0)) if free is None else np.asarray(free, dtype=float).reshape(6, -1)
         self._free = F
         self._F = np.ascontiguousarray(F / self._d[:, None])
@@ -184,7 +185,7 @@ class FastRayShooter:
         un = np.ascontiguousarray(direction, dtype=float).reshape(6) / d
         nu = float(np.sqrt(np.sum(un * un)))
         R = self._R
-        if np.linalg.norm(U0n - R @ (R.T @ U0n)) > _RANGE_TOL * max(1.0, float(np.linalg.norm(U0n))):
+        if not self._full and np.linalg.norm(U0n - R @ (R.T @ U0n)) > _RANGE_TOL * max(1.0, float(np.linalg.norm(U0n))):
             return RayBracket(float("-inf"), float("-inf"), np.zeros(6), 0)
         if nu == 0.0:
             raise ValueError("a ray direction must not be zero")
