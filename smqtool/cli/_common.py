@@ -84,8 +84,12 @@ def _fail(command: str, problem: str, code: int) -> int:
     return code
 
 
-def _run_guarded(call: Any, command: str) -> int:
-    """Run ``call()`` (the click main, non-standalone) and map every outcome to an exit code."""
+def _run_guarded(call: Any, command: Callable[[], str]) -> int:
+    """Run ``call()`` (the click main, non-standalone) and map every outcome to an exit code.
+
+    ``command()`` names the command in an error line. It is called only then, inside the guard: naming a
+    command imports its module (:mod:`smqtool.cli._lazy`), and a Ctrl-C during that import must exit 130.
+    """
     previous = Interrupt.install()
     try:
         return _outcome(call, command)
@@ -95,7 +99,7 @@ def _run_guarded(call: Any, command: str) -> int:
             sys.unraisablehook = sys.__unraisablehook__
 
 
-def _outcome(call: Any, command: str) -> int:
+def _outcome(call: Any, command: Callable[[], str]) -> int:
     try:
         rv = call()
         sys.stdout.flush()
@@ -110,7 +114,11 @@ def _outcome(call: Any, command: str) -> int:
     except BaseException as exc:
         if Interrupt.seen():  # an error raised while the interrupted code cleaned up
             return interrupted(exc)
-        return _error_code(exc, command)
+        try:
+            name = command()
+        except BaseException:  # naming it imports its module, which may fail (or be interrupted) too
+            name = "smqtool"
+        return interrupted(exc) if Interrupt.seen() else _error_code(exc, name)
 
 
 def _error_code(exc: BaseException, command: str) -> int:
@@ -153,14 +161,13 @@ class _SmqGroup(TyperGroup):
         **extra: Any,
     ) -> Any:
         argv = list(sys.argv[1:] if args is None else args)
-        command = _command_name(self, argv)
 
         def call() -> Any:
             return super(_SmqGroup, self).main(
                 args=argv, prog_name=prog_name, complete_var=complete_var, standalone_mode=False, **extra
             )
 
-        code = _run_guarded(call, command)
+        code = _run_guarded(call, lambda: _command_name(self, argv))
         if standalone_mode:
             if args is None:  # the console script (not an in-process caller): see late_interrupt
                 late_interrupt(code)
