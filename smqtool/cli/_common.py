@@ -85,11 +85,7 @@ def _fail(command: str, problem: str, code: int) -> int:
 
 
 def _run_guarded(call: Any, command: Callable[[], str]) -> int:
-    """Run ``call()`` (the click main, non-standalone) and map every outcome to an exit code.
-
-    ``command()`` names the command in an error line. It is called only then, inside the guard: naming a
-    command imports its module (:mod:`smqtool.cli._lazy`), and a Ctrl-C during that import must exit 130.
-    """
+    """Run ``call()`` (the click main) and map every outcome to an exit code; ``command()`` names it, if need be."""
     previous = Interrupt.install()
     try:
         return _outcome(call, command)
@@ -114,11 +110,7 @@ def _outcome(call: Any, command: Callable[[], str]) -> int:
     except BaseException as exc:
         if Interrupt.seen():  # an error raised while the interrupted code cleaned up
             return interrupted(exc)
-        try:
-            name = command()
-        except BaseException:  # naming it imports its module, which may fail (or be interrupted) too
-            name = "smqtool"
-        return interrupted(exc) if Interrupt.seen() else _error_code(exc, name)
+        return _error_code(exc, command())  # named inside the guard: naming imports the command's module
 
 
 def _error_code(exc: BaseException, command: str) -> int:

@@ -14,8 +14,9 @@ def test_a_ctrl_c_while_a_command_module_loads_exits_130(monkeypatch, capsys):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(_lazy, "_load", interrupted_import)
+    monkeypatch.setitem(_lazy.COMMANDS, "not-loaded-yet", _lazy.CommandEntry("smqtool.cli.allocate", "A command."))
     group = typer.main.get_command(app)
-    code = group.main(["check-design", "s3q-prototype"], standalone_mode=False)
+    code = group.main(["not-loaded-yet"], standalone_mode=False)
     err = capsys.readouterr().err
     assert code == 130
     assert err.strip().splitlines() == ["interrupted: no partial output was kept"]
